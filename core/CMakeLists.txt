@@ -1,0 +1,24 @@
+# iw_core: FEM, time integration, modal analysis, scenes, results. Links Eigen (and Spectra,
+# header-only); HDF5 is used by core/io/results_writer.cpp alone.
+add_library(iw_core STATIC
+  fem/mesh.cpp
+  fem/material.cpp
+  fem/elements.cpp
+  fem/fe_model.cpp
+  fem/stress.cpp
+  time/time_function.cpp
+  time/ss22.cpp
+  modal/modal.cpp
+  scene/scene.cpp
+  io/scene_loader.cpp
+  io/results_writer.cpp
+  io/summary.cpp
+  sim/fe_analysis.cpp
+)
+target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})
+target_include_directories(iw_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(iw_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES}
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(iw_core PUBLIC IW_VERSION="${PROJECT_VERSION}")
+iw_warnings(iw_core)

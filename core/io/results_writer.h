@@ -1,0 +1,74 @@
+// Results file: HDF5 (layout in docs/results-format.md) written incrementally and flushed at
+// each snapshot, plus an XDMF file beside it that ParaView and meshio open directly.
+// Only this part of core includes HDF5.
+#pragma once
+
+#include "core/fem/mesh.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace iw {
+
+struct ResultsMeta {
+  std::string program_version;
+  std::string scene_text;
+  std::string scene_sha256;
+  std::string scene_path;
+  std::string plane;          ///< "stress" | "strain"
+  double thickness = 1.0;     ///< [m]
+};
+
+/// Opens (truncates) `h5_path`, writes /meta and /mesh at once. XDMF is rewritten beside it
+/// (same stem, .xdmf) at each snapshot so that a reader sees every completed snapshot.
+class ResultsWriter {
+ public:
+  ResultsWriter(const std::string& h5_path, const ResultsMeta& meta, const FeMesh& mesh);
+  ~ResultsWriter();
+  ResultsWriter(const ResultsWriter&) = delete;
+  ResultsWriter& operator=(const ResultsWriter&) = delete;
+
+  /// /modes: frequencies_Hz [n], shapes [n x #nodes x 2] (mass-normalized).
+  void write_modes(const std::vector<double>& frequencies_hz,
+                   const std::vector<Eigen::MatrixX2d>& shapes);
+
+  /// /snapshots/k (k = 0, 1, ...): attribute time [s]; displacement, velocity [#nodes x 2] [m],
+  /// [m/s]; stress [#elements x 3] (sxx, syy, sxy at the element centroid) [Pa];
+  /// stress_nodal [#nodes x 3] [Pa]; von_mises_nodal [#nodes] [Pa]. Appends t to /time.
+  /// Flushes the file and rewrites the XDMF.
+  void write_snapshot(double time, const Eigen::MatrixX2d& displacement,
+                      const Eigen::MatrixX2d& velocity, const Eigen::MatrixX3d& element_stress,
+                      const Eigen::MatrixX3d& nodal_stress, const Eigen::VectorXd& von_mises_nodal);
+
+  /// /probes/NAME/{t, sigma_xx, sigma_yy, sigma_xy, von_mises} [s], [Pa]: extendible 1D
+  /// datasets; attributes x, y (the probe location [m]) and node (-1 for a point probe).
+  void add_probe(const std::string& name, double x, double y, int node);
+  void append_probe(const std::string& name, double time, double sxx, double syy, double sxy,
+                    double von_mises);
+
+  /// /sections/NAME/{t, N, V, M} [s], [N], [N], [N m]: extendible 1D datasets.
+  void add_section(const std::string& name);
+  void append_section(const std::string& name, double time, double normal, double shear,
+                      double moment);
+
+  /// /energy/{t, kinetic, strain, external_work, damping_dissipated} [s], [J].
+  void append_energy(double time, double kinetic, double strain, double external_work,
+                     double damping_dissipated);
+
+  /// Flushes buffered appends to the file (called at snapshots and at close).
+  void flush();
+  /// Flushes and closes; further calls are errors. Called by the destructor when not done.
+  void close();
+
+  const std::string& h5_path() const;
+  const std::string& xdmf_path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace iw

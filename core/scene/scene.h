@@ -1,0 +1,154 @@
+// A scene as plain data in SI units: what the loader (core/io/scene_loader) produces from a
+// TOML file after validation, and what meshing and the analyses consume. No behaviour here.
+// The file format is documented key by key in docs/scene-format.md.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace iw {
+
+struct MaterialSpec {
+  std::string name;
+  double youngs_modulus = 0.0;   ///< E [Pa]
+  double poisson_ratio = 0.0;    ///< nu [-], in [0, 0.5)
+  double density = 0.0;          ///< rho [kg/m^3]
+};
+
+enum class GeometryType { rectangle, trapezoid, msh_file };
+enum class VerticalFace { back, impact, none };
+
+struct GeometrySpec {
+  GeometryType type = GeometryType::rectangle;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< bottom-left corner [m]
+  // rectangle
+  double width = 0.0;        ///< [m]
+  double height = 0.0;       ///< [m] (rectangle and trapezoid)
+  bool structured = false;   ///< rectangle only: transfinite (regular) triangulation
+  // trapezoid wall: impact face on the left (x = origin.x at the base), back face on the right
+  double base_width = 0.0;   ///< [m]
+  double top_width = 0.0;    ///< [m]
+  VerticalFace vertical = VerticalFace::back;  ///< which face is vertical; none = both battered
+  // msh file (Gmsh v4 ASCII or binary); physical groups become named sets
+  std::string file;          ///< path, resolved against the scene file's folder
+  // sizing: exactly one of the two is > 0 for generated geometry
+  double element_size = 0.0;   ///< target edge length [m]
+  int element_count = 0;       ///< target number of elements (hit within 10 %)
+};
+
+enum class PlaneModel { stress, strain };
+enum class MassModel { consistent, lumped };
+
+struct BodySpec {
+  std::string name;
+  std::string material;          ///< name of a MaterialSpec
+  double thickness = 1.0;        ///< [m] out of plane
+  PlaneModel plane = PlaneModel::stress;
+  int order = 1;                 ///< 1 = T3, 2 = T6
+  MassModel mass = MassModel::consistent;
+  GeometrySpec geometry;
+};
+
+struct SupportSpec {
+  std::string body;
+  std::string set;               ///< node set or edge set name of the body's mesh
+  bool fix_x = false;
+  bool fix_y = false;
+};
+
+enum class TimeFunctionType { constant, step, ramp, pulse, table };
+
+/// Scales a load in time. constant: 1. step: 0 before t0, 1 from t0 on. ramp: 0 before t0,
+/// linear to 1 at t0 + duration, 1 after. pulse: 1 on [t0, t0 + duration), 0 elsewhere.
+/// table: piecewise linear through (t, factor) points, constant beyond the ends.
+struct TimeFunctionSpec {
+  TimeFunctionType type = TimeFunctionType::constant;
+  double t0 = 0.0;         ///< [s]
+  double duration = 0.0;   ///< [s] ramp and pulse
+  std::vector<double> times;    ///< [s] table, strictly increasing
+  std::vector<double> factors;  ///< [-] table
+};
+
+enum class LoadType { point, edge_pressure, gravity };
+
+struct LoadSpec {
+  LoadType type = LoadType::point;
+  std::string body;
+  // point: applied at a node set with one node (`set`) or at a coordinate (`at`), where it is
+  // shared among the nodes of the element containing the point by the shape functions.
+  std::string set;                       ///< point: node set; edge_pressure: edge set
+  std::optional<Eigen::Vector2d> at;     ///< point: location [m]
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< point: total force [N] (whole thickness)
+  double pressure = 0.0;   ///< edge_pressure: [Pa], positive pushes into the body (along -n)
+  Eigen::Vector2d acceleration = Eigen::Vector2d(0.0, -9.81);  ///< gravity [m/s^2]
+  TimeFunctionSpec time;
+};
+
+/// Rayleigh damping C = a0 M + a1 K. Given directly, or from two (frequency, ratio) targets.
+struct DampingSpec {
+  bool enabled = false;
+  double a0 = 0.0;   ///< [1/s]
+  double a1 = 0.0;   ///< [s]
+  // when the scene gives targets, the loader stores them here and a0, a1 are derived from them
+  double f1 = 0.0, zeta1 = 0.0, f2 = 0.0, zeta2 = 0.0;   ///< [Hz], [-]
+  bool from_targets = false;
+};
+
+struct StaticAnalysisSpec {
+  bool enabled = false;
+};
+
+struct ModalAnalysisSpec {
+  bool enabled = false;
+  int n_modes = 6;
+};
+
+struct TransientAnalysisSpec {
+  bool enabled = false;
+  double duration = 0.0;   ///< [s]
+  double dt = 0.0;         ///< [s]
+  double theta1 = 0.5;     ///< SS22 parameter, [0.5, 1]
+  double theta2 = 0.5;     ///< SS22 parameter, theta2 >= theta1 for unconditional stability
+};
+
+struct ProbeSpec {
+  std::string name;
+  std::string set;                     ///< a node set holding one node, or
+  std::optional<Eigen::Vector2d> at;   ///< a point inside the body [m]
+};
+
+struct SectionSpec {
+  std::string name;   ///< output name
+  std::string set;    ///< supported edge set: N, V, M from the reactions on it
+};
+
+struct OutputSpec {
+  std::vector<double> snapshots;   ///< [s], within [0, duration]
+  std::vector<ProbeSpec> probes;
+  std::vector<SectionSpec> sections;
+  int probe_every = 1;             ///< record probes every N steps
+};
+
+struct Scene {
+  std::string source_path;   ///< the file it came from ("<string>" when parsed from text)
+  std::string source_text;   ///< the exact text read (stored in the results for provenance)
+  std::string sha256;        ///< of source_text, hex, plus the --set overrides applied
+  std::vector<std::string> overrides;   ///< the --set key=value pairs applied, in order
+  std::string title;
+  std::vector<MaterialSpec> materials;
+  std::vector<BodySpec> bodies;
+  std::vector<SupportSpec> supports;
+  std::vector<LoadSpec> loads;
+  DampingSpec damping;
+  StaticAnalysisSpec static_analysis;
+  ModalAnalysisSpec modal;
+  TransientAnalysisSpec transient;
+  OutputSpec output;
+
+  const MaterialSpec& material(const std::string& name) const;   ///< throws InputError
+};
+
+}  // namespace iw

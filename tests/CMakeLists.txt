@@ -1,0 +1,22 @@
+# Tests, GoogleTest, one executable per area, labelled so that a subset runs alone:
+#   ctest -L unit | ctest -L validation | ctest -L regression
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+find_program(SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
+# iw_add_test(NAME LABEL label SOURCES ... [LIBS ...])
+function(iw_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE iw_core ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE IW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    IW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  iw_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(fem)
+add_subdirectory(scene)
+add_subdirectory(meshing)
+add_subdirectory(io)
