@@ -1,1 +1,13 @@
-# app
+# iw_app: the run pipeline and the validation suite (shared by the CLI and the tests);
+# impactwall: the command-line tool. The Qt wizard comes later and is built only where Qt is found.
+add_library(iw_app STATIC
+  pipeline.cpp
+  validation.cpp
+)
+target_link_libraries(iw_app PUBLIC iw_core iw_meshing PRIVATE nlohmann_json::nlohmann_json)
+iw_warnings(iw_app)
+
+add_executable(impactwall main.cpp)
+target_link_libraries(impactwall PRIVATE iw_app CLI11::CLI11)
+target_compile_definitions(impactwall PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+iw_warnings(impactwall)

@@ -1,1 +1,5 @@
-# bench
+# Benchmarks: each prints its figures side by side; run with `make bench`. Not tests.
+add_executable(bench_beam_modes bench_beam_modes.cpp)
+target_link_libraries(bench_beam_modes PRIVATE iw_app)
+target_compile_definitions(bench_beam_modes PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+iw_warnings(bench_beam_modes)

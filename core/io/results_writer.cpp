@@ -1,1 +1,788 @@
-// placeholder
+// ResultsWriter: the HDF5 results file (layout in docs/results-format.md) and the XDMF 3 file
+// beside it. This is the only part of core that includes hdf5.h, so that HDF5 stays a private
+// dependency of iw_core.
+//
+// Design notes:
+// - Time series (probes, sections, energy, /time) are 1D extendible chunked datasets. Appends
+//   go to in-memory buffers and reach HDF5 in blocks (at a snapshot, at flush()/close(), or when
+//   one series holds kFlushRows rows), so a million probe samples cost a few hundred HDF5 writes.
+// - write_snapshot ends with H5Fflush and then rewrites the XDMF (temp file + rename), so the
+//   XDMF never names a snapshot that is not on disk and an interrupted run keeps every completed
+//   snapshot.
+// - Every HDF5 return code is checked; HDF5's own stderr printing is switched off and the error
+//   stack is folded into the exception message instead.
+#include "core/io/results_writer.h"
+
+#include "core/error.h"
+
+#include <hdf5.h>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <initializer_list>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <type_traits>
+#include <utility>
+
+namespace iw {
+namespace {
+
+// Rows per chunk of the extendible datasets: 32 KiB of float64, large enough for deflate to
+// work well and small enough that the last, partly filled chunk is cheap to rewrite.
+constexpr hsize_t kChunkRows = 4096;
+// A series is written to the file once it has buffered this many rows.
+constexpr std::size_t kFlushRows = 4096;
+constexpr unsigned kDeflateLevel = 4;
+
+// /mesh/elements and the node/edge sets are written from int as int32.
+static_assert(sizeof(int) == 4, "results writer assumes a 32-bit int");
+
+using RowMajorXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMajorXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Owns one HDF5 identifier. The destructor closes without checking because it only runs on the
+// unwinding path after an error was already thrown; normal paths call release() and check it.
+class Hid {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Hid() = default;
+  Hid(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Hid(Hid&& other) noexcept
+      : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
+  Hid& operator=(Hid&& other) noexcept {
+    if (this != &other) {
+      discard();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
+      closer_ = other.closer_;
+    }
+    return *this;
+  }
+  Hid(const Hid&) = delete;
+  Hid& operator=(const Hid&) = delete;
+  ~Hid() { discard(); }
+
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+  /// Closes now and returns HDF5's status (0 when there was nothing to close).
+  herr_t release() {
+    if (id_ < 0) return 0;
+    const herr_t status = closer_(id_);
+    id_ = H5I_INVALID_HID;
+    return status;
+  }
+
+ private:
+  void discard() noexcept {
+    if (id_ >= 0 && closer_ != nullptr) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+// Gathers the HDF5 error stack (innermost first) into one line for the exception message.
+struct ErrorText {
+  std::string innermost;
+  std::string api_function;
+};
+
+herr_t collect_error(unsigned n, const H5E_error2_t* err, void* client) {
+  auto* text = static_cast<ErrorText*>(client);
+  if (n == 0) {
+    text->innermost = err->desc != nullptr ? err->desc : "";
+    char minor[128] = {0};
+    if (H5Eget_msg(err->min_num, nullptr, minor, sizeof minor) > 0) {
+      text->innermost += std::string(" (") + minor + ")";
+    }
+  }
+  // Walking upward, the last entry is the public API function that failed.
+  if (err->func_name != nullptr) text->api_function = err->func_name;
+  return 0;
+}
+
+std::string hdf5_error_text() {
+  ErrorText text;
+  if (H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &text) < 0) {
+    return "HDF5 error (stack unavailable)";
+  }
+  H5Eclear2(H5E_DEFAULT);
+  if (text.innermost.empty() && text.api_function.empty()) return "HDF5 error";
+  return text.api_function + ": " + text.innermost;
+}
+
+// HDF5 object names must not contain '/' (it would silently become a path) and "." names the
+// parent itself; set, probe and section names come from user input, hence InputError.
+void check_object_name(const std::string& name, const std::string& what) {
+  if (name.empty() || name == "." || name.find('/') != std::string::npos) {
+    throw InputError("results: " + what + " name '" + name +
+                     "' cannot be an HDF5 object name (it must be non-empty, not '.', and "
+                     "contain no '/')");
+  }
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buffer;
+}
+
+// Shortest text that reads back as the same double, so XDMF times match /time exactly.
+std::string format_double(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// One buffered, extendible group of 1D float64 datasets sharing a row count.
+struct Series {
+  std::vector<std::string> paths;           // full dataset paths, for messages
+  std::vector<Hid> datasets;                 // open for the life of the file
+  std::vector<std::vector<double>> columns;  // rows not yet written, one vector per dataset
+  hsize_t rows_written = 0;
+
+  std::size_t rows_buffered() const { return columns.empty() ? 0 : columns.front().size(); }
+};
+
+}  // namespace
+
+struct ResultsWriter::Impl {
+  // Declared first so that it is destroyed last, after every dataset handle.
+  Hid file;
+
+  std::string h5_path;
+  std::string xdmf_path;
+  std::string h5_name;  // the file name the XDMF refers to (relative: it sits beside the .h5)
+  int n_nodes = 0;
+  int n_elements = 0;
+  int nodes_per_element = 3;
+  bool deflate = false;
+  bool closed = false;
+
+  Series time_series;
+  Series energy;
+  std::map<std::string, Series> probes;
+  std::map<std::string, Series> sections;
+  std::vector<double> snapshot_times;
+  // The XDMF <Grid> of each snapshot, kept so that rewriting the file after snapshot k
+  // formats one new grid rather than all k + 1.
+  std::vector<std::string> xdmf_grids;
+
+  // ---- error helpers ----------------------------------------------------------------------
+
+  [[noreturn]] void fail(const std::string& action, const std::string& object) const {
+    throw std::runtime_error("results file '" + h5_path + "': " + action + " " + object + ": " +
+                             hdf5_error_text());
+  }
+  hid_t check_id(hid_t id, const char* action, const std::string& object) const {
+    if (id < 0) fail(action, object);
+    return id;
+  }
+  void check_status(herr_t status, const char* action, const std::string& object) const {
+    if (status < 0) fail(action, object);
+  }
+  void close(Hid& handle, const std::string& object) const {
+    check_status(handle.release(), "cannot close", object);
+  }
+  void require_open(const char* function) const {
+    if (closed) {
+      throw std::logic_error("results file '" + h5_path + "': " + function + " after close()");
+    }
+  }
+
+  // ---- HDF5 building blocks ----------------------------------------------------------------
+
+  void create_group(const std::string& path) {
+    Hid group(check_id(H5Gcreate2(file.get(), path.c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                                  H5P_DEFAULT),
+                       "cannot create group", path),
+              H5Gclose);
+    close(group, path);
+  }
+
+  // Writes a contiguous dataset in one call; `data` is row-major with product(dims) values.
+  void write_dataset(const std::string& path, hid_t file_type, hid_t memory_type,
+                     const std::vector<hsize_t>& dims, const void* data) {
+    Hid space(check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       "cannot create dataspace for", path),
+              H5Sclose);
+    Hid dataset(check_id(H5Dcreate2(file.get(), path.c_str(), file_type, space.get(),
+                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         "cannot create dataset", path),
+                H5Dclose);
+    hsize_t count = 1;
+    for (const hsize_t d : dims) count *= d;
+    // HDF5 accepts a null buffer only for an empty selection; skip the call altogether then.
+    if (count > 0) {
+      check_status(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                   "cannot write dataset", path);
+    }
+    close(dataset, path);
+    close(space, path);
+  }
+
+  void write_doubles(const std::string& path, const std::vector<hsize_t>& dims,
+                     const double* data) {
+    write_dataset(path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, dims, data);
+  }
+  void write_ints(const std::string& path, const std::vector<hsize_t>& dims, const int* data) {
+    write_dataset(path, H5T_STD_I32LE, H5T_NATIVE_INT, dims, data);
+  }
+  template <class Derived>
+  void write_matrix(const std::string& path, const Eigen::MatrixBase<Derived>& matrix) {
+    using Scalar = typename Derived::Scalar;
+    const std::vector<hsize_t> dims{static_cast<hsize_t>(matrix.rows()),
+                                    static_cast<hsize_t>(matrix.cols())};
+    // Eigen stores column-major by default; HDF5 wants row-major.
+    if constexpr (std::is_same_v<Scalar, double>) {
+      const RowMajorXd rows = matrix;
+      write_doubles(path, dims, rows.data());
+    } else {
+      static_assert(std::is_same_v<Scalar, int>, "only double and int matrices are written");
+      const RowMajorXi rows = matrix;
+      write_ints(path, dims, rows.data());
+    }
+  }
+
+  // Variable-length UTF-8: h5py returns str for attributes and, with .asstr(), for datasets.
+  Hid string_type(const std::string& object) const {
+    Hid type(check_id(H5Tcopy(H5T_C_S1), "cannot create string type for", object), H5Tclose);
+    check_status(H5Tset_size(type.get(), H5T_VARIABLE), "cannot size string type for", object);
+    check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot set UTF-8 for", object);
+    return type;
+  }
+
+  void write_attribute(hid_t object, const std::string& object_path, const std::string& name,
+                       hid_t file_type, hid_t memory_type, const void* value) {
+    const std::string where = object_path + " attribute " + name;
+    Hid space(check_id(H5Screate(H5S_SCALAR), "cannot create dataspace for", where), H5Sclose);
+    Hid attribute(check_id(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                      H5P_DEFAULT),
+                           "cannot create", where),
+                  H5Aclose);
+    check_status(H5Awrite(attribute.get(), memory_type, value), "cannot write", where);
+    close(attribute, where);
+    close(space, where);
+  }
+  void write_attribute(hid_t object, const std::string& object_path, const std::string& name,
+                       double value) {
+    write_attribute(object, object_path, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+  }
+  void write_attribute(hid_t object, const std::string& object_path, const std::string& name,
+                       int value) {
+    write_attribute(object, object_path, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
+  }
+  void write_attribute(hid_t object, const std::string& object_path, const std::string& name,
+                       const std::string& value) {
+    Hid type = string_type(object_path + " attribute " + name);
+    const char* text = value.c_str();
+    write_attribute(object, object_path, name, type.get(), type.get(), &text);
+    close(type, object_path + " attribute " + name);
+  }
+
+  // Opens an object by path to hang attributes on it.
+  Hid open_object(const std::string& path) const {
+    return Hid(check_id(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), "cannot open", path),
+               H5Oclose);
+  }
+
+  // Creates empty extendible datasets group/name for each name (group "" = the root).
+  Series create_series(const std::string& group, const std::vector<std::string>& names) {
+    Series series;
+    for (const std::string& name : names) {
+      const std::string path = group + "/" + name;
+      const hsize_t initial = 0;
+      const hsize_t maximum = H5S_UNLIMITED;
+      Hid space(check_id(H5Screate_simple(1, &initial, &maximum), "cannot create dataspace for",
+                         path),
+                H5Sclose);
+      Hid properties(check_id(H5Pcreate(H5P_DATASET_CREATE),
+                              "cannot create creation properties for", path),
+                     H5Pclose);
+      check_status(H5Pset_chunk(properties.get(), 1, &kChunkRows), "cannot set chunking for",
+                   path);
+      if (deflate) {
+        check_status(H5Pset_deflate(properties.get(), kDeflateLevel),
+                     "cannot set deflate for", path);
+      }
+      Hid dataset(check_id(H5Dcreate2(file.get(), path.c_str(), H5T_IEEE_F64LE, space.get(),
+                                      H5P_DEFAULT, properties.get(), H5P_DEFAULT),
+                           "cannot create dataset", path),
+                  H5Dclose);
+      close(properties, path);
+      close(space, path);
+      series.paths.push_back(path);
+      series.datasets.push_back(std::move(dataset));
+      series.columns.emplace_back();
+    }
+    return series;
+  }
+
+  void append_row(Series& series, std::initializer_list<double> values) {
+    std::size_t i = 0;
+    for (const double v : values) series.columns[i++].push_back(v);
+    if (series.rows_buffered() >= kFlushRows) flush_series(series);
+  }
+
+  // Extends each dataset of the series and writes the buffered rows as one hyperslab.
+  void flush_series(Series& series) {
+    const hsize_t count = series.rows_buffered();
+    if (count == 0) return;
+    const hsize_t start = series.rows_written;
+    const hsize_t new_size = start + count;
+    for (std::size_t i = 0; i < series.datasets.size(); ++i) {
+      const std::string& path = series.paths[i];
+      const hid_t dataset = series.datasets[i].get();
+      check_status(H5Dset_extent(dataset, &new_size), "cannot extend dataset", path);
+      Hid file_space(check_id(H5Dget_space(dataset), "cannot get dataspace of", path),
+                     H5Sclose);
+      check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &start, nullptr,
+                                       &count, nullptr),
+                   "cannot select rows of", path);
+      Hid memory_space(check_id(H5Screate_simple(1, &count, nullptr),
+                                "cannot create dataspace for", path),
+                       H5Sclose);
+      check_status(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
+                            H5P_DEFAULT, series.columns[i].data()),
+                   "cannot append to dataset", path);
+      close(memory_space, path);
+      close(file_space, path);
+    }
+    series.rows_written = new_size;
+    for (auto& column : series.columns) column.clear();
+  }
+
+  void flush_buffers() {
+    flush_series(time_series);
+    flush_series(energy);
+    for (auto& [name, series] : probes) flush_series(series);
+    for (auto& [name, series] : sections) flush_series(series);
+  }
+
+  void close_series(Series& series) {
+    for (std::size_t i = 0; i < series.datasets.size(); ++i) {
+      close(series.datasets[i], series.paths[i]);
+    }
+  }
+
+  // ---- XDMF ---------------------------------------------------------------------------------
+
+  std::string data_item(const std::string& dataset, const std::string& dims, bool integer) const {
+    std::string item = "<DataItem Dimensions=\"" + dims + "\" DataType=\"" +
+                       (integer ? "Int\" Precision=\"4\"" : "Float\" Precision=\"8\"") +
+                       " Format=\"HDF\">" + xml_escape(h5_name) + ":" + dataset + "</DataItem>";
+    return item;
+  }
+
+  // Topology and Geometry are repeated in every step (not xi:include'd) because meshio's
+  // TimeSeriesReader takes the mesh from the first step and ParaView reads each step alone.
+  void append_mesh(std::ostringstream& out, const std::string& indent) const {
+    const std::string n = std::to_string(n_nodes);
+    const std::string e = std::to_string(n_elements);
+    out << indent << "<Topology TopologyType=\""
+        << (nodes_per_element == 3 ? "Triangle" : "Triangle_6") << "\" NumberOfElements=\"" << e
+        << "\" NodesPerElement=\"" << nodes_per_element << "\">\n"
+        << indent << "  "
+        << data_item("/mesh/elements", e + " " + std::to_string(nodes_per_element), true) << "\n"
+        << indent << "</Topology>\n"
+        << indent << "<Geometry GeometryType=\"XY\">\n"
+        << indent << "  " << data_item("/mesh/nodes", n + " 2", false) << "\n"
+        << indent << "</Geometry>\n";
+  }
+
+  void append_attribute(std::ostringstream& out, const std::string& indent, std::size_t k,
+                        const std::string& name, const char* type, const char* center,
+                        const std::string& dims) const {
+    out << indent << "<Attribute Name=\"" << name << "\" AttributeType=\"" << type
+        << "\" Center=\"" << center << "\">\n"
+        << indent << "  "
+        << data_item("/snapshots/" + std::to_string(k) + "/" + name, dims, false) << "\n"
+        << indent << "</Attribute>\n";
+  }
+
+  // The Uniform grid of snapshot k inside the temporal collection.
+  std::string xdmf_snapshot_grid(std::size_t k, double time) const {
+    const std::string n = std::to_string(n_nodes);
+    const std::string e = std::to_string(n_elements);
+    const std::string in = "        ";
+    std::ostringstream out;
+    out << "      <Grid Name=\"snapshot_" << k << "\" GridType=\"Uniform\">\n"
+        << in << "<Time Value=\"" << format_double(time) << "\"/>\n";
+    append_mesh(out, in);
+    append_attribute(out, in, k, "displacement", "Vector", "Node", n + " 2");
+    append_attribute(out, in, k, "velocity", "Vector", "Node", n + " 2");
+    append_attribute(out, in, k, "von_mises_nodal", "Scalar", "Node", n);
+    // Three components (sxx, syy, sxy) as one Vector: both readers take it as an n x 3 array.
+    append_attribute(out, in, k, "stress_nodal", "Vector", "Node", n + " 3");
+    append_attribute(out, in, k, "stress", "Vector", "Cell", e + " 3");
+    out << "      </Grid>\n";
+    return out.str();
+  }
+
+  std::string xdmf_text() const {
+    std::ostringstream out;
+    out << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+        << "<Xdmf Version=\"3.0\">\n"
+        << "  <Domain>\n";
+    if (xdmf_grids.empty()) {
+      // No step yet: one plain grid, which meshio.read() and ParaView open as a static mesh.
+      out << "    <Grid Name=\"mesh\" GridType=\"Uniform\">\n";
+      append_mesh(out, "      ");
+      out << "    </Grid>\n";
+    } else {
+      out << "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+      for (const std::string& grid : xdmf_grids) out << grid;
+      out << "    </Grid>\n";
+    }
+    out << "  </Domain>\n"
+        << "</Xdmf>\n";
+    return out.str();
+  }
+
+  // Write-then-rename so that a reader polling the file never sees a half-written document.
+  void write_xdmf() const {
+    const std::string temp_path = xdmf_path + ".tmp";
+    {
+      std::ofstream out(temp_path, std::ios::binary | std::ios::trunc);
+      if (!out) throw std::runtime_error("cannot write XDMF file '" + temp_path + "'");
+      out << xdmf_text();
+      out.close();
+      if (!out) throw std::runtime_error("cannot write XDMF file '" + temp_path + "'");
+    }
+    std::error_code error;
+    std::filesystem::rename(temp_path, xdmf_path, error);
+    if (error) {
+      throw std::runtime_error("cannot rename '" + temp_path + "' to XDMF file '" + xdmf_path +
+                               "': " + error.message());
+    }
+  }
+
+  // ---- content ------------------------------------------------------------------------------
+
+  void write_meta(const ResultsMeta& meta) {
+    create_group("/meta");
+    Hid group = open_object("/meta");
+    write_attribute(group.get(), "/meta", "program_version", meta.program_version);
+    write_attribute(group.get(), "/meta", "scene_sha256", meta.scene_sha256);
+    write_attribute(group.get(), "/meta", "scene_path", meta.scene_path);
+    write_attribute(group.get(), "/meta", "units", std::string("SI"));
+    write_attribute(group.get(), "/meta", "plane", meta.plane);
+    write_attribute(group.get(), "/meta", "thickness", meta.thickness);
+    write_attribute(group.get(), "/meta", "created", utc_now_iso8601());
+    close(group, "/meta");
+
+    const std::string path = "/meta/scene_text";
+    Hid type = string_type(path);
+    const char* text = meta.scene_text.c_str();
+    Hid space(check_id(H5Screate(H5S_SCALAR), "cannot create dataspace for", path), H5Sclose);
+    Hid dataset(check_id(H5Dcreate2(file.get(), path.c_str(), type.get(), space.get(),
+                                    H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         "cannot create dataset", path),
+                H5Dclose);
+    check_status(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &text),
+                 "cannot write dataset", path);
+    close(dataset, path);
+    close(space, path);
+    close(type, path);
+  }
+
+  void write_mesh(const FeMesh& mesh) {
+    create_group("/mesh");
+    write_matrix("/mesh/nodes", mesh.nodes);
+    write_matrix("/mesh/elements", mesh.elements);
+    {
+      Hid elements = open_object("/mesh/elements");
+      write_attribute(elements.get(), "/mesh/elements", "order", mesh.order);
+      close(elements, "/mesh/elements");
+    }
+    create_group("/mesh/node_sets");
+    for (const auto& [name, nodes] : mesh.node_sets) {
+      write_ints("/mesh/node_sets/" + name, {static_cast<hsize_t>(nodes.size())}, nodes.data());
+    }
+    create_group("/mesh/edge_sets");
+    for (const auto& [name, edges] : mesh.edge_sets) {
+      write_matrix("/mesh/edge_sets/" + name, edges);
+    }
+  }
+};
+
+// ---- public interface ---------------------------------------------------------------------
+
+ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta,
+                             const FeMesh& mesh)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  d.h5_path = h5_path;
+  const std::filesystem::path path(h5_path);
+  d.h5_name = path.filename().string();
+  d.xdmf_path = std::filesystem::path(path).replace_extension(".xdmf").string();
+  if (d.xdmf_path == h5_path) {
+    throw InputError("results file '" + h5_path +
+                     "': the name must not end in .xdmf (the XDMF file is written beside it)");
+  }
+  std::filesystem::path folder = path.parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) {
+    throw InputError("results file '" + h5_path + "': folder '" + folder.string() +
+                     "' does not exist");
+  }
+
+  if (mesh.elements.cols() != mesh.nodes_per_element()) {
+    throw std::invalid_argument("results file '" + h5_path + "': mesh has order " +
+                                std::to_string(mesh.order) + " but elements have " +
+                                std::to_string(mesh.elements.cols()) + " columns");
+  }
+  for (const auto& [name, nodes] : mesh.node_sets) check_object_name(name, "node set");
+  for (const auto& [name, edges] : mesh.edge_sets) check_object_name(name, "edge set");
+  d.n_nodes = mesh.n_nodes();
+  d.n_elements = mesh.n_elements();
+  d.nodes_per_element = mesh.nodes_per_element();
+
+  // Errors are reported through exceptions; HDF5 printing its stack to stderr as well would
+  // only duplicate them (this switch is process-wide, and only this file uses HDF5).
+  if (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) < 0) {
+    throw std::runtime_error("results file '" + h5_path + "': cannot configure HDF5 errors");
+  }
+
+  const hid_t file = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) {
+    // The folder exists, so this is permissions, a directory in the way or a file locked by
+    // another process: all things the user can fix.
+    throw InputError("results file '" + h5_path + "': cannot create it: " + hdf5_error_text());
+  }
+  d.file = Hid(file, H5Fclose);
+
+  // Deflate is optional in HDF5 builds; without it the datasets are just chunked.
+  const htri_t deflate = H5Zfilter_avail(H5Z_FILTER_DEFLATE);
+  if (deflate < 0) d.fail("cannot query the deflate filter for", "/");
+  d.deflate = deflate > 0;
+
+  d.write_meta(meta);
+  d.write_mesh(mesh);
+  d.time_series = d.create_series("", {"time"});
+  d.create_group("/snapshots");
+  d.create_group("/probes");
+  d.create_group("/sections");
+  d.create_group("/energy");
+  d.energy = d.create_series("/energy",
+                             {"t", "kinetic", "strain", "external_work", "damping_dissipated"});
+  d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
+  d.write_xdmf();
+}
+
+ResultsWriter::~ResultsWriter() {
+  if (!impl_ || impl_->closed) return;
+  try {
+    close();
+  } catch (const std::exception& e) {
+    // A destructor must not throw; say what was lost rather than lose it silently.
+    std::cerr << "impactwall: error while closing results: " << e.what() << "\n";
+  }
+}
+
+void ResultsWriter::write_modes(const std::vector<double>& frequencies_hz,
+                                const std::vector<Eigen::MatrixX2d>& shapes) {
+  Impl& d = *impl_;
+  d.require_open("write_modes");
+  if (frequencies_hz.size() != shapes.size()) {
+    throw std::invalid_argument("results file '" + d.h5_path + "': write_modes got " +
+                                std::to_string(frequencies_hz.size()) + " frequencies and " +
+                                std::to_string(shapes.size()) + " shapes");
+  }
+  const auto n = static_cast<std::size_t>(d.n_nodes);
+  std::vector<double> flat;
+  flat.reserve(shapes.size() * n * 2);
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    if (static_cast<std::size_t>(shapes[k].rows()) != n) {
+      throw std::invalid_argument("results file '" + d.h5_path + "': mode shape " +
+                                  std::to_string(k) + " has " +
+                                  std::to_string(shapes[k].rows()) + " rows, the mesh has " +
+                                  std::to_string(n) + " nodes");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      flat.push_back(shapes[k](static_cast<Eigen::Index>(i), 0));
+      flat.push_back(shapes[k](static_cast<Eigen::Index>(i), 1));
+    }
+  }
+  // A second call fails in H5Gcreate2 ("/modes" exists) and throws std::runtime_error.
+  d.create_group("/modes");
+  d.write_doubles("/modes/frequencies_Hz", {frequencies_hz.size()}, frequencies_hz.data());
+  d.write_doubles("/modes/shapes", {shapes.size(), n, 2}, flat.data());
+  // Modes come before a long transient; make sure they survive an interruption.
+  d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/modes");
+}
+
+void ResultsWriter::write_snapshot(double time, const Eigen::MatrixX2d& displacement,
+                                   const Eigen::MatrixX2d& velocity,
+                                   const Eigen::MatrixX3d& element_stress,
+                                   const Eigen::MatrixX3d& nodal_stress,
+                                   const Eigen::VectorXd& von_mises_nodal) {
+  Impl& d = *impl_;
+  d.require_open("write_snapshot");
+  const auto check_rows = [&](const char* what, Eigen::Index rows, int expected,
+                              const char* per) {
+    if (rows != expected) {
+      throw std::invalid_argument("results file '" + d.h5_path + "': snapshot " + what +
+                                  " has " + std::to_string(rows) + " rows, expected " +
+                                  std::to_string(expected) + " (one per " + per + ")");
+    }
+  };
+  check_rows("displacement", displacement.rows(), d.n_nodes, "node");
+  check_rows("velocity", velocity.rows(), d.n_nodes, "node");
+  check_rows("stress", element_stress.rows(), d.n_elements, "element");
+  check_rows("stress_nodal", nodal_stress.rows(), d.n_nodes, "node");
+  check_rows("von_mises_nodal", von_mises_nodal.rows(), d.n_nodes, "node");
+  if (!std::isfinite(time)) {
+    throw std::invalid_argument("results file '" + d.h5_path + "': snapshot time is not finite");
+  }
+
+  const std::size_t k = d.snapshot_times.size();
+  const std::string group_path = "/snapshots/" + std::to_string(k);
+  d.create_group(group_path);
+  {
+    Hid group = d.open_object(group_path);
+    d.write_attribute(group.get(), group_path, "time", time);
+    d.close(group, group_path);
+  }
+  d.write_matrix(group_path + "/displacement", displacement);
+  d.write_matrix(group_path + "/velocity", velocity);
+  d.write_matrix(group_path + "/stress", element_stress);
+  d.write_matrix(group_path + "/stress_nodal", nodal_stress);
+  d.write_doubles(group_path + "/von_mises_nodal", {static_cast<hsize_t>(d.n_nodes)},
+                  von_mises_nodal.data());
+  d.append_row(d.time_series, {time});
+  d.snapshot_times.push_back(time);
+  d.xdmf_grids.push_back(d.xdmf_snapshot_grid(k, time));
+  flush();
+  d.write_xdmf();
+}
+
+void ResultsWriter::add_probe(const std::string& name, double x, double y, int node) {
+  Impl& d = *impl_;
+  d.require_open("add_probe");
+  check_object_name(name, "probe");
+  if (d.probes.count(name) != 0) {
+    throw std::invalid_argument("results file '" + d.h5_path + "': probe '" + name +
+                                "' added twice");
+  }
+  const std::string path = "/probes/" + name;
+  d.create_group(path);
+  {
+    Hid group = d.open_object(path);
+    d.write_attribute(group.get(), path, "x", x);
+    d.write_attribute(group.get(), path, "y", y);
+    d.write_attribute(group.get(), path, "node", node);
+    d.close(group, path);
+  }
+  d.probes.emplace(name,
+                   d.create_series(path, {"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"}));
+}
+
+void ResultsWriter::append_probe(const std::string& name, double time, double sxx, double syy,
+                                 double sxy, double von_mises) {
+  Impl& d = *impl_;
+  d.require_open("append_probe");
+  const auto it = d.probes.find(name);
+  if (it == d.probes.end()) {
+    throw std::invalid_argument("results file '" + d.h5_path + "': append_probe: unknown probe '" +
+                                name + "' (call add_probe first)");
+  }
+  d.append_row(it->second, {time, sxx, syy, sxy, von_mises});
+}
+
+void ResultsWriter::add_section(const std::string& name) {
+  Impl& d = *impl_;
+  d.require_open("add_section");
+  check_object_name(name, "section");
+  if (d.sections.count(name) != 0) {
+    throw std::invalid_argument("results file '" + d.h5_path + "': section '" + name +
+                                "' added twice");
+  }
+  const std::string path = "/sections/" + name;
+  d.create_group(path);
+  d.sections.emplace(name, d.create_series(path, {"t", "N", "V", "M"}));
+}
+
+void ResultsWriter::append_section(const std::string& name, double time, double normal,
+                                   double shear, double moment) {
+  Impl& d = *impl_;
+  d.require_open("append_section");
+  const auto it = d.sections.find(name);
+  if (it == d.sections.end()) {
+    throw std::invalid_argument("results file '" + d.h5_path +
+                                "': append_section: unknown section '" + name +
+                                "' (call add_section first)");
+  }
+  d.append_row(it->second, {time, normal, shear, moment});
+}
+
+void ResultsWriter::append_energy(double time, double kinetic, double strain,
+                                  double external_work, double damping_dissipated) {
+  Impl& d = *impl_;
+  d.require_open("append_energy");
+  d.append_row(d.energy, {time, kinetic, strain, external_work, damping_dissipated});
+}
+
+void ResultsWriter::flush() {
+  Impl& d = *impl_;
+  d.require_open("flush");
+  d.flush_buffers();
+  d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
+}
+
+void ResultsWriter::close() {
+  Impl& d = *impl_;
+  if (d.closed) return;
+  d.closed = true;
+  // Flush first, but release every handle even if that fails, so the file is not left open.
+  std::exception_ptr first_error;
+  try {
+    d.flush_buffers();
+  } catch (...) {
+    first_error = std::current_exception();
+  }
+  try {
+    d.close_series(d.time_series);
+    d.close_series(d.energy);
+    for (auto& [name, series] : d.probes) d.close_series(series);
+    for (auto& [name, series] : d.sections) d.close_series(series);
+    d.close(d.file, "/");
+  } catch (...) {
+    if (!first_error) first_error = std::current_exception();
+  }
+  if (first_error) std::rethrow_exception(first_error);
+}
+
+const std::string& ResultsWriter::h5_path() const { return impl_->h5_path; }
+const std::string& ResultsWriter::xdmf_path() const { return impl_->xdmf_path; }
+
+}  // namespace iw

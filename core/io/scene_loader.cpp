@@ -1,1 +1,666 @@
-// placeholder
+// Scene loader: parses the TOML text with toml++, applies the --set overrides to the parsed
+// tree, then walks the tree once, section by section, converting and range-checking every value
+// into a Scene. The walk never trusts a node's type: every access goes through as_*() and every
+// failure becomes one InputError line "FILE:LINE:COL: key.path: message", because the user needs
+// the line to fix and the rule broken. Values that came from a --set carry that --set instead of
+// a file location (their nodes have no place in the file). The typed, located accessors live in
+// core/io/toml_check.h; this file holds the format itself, the overrides and SHA-256.
+#include "core/io/scene_loader.h"
+
+#include "core/error.h"
+#include "core/io/toml_check.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace iw {
+
+// ------------------------------------------------------------------------ SHA-256 (FIPS 180-4)
+
+std::string sha256_hex(const std::string& data) {
+  static constexpr std::uint32_t k[64] = {
+      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+      0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+      0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+      0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+      0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+      0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+      0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+      0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+      0xc67178f2};
+  std::uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                        0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+  auto rotr = [](std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); };
+
+  // Padding: the message, one 1 bit, zeros up to 56 mod 64 bytes, the bit length big-endian.
+  // Copying is fine: scene texts are small.
+  std::string msg = data;
+  const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8U;
+  msg.push_back(static_cast<char>(0x80));
+  while (msg.size() % 64 != 56) msg.push_back('\0');
+  for (int i = 7; i >= 0; --i) msg.push_back(static_cast<char>((bits >> (8 * i)) & 0xffU));
+
+  for (std::size_t off = 0; off < msg.size(); off += 64) {
+    std::uint32_t w[64];
+    for (int i = 0; i < 16; ++i) {
+      w[i] = 0;
+      for (int b = 0; b < 4; ++b)
+        w[i] = (w[i] << 8) | static_cast<unsigned char>(msg[off + 4 * i + b]);
+    }
+    for (int i = 16; i < 64; ++i) {
+      const std::uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
+      const std::uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
+      w[i] = w[i - 16] + s0 + w[i - 7] + s1;
+    }
+    std::uint32_t a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], hh = h[7];
+    for (int i = 0; i < 64; ++i) {
+      const std::uint32_t t1 =
+          hh + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + k[i] + w[i];
+      const std::uint32_t t2 =
+          (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
+      // clang-format off
+      hh = g; g = f; f = e; e = d + t1; d = c; c = b; b = a; a = t1 + t2;
+      // clang-format on
+    }
+    const std::uint32_t sums[8] = {a, b, c, d, e, f, g, hh};
+    for (int i = 0; i < 8; ++i) h[i] += sums[i];
+  }
+  static constexpr char digits[] = "0123456789abcdef";
+  std::string out;
+  for (std::uint32_t v : h)
+    for (int shift = 28; shift >= 0; shift -= 4) out.push_back(digits[(v >> shift) & 0xfU]);
+  return out;
+}
+
+namespace {
+
+using namespace toml_check;
+
+// --------------------------------------------------------------------------- scene sections
+
+std::string body_list(const Scene& s) {
+  std::vector<std::string> names;
+  for (const BodySpec& b : s.bodies) names.push_back(b.name);
+  return names.empty() ? "none defined" : "bodies: " + join(names);
+}
+
+// `body` of a support, load, probe or section: optional when the scene has exactly one body.
+std::string body_ref(const Tbl& t, const Scene& s) {
+  if (!t.has("body")) {
+    if (s.bodies.size() == 1) return s.bodies.front().name;
+    t.missing("body", "string; required when the scene has more than one body; " + body_list(s));
+  }
+  const std::string name = t.str("body");
+  for (const BodySpec& b : s.bodies)
+    if (b.name == name) return name;
+  t.fail("body", "no body named " + in_quotes(name) + " (" + body_list(s) + ")");
+}
+
+// A generated mesh beyond this is a typo in the sizing, not a model for a 2D wall.
+constexpr double kMaxElements = 1e7;
+
+void read_sizing(const Tbl& g, GeometrySpec& geo, double area) {
+  const bool size = g.has("element_size"), count = g.has("element_count");
+  if (size && count) g.fail("element_count", "give either element_size or element_count, not both");
+  if (!size && !count) g.fail_here("one of element_size [m] or element_count is required");
+  if (size) {
+    geo.element_size = g.num("element_size", kLength, positive(1e4));
+    // Triangles of edge h cover about (sqrt(3)/4) h^2 each.
+    const double n = area / (std::sqrt(3.0) / 4.0 * geo.element_size * geo.element_size);
+    if (n > kMaxElements)
+      g.fail("element_size", "gives about " + fmt4(n) + " elements (at most " + fmt(kMaxElements) +
+                                 "; got " + fmt(geo.element_size) + ", unit m)");
+  } else {
+    geo.element_count =
+        static_cast<int>(g.integer_or("element_count", 2, static_cast<long long>(kMaxElements), 0));
+  }
+}
+
+GeometrySpec read_geometry(const Tbl& g, const std::string& base_dir) {
+  static const Names all = {"type",       "origin",       "width",        "height",
+                            "structured", "base_width",   "top_width",    "vertical",
+                            "file",       "element_size", "element_count"};
+  static const Names kinds = {"rectangle", "trapezoid", "msh"};
+  GeometrySpec geo;
+  const std::size_t kind = g.choice("type", kinds);
+  const std::string variant = "type \"" + std::string(kinds[kind]) + "\"";
+  const Range coord = closed(-1e4, 1e4);
+  if (kind == 0) {
+    g.only({"type", "origin", "width", "height", "structured", "element_size", "element_count"},
+           variant, all);
+    geo.type = GeometryType::rectangle;
+    geo.origin = g.vec2_or("origin", kLength, coord, Eigen::Vector2d::Zero());
+    geo.width = g.num("width", kLength, positive(1e4));
+    geo.height = g.num("height", kLength, positive(1e4));
+    geo.structured = g.flag_or("structured", false);
+    read_sizing(g, geo, geo.width * geo.height);
+  } else if (kind == 1) {
+    g.only({"type", "origin", "height", "base_width", "top_width", "vertical", "element_size",
+            "element_count"},
+           variant, all);
+    geo.type = GeometryType::trapezoid;
+    geo.origin = g.vec2_or("origin", kLength, coord, Eigen::Vector2d::Zero());
+    geo.height = g.num("height", kLength, positive(1e4));
+    geo.base_width = g.num("base_width", kLength, positive(1e4));
+    geo.top_width = g.num("top_width", kLength, positive(1e4));
+    if (geo.top_width > geo.base_width)
+      g.fail("top_width", "must be <= base_width = " + fmt(geo.base_width) + " (got " +
+                              fmt(geo.top_width) + ", unit m)");
+    geo.vertical =
+        static_cast<VerticalFace>(g.choice_or("vertical", {"back", "impact", "none"}, 0));
+    read_sizing(g, geo, 0.5 * (geo.base_width + geo.top_width) * geo.height);
+  } else {
+    g.only({"type", "origin", "file"}, variant, all);
+    geo.type = GeometryType::msh_file;
+    geo.origin = g.vec2_or("origin", kLength, coord, Eigen::Vector2d::Zero());
+    namespace fs = std::filesystem;
+    fs::path p(g.str("file"));
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    std::error_code ec;
+    if (fs::path abs = fs::absolute(p, ec); !ec) p = abs;
+    p = p.lexically_normal();
+    if (!fs::is_regular_file(p, ec))
+      g.fail("file",
+             (fs::exists(p, ec) ? "not a regular file: " : "mesh file not found: ") + p.string());
+    geo.file = p.string();
+  }
+  return geo;
+}
+
+void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Scene& s) {
+  UniqueNames material_names, body_names;
+  root.each("materials", [&](const Tbl& m) {
+    m.only({"name", "E", "nu", "rho"});
+    MaterialSpec spec;
+    spec.name = m.str("name");
+    material_names.add(m, spec.name);
+    spec.youngs_modulus = m.num("E", kPressure, positive(1e13));
+    spec.poisson_ratio = m.num("nu", kRatio, half_open(0.0, 0.5));
+    spec.density = m.num("rho", kDensity, positive(1e5));
+    s.materials.push_back(spec);
+  });
+  root.each("bodies", [&](const Tbl& b) {
+    b.only({"name", "material", "thickness", "plane", "order", "mass", "geometry"});
+    BodySpec spec;
+    spec.name = b.str("name");
+    body_names.add(b, spec.name);
+    spec.material = b.str("material");
+    if (std::none_of(s.materials.begin(), s.materials.end(),
+                     [&](const MaterialSpec& m) { return m.name == spec.material; })) {
+      std::vector<std::string> names;
+      for (const MaterialSpec& m : s.materials) names.push_back(m.name);
+      b.fail("material",
+             "no material named " + in_quotes(spec.material) + " (" +
+                 (names.empty() ? "no [[materials]] defined" : "materials: " + join(names)) + ")");
+    }
+    spec.thickness = b.num_or("thickness", kLength, positive(1e4), 1.0);
+    spec.plane = static_cast<PlaneModel>(b.choice_or("plane", {"stress", "strain"}, 0));
+    if (const toml::node* n = b.get("order"); n != nullptr) {
+      const auto* i = n->as_integer();
+      if (i == nullptr || (i->get() != 1 && i->get() != 2))
+        b.fail("order", "must be 1 (linear T3) or 2 (quadratic T6) (got " + describe(*n) + ")");
+      spec.order = static_cast<int>(i->get());
+    }
+    spec.mass = static_cast<MassModel>(b.choice_or("mass", {"consistent", "lumped"}, 0));
+    const std::optional<Tbl> g = b.table("geometry");
+    if (!g) b.missing("geometry", "a [bodies.geometry] table with a type");
+    spec.geometry = read_geometry(*g, base_dir);
+    s.bodies.push_back(spec);
+  });
+  if (s.bodies.empty()) root.fail_in("bodies", "at least one [[bodies]] entry is required");
+}
+
+void read_supports(const Tbl& root, Scene& s) {
+  root.each("supports", [&](const Tbl& t) {
+    t.only({"body", "set", "fix"});
+    SupportSpec sp;
+    sp.body = body_ref(t, s);
+    sp.set = t.str("set");
+    const toml::array* fix = t.array("fix");
+    if (fix == nullptr) t.missing("fix", "[\"x\"], [\"y\"] or [\"x\", \"y\"]");
+    if (fix->empty()) t.fail("fix", "must name at least one direction (allowed: \"x\", \"y\")");
+    for (std::size_t i = 0; i < fix->size(); ++i) {
+      const std::string p = t.sub("fix") + "[" + std::to_string(i) + "]";
+      bool& flag = to_choice(t.checker(), *fix->get(i), p, {"x", "y"}) == 0 ? sp.fix_x : sp.fix_y;
+      if (flag) t.checker().fail(fix->get(i), p, "direction repeated");
+      flag = true;
+    }
+    s.supports.push_back(sp);
+  });
+}
+
+TimeFunctionSpec read_time(const Tbl& load) {
+  TimeFunctionSpec tf;
+  const std::optional<Tbl> t = load.table("time");
+  if (!t) return tf;
+  static const Names types = {"constant", "step", "ramp", "pulse", "table"};
+  static const Names all = {"type", "t0", "duration", "times", "factors"};
+  const std::size_t kind = t->choice("type", types);
+  tf.type = static_cast<TimeFunctionType>(kind);
+  const std::string variant = "type \"" + std::string(types[kind]) + "\"";
+  switch (tf.type) {
+    case TimeFunctionType::constant:
+      t->only({"type"}, variant, all);
+      break;
+    case TimeFunctionType::step:
+      t->only({"type", "t0"}, variant, all);
+      break;
+    case TimeFunctionType::ramp:
+    case TimeFunctionType::pulse:
+      t->only({"type", "t0", "duration"}, variant, all);
+      break;
+    case TimeFunctionType::table:
+      t->only({"type", "times", "factors"}, variant, all);
+      break;
+  }
+  tf.t0 = t->num_or("t0", kTime, closed(0.0, 1e5), 0.0);
+  if (tf.type == TimeFunctionType::ramp || tf.type == TimeFunctionType::pulse)
+    tf.duration = t->num("duration", kTime, positive(1e5));
+  if (tf.type == TimeFunctionType::table) {
+    tf.times = t->num_array("times", kTime, closed(-1e5, 1e5));
+    tf.factors = t->num_array("factors", kRatio, closed(-1e12, 1e12));
+    if (tf.times.size() < 2)
+      t->fail("times", "needs at least 2 points (got " + std::to_string(tf.times.size()) + ")");
+    if (tf.factors.size() != tf.times.size())
+      t->fail("factors", "must have as many entries as times (" + std::to_string(tf.times.size()) +
+                             ", got " + std::to_string(tf.factors.size()) + ")");
+    for (std::size_t i = 1; i < tf.times.size(); ++i)
+      if (!(tf.times[i] > tf.times[i - 1]))
+        t->checker().fail(t->array("times")->get(i),
+                          t->sub("times") + "[" + std::to_string(i) + "]",
+                          "times must be strictly increasing (got " + fmt(tf.times[i]) + " after " +
+                              fmt(tf.times[i - 1]) + ", unit s)");
+  }
+  return tf;
+}
+
+// Exactly one of `set` and `at` locates a point load or a probe.
+void read_point_location(const Tbl& t, std::string& set, std::optional<Eigen::Vector2d>& at) {
+  const bool has_set = t.has("set"), has_at = t.has("at");
+  if (has_set && has_at) t.fail("at", "give either set or at, not both");
+  if (!has_set && !has_at)
+    t.fail_here("one of set (a node set name) or at = [x, y] [m] is required");
+  if (has_set)
+    set = t.str("set");
+  else
+    at = t.vec2("at", kLength, closed(-1e4, 1e4));
+}
+
+void read_loads(const Tbl& root, Scene& s) {
+  static const Names types = {"point", "edge_pressure", "gravity"};
+  static const Names all = {"type", "body", "time",     "force",
+                            "set",  "at",   "pressure", "acceleration"};
+  root.each("loads", [&](const Tbl& t) {
+    LoadSpec ld;
+    const std::size_t kind = t.choice("type", types);
+    ld.type = static_cast<LoadType>(kind);
+    const std::string variant = "type \"" + std::string(types[kind]) + "\"";
+    if (ld.type == LoadType::point)
+      t.only({"type", "body", "time", "force", "set", "at"}, variant, all);
+    if (ld.type == LoadType::edge_pressure)
+      t.only({"type", "body", "time", "set", "pressure"}, variant, all);
+    if (ld.type == LoadType::gravity)
+      t.only({"type", "body", "time", "acceleration"}, variant, all);
+    ld.body = body_ref(t, s);
+    if (ld.type == LoadType::point) {
+      ld.force = t.vec2("force", kForce, closed(-1e12, 1e12));
+      read_point_location(t, ld.set, ld.at);
+    } else if (ld.type == LoadType::edge_pressure) {
+      ld.set = t.str("set");
+      ld.pressure = t.num("pressure", kPressure, closed(-1e12, 1e12));
+      if (ld.pressure == 0.0) t.fail("pressure", "must be nonzero (got 0, unit Pa)");
+    } else {
+      ld.acceleration =
+          t.vec2_or("acceleration", kAcceleration, closed(-1e5, 1e5), Eigen::Vector2d(0.0, -9.81));
+    }
+    ld.time = read_time(t);
+    s.loads.push_back(ld);
+  });
+}
+
+void read_damping(const Tbl& root, DampingSpec& d) {
+  const std::optional<Tbl> t = root.table("damping");
+  if (!t) return;
+  t->only({"type", "a0", "a1", "targets"});
+  t->choice_or("type", {"rayleigh"}, 0);
+  d.enabled = true;
+  const bool coeffs = t->has("a0") || t->has("a1");
+  if (coeffs && t->has("targets"))
+    t->fail("targets", "give either a0 and a1, or targets, not both");
+  if (coeffs) {
+    d.a0 = t->num_or("a0", kRate, closed(0.0, 1e6), 0.0);
+    d.a1 = t->num_or("a1", kTime, closed(0.0, 1e3), 0.0);
+    return;
+  }
+  const toml::array* tg = t->array("targets");
+  if (tg == nullptr)
+    t->fail_here("give a0 [1/s] and a1 [s], or targets = [[f1, zeta1], [f2, zeta2]]");
+  const Checker& c = t->checker();
+  if (tg->size() != 2)
+    t->fail("targets", "must hold 2 pairs [[f1_Hz, zeta1], [f2_Hz, zeta2]] (got " +
+                           describe(*t->get("targets")) + ")");
+  double f[2], z[2];
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::string p = t->sub("targets") + "[" + std::to_string(i) + "]";
+    const toml::array* pair = tg->get(i)->as_array();
+    if (pair == nullptr || pair->size() != 2)
+      c.fail(tg->get(i), p, "must be a pair [f_Hz, zeta] (got " + describe(*tg->get(i)) + ")");
+    f[i] = to_number(c, *pair->get(0), p + "[0]", kFrequency, positive(1e9));
+    z[i] = to_number(c, *pair->get(1), p + "[1]", kRatio, half_open(0.0, 1.0));
+  }
+  if (f[0] == f[1])
+    c.fail(tg->get(1)->as_array()->get(0), t->sub("targets") + "[1][0]",
+           "the two target frequencies must differ (both " + fmt(f[0]) + " Hz)");
+  // zeta(w) = a0 / (2 w) + a1 w / 2 at both targets: a 2x2 linear system in (a0, a1).
+  const double w1 = 2.0 * std::numbers::pi * f[0], w2 = 2.0 * std::numbers::pi * f[1];
+  const double den = w2 * w2 - w1 * w1;
+  double a0 = 2.0 * w1 * w2 * (z[0] * w2 - z[1] * w1) / den;
+  double a1 = 2.0 * (z[1] * w2 - z[0] * w1) / den;
+  // Round-off may leave a hair below zero when a target sits on the boundary; clamp that only.
+  const double tol = 1e-12 * std::max(z[0], z[1]);
+  if (a0 < 0.0 && a0 > -tol * std::max(w1, w2)) a0 = 0.0;
+  if (a1 < 0.0 && a1 > -tol / std::min(w1, w2)) a1 = 0.0;
+  if (a0 < 0.0 || a1 < 0.0)
+    t->fail("targets", "give negative Rayleigh coefficients (a0 = " + fmt4(a0) + " 1/s, a1 = " +
+                           fmt4(a1) + " s): zeta2/zeta1 must lie between f1/f2 and f2/f1");
+  d.a0 = a0;
+  d.a1 = a1;
+  d.from_targets = true;
+  d.f1 = f[0];
+  d.zeta1 = z[0];
+  d.f2 = f[1];
+  d.zeta2 = z[1];
+}
+
+void read_analysis(const Tbl& root, Scene& s) {
+  const std::optional<Tbl> a = root.table("analysis");
+  if (!a)
+    root.missing("analysis",
+                 "at least one of [analysis.static], [analysis.modal], [analysis.transient]");
+  a->only({"static", "modal", "transient"});
+  if (const std::optional<Tbl> st = a->table("static")) {
+    st->only({});
+    s.static_analysis.enabled = true;
+  }
+  if (const std::optional<Tbl> m = a->table("modal")) {
+    m->only({"modes"});
+    s.modal.enabled = true;
+    s.modal.n_modes = static_cast<int>(m->integer_or("modes", 1, 200, 6));
+  }
+  if (const std::optional<Tbl> tr = a->table("transient")) {
+    tr->only({"duration", "dt", "theta1", "theta2"});
+    TransientAnalysisSpec& t = s.transient;
+    t.enabled = true;
+    t.duration = tr->num("duration", kTime, positive(1e5));
+    t.dt = tr->num("dt", kTime, positive(10.0));
+    if (t.dt > t.duration)
+      tr->fail("dt",
+               "must be <= duration = " + fmt(t.duration) + " (got " + fmt(t.dt) + ", unit s)");
+    // Step counts are ints downstream; beyond this the run would not end anyway.
+    if (t.duration / t.dt > 1e9)
+      tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e+09; got " +
+                         fmt(t.dt) + ", unit s)");
+    t.theta1 = tr->num_or("theta1", kRatio, closed(0.5, 1.0), 0.5);
+    t.theta2 = tr->num_or("theta2", kRatio, closed(0.5, 1.0), 0.5);
+    if (t.theta2 < t.theta1)
+      tr->fail("theta2", "must be >= theta1 = " + fmt(t.theta1) +
+                             " for unconditional stability (got " + fmt(t.theta2) + ")");
+  }
+  if (!s.static_analysis.enabled && !s.modal.enabled && !s.transient.enabled)
+    a->fail_here(
+        "at least one of [analysis.static], [analysis.modal], [analysis.transient] is required");
+}
+
+void read_output(const Tbl& root, Scene& s) {
+  const std::optional<Tbl> t = root.table("output");
+  if (!t) return;
+  t->only({"snapshots", "probe_every", "probes", "sections"});
+  OutputSpec& out = s.output;
+  if (t->has("snapshots")) {
+    if (!s.transient.enabled) t->fail("snapshots", "only allowed with an [analysis.transient]");
+    const std::vector<double> times = t->num_array("snapshots", kTime, closed(0.0, 1e5));
+    for (std::size_t i = 0; i < times.size(); ++i)
+      if (times[i] > s.transient.duration)
+        t->checker().fail(t->array("snapshots")->get(i),
+                          t->sub("snapshots") + "[" + std::to_string(i) + "]",
+                          "must be <= analysis.transient.duration = " + fmt(s.transient.duration) +
+                              " (got " + fmt(times[i]) + ", unit s)");
+    out.snapshots = times;
+    std::sort(out.snapshots.begin(), out.snapshots.end());
+    out.snapshots.erase(std::unique(out.snapshots.begin(), out.snapshots.end()),
+                        out.snapshots.end());
+  }
+  out.probe_every = static_cast<int>(t->integer_or("probe_every", 1, 1000000000, 1));
+  UniqueNames probe_names, section_names;
+  t->each("probes", [&](const Tbl& p) {
+    p.only({"name", "body", "set", "at"});
+    ProbeSpec spec;
+    spec.name = p.str("name");
+    probe_names.add(p, spec.name);
+    spec.body = body_ref(p, s);
+    read_point_location(p, spec.set, spec.at);
+    out.probes.push_back(spec);
+  });
+  t->each("sections", [&](const Tbl& p) {
+    p.only({"name", "body", "set"});
+    SectionSpec spec;
+    spec.name = p.str("name");
+    section_names.add(p, spec.name);
+    spec.body = body_ref(p, s);
+    spec.set = p.str("set");
+    out.sections.push_back(spec);
+  });
+}
+
+void read_scene(const Checker& c, const toml::table& root_table, const std::string& base_dir,
+                Scene& s) {
+  const Tbl root(c, root_table, "");
+  root.only({"title", "materials", "bodies", "supports", "loads", "damping", "analysis", "output"});
+  if (root.has("title")) s.title = root.str("title", false);
+  read_materials_and_bodies(root, base_dir, s);
+  read_supports(root, s);
+  read_loads(root, s);
+  read_analysis(root, s);
+  read_damping(root, s.damping);
+  read_output(root, s);
+}
+
+// ------------------------------------------------------------------------------ --set overrides
+
+// Marks (or unmarks) a node and everything under it as produced by a --set.
+void mark(Checker& c, const toml::node* n, const std::string* spec) {
+  if (spec != nullptr)
+    c.from_set[n] = *spec;
+  else
+    c.from_set.erase(n);
+  if (const auto* t = n->as_table())
+    for (auto&& [k, v] : *t) mark(c, &v, spec);
+  if (const auto* a = n->as_array())
+    for (const toml::node& v : *a) mark(c, &v, spec);
+}
+
+bool all_digits(std::string_view s) {
+  return !s.empty() &&
+         std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+}
+
+[[noreturn]] void override_fail(const std::string& spec, const std::string& msg) {
+  throw InputError("--set " + spec + ": " + msg);
+}
+
+struct Step {
+  std::string key;
+  bool bracket = false;  // written [N]
+};
+
+void apply_override(toml::table& root, const std::string& spec, Checker& c) {
+  const std::size_t eq = spec.find('=');
+  if (eq == std::string::npos) override_fail(spec, "expected key.path=value");
+  auto trim = [](std::string s) {
+    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  const std::string path = trim(spec.substr(0, eq)), raw = trim(spec.substr(eq + 1));
+
+  std::vector<Step> steps;
+  for (std::size_t i = 0; i <= path.size();) {
+    std::size_t j = i;
+    while (j < path.size() && is_bare_key_char(path[j])) ++j;
+    if (j == i)
+      override_fail(
+          spec, "bad key path " + in_quotes(path) + " (expected keys such as bodies[0].thickness)");
+    steps.push_back({path.substr(i, j - i), false});
+    while (j < path.size() && path[j] == '[') {
+      const std::size_t close = path.find(']', j);
+      if (close == std::string::npos ||
+          !all_digits(std::string_view(path).substr(j + 1, close - j - 1)))
+        override_fail(spec,
+                      "bad array index in " + in_quotes(path) + " (expected [N] with N >= 0)");
+      steps.push_back({path.substr(j + 1, close - j - 1), true});
+      j = close + 1;
+    }
+    if (j == path.size()) break;
+    if (path[j] != '.')
+      override_fail(spec, "bad key path " + in_quotes(path) + " (unexpected " +
+                              in_quotes(path.substr(j, 1)) + ")");
+    i = j + 1;
+  }
+
+  // The value in TOML syntax; anything that is not one (a bare word, "5 cm") is a string.
+  toml::table parsed;
+  toml::node* value = nullptr;
+  try {
+    parsed = toml::parse(std::string_view("v = " + raw), std::string_view("--set"));
+    if (parsed.size() == 1) value = parsed.get("v");
+  } catch (const toml::parse_error&) {
+  }
+  if (value == nullptr) {
+    parsed = toml::table{};
+    parsed.insert_or_assign("v", raw);
+    value = parsed.get("v");
+  }
+
+  toml::node* cur = &root;
+  std::string walked;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const Step& st = steps[k];
+    const bool last = k + 1 == steps.size();
+    toml::node* next = nullptr;
+    if (toml::table* t = cur->as_table()) {
+      if (st.bracket) override_fail(spec, in_quotes(walked) + " is a table, not an array");
+      if (last) {
+        if (toml::node* old = t->get(st.key)) mark(c, old, nullptr);
+        t->insert_or_assign(st.key, std::move(*value));
+      } else if (t->get(st.key) == nullptr) {
+        if (steps[k + 1].bracket || all_digits(steps[k + 1].key))
+          override_fail(spec, in_quotes(walked.empty() ? st.key : walked + "." + st.key) +
+                                  " does not exist, so it has no entries to index");
+        t->insert_or_assign(st.key, toml::table{});
+        c.from_set[t->get(st.key)] = spec;
+      }
+      next = t->get(st.key);
+      walked = walked.empty() ? st.key : walked + "." + st.key;
+    } else if (toml::array* a = cur->as_array()) {
+      if (!st.bracket && !all_digits(st.key))
+        override_fail(spec,
+                      in_quotes(walked) + " is an array; address its entries as " + walked + "[N]");
+      std::size_t idx = 0;
+      const auto r = std::from_chars(st.key.data(), st.key.data() + st.key.size(), idx);
+      if (r.ec != std::errc() || idx >= a->size())
+        override_fail(spec, "index " + st.key + " out of range (" + walked + " has " +
+                                std::to_string(a->size()) +
+                                (a->size() == 1 ? " entry)" : " entries)"));
+      if (last) {
+        mark(c, a->get(idx), nullptr);
+        a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(idx), std::move(*value));
+      }
+      next = a->get(idx);
+      walked += "[" + st.key + "]";
+    } else {
+      override_fail(spec, in_quotes(walked) + " is a " + describe(*cur) + ", not a table");
+    }
+    cur = next;
+  }
+  mark(c, cur, &spec);
+}
+
+// toml++'s description, kept on one line, plus a hint for the commonest slip: a unit written
+// after a bare number (E = 30 GPa), which TOML cannot parse.
+std::string syntax_message(const toml::parse_error& e, const std::string& text) {
+  std::string msg;
+  for (char ch : e.description()) msg += static_cast<unsigned char>(ch) < 0x20 ? ' ' : ch;
+  std::istringstream lines(text);
+  std::string line;
+  for (std::uint32_t n = 0; n < e.source().begin.line && std::getline(lines, line);) ++n;
+  const std::size_t eq = line.find('=');
+  if (eq == std::string::npos) return msg;
+  std::size_t i = line.find_first_not_of(" \t", eq + 1);
+  const std::size_t num = i;
+  while (i < line.size() &&
+         std::string_view("0123456789.eE+-_").find(line[i]) != std::string_view::npos)
+    ++i;
+  if (num == std::string::npos || i == num) return msg;
+  i = line.find_first_not_of(" \t", i);
+  if (i != std::string::npos && std::isalpha(static_cast<unsigned char>(line[i])))
+    msg += " (a value with a unit must be quoted, e.g. \"30 GPa\")";
+  return msg;
+}
+
+}  // namespace
+
+// --------------------------------------------------------------------------------- entry points
+
+Scene load_scene_text(const std::string& text, const std::string& name,
+                      const std::vector<std::string>& overrides, const std::string& base_dir) {
+  Checker c(name);
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(text), std::string_view(name));
+  } catch (const toml::parse_error& e) {
+    throw InputError(c.where(nullptr, &e.source()) + syntax_message(e, text));
+  }
+  for (const std::string& o : overrides) apply_override(root, o, c);
+
+  Scene s;
+  s.source_path = name;
+  s.source_text = text;
+  s.overrides = overrides;
+  std::string hashed = text;
+  for (const std::string& o : overrides) hashed += "\n--set " + o;
+  s.sha256 = sha256_hex(hashed);
+  read_scene(c, root, base_dir, s);
+  return s;
+}
+
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path + ": scene file not found");
+  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the scene file for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": error while reading the scene file");
+  const fs::path dir = fs::path(path).parent_path();
+  return load_scene_text(text.str(), path, overrides, dir.empty() ? "." : dir.string());
+}
+
+}  // namespace iw

@@ -23,4 +23,7 @@ Scene load_scene_text(const std::string& text, const std::string& name,
                       const std::vector<std::string>& overrides = {},
                       const std::string& base_dir = ".");
 
+/// SHA-256 of `data` as 64 lowercase hex digits (used for Scene::sha256).
+std::string sha256_hex(const std::string& data);
+
 }  // namespace iw

@@ -118,11 +118,14 @@ struct ProbeSpec {
   std::string name;
   std::string set;                     ///< a node set holding one node, or
   std::optional<Eigen::Vector2d> at;   ///< a point inside the body [m]
+  // added last so that positional initializers elsewhere keep working
+  std::string body;                    ///< the body it reads (default: the only body)
 };
 
 struct SectionSpec {
   std::string name;   ///< output name
   std::string set;    ///< supported edge set: N, V, M from the reactions on it
+  std::string body;   ///< the body whose set it is (default: the only body)
 };
 
 struct OutputSpec {

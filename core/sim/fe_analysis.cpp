@@ -1,1 +1,351 @@
-// placeholder
+// The analysis driver for an FE body: assembles what the scene asks for and steps it.
+#include "core/sim/fe_analysis.h"
+
+#include "core/error.h"
+#include "core/fem/elements.h"
+#include "core/io/results_writer.h"
+#include "core/time/ss22.h"
+
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace iw {
+namespace {
+
+const BodySpec& single_body(const Scene& scene) {
+  if (scene.bodies.size() != 1)
+    throw InputError(scene.source_path + ": bodies: this version analyses exactly one FE body, "
+                     "the scene has " + std::to_string(scene.bodies.size()));
+  return scene.bodies.front();
+}
+
+Elastic2D make_material(const Scene& scene, const BodySpec& body) {
+  const MaterialSpec& m = scene.material(body.material);
+  Elastic2D mat;
+  mat.youngs_modulus = m.youngs_modulus;
+  mat.poisson_ratio = m.poisson_ratio;
+  mat.density = m.density;
+  mat.thickness = body.thickness;
+  mat.plane = body.plane;
+  return mat;
+}
+
+std::string where(const Scene& scene, const std::string& what) {
+  return scene.source_path + ": " + what + ": ";
+}
+
+}  // namespace
+
+FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
+  const BodySpec& body = single_body(scene);
+  model_ = std::make_unique<FeModel>(std::move(mesh), make_material(scene, body), body.mass);
+  effects_.push_back(body.order == 1 ? "fe_elastic_t3" : "fe_elastic_t6");
+  if (scene.transient.enabled || scene.modal.enabled)
+    effects_.push_back(body.mass == MassModel::lumped ? "fe_inertia_lumped"
+                                                      : "fe_inertia_consistent");
+
+  for (std::size_t i = 0; i < scene.supports.size(); ++i) {
+    const SupportSpec& s = scene.supports[i];
+    try {
+      model_->fix_nodes(model_->node_set(s.set), s.fix_x, s.fix_y);
+    } catch (const InputError& e) {
+      throw InputError(where(scene, "supports[" + std::to_string(i) + "].set") + e.what());
+    }
+  }
+  if (!scene.supports.empty()) effects_.push_back("supports");
+
+  bool has_point = false, has_pressure = false, has_gravity = false;
+  for (std::size_t i = 0; i < scene.loads.size(); ++i) {
+    const LoadSpec& l = scene.loads[i];
+    const std::string key = "loads[" + std::to_string(i) + "]";
+    try {
+      Eigen::VectorXd f;
+      switch (l.type) {
+        case LoadType::point:
+          if (l.at) {
+            f = model_->point_load_at(*l.at, l.force);
+          } else {
+            const auto& nodes = model_->node_set(l.set);
+            if (nodes.size() != 1)
+              throw InputError("set '" + l.set + "' has " + std::to_string(nodes.size()) +
+                               " nodes; a point load needs a set of one node, or 'at'");
+            f = model_->point_load_at_node(nodes.front(), l.force);
+          }
+          has_point = true;
+          break;
+        case LoadType::edge_pressure:
+          f = model_->edge_pressure(l.set, l.pressure);
+          has_pressure = true;
+          break;
+        case LoadType::gravity:
+          f = model_->gravity(l.acceleration);
+          has_gravity = true;
+          break;
+      }
+      loads_.push_back({std::move(f), TimeFunction(l.time)});
+    } catch (const InputError& e) {
+      throw InputError(where(scene, key) + e.what());
+    }
+  }
+  if (has_point) effects_.push_back("point_load");
+  if (has_pressure) effects_.push_back("edge_pressure");
+  if (has_gravity) effects_.push_back("gravity");
+
+  if (scene.damping.enabled && scene.transient.enabled &&
+      (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0)) {
+    damping_full_ = scene.damping.a0 * model_->mass() + scene.damping.a1 * model_->stiffness();
+    effects_.push_back("rayleigh_damping");
+  }
+
+  for (std::size_t i = 0; i < scene.output.probes.size(); ++i) {
+    const ProbeSpec& p = scene.output.probes[i];
+    const std::string key = "output.probes[" + std::to_string(i) + "]";
+    try {
+      Probe probe{p, {}, {}};
+      if (p.at) {
+        probe.stress = StressProbe::at_point(*model_, *p.at);
+        std::array<double, 2> r{};
+        const int e = model_->locate(*p.at, &r);
+        Eigen::VectorXd n;
+        Eigen::MatrixXd dn;
+        shape_functions(model_->mesh().order, r[0], r[1], n, dn);
+        probe.weights.resize(n.size(), 2);
+        for (Eigen::Index k = 0; k < n.size(); ++k) {
+          probe.weights(k, 0) = model_->mesh().elements(e, k);
+          probe.weights(k, 1) = n(k);
+        }
+      } else {
+        const auto& nodes = model_->node_set(p.set);
+        if (nodes.size() != 1)
+          throw InputError("set '" + p.set + "' has " + std::to_string(nodes.size()) +
+                           " nodes; a probe needs a set of one node, or 'at'");
+        probe.stress = StressProbe::at_node(*model_, nodes.front());
+        probe.weights.resize(1, 2);
+        probe.weights << nodes.front(), 1.0;
+      }
+      probes_.push_back(std::move(probe));
+    } catch (const InputError& e) {
+      throw InputError(where(scene, key) + e.what());
+    }
+  }
+  for (std::size_t i = 0; i < scene.output.sections.size(); ++i) {
+    const SectionSpec& s = scene.output.sections[i];
+    try {
+      sections_.emplace_back(s, model_->node_set(s.set));
+    } catch (const InputError& e) {
+      throw InputError(where(scene, "output.sections[" + std::to_string(i) + "].set") + e.what());
+    }
+  }
+}
+
+FeAnalysis::~FeAnalysis() = default;
+
+Eigen::VectorXd FeAnalysis::load_at(double t) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
+  for (const auto& l : loads_) f += l.time.value(t) * l.force;
+  return f;
+}
+
+Eigen::VectorXd FeAnalysis::load_average(double a, double b) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
+  for (const auto& l : loads_) f += l.time.average(a, b) * l.force;
+  return f;
+}
+
+void FeAnalysis::record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& reactions,
+                        FeRunResult& result, ResultsWriter* writer) const {
+  const Elastic2D& mat = model_->material();
+  for (std::size_t i = 0; i < probes_.size(); ++i) {
+    const Probe& p = probes_[i];
+    ProbeHistory& h = result.probes[i];
+    const Eigen::Vector3d s = p.stress.evaluate(*model_, u);
+    const double vm = mat.von_mises(s(0), s(1), s(2));
+    double ux = 0.0, uy = 0.0;
+    for (Eigen::Index k = 0; k < p.weights.rows(); ++k) {
+      const int node = static_cast<int>(p.weights(k, 0));
+      ux += p.weights(k, 1) * u(2 * node);
+      uy += p.weights(k, 1) * u(2 * node + 1);
+    }
+    h.t.push_back(t);
+    h.sigma_xx.push_back(s(0));
+    h.sigma_yy.push_back(s(1));
+    h.sigma_xy.push_back(s(2));
+    h.von_mises.push_back(vm);
+    h.ux.push_back(ux);
+    h.uy.push_back(uy);
+    if (vm > h.max_von_mises || h.t.size() == 1) {
+      h.max_von_mises = vm;
+      h.time_of_max = t;
+    }
+    if (writer) writer->append_probe(h.name, t, s(0), s(1), s(2), vm);
+  }
+  for (std::size_t i = 0; i < sections_.size(); ++i) {
+    const SectionResultants r = section_resultants(model_->mesh(), sections_[i].second, reactions);
+    SectionHistory& h = result.sections[i];
+    h.t.push_back(t);
+    h.normal.push_back(r.normal);
+    h.shear.push_back(r.shear);
+    h.moment.push_back(r.moment);
+    if (writer) writer->append_section(h.name, t, r.normal, r.shear, r.moment);
+  }
+}
+
+FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  FeRunResult result;
+  result.effects = effects_;
+  for (const auto& p : probes_) {
+    ProbeHistory h;
+    h.name = p.spec.name;
+    h.position = p.stress.position;
+    h.node = p.stress.node;
+    result.probes.push_back(h);
+    if (writer) writer->add_probe(h.name, h.position(0), h.position(1), h.node);
+  }
+  for (const auto& s : sections_) {
+    SectionHistory h;
+    h.name = s.first.name;
+    result.sections.push_back(h);
+    if (writer) writer->add_section(h.name);
+  }
+  const FeMesh& mesh = model_->mesh();
+  auto as_nodes = [&](const Eigen::VectorXd& full) {
+    Eigen::MatrixX2d m(mesh.n_nodes(), 2);
+    for (int i = 0; i < mesh.n_nodes(); ++i) m.row(i) << full(2 * i), full(2 * i + 1);
+    return m;
+  };
+  auto snapshot = [&](double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    if (!writer) return;
+    const StressField s = recover_stress(*model_, u);
+    writer->write_snapshot(t, as_nodes(u), as_nodes(v), s.element, s.nodal, s.von_mises_nodal);
+  };
+
+  if (scene_.static_analysis.enabled) {
+    // Static: every load at full magnitude (factor 1), time functions not applied.
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
+    for (const auto& l : loads_) f += l.force;
+    const Eigen::VectorXd u = model_->solve_static(f);
+    record(0.0, u, model_->reactions(u, f), result, writer);
+    if (!scene_.transient.enabled) snapshot(0.0, u, Eigen::VectorXd::Zero(model_->n_dofs()));
+  }
+
+  if (scene_.modal.enabled) {
+    const SparseMatrix k_ff = model_->restrict_to_free(model_->stiffness());
+    const SparseMatrix m_ff = model_->restrict_to_free(model_->mass());
+    ModalResult modes = lowest_modes(k_ff, m_ff, scene_.modal.n_modes);
+    result.modes_hz = modes.frequency_hz;
+    if (writer) {
+      std::vector<Eigen::MatrixX2d> shapes;
+      for (Eigen::Index k = 0; k < modes.shapes.cols(); ++k)
+        shapes.push_back(as_nodes(model_->expand(modes.shapes.col(k), true)));
+      writer->write_modes(modes.frequency_hz, shapes);
+    }
+    // Shapes over the full DOFs for callers.
+    Eigen::MatrixXd full(model_->n_dofs(), modes.shapes.cols());
+    for (Eigen::Index k = 0; k < modes.shapes.cols(); ++k)
+      full.col(k) = model_->expand(modes.shapes.col(k), true);
+    modes.shapes = std::move(full);
+    result.modal = std::move(modes);
+  }
+
+  if (scene_.transient.enabled) {
+    const TransientAnalysisSpec& tr = scene_.transient;
+    const double dt = tr.dt;
+    const long n_steps = static_cast<long>(std::ceil(tr.duration / dt - 1e-9));
+    result.dt = dt;
+    result.steps = n_steps;
+    result.duration = static_cast<double>(n_steps) * dt;
+    if (result.modal && !result.modal->omega.empty()) {
+      const double steps_per_period = 2.0 * std::numbers::pi / (result.modal->omega.front() * dt);
+      if (steps_per_period < 20.0) {
+        std::ostringstream msg;
+        msg << "transient dt = " << dt << " s gives " << steps_per_period
+            << " steps per period of the first mode; SS22 period error is about (w dt)^2/12 = "
+            << 100.0 * std::pow(result.modal->omega.front() * dt, 2) / 12.0
+            << " %: use dt <= T1/20 for accuracy";
+        result.warnings.push_back(msg.str());
+      }
+    }
+    const SparseMatrix k_ff = model_->restrict_to_free(model_->stiffness());
+    const SparseMatrix m_ff = model_->restrict_to_free(model_->mass());
+    const bool damped = damping_full_.nonZeros() > 0;
+    const SparseMatrix c_ff = damped ? model_->restrict_to_free(damping_full_) : SparseMatrix();
+    Ss22 integrator(m_ff, damped ? &c_ff : nullptr, k_ff, dt, tr.theta1, tr.theta2);
+
+    const int n_free = model_->n_free();
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(n_free), v = Eigen::VectorXd::Zero(n_free);
+    // Acceleration at t = 0 from equilibrium, then a_{n+1} = 2 alpha - a_n (alpha is the mean
+    // acceleration of the step for theta1 = 1/2); used for the inertial part of the reactions.
+    Eigen::SimplicialLDLT<SparseMatrix> mass_solver(m_ff);
+    Eigen::VectorXd a = mass_solver.solve(model_->restrict_to_free(load_at(0.0)));
+    auto reactions = [&](double t, const Eigen::VectorXd& uf, const Eigen::VectorXd& vf,
+                         const Eigen::VectorXd& af) {
+      return model_->reactions(model_->expand(uf, true), load_at(t), model_->expand(vf, true),
+                               model_->expand(af, true), damped ? &damping_full_ : nullptr);
+    };
+
+    std::vector<long> snapshot_steps;
+    for (double ts : scene_.output.snapshots)
+      snapshot_steps.push_back(std::min(n_steps, std::lround(ts / dt)));
+    std::size_t next_snapshot = 0;
+    auto maybe_snapshot = [&](long step, const Eigen::VectorXd& uf, const Eigen::VectorXd& vf) {
+      bool written = false;
+      while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
+        if (!written) snapshot(static_cast<double>(step) * dt, model_->expand(uf, true),
+                               model_->expand(vf, true));
+        written = true;
+        ++next_snapshot;
+      }
+    };
+    const Eigen::VectorXd u_full0 = model_->expand(u, true);
+    record(0.0, u_full0, reactions(0.0, u, v, a), result, writer);
+    maybe_snapshot(0, u, v);
+
+    // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
+    // it closes to round-off (the scheme conserves the discrete energy exactly).
+    double work = 0.0, dissipated = 0.0, max_error = 0.0;
+    Eigen::VectorXd u_old, v_old, f_avg, v_mid;
+    const int report_every = std::max<long>(1, n_steps / 200);
+    for (long n = 0; n < n_steps; ++n) {
+      const double t0 = static_cast<double>(n) * dt, t1 = t0 + dt;
+      f_avg = model_->restrict_to_free(load_average(t0, t1));
+      u_old = u;
+      v_old = v;
+      const Eigen::VectorXd& alpha = integrator.step(u, v, f_avg);
+      a = 2.0 * alpha - a;
+      work += f_avg.dot(u - u_old);
+      if (damped) {
+        v_mid = 0.5 * (v + v_old);
+        dissipated += dt * v_mid.dot(c_ff * v_mid);
+      }
+      const double kinetic = 0.5 * v.dot(m_ff * v);
+      const double strain = 0.5 * u.dot(k_ff * u);
+      const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
+      const double error = std::abs(kinetic + strain + dissipated - work) / scale;
+      if (!std::isfinite(kinetic + strain))
+        throw SolverError("transient: the solution became NaN or infinite at t = " +
+                          std::to_string(t1) + " s; check loads and material values");
+      max_error = std::max(max_error, error);
+      const long step = n + 1;
+      if (step % scene_.output.probe_every == 0 || step == n_steps) {
+        record(t1, model_->expand(u, true), reactions(t1, u, v, a), result, writer);
+        if (writer) writer->append_energy(t1, kinetic, strain, work, dissipated);
+      }
+      maybe_snapshot(step, u, v);
+      if (progress && (step % report_every == 0 || step == n_steps))
+        progress(static_cast<double>(step) / static_cast<double>(n_steps));
+    }
+    result.max_relative_energy_error = max_error;
+  }
+  if (writer) writer->flush();
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace iw

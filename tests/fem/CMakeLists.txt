@@ -1,1 +1,9 @@
-# tests/fem
+# FE core: elements, assembly, patch and convergence tests, SS22, modal analysis.
+add_library(iw_test_meshes STATIC test_meshes.cpp)
+target_link_libraries(iw_test_meshes PUBLIC iw_core)
+iw_warnings(iw_test_meshes)
+
+iw_add_test(test_elements LABEL unit SOURCES test_elements.cpp)
+iw_add_test(test_fe_model LABEL validation SOURCES test_fe_model.cpp LIBS iw_test_meshes)
+iw_add_test(test_ss22 LABEL validation SOURCES test_ss22.cpp)
+iw_add_test(test_modal LABEL unit SOURCES test_modal.cpp LIBS iw_test_meshes)

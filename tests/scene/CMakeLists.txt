@@ -1,1 +1,2 @@
-# tests/scene
+# tests/scene: the scene loader (format, validation messages, overrides, hashing)
+iw_add_test(test_scene_loader LABEL unit SOURCES test_scene_loader.cpp)

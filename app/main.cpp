@@ -1,0 +1,216 @@
+// impactwall: the headless command-line front end. Parses arguments, calls the libraries,
+// turns errors into one line and an exit code (0 ok, 1 program error, 2 bad input, 3 the
+// computation failed in a way the message explains).
+#include "app/pipeline.h"
+#include "app/validation.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+#include "core/io/summary.h"
+#include "meshing/wall_mesher.h"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+namespace {
+
+/// A one-line progress bar on stdout, only when stdout is a terminal and only once the run has
+/// taken more than a second (short runs stay quiet).
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(STDOUT_FILENO)) {}
+  void operator()(double fraction) {
+    if (!enabled_) return;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed < 1.0 && fraction < 1.0) return;
+    const int width = 40, filled = static_cast<int>(fraction * width);
+    const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    std::printf("\r[%s%s] %5.1f %%  %6.1f s elapsed, %6.1f s left", std::string(filled, '#').c_str(),
+                std::string(width - filled, '.').c_str(), 100.0 * fraction, elapsed, eta);
+    std::fflush(stdout);
+    shown_ = true;
+    if (fraction >= 1.0) finish();
+  }
+  void finish() {
+    if (shown_) std::printf("\n");
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+std::string default_samples_dir() {
+  // Next to the executable's build tree first (build/bin/../../samples), then the source tree.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (auto p : {exe.parent_path() / "../../samples", exe.parent_path() / "../share/impactwall/samples"})
+      if (std::filesystem::exists(p / "beam_modes.toml")) return std::filesystem::weakly_canonical(p).string();
+  }
+  return IW_SOURCE_SAMPLES;
+}
+
+int run_command(const std::string& scene_path, const std::vector<std::string>& overrides,
+                const std::string& out_dir, bool quiet) {
+  const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+  ProgressBar bar(!quiet);
+  iw::RunOptions options;
+  options.out_dir = out_dir;
+  options.progress = [&bar](double f) { bar(f); };
+  const iw::RunOutcome out = iw::run_scene(scene, options);
+  bar.finish();
+  if (!quiet) {
+    const auto& r = out.result;
+    std::printf("scene     %s (%s)\n", scene.source_path.c_str(), scene.title.c_str());
+    std::printf("mesh      %d nodes, %d %s elements\n", out.mesh.n_nodes(), out.mesh.n_elements(),
+                out.mesh.order == 1 ? "T3" : "T6");
+    std::printf("effects  ");
+    for (const auto& e : r.effects) std::printf(" %s", e.c_str());
+    std::printf("\n");
+    if (!r.modes_hz.empty()) {
+      std::printf("modes    ");
+      for (double f : r.modes_hz) std::printf(" %.3f", f);
+      std::printf(" Hz\n");
+    }
+    if (r.steps > 0)
+      std::printf("transient %ld steps of %.3g s (%.4g s simulated), energy balance error %.2e\n",
+                  r.steps, r.dt, r.duration, r.max_relative_energy_error);
+    for (const auto& p : r.probes)
+      std::printf("probe     %-16s max von Mises %.4g MPa at t = %.4g s\n", p.name.c_str(),
+                  p.max_von_mises / 1e6, p.time_of_max);
+    for (const auto& w : r.warnings) std::printf("warning   %s\n", w.c_str());
+    std::printf("results   %s, %s, %s (%.2f s)\n", out.results_path.c_str(),
+                (std::filesystem::path(out_dir) / "results.xdmf").c_str(), out.summary_path.c_str(),
+                r.wall_time_s);
+  }
+  return 0;
+}
+
+int modes_command(const std::string& scene_path, std::vector<std::string> overrides, int count) {
+  iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+  scene.static_analysis.enabled = false;
+  scene.transient.enabled = false;
+  scene.output = {};
+  scene.modal.enabled = true;
+  if (count > 0) scene.modal.n_modes = count;
+  iw::FeAnalysis analysis(scene, iw::mesh_scene_body(scene));
+  const iw::FeRunResult r = analysis.run(nullptr);
+  std::printf("%-6s %14s %14s\n", "mode", "frequency_Hz", "period_s");
+  for (std::size_t k = 0; k < r.modes_hz.size(); ++k)
+    std::printf("%-6zu %14.5f %14.6g\n", k + 1, r.modes_hz[k], 1.0 / r.modes_hz[k]);
+  std::printf("(%d free DOFs, %.2f s)\n", analysis.model().n_free(), r.wall_time_s);
+  return 0;
+}
+
+int mesh_command(const std::string& scene_path, const std::vector<std::string>& overrides,
+                 const std::string& out) {
+  const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+  const iw::FeMesh mesh = iw::mesh_scene_body(scene);
+  iw::write_msh(mesh, out);
+  std::printf("%s: %d nodes, %d %s elements, area %.6g m^2; sets:", out.c_str(), mesh.n_nodes(),
+              mesh.n_elements(), mesh.order == 1 ? "T3" : "T6", iw::mesh_area(mesh));
+  for (const auto& [name, set] : mesh.node_sets) std::printf(" %s", name.c_str());
+  std::printf("\n");
+  return 0;
+}
+
+int validate_command(bool quick, bool json, const std::string& samples) {
+  iw::ValidationOptions options;
+  options.quick = quick;
+  options.samples_dir = samples.empty() ? default_samples_dir() : samples;
+  if (!json) options.log = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  const iw::ValidationReport report = iw::run_validation(options);
+  std::printf("%s", json ? (report.json() + "\n").c_str() : report.table().c_str());
+  return report.all_pass() ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "impactwall: coupled FEM-DEM design tool for rockfall impact walls.\n"
+      "Scenes are TOML files (docs/scene-format.md); results go to DIR/results.h5 with\n"
+      "DIR/results.xdmf for ParaView and DIR/summary.json.",
+      "impactwall"};
+  app.set_version_flag("--version", iw::program_version());
+  app.require_subcommand(1);
+  app.footer(
+      "Examples:\n"
+      "  impactwall run samples/beam_modes.toml -o out/beam\n"
+      "  impactwall run samples/beam_modes.toml -o out/t3 --set bodies[0].order=1\n"
+      "  impactwall modes samples/beam_modes.toml --count 6\n"
+      "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
+      "  impactwall validate --quick\n"
+      "Exit codes: 0 ok, 1 program error or failed validation, 2 bad input (the message names\n"
+      "file:line:col and the key), 3 the computation failed (the message says why).");
+
+  std::string scene_path, out_dir, out_file, samples;
+  std::vector<std::string> overrides;
+  bool quiet = false, quick = false, json = false;
+  int count = 0;
+  const char* set_help =
+      "override a scene key before validation, e.g. --set bodies[0].geometry.element_size=0.1 "
+      "(value in TOML syntax; repeatable)";
+
+  auto* run = app.add_subcommand("run", "run the analyses of a scene and write the results");
+  run->add_option("scene", scene_path, "scene file (.toml)")->required();
+  run->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
+  run->add_option("--set", overrides, set_help);
+  run->add_flag("-q,--quiet", quiet, "print nothing but errors");
+
+  auto* modes = app.add_subcommand("modes", "print the natural frequencies of the scene's body");
+  modes->add_option("scene", scene_path, "scene file (.toml)")->required();
+  modes->add_option("-n,--count", count, "number of modes (default: analysis.modal.modes or 6)")
+      ->check(CLI::Range(1, 200));
+  modes->add_option("--set", overrides, set_help);
+
+  auto* mesh = app.add_subcommand("mesh", "mesh the scene's body and write it as Gmsh .msh v4.1");
+  mesh->add_option("scene", scene_path, "scene file (.toml)")->required();
+  mesh->add_option("-o,--output", out_file, "output .msh file")->required();
+  mesh->add_option("--set", overrides, set_help);
+
+  auto* validate = app.add_subcommand(
+      "validate", "run the validation suite (beam modes against Euler-Bernoulli, Timoshenko and\n"
+                  "the mesh-converged 2D value) and print the table; exit 1 if any row fails");
+  validate->add_flag("--quick", quick, "coarser mesh sequence and a shorter transient");
+  validate->add_flag("--json", json, "print the table as JSON");
+  validate->add_option("--samples", samples, "folder with the sample scenes (default: found)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "impactwall: %s (see impactwall --help)\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*run) return run_command(scene_path, overrides, out_dir, quiet);
+    if (*modes) return modes_command(scene_path, overrides, count);
+    if (*mesh) return mesh_command(scene_path, overrides, out_file);
+    if (*validate) return validate_command(quick, json, samples);
+  } catch (const iw::InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const iw::SolverError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s\n", e.what());
+    return 1;
+  }
+  return 1;
+}

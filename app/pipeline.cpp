@@ -1,0 +1,53 @@
+// Run pipeline (see pipeline.h).
+#include "app/pipeline.h"
+
+#include "core/error.h"
+#include "core/io/results_writer.h"
+#include "core/io/summary.h"
+#include "meshing/wall_mesher.h"
+
+#include <filesystem>
+#include <memory>
+
+namespace iw {
+
+FeMesh mesh_scene_body(const Scene& scene) {
+  if (scene.bodies.size() != 1)
+    throw InputError(scene.source_path + ": bodies: this version analyses exactly one FE body, "
+                     "the scene has " + std::to_string(scene.bodies.size()));
+  const BodySpec& body = scene.bodies.front();
+  const std::string base_dir =
+      std::filesystem::path(scene.source_path).parent_path().string();
+  return mesh_body(body.geometry, body.order, base_dir.empty() ? "." : base_dir);
+}
+
+RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
+  RunOutcome out;
+  out.mesh = mesh_scene_body(scene);
+  FeAnalysis analysis(scene, out.mesh);
+  std::unique_ptr<ResultsWriter> writer;
+  namespace fs = std::filesystem;
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec) throw InputError(options.out_dir + ": cannot create the output folder: " + ec.message());
+    out.results_path = (fs::path(options.out_dir) / "results.h5").string();
+    ResultsMeta meta;
+    meta.program_version = program_version();
+    meta.scene_text = scene.source_text;
+    meta.scene_sha256 = scene.sha256;
+    meta.scene_path = scene.source_path;
+    meta.plane = scene.bodies.front().plane == PlaneModel::stress ? "stress" : "strain";
+    meta.thickness = scene.bodies.front().thickness;
+    writer = std::make_unique<ResultsWriter>(out.results_path, meta, out.mesh);
+  }
+  out.result = analysis.run(writer.get(), options.progress);
+  if (writer) {
+    writer->close();
+    out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
+    write_summary(out.summary_path, {&scene, &out.mesh, &out.result, "results.h5"});
+  }
+  return out;
+}
+
+}  // namespace iw

@@ -1,0 +1,366 @@
+// Beam-mode validation (seed paper 5.1): modal frequencies of T3 and T6 over a mesh sequence
+// against Euler-Bernoulli, Timoshenko and the Richardson-extrapolated 2D value, and the
+// frequencies read off the transient response's spectrum against the modal ones.
+#include "app/validation.h"
+
+#include "app/pipeline.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+#include "core/sim/fe_analysis.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+
+namespace iw {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+/// Indices of the bending modes: those whose transverse motion dominates (sum uy^2 > sum ux^2);
+/// the lowest axial mode of the pinned-roller beam sits between bending modes 2 and 3.
+std::vector<int> bending_modes(const ModalResult& modal) {
+  std::vector<int> out;
+  for (Eigen::Index k = 0; k < modal.shapes.cols(); ++k) {
+    double ux = 0.0, uy = 0.0;
+    for (Eigen::Index i = 0; i + 1 < modal.shapes.rows(); i += 2) {
+      ux += modal.shapes(i, k) * modal.shapes(i, k);
+      uy += modal.shapes(i + 1, k) * modal.shapes(i + 1, k);
+    }
+    if (uy > ux) out.push_back(static_cast<int>(k));
+  }
+  return out;
+}
+
+std::string fmt(double v, int precision = 4) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+double euler_bernoulli_frequency(int n, double length, double depth, double e, double rho) {
+  const double inertia = depth * depth * depth / 12.0, area = depth;  // per unit thickness
+  return n * n * pi / (2.0 * length * length) * std::sqrt(e * inertia / (rho * area));
+}
+
+double timoshenko_frequency(int n, double length, double depth, double e, double nu, double rho,
+                            double kappa) {
+  const double inertia = depth * depth * depth / 12.0, area = depth;
+  const double g = e / (2.0 * (1.0 + nu)), k = n * pi / length;
+  // (rho^2 I / (kappa G)) w^4 - (rho A + rho I k^2 + E I rho k^2 / (kappa G)) w^2 + E I k^4 = 0
+  const double a = rho * rho * inertia / (kappa * g);
+  const double b = rho * area + rho * inertia * k * k + e * inertia * rho * k * k / (kappa * g);
+  const double c = e * inertia * std::pow(k, 4);
+  const double w2 = (b - std::sqrt(b * b - 4.0 * a * c)) / (2.0 * a);
+  return std::sqrt(w2) / (2.0 * pi);
+}
+
+double richardson(const std::vector<double>& v, double expected_order, double* order) {
+  const std::size_t n = v.size();
+  if (n < 3) {
+    if (order) *order = expected_order;
+    const double r = std::pow(2.0, expected_order);
+    return n == 2 ? v[1] + (v[1] - v[0]) / (r - 1.0) : v.back();
+  }
+  const double d1 = v[n - 2] - v[n - 3], d2 = v[n - 1] - v[n - 2];
+  double p = expected_order;
+  if (d1 != 0.0 && d2 != 0.0 && d1 / d2 > 1.0) p = std::log2(d1 / d2);
+  if (order) *order = p;
+  return v[n - 1] + d2 / (std::pow(2.0, p) - 1.0);
+}
+
+std::vector<double> spectral_peaks(const std::vector<double>& signal, double dt, double f_min,
+                                   double f_max, double threshold) {
+  const std::size_t n = signal.size();
+  double mean = 0.0;
+  for (double s : signal) mean += s;
+  mean /= static_cast<double>(n);
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = 0.5 - 0.5 * std::cos(2.0 * pi * static_cast<double>(i) / (n - 1.0));
+    x[i] = w * (signal[i] - mean);
+  }
+  auto amplitude = [&](double f) {
+    // Goertzel-style recurrence: one real multiply-add per sample.
+    const double w = 2.0 * pi * f * dt, coeff = 2.0 * std::cos(w);
+    double s1 = 0.0, s2 = 0.0;
+    for (double xi : x) {
+      const double s0 = xi + coeff * s1 - s2;
+      s2 = s1;
+      s1 = s0;
+    }
+    return std::sqrt(std::max(0.0, s1 * s1 + s2 * s2 - coeff * s1 * s2));
+  };
+  const double resolution = 1.0 / (static_cast<double>(n) * dt);
+  const double df = resolution / 8.0;
+  std::vector<double> fs, as;
+  for (double f = f_min; f <= f_max; f += df) {
+    fs.push_back(f);
+    as.push_back(amplitude(f));
+  }
+  const double top = *std::max_element(as.begin(), as.end());
+  std::vector<double> peaks;
+  for (std::size_t i = 1; i + 1 < as.size(); ++i) {
+    if (!(as[i] > as[i - 1] && as[i] >= as[i + 1] && as[i] > threshold * top)) continue;
+    // Refine by golden-section search on [f - df, f + df].
+    double a = fs[i - 1], b = fs[i + 1];
+    const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+    for (int it = 0; it < 40; ++it) {
+      const double c = b - g * (b - a), d = a + g * (b - a);
+      if (amplitude(c) > amplitude(d)) b = d; else a = c;
+    }
+    peaks.push_back(0.5 * (a + b));
+  }
+  return peaks;
+}
+
+bool ValidationReport::all_pass() const {
+  return std::all_of(rows.begin(), rows.end(), [](const ValidationRow& r) { return r.pass; });
+}
+
+std::string ValidationReport::table() const {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %8s %-9s %s\n",
+                "case", "quantity", "el", "mesh", "value", "EB err%", "Tim err%", "conv err%",
+                "tol%", "result", "note");
+  s << line;
+  auto err = [](double v, double ref) {
+    return ref != 0.0 ? fmt(100.0 * (v - ref) / ref, 3) : std::string("-");
+  };
+  for (const auto& r : rows) {
+    std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %8s %-9s %s\n",
+                  r.case_name.c_str(), r.quantity.c_str(), r.element.c_str(), r.mesh.c_str(),
+                  (fmt(r.value, 3) + " " + r.unit).c_str(), err(r.value, r.euler_bernoulli).c_str(),
+                  err(r.value, r.timoshenko).c_str(), err(r.value, r.converged).c_str(),
+                  fmt(r.tolerance_percent, 2).c_str(), r.pass ? "pass" : "FAIL", r.note.c_str());
+    s << line;
+  }
+  const auto failed = std::count_if(rows.begin(), rows.end(), [](auto& r) { return !r.pass; });
+  s << (rows.size() - static_cast<std::size_t>(failed)) << " passed, " << failed << " failed\n";
+  return s.str();
+}
+
+std::string ValidationReport::json() const {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& r : rows)
+    j.push_back({{"case", r.case_name}, {"quantity", r.quantity}, {"element", r.element},
+                 {"mesh", r.mesh}, {"value", r.value}, {"unit", r.unit},
+                 {"euler_bernoulli", r.euler_bernoulli}, {"timoshenko", r.timoshenko},
+                 {"converged", r.converged}, {"versus", r.versus},
+                 {"error_percent", r.error_percent}, {"tolerance_percent", r.tolerance_percent},
+                 {"pass", r.pass}, {"note", r.note}});
+  return nlohmann::json{{"rows", j}, {"all_pass", all_pass()}}.dump(2);
+}
+
+ValidationReport run_validation(const ValidationOptions& options) {
+  auto log = [&](const std::string& s) { if (options.log) options.log(s); };
+  const std::string path = (std::filesystem::path(options.samples_dir) / "beam_modes.toml").string();
+  const Scene base = load_scene_file(path);
+  const BodySpec& body = base.bodies.front();
+  const MaterialSpec& mat = base.material(body.material);
+  const double length = body.geometry.width, depth = body.geometry.height;
+  const double e = mat.youngs_modulus, nu = mat.poisson_ratio, rho = mat.density;
+  const double eb[2] = {euler_bernoulli_frequency(1, length, depth, e, rho),
+                        euler_bernoulli_frequency(2, length, depth, e, rho)};
+  const double tim[2] = {timoshenko_frequency(1, length, depth, e, nu, rho, 5.0 / 6.0),
+                         timoshenko_frequency(2, length, depth, e, nu, rho, 5.0 / 6.0)};
+
+  // Two support models. "face": u_y = 0 on the whole end faces and u_x = 0 at the left
+  // mid-height node; the 2D problem then has the separable solution u_x ~ cos(n pi x / L),
+  // u_y ~ sin(n pi x / L), no singularity, and the mesh sequence converges algebraically, so
+  // Richardson extrapolation gives the mesh-converged 2D value. "point" (the sample, as in the
+  // paper): pin and roller at the mid-height nodes; a concentrated reaction has a logarithmic
+  // displacement singularity in 2D, so the frequency keeps falling by a constant amount per
+  // halving of h and has no mesh-converged limit: the table shows that drift.
+  struct Sequence {
+    std::string support;
+    int order;
+    std::vector<double> sizes;
+  };
+  // (Built with push_back: GCC 12 gives a false maybe-uninitialized warning on a braced list of
+  // structs holding strings.)
+  std::vector<Sequence> sequences;
+  auto add = [&](const char* support, int order, std::vector<double> sizes) {
+    Sequence seq;
+    seq.support = support;
+    seq.order = order;
+    seq.sizes = std::move(sizes);
+    sequences.push_back(std::move(seq));
+  };
+  if (options.quick) {
+    add("face", 1, {0.25, 0.125, 0.0625});
+    add("face", 2, {0.5, 0.25, 0.125});
+    add("point", 2, {0.5, 0.25, 0.125});
+  } else {
+    add("face", 1, {0.125, 0.0625, 0.03125});
+    add("face", 2, {0.5, 0.25, 0.125, 0.0625});
+    add("point", 1, {0.125, 0.0625, 0.03125});
+    add("point", 2, {0.5, 0.25, 0.125, 0.0625});
+  }
+  struct Level {
+    double h;
+    int dofs;
+    double f[2];
+  };
+  std::vector<std::vector<Level>> levels(sequences.size());
+  for (std::size_t s = 0; s < sequences.size(); ++s)
+    for (double h : sequences[s].sizes) {
+      Scene scene = base;
+      scene.transient.enabled = false;
+      scene.static_analysis.enabled = false;
+      scene.output = OutputSpec{};
+      scene.modal.enabled = true;
+      scene.modal.n_modes = 4;
+      scene.bodies.front().order = sequences[s].order;
+      scene.bodies.front().geometry.structured = true;
+      scene.bodies.front().geometry.element_size = h;
+      scene.bodies.front().geometry.element_count = 0;
+      if (sequences[s].support == "face") {
+        scene.supports.clear();
+        for (const char* set : {"left", "left_mid", "right"}) {
+          SupportSpec support;
+          support.body = body.name;
+          support.set = set;
+          support.fix_x = std::string(set) == "left_mid";
+          support.fix_y = !support.fix_x;
+          scene.supports.push_back(support);
+        }
+      }
+      FeAnalysis analysis(scene, mesh_scene_body(scene));
+      const FeRunResult r = analysis.run(nullptr);
+      const std::vector<int> bending = bending_modes(*r.modal);
+      Level level{h, analysis.model().n_free(), {0.0, 0.0}};
+      for (int k = 0; k < 2 && k < static_cast<int>(bending.size()); ++k)
+        level.f[k] = r.modal->frequency_hz[bending[k]];
+      log("beam_modes: " + sequences[s].support + " supports, T" +
+          std::string(sequences[s].order == 1 ? "3" : "6") + " h = " + fmt(h, 5) + " m, " +
+          std::to_string(level.dofs) + " DOFs: f1 = " + fmt(level.f[0]) + " Hz, f2 = " +
+          fmt(level.f[1]) + " Hz");
+      levels[s].push_back(level);
+    }
+
+  // The mesh-converged 2D value (face supports): Richardson on the T6 sequence.
+  double converged[2];
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> values;
+    for (const auto& l : levels[1]) values.push_back(l.f[k]);
+    converged[k] = richardson(values, 4.0, nullptr);
+  }
+
+  ValidationReport report;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    const bool is_t6 = sequences[s].order == 2;
+    const bool face = sequences[s].support == "face";
+    for (int k = 0; k < 2; ++k) {
+      std::vector<double> values;
+      for (const auto& l : levels[s]) values.push_back(l.f[k]);
+      double observed = 0.0;
+      richardson(values, is_t6 ? 4.0 : 2.0, &observed);
+      for (std::size_t i = 0; i < levels[s].size(); ++i) {
+        const Level& l = levels[s][i];
+        ValidationRow row;
+        row.case_name = face ? "beam_face" : "beam_point";
+        row.quantity = "f" + std::to_string(k + 1) + " modal";
+        row.element = is_t6 ? "T6" : "T3";
+        row.mesh = "h=" + fmt(l.h, 4) + " m, " + std::to_string(l.dofs) + " DOF";
+        row.value = l.f[k];
+        row.unit = "Hz";
+        row.euler_bernoulli = eb[k];
+        row.timoshenko = tim[k];
+        const bool finest = i + 1 == levels[s].size();
+        if (face) {
+          row.converged = converged[k];
+          row.versus = "converged";
+          row.error_percent = 100.0 * (l.f[k] - converged[k]) / converged[k];
+          if (finest) {
+            // T6 on its finest mesh within 0.5 % of the converged 2D value; T3 shows its
+            // convergence: observed order within 0.5 of the theoretical 2.
+            row.tolerance_percent = is_t6 ? 0.5 : 100.0;
+            row.pass = is_t6 ? std::abs(row.error_percent) <= 0.5
+                             : std::abs(observed - 2.0) <= 0.5;
+            row.note = "observed order " + fmt(observed, 2) + " (theory " + (is_t6 ? "4" : "2") +
+                       ")";
+          } else {
+            row.tolerance_percent = 100.0;
+            row.pass = std::abs(levels[s][i + 1].f[k] - converged[k]) < std::abs(l.f[k] - converged[k]);
+            row.note = "error must shrink on refinement";
+          }
+        } else {
+          // Point supports: compared with Timoshenko; the drift per halving is reported and
+          // must stay small (below 0.5 %) for the sample mesh to be usable.
+          row.versus = "timoshenko";
+          row.error_percent = 100.0 * (l.f[k] - tim[k]) / tim[k];
+          row.tolerance_percent = 0.5;
+          if (i > 0) {
+            const double drift = 100.0 * (l.f[k] - levels[s][i - 1].f[k]) / levels[s][i - 1].f[k];
+            row.pass = std::abs(drift) <= 0.5;
+            row.note = "change from h=" + fmt(levels[s][i - 1].h, 4) + ": " + fmt(drift, 3) +
+                       " % (log singularity of the point supports)";
+          } else {
+            row.pass = std::isfinite(l.f[k]) && l.f[k] > 0.0;
+            row.note = "point supports have no mesh-converged limit";
+          }
+        }
+        report.rows.push_back(row);
+      }
+    }
+  }
+
+  // Transient: the sample's suddenly applied load (at quarter span, so that the antisymmetric
+  // mode 2 is excited as well as mode 1), frequencies from the spectrum of the quarter-span
+  // displacement, against the modal frequencies of the same mesh.
+  {
+    Scene scene = base;
+    scene.modal.enabled = true;
+    scene.modal.n_modes = 4;
+    scene.output.snapshots.clear();
+    if (options.quick) scene.transient.duration = std::min(scene.transient.duration, 0.12);
+    FeAnalysis analysis(scene, mesh_scene_body(scene));
+    const FeRunResult r = analysis.run(nullptr);
+    const std::vector<int> bending = bending_modes(*r.modal);
+    const ProbeHistory* probe = nullptr;
+    for (const auto& p : r.probes)
+      if (p.name == "quarter_span") probe = &p;
+    if (!probe) throw InputError(path + ": output.probes: the validation needs a probe 'quarter_span'");
+    const std::vector<double> peaks =
+        spectral_peaks(probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
+    log("beam_modes: transient spectrum peaks:" +
+        [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
+    for (int k = 0; k < 2; ++k) {
+      ValidationRow row;
+      row.case_name = "beam_point";
+      row.quantity = "f" + std::to_string(k + 1) + " transient";
+      row.element = body.order == 1 ? "T3" : "T6";
+      row.mesh = "sample mesh, " + std::to_string(analysis.model().n_free()) + " DOF";
+      row.unit = "Hz";
+      row.euler_bernoulli = eb[k];
+      row.timoshenko = tim[k];
+      row.converged = converged[k];
+      const double modal_f = r.modal->frequency_hz[bending.at(static_cast<std::size_t>(k))];
+      row.versus = "modal";
+      row.tolerance_percent = 0.5;
+      if (static_cast<int>(peaks.size()) > k) {
+        row.value = peaks[static_cast<std::size_t>(k)];
+        row.error_percent = 100.0 * (row.value - modal_f) / modal_f;
+        row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
+      }
+      row.note = "vs modal " + fmt(modal_f, 3) + " Hz on the same mesh: " +
+                 fmt(row.error_percent, 3) + " %";
+      report.rows.push_back(row);
+    }
+  }
+  return report;
+}
+
+}  // namespace iw

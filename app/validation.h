@@ -1,0 +1,57 @@
+// The validation suite: analytic and mesh-converged references for the paper's beam (section
+// 5.1), run by `impactwall validate` and by the tests, which read the same table.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace iw {
+
+struct ValidationRow {
+  std::string case_name;     ///< e.g. "beam_modes"
+  std::string quantity;      ///< e.g. "f1 modal"
+  std::string element;       ///< "T3" | "T6"
+  std::string mesh;          ///< e.g. "h = 0.125 m, 5442 DOFs"
+  double value = 0.0;
+  std::string unit;
+  double euler_bernoulli = 0.0, timoshenko = 0.0, converged = 0.0;  ///< references (0 = none)
+  double error_percent = 0.0;       ///< against the governing reference (`versus`)
+  std::string versus;               ///< which reference the pass/fail compares with
+  double tolerance_percent = 0.0;
+  bool pass = false;
+  std::string note;
+};
+
+struct ValidationReport {
+  std::vector<ValidationRow> rows;
+  bool all_pass() const;
+  std::string table() const;   ///< aligned plain text
+  std::string json() const;
+};
+
+/// Euler-Bernoulli and Timoshenko (kappa) natural frequencies of a simply supported beam,
+/// mode n, in Hz (validation-cases.md, case 3).
+double euler_bernoulli_frequency(int n, double length, double depth, double e, double rho);
+double timoshenko_frequency(int n, double length, double depth, double e, double nu, double rho,
+                            double kappa);
+
+/// Richardson extrapolation of values on meshes h, h/2, h/4 (finest last): returns the limit,
+/// with the observed order in *order (the theoretical `expected_order` is used when the
+/// sequence is not monotone).
+double richardson(const std::vector<double>& values, double expected_order, double* order);
+
+/// Frequency [Hz] of the spectral peaks of a uniformly sampled signal (Hann window, mean
+/// removed), ascending, keeping peaks above `threshold` of the highest.
+std::vector<double> spectral_peaks(const std::vector<double>& signal, double dt, double f_min,
+                                   double f_max, double threshold);
+
+struct ValidationOptions {
+  bool quick = false;
+  std::string samples_dir;   ///< folder holding beam_modes.toml
+  std::function<void(const std::string&)> log;   ///< progress lines; may be empty
+};
+
+ValidationReport run_validation(const ValidationOptions& options);
+
+}  // namespace iw

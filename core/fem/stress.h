@@ -1,0 +1,41 @@
+// Stress recovery from a displacement field: element stresses (at the centroid), stresses at
+// element nodes averaged over the elements sharing each node, and von Mises from the averaged
+// components. Probes ask for the same quantities at one node or one point.
+#pragma once
+
+#include "core/fem/fe_model.h"
+
+#include <Eigen/Core>
+
+namespace iw {
+
+/// Stress (sxx, syy, sxy) [Pa] in element e at natural coordinates (xi, eta).
+Eigen::Vector3d element_stress(const FeModel& model, const Eigen::VectorXd& u, int e, double xi,
+                               double eta);
+
+struct StressField {
+  Eigen::MatrixX3d element;        ///< #elements by 3, at the centroid [Pa]
+  Eigen::MatrixX3d nodal;          ///< #nodes by 3, unweighted average over sharing elements
+  Eigen::VectorXd von_mises_nodal; ///< #nodes, from the averaged components [Pa]
+};
+StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u);
+
+/// A precomputed stress probe: the same averaged value as StressField::nodal at a node, or the
+/// containing element's stress at a point, evaluated without recovering the whole field.
+class StressProbe {
+ public:
+  static StressProbe at_node(const FeModel& model, int node);
+  static StressProbe at_point(const FeModel& model, const Eigen::Vector2d& p);  ///< throws outside
+  Eigen::Vector3d evaluate(const FeModel& model, const Eigen::VectorXd& u) const;
+  Eigen::Vector2d position;
+  int node = -1;   ///< -1 for a point probe
+
+ private:
+  struct Sample {
+    int element;
+    double xi, eta;
+  };
+  std::vector<Sample> samples_;
+};
+
+}  // namespace iw

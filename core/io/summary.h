@@ -1,0 +1,26 @@
+// summary.json: the short machine-readable account of a run (documented in
+// docs/results-format.md, section summary.json).
+#pragma once
+
+#include "core/fem/mesh.h"
+#include "core/scene/scene.h"
+#include "core/sim/fe_analysis.h"
+
+#include <string>
+
+namespace iw {
+
+struct SummaryInputs {
+  const Scene* scene = nullptr;
+  const FeMesh* mesh = nullptr;
+  const FeRunResult* result = nullptr;
+  std::string results_file;   ///< relative name of results.h5 in the output folder
+};
+
+/// Writes summary.json to `path` (atomically: a temporary file, then rename).
+void write_summary(const std::string& path, const SummaryInputs& inputs);
+
+/// The program's version string, "impactwall X.Y.Z".
+std::string program_version();
+
+}  // namespace iw

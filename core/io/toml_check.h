@@ -1,0 +1,458 @@
+// Typed, located reading of a toml++ tree, for the scene loader: every accessor checks the
+// node's type, converts unit strings ("5 cm") to SI, range-checks, and fails with one InputError
+// line "FILE:LINE:COL: key.path: message". Unknown keys get the nearest valid key suggested.
+// Internal to core/io: included by scene_loader.cpp only (toml++ is a private dependency of
+// iw_core), header-only so that it needs no build change.
+#pragma once
+
+#include "core/error.h"
+
+#include <toml++/toml.h>
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace iw::toml_check {
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+using Names = std::vector<std::string_view>;
+
+// ---------------------------------------------------------------------------- message helpers
+
+// Shortest round-trip form, exponent without '+' and leading zeros (1e5, 3e-7), as a user
+// would write it in TOML.
+inline std::string fmt(double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (const std::size_t e = s.find('e'); e != std::string::npos) {
+    std::size_t d = e + 1;
+    if (s[d] == '+')
+      s.erase(d, 1);
+    else if (s[d] == '-')
+      ++d;
+    while (d + 1 < s.size() && s[d] == '0') s.erase(d, 1);
+  }
+  return s;
+}
+
+// Four significant digits, for derived values the user did not type.
+inline std::string fmt4(double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 4);
+  double rounded = v;
+  std::from_chars(buf, r.ptr, rounded);
+  return fmt(rounded);
+}
+
+template <class Seq>
+inline std::string join(const Seq& items, std::string_view sep = ", ",
+                        std::string_view quote = "") {
+  std::string out;
+  for (const auto& s : items) {
+    if (!out.empty()) out += sep;
+    out += quote;
+    out += s;
+    out += quote;
+  }
+  return out;
+}
+
+// Quoted for a message; long strings are cut so that one bad value cannot flood the terminal.
+inline std::string in_quotes(std::string_view s) {
+  std::string out = "\"";
+  for (std::size_t i = 0; i < s.size() && i < 60; ++i) {
+    const unsigned char ch = static_cast<unsigned char>(s[i]);
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (ch < 0x20)
+      out += "\\x" + std::string(1, "0123456789abcdef"[ch >> 4]) + "0123456789abcdef"[ch & 15];
+    else
+      out += static_cast<char>(ch);
+  }
+  return out + (s.size() > 60 ? "...\"" : "\"");
+}
+
+inline bool is_bare_key_char(char ch) {
+  return (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
+         ch == '_' || ch == '-';
+}
+
+inline std::string key_text(std::string_view key) {
+  const bool bare = !key.empty() && std::all_of(key.begin(), key.end(), is_bare_key_char);
+  return bare ? std::string(key) : in_quotes(key);
+}
+
+inline std::string describe(const toml::node& n) {
+  if (const auto* s = n.as_string()) return "string " + in_quotes(s->get());
+  if (const auto* i = n.as_integer()) return "integer " + std::to_string(i->get());
+  if (const auto* f = n.as_floating_point()) return "float " + fmt(f->get());
+  if (const auto* b = n.as_boolean()) return b->get() ? "boolean true" : "boolean false";
+  if (const auto* a = n.as_array())
+    return "array of " + std::to_string(a->size()) + (a->size() == 1 ? " value" : " values");
+  if (n.is_table()) return "table";
+  return "date/time";
+}
+
+inline std::size_t edit_distance(std::string_view a, std::string_view b) {
+  auto lower = [](char ch) { return (ch >= 'A' && ch <= 'Z') ? static_cast<char>(ch + 32) : ch; };
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t subst = prev[j - 1] + (lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, subst});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+// ------------------------------------------------------------------------ quantities and units
+
+struct Unit {
+  std::string_view name;
+  double to_si;
+};
+struct Quantity {
+  std::string_view si;  // "" = dimensionless: no unit strings accepted
+  std::vector<Unit> units;
+};
+
+inline const Quantity kRatio{"", {}};
+inline const Quantity kLength{"m", {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}}};
+inline const Quantity kPressure{"Pa", {{"Pa", 1.0}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}}};
+inline const Quantity kDensity{"kg/m3", {{"kg/m3", 1.0}, {"t/m3", 1e3}}};
+inline const Quantity kTime{"s", {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}};
+inline const Quantity kForce{"N", {{"N", 1.0}, {"kN", 1e3}, {"MN", 1e6}}};
+inline const Quantity kFrequency{"Hz", {{"Hz", 1.0}}};
+inline const Quantity kAcceleration{"m/s2", {{"m/s2", 1.0}}};
+inline const Quantity kRate{"1/s", {{"1/s", 1.0}}};
+
+inline std::string unit_list(const Quantity& q) {
+  std::vector<std::string_view> names;
+  for (const Unit& u : q.units) names.push_back(u.name);
+  return "allowed units: " + join(names);
+}
+
+// Bounds of an accepted value; open ends exclude the bound itself.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+};
+inline constexpr Range positive(double hi) {
+  return {0.0, hi, true, false};
+}  // (0, hi]
+inline constexpr Range closed(double lo, double hi) {
+  return {lo, hi, false, false};
+}  // [lo, hi]
+inline constexpr Range half_open(double lo, double hi) {
+  return {lo, hi, false, true};
+}  // [lo, hi)
+
+inline std::optional<std::string> range_violation(double v, const Range& r) {
+  if (v < r.lo || (r.lo_open && v == r.lo))
+    return std::string("must be ") + (r.lo_open ? "> " : ">= ") + fmt(r.lo);
+  if (v > r.hi || (r.hi_open && v == r.hi))
+    return std::string("must be ") + (r.hi_open ? "< " : "<= ") + fmt(r.hi);
+  return std::nullopt;
+}
+
+// -------------------------------------------------------------------- locations and failures
+
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  // Nodes that a --set produced, with the --set text that produced them.
+  std::unordered_map<const toml::node*, std::string> from_set;
+
+  std::string where(const toml::node* n, const toml::source_region* src = nullptr) const {
+    if (n != nullptr)
+      if (auto it = from_set.find(n); it != from_set.end()) return "--set " + it->second + ": ";
+    const toml::source_region* r = src != nullptr ? src : (n != nullptr ? &n->source() : nullptr);
+    if (r != nullptr && r->begin.line > 0)
+      return file_ + ":" + std::to_string(r->begin.line) + ":" + std::to_string(r->begin.column) +
+             ": ";
+    return file_ + ": ";
+  }
+
+  [[noreturn]] void fail(const toml::node* n, const std::string& path, const std::string& msg,
+                         const toml::source_region* src = nullptr) const {
+    throw InputError(where(n, src) + path + ": " + msg);
+  }
+
+ private:
+  std::string file_;
+};
+
+// ------------------------------------------------------------------------- value conversion
+
+// "VALUE UNIT" (space optional) converted to SI.
+inline double parse_unit_string(const Checker& c, const toml::node& n, const std::string& path,
+                                std::string_view text, const Quantity& q) {
+  auto trim = [](std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    return s;
+  };
+  std::string_view t = trim(text);
+  if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);  // from_chars takes no '+'
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (ec != std::errc())
+    c.fail(&n, path,
+           "must be a number [" + std::string(q.si) + "] or a string \"VALUE UNIT\" (got " +
+               describe(n) + "; " + unit_list(q) + ")");
+  const std::string_view unit =
+      trim(std::string_view(end, static_cast<std::size_t>(t.data() + t.size() - end)));
+  if (unit.empty())
+    c.fail(&n, path,
+           in_quotes(text) + " has no unit (" + unit_list(q) +
+               "; or write the number without quotes, in " + std::string(q.si) + ")");
+  for (const Unit& u : q.units)
+    if (u.name == unit) return v * u.to_si;
+  c.fail(&n, path,
+         "unknown unit " + in_quotes(unit) + " in " + in_quotes(text) + " (" + unit_list(q) + ")");
+}
+
+inline double to_number(const Checker& c, const toml::node& n, const std::string& path,
+                        const Quantity& q, const Range& r) {
+  double v = 0.0;
+  std::string from;
+  if (const auto* i = n.as_integer()) {
+    v = static_cast<double>(i->get());
+  } else if (const auto* f = n.as_floating_point()) {
+    v = f->get();
+  } else if (const auto* s = n.as_string(); s != nullptr && !q.units.empty()) {
+    v = parse_unit_string(c, n, path, s->get(), q);
+    from = s->get();
+  } else if (q.units.empty()) {
+    c.fail(&n, path, "must be a number (got " + describe(n) + ")");
+  } else {
+    c.fail(&n, path,
+           "must be a number [" + std::string(q.si) + "] or a string \"VALUE UNIT\" (got " +
+               describe(n) + "; " + unit_list(q) + ")");
+  }
+  if (!std::isfinite(v)) c.fail(&n, path, "must be a finite number (got " + describe(n) + ")");
+  if (auto m = range_violation(v, r))
+    c.fail(&n, path,
+           *m + " (got " + fmt(v) + (from.empty() ? "" : " from " + in_quotes(from)) +
+               (q.si.empty() ? "" : ", unit " + std::string(q.si)) + ")");
+  return v;
+}
+
+inline long long to_integer(const Checker& c, const toml::node& n, const std::string& path,
+                            long long lo, long long hi) {
+  const auto* i = n.as_integer();
+  if (i == nullptr) c.fail(&n, path, "must be an integer (got " + describe(n) + ")");
+  const long long v = i->get();
+  if (v < lo)
+    c.fail(&n, path, "must be >= " + std::to_string(lo) + " (got " + std::to_string(v) + ")");
+  if (v > hi)
+    c.fail(&n, path, "must be <= " + std::to_string(hi) + " (got " + std::to_string(v) + ")");
+  return v;
+}
+
+inline std::size_t to_choice(const Checker& c, const toml::node& n, const std::string& path,
+                             const Names& names) {
+  const auto* s = n.as_string();
+  if (s != nullptr)
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (s->get() == names[k]) return k;
+  c.fail(&n, path,
+         "must be one of " + join(names, ", ", "\"") + " (got " +
+             (s != nullptr ? in_quotes(s->get()) : describe(n)) + ")");
+}
+
+inline Eigen::Vector2d to_vec2(const Checker& c, const toml::node& n, const std::string& path,
+                               const Quantity& q, const Range& r) {
+  const auto* a = n.as_array();
+  if (a == nullptr || a->size() != 2)
+    c.fail(&n, path,
+           "must be an array [x, y] of 2 numbers" +
+               (q.si.empty() ? std::string() : " [" + std::string(q.si) + "]") + " (got " +
+               describe(n) + ")");
+  return {to_number(c, *a->get(0), path + "[0]", q, r),
+          to_number(c, *a->get(1), path + "[1]", q, r)};
+}
+
+// ------------------------------------------------------------------------------- table reader
+
+// One TOML table being read: typed accessors that fail with the key's location, or the table's
+// location when a required key is missing.
+class Tbl {
+ public:
+  Tbl(const Checker& c, const toml::table& t, std::string path)
+      : c_(c), t_(t), path_(std::move(path)) {}
+
+  const Checker& checker() const { return c_; }
+  const std::string& path() const { return path_; }
+  std::string sub(std::string_view key) const {
+    return path_.empty() ? key_text(key) : path_ + "." + key_text(key);
+  }
+  const toml::node* get(std::string_view key) const { return t_.get(key); }
+  bool has(std::string_view key) const { return t_.contains(key); }
+
+  [[noreturn]] void fail(std::string_view key, const std::string& msg) const {
+    c_.fail(get(key), sub(key), msg);
+  }
+  [[noreturn]] void fail_here(const std::string& msg) const {
+    c_.fail(&t_, path_.empty() ? "(top level)" : path_, msg);
+  }
+  // At the key when present (e.g. an empty array), else at the table.
+  [[noreturn]] void fail_in(std::string_view key, const std::string& msg) const {
+    c_.fail(has(key) ? get(key) : &t_, sub(key), msg);
+  }
+  [[noreturn]] void missing(std::string_view key, const std::string& what) const {
+    c_.fail(&t_, sub(key), "required key missing (" + what + ")");
+  }
+
+  // Rejects the first key (in file order) not in `allowed`. `all` lists the keys of every
+  // variant of this table (e.g. geometry types) so that a key of another variant is named as
+  // such instead of being called unknown.
+  void only(const Names& allowed, const std::string& variant = {}, const Names& all = {}) const {
+    const toml::key* bad = nullptr;
+    const toml::node* bad_node = nullptr;
+    auto before = [](const toml::source_region& a, const toml::source_region& b) {
+      return std::pair(a.begin.line, a.begin.column) < std::pair(b.begin.line, b.begin.column);
+    };
+    for (auto&& [k, v] : t_) {
+      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
+      if (bad == nullptr || before(k.source(), bad->source())) {
+        bad = &k;
+        bad_node = &v;
+      }
+    }
+    if (bad == nullptr) return;
+    const std::string list = allowed.empty() ? "none" : join(allowed);
+    const std::string path = sub(bad->str());
+    if (std::find(all.begin(), all.end(), bad->str()) != all.end())
+      c_.fail(bad_node, path, "not allowed for " + variant + " (allowed: " + list + ")",
+              &bad->source());
+    std::string_view best;
+    std::size_t best_d = 4;
+    for (std::string_view cand : allowed) {
+      const std::size_t d = edit_distance(bad->str(), cand);
+      if (d < best_d && d < std::max(bad->str().size(), cand.size())) {
+        best = cand;
+        best_d = d;
+      }
+    }
+    const std::string hint = best.empty() ? "" : "did you mean '" + std::string(best) + "'? ";
+    c_.fail(bad_node, path, "unknown key (" + hint + "allowed: " + list + ")", &bad->source());
+  }
+
+  double num(std::string_view key, const Quantity& q, const Range& r) const {
+    if (const toml::node* n = get(key)) return to_number(c_, *n, sub(key), q, r);
+    missing(key, q.si.empty() ? "number" : "number, unit " + std::string(q.si));
+  }
+  double num_or(std::string_view key, const Quantity& q, const Range& r, double def) const {
+    return has(key) ? num(key, q, r) : def;
+  }
+  long long integer_or(std::string_view key, long long lo, long long hi, long long def) const {
+    const toml::node* n = get(key);
+    return n != nullptr ? to_integer(c_, *n, sub(key), lo, hi) : def;
+  }
+  bool flag_or(std::string_view key, bool def) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) return def;
+    if (const auto* b = n->as_boolean()) return b->get();
+    fail(key, "must be true or false (got " + describe(*n) + ")");
+  }
+  // Names, sets and paths: non-empty and free of control characters, since they end up in
+  // file names, HDF5 group names and one-line messages.
+  std::string str(std::string_view key, bool name_like = true) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) missing(key, "string");
+    const auto* s = n->as_string();
+    if (s == nullptr) fail(key, "must be a string (got " + describe(*n) + ")");
+    if (name_like && s->get().empty()) fail(key, "must not be empty");
+    if (name_like && std::any_of(s->get().begin(), s->get().end(),
+                                 [](char ch) { return static_cast<unsigned char>(ch) < 0x20; }))
+      fail(key, "must not contain control characters (got " + in_quotes(s->get()) + ")");
+    return s->get();
+  }
+  std::size_t choice(std::string_view key, const Names& names) const {
+    if (const toml::node* n = get(key)) return to_choice(c_, *n, sub(key), names);
+    missing(key, "one of " + join(names, ", ", "\""));
+  }
+  std::size_t choice_or(std::string_view key, const Names& names, std::size_t def) const {
+    return has(key) ? choice(key, names) : def;
+  }
+  Eigen::Vector2d vec2(std::string_view key, const Quantity& q, const Range& r) const {
+    if (const toml::node* n = get(key)) return to_vec2(c_, *n, sub(key), q, r);
+    missing(key, "[x, y]" + (q.si.empty() ? std::string() : ", unit " + std::string(q.si)));
+  }
+  Eigen::Vector2d vec2_or(std::string_view key, const Quantity& q, const Range& r,
+                          const Eigen::Vector2d& def) const {
+    return has(key) ? vec2(key, q, r) : def;
+  }
+  const toml::array* array(std::string_view key) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) return nullptr;
+    if (const auto* a = n->as_array()) return a;
+    fail(key, "must be an array (got " + describe(*n) + ")");
+  }
+  std::vector<double> num_array(std::string_view key, const Quantity& q, const Range& r) const {
+    const toml::array* a = array(key);
+    if (a == nullptr) missing(key, "array of numbers");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      out.push_back(to_number(c_, *a->get(i), sub(key) + "[" + std::to_string(i) + "]", q, r));
+    return out;
+  }
+  std::optional<Tbl> table(std::string_view key) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) return std::nullopt;
+    if (const auto* t = n->as_table()) return Tbl(c_, *t, sub(key));
+    fail(key, "must be a table (got " + describe(*n) + ")");
+  }
+  // Calls fn(entry) for each table of an array of tables ([[key]]).
+  template <class F>
+  void each(std::string_view key, F&& fn) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr)
+      fail(key,
+           "must be an array of tables, written [[" + sub(key) + "]] (got " + describe(*n) + ")");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string p = sub(key) + "[" + std::to_string(i) + "]";
+      const toml::node& e = *a->get(i);
+      const toml::table* t = e.as_table();
+      if (t == nullptr) c_.fail(&e, p, "must be a table (got " + describe(e) + ")");
+      fn(Tbl(c_, *t, p));
+    }
+  }
+
+ private:
+  const Checker& c_;
+  const toml::table& t_;
+  std::string path_;
+};
+
+// Rejects a second entry with the same name, pointing at the first.
+class UniqueNames {
+ public:
+  void add(const Tbl& t, const std::string& name) {
+    auto [it, fresh] = first_.emplace(name, t.sub("name"));
+    if (!fresh)
+      t.fail("name", "duplicate name " + in_quotes(name) + " (first used at " + it->second + ")");
+  }
+
+ private:
+  std::map<std::string, std::string> first_;
+};
+
+}  // namespace iw::toml_check

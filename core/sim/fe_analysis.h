@@ -1,0 +1,94 @@
+// Runs the analyses a scene asks for on one FE body: static, modal, transient (SS22), with
+// probes, section resultants, snapshots and the energy ledger. Builds only the contributors
+// the scene calls for (listed in effects()).
+#pragma once
+
+#include "core/fem/fe_model.h"
+#include "core/fem/stress.h"
+#include "core/modal/modal.h"
+#include "core/scene/scene.h"
+#include "core/time/time_function.h"
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace iw {
+
+class ResultsWriter;
+
+struct ProbeHistory {
+  std::string name;
+  Eigen::Vector2d position;   ///< [m]
+  int node = -1;              ///< -1 for a point probe
+  std::vector<double> t, sigma_xx, sigma_yy, sigma_xy, von_mises;   ///< [s], [Pa]
+  std::vector<double> ux, uy;                                       ///< [m]
+  double max_von_mises = 0.0;   ///< [Pa]
+  double time_of_max = 0.0;     ///< [s]
+};
+
+struct SectionHistory {
+  std::string name;
+  std::vector<double> t, normal, shear, moment;   ///< [s], [N], [N], [N m]
+};
+
+struct FeRunResult {
+  std::vector<std::string> effects;
+  std::vector<double> modes_hz;
+  std::optional<ModalResult> modal;
+  std::vector<ProbeHistory> probes;
+  std::vector<SectionHistory> sections;
+  double duration = 0.0;   ///< [s] simulated (transient), 0 otherwise
+  double dt = 0.0;         ///< [s]
+  long steps = 0;
+  double wall_time_s = 0.0;
+  double max_relative_energy_error = 0.0;   ///< transient energy balance, 0 when none ran
+  std::vector<std::string> warnings;
+};
+
+/// Progress callback: fraction of the transient done, in [0, 1].
+using ProgressCallback = std::function<void(double)>;
+
+class FeAnalysis {
+ public:
+  /// Builds the model of the scene's (single) body on `mesh`, its supports, loads and probes.
+  /// Throws InputError for sets or points the mesh does not have.
+  FeAnalysis(const Scene& scene, FeMesh mesh);
+  ~FeAnalysis();
+
+  /// Runs static, modal and transient analyses in that order, as enabled in the scene.
+  /// `writer` may be null (nothing written).
+  FeRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+
+  const FeModel& model() const { return *model_; }
+  const std::vector<std::string>& effects() const { return effects_; }
+
+  /// Full nodal force vector of all loads at time t, or averaged over [a, b].
+  Eigen::VectorXd load_at(double t) const;
+  Eigen::VectorXd load_average(double a, double b) const;
+
+ private:
+  struct Load {
+    Eigen::VectorXd force;   ///< full-size nodal vector at factor 1 [N]
+    TimeFunction time;
+  };
+  struct Probe {
+    ProbeSpec spec;
+    StressProbe stress;
+    Eigen::MatrixXd weights;   ///< displacement interpolation: (node, weight) rows
+  };
+  void record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& reactions,
+              FeRunResult& result, ResultsWriter* writer) const;
+
+  const Scene& scene_;
+  std::unique_ptr<FeModel> model_;
+  std::vector<Load> loads_;
+  std::vector<Probe> probes_;
+  std::vector<std::pair<SectionSpec, std::vector<int>>> sections_;
+  std::vector<std::string> effects_;
+  SparseMatrix damping_full_;   ///< a0 M + a1 K when damping is on
+};
+
+}  // namespace iw

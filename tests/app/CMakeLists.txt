@@ -1,0 +1,23 @@
+# The pipeline and the command-line tool end to end, and the validation suite.
+iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw_app)
+
+add_test(NAME cli_run_beam_sample
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_run.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/beam_modes.toml ${CMAKE_CURRENT_BINARY_DIR}/out_beam
+          --set analysis.transient.duration=0.02 --set "output.snapshots=[0.0, 0.01, 0.02]")
+set_tests_properties(cli_run_beam_sample PROPERTIES LABELS regression FIXTURES_SETUP beam_results)
+
+add_test(NAME cli_results_readers
+  COMMAND ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/io/check_results.py
+          ${CMAKE_CURRENT_BINARY_DIR}/out_beam/results.h5 --expect-snapshots 3
+          --expect-probes quarter_span,mid_span_bottom --expect-modes 4)
+set_tests_properties(cli_results_readers PROPERTIES LABELS regression FIXTURES_REQUIRED beam_results)
+
+add_test(NAME cli_bad_inputs_exit_2
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli_errors.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/tests/bad_inputs
+          ${CMAKE_CURRENT_BINARY_DIR}/out_bad)
+set_tests_properties(cli_bad_inputs_exit_2 PROPERTIES LABELS regression)
+
+add_test(NAME cli_help_and_version COMMAND $<TARGET_FILE:impactwall> --version)
+set_tests_properties(cli_help_and_version PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "impactwall [0-9]+\\.[0-9]+\\.[0-9]+")

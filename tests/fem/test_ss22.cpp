@@ -1,0 +1,143 @@
+// SS22 on a single degree of freedom m x'' + c x' + k x = F(t) against the exact solutions
+// (validation-cases.md 4-6): period error O(dt^2) matching (w dt)^2 / 12, exact energy
+// conservation without damping, no growth for any dt, dynamic amplification 2 for a sudden
+// load, Rayleigh damping decaying at the requested ratio; time functions' exact averages.
+#include "core/time/ss22.h"
+#include "core/time/time_function.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace iw {
+namespace {
+
+using Sparse = Eigen::SparseMatrix<double>;
+
+Sparse scalar(double value) {
+  Sparse m(1, 1);
+  m.insert(0, 0) = value;
+  return m;
+}
+
+/// Period of free vibration from the zero crossings (interpolated) of x(t) started at x = 1.
+double measured_period(double omega, double dt, int periods) {
+  const Sparse m = scalar(1.0), k = scalar(omega * omega);
+  Ss22 solver(m, nullptr, k, dt);
+  Eigen::VectorXd u(1), v(1), f = Eigen::VectorXd::Zero(1);
+  u << 1.0;
+  v << 0.0;
+  std::vector<double> crossings;  // downward crossings
+  double t = 0.0;
+  while (crossings.size() < static_cast<std::size_t>(periods + 1)) {
+    const double u_old = u(0);
+    solver.step(u, v, f);
+    t += dt;
+    if (u_old > 0.0 && u(0) <= 0.0) crossings.push_back(t - dt + dt * u_old / (u_old - u(0)));
+  }
+  return (crossings.back() - crossings.front()) / periods;
+}
+
+TEST(Ss22, PeriodErrorIsSecondOrderAndMatchesTheTheory) {
+  const double omega = 2.0 * std::numbers::pi;  // T = 1 s
+  double previous = 0.0;
+  for (double wdt : {0.2, 0.1, 0.05}) {
+    const double dt = wdt / omega;
+    const double error = measured_period(omega, dt, 20) - 1.0;
+    // Average acceleration: T_h / T = (w dt / 2) / atan(w dt / 2) = 1 + (w dt)^2 / 12 + ...
+    const double theory = (wdt / 2) / std::atan(wdt / 2) - 1.0;
+    EXPECT_NEAR(error, theory, 0.02 * theory) << "w dt = " << wdt;
+    EXPECT_NEAR(error / (wdt * wdt / 12.0), 1.0, 0.02);
+    if (previous > 0.0) { EXPECT_NEAR(std::log2(previous / error), 2.0, 0.05); }
+    previous = error;
+  }
+}
+
+TEST(Ss22, UndampedEnergyIsConservedAndNothingGrowsForAnyDt) {
+  const double omega = 10.0;
+  const Sparse m = scalar(2.0), k = scalar(2.0 * omega * omega);
+  for (double wdt : {0.01, 1.0, 10.0, 1000.0}) {
+    Ss22 solver(m, nullptr, k, wdt / omega);
+    Eigen::VectorXd u(1), v(1), f = Eigen::VectorXd::Zero(1);
+    u << 0.3;
+    v << -1.0;
+    auto energy = [&] { return 0.5 * 2.0 * v(0) * v(0) + 0.5 * 2.0 * omega * omega * u(0) * u(0); };
+    const double e0 = energy();
+    for (int n = 0; n < 5000; ++n) solver.step(u, v, f);
+    EXPECT_NEAR(energy(), e0, 1e-11 * e0) << "w dt = " << wdt;
+  }
+}
+
+TEST(Ss22, SuddenLoadGivesDynamicAmplificationTwo) {
+  // x = F/k (1 - cos w t): peak 2 F / k at t = T/2.
+  const double omega = 5.0, force = 3.0, mass = 1.5, dt = 1e-3;
+  const Sparse m = scalar(mass), k = scalar(mass * omega * omega);
+  Ss22 solver(m, nullptr, k, dt);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(1), v = Eigen::VectorXd::Zero(1), f(1);
+  f << force;
+  double peak = 0.0, max_error = 0.0;
+  const double x_static = force / (mass * omega * omega);
+  for (int n = 1; n * dt < 2.0; ++n) {
+    solver.step(u, v, f);
+    peak = std::max(peak, u(0));
+    max_error = std::max(max_error, std::abs(u(0) - x_static * (1 - std::cos(omega * n * dt))));
+  }
+  EXPECT_NEAR(peak / x_static, 2.0, 1e-4);
+  // The pointwise error is the period error accumulated as phase: x_static w t (w dt)^2 / 12 at
+  // t = 2 s; allow 1.5 times that.
+  EXPECT_LT(max_error, 1.5 * x_static * omega * 2.0 * std::pow(omega * dt, 2) / 12.0);
+}
+
+TEST(Ss22, RayleighDampingDecaysAtTheRequestedRatio) {
+  // Two targets (w1, 0.05), (w2, 0.02); a SDOF at w has zeta = a0/(2w) + a1 w/2: its envelope
+  // decays as exp(-zeta w t). Measure zeta from the logarithmic decrement of successive peaks.
+  const double w1 = 2 * std::numbers::pi * 5.0, w2 = 2 * std::numbers::pi * 50.0;
+  const RayleighCoefficients rc = rayleigh_from_targets(w1, 0.05, w2, 0.02);
+  EXPECT_NEAR(rc.a0 / (2 * w1) + rc.a1 * w1 / 2, 0.05, 1e-12);
+  EXPECT_NEAR(rc.a0 / (2 * w2) + rc.a1 * w2 / 2, 0.02, 1e-12);
+  for (double w : {w1, 2 * std::numbers::pi * 15.0, w2}) {
+    const double zeta = rc.a0 / (2 * w) + rc.a1 * w / 2;
+    const Sparse m = scalar(1.0), k = scalar(w * w), c = scalar(rc.a0 + rc.a1 * w * w);
+    const double dt = 2 * std::numbers::pi / w / 400.0;
+    Ss22 solver(m, &c, k, dt);
+    Eigen::VectorXd u(1), v = Eigen::VectorXd::Zero(1), f = Eigen::VectorXd::Zero(1);
+    u << 1.0;
+    std::vector<double> peaks;
+    double prev2 = 1.0, prev1 = 1.0;
+    for (int n = 0; n < 400 * 6; ++n) {
+      solver.step(u, v, f);
+      if (prev1 > prev2 && prev1 > u(0) && n > 1) peaks.push_back(prev1);
+      prev2 = prev1;
+      prev1 = u(0);
+    }
+    ASSERT_GE(peaks.size(), 4u);
+    const double delta = std::log(peaks[0] / peaks[3]) / 3.0;
+    const double measured = delta / std::sqrt(4 * std::numbers::pi * std::numbers::pi + delta * delta);
+    EXPECT_NEAR(measured, zeta, 0.01 * zeta) << "w = " << w;
+  }
+}
+
+TEST(TimeFunction, AveragesAreExactIntegrals) {
+  TimeFunctionSpec ramp{TimeFunctionType::ramp, 1.0, 2.0, {}, {}};
+  const TimeFunction r(ramp);
+  EXPECT_DOUBLE_EQ(r.value(2.0), 0.5);
+  EXPECT_NEAR(r.average(0.0, 3.0), (0.5 * 2.0 * 1.0) / 3.0, 1e-15);  // triangle area 1 over 3 s
+  EXPECT_NEAR(r.average(2.5, 4.0), (0.5 * (0.75 + 1.0) * 0.5 + 1.0) / 1.5, 1e-15);
+  TimeFunctionSpec pulse{TimeFunctionType::pulse, 0.1, 0.2, {}, {}};
+  const TimeFunction p(pulse);
+  EXPECT_NEAR(p.average(0.0, 0.2), 0.5, 1e-15);
+  EXPECT_DOUBLE_EQ(p.value(0.31), 0.0);
+  TimeFunctionSpec table{TimeFunctionType::table, 0.0, 0.0, {0.0, 1.0, 3.0}, {0.0, 2.0, 0.0}};
+  const TimeFunction tb(table);
+  EXPECT_DOUBLE_EQ(tb.value(2.0), 1.0);
+  EXPECT_NEAR(tb.average(0.0, 3.0), 3.0 / 3.0, 1e-15);  // area 0.5*1*2 + 0.5*2*2 = 3
+  EXPECT_NEAR(tb.average(3.0, 5.0), 0.0, 1e-15);
+  TimeFunctionSpec step{TimeFunctionType::step, 0.5, 0.0, {}, {}};
+  const TimeFunction s(step);
+  EXPECT_NEAR(s.average(0.0, 1.0), 0.5, 1e-15);
+  EXPECT_DOUBLE_EQ(s.value(0.5), 1.0);
+}
+
+}  // namespace
+}  // namespace iw

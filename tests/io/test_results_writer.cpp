@@ -1,0 +1,630 @@
+// Unit tests of ResultsWriter: small T3 and T6 meshes built by hand are written with meta,
+// snapshots, probes, a section, energy and modes, then read back with the HDF5 C API and
+// compared exactly (values are copied, never computed, so equality is the right test). Also:
+// appends beyond one buffer, the file staying readable while the writer is open or after the
+// process is killed, the XDMF companion, and the error paths.
+#include "core/io/results_writer.h"
+
+#include "core/error.h"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace iw {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- fixtures -------------------------------------------------------------------------------
+
+// 2 x 2 unit squares on [0, 1]^2, each split along its lower-left to upper-right diagonal:
+// 9 nodes and 8 T3, or 25 nodes and 8 T6 (corner nodes first, then mid-edge 01, 12, 20).
+FeMesh two_by_two(int order) {
+  FeMesh mesh;
+  mesh.order = order;
+  const int g = 2 * order + 1;  // nodes per grid line
+  const auto id = [g](int i, int j) { return j * g + i; };
+  mesh.nodes.resize(g * g, 2);
+  for (int j = 0; j < g; ++j) {
+    for (int i = 0; i < g; ++i) mesh.nodes.row(id(i, j)) << 0.5 * i / order, 0.5 * j / order;
+  }
+  mesh.elements.resize(8, 3 * order);
+  int e = 0;
+  for (int b = 0; b < 2; ++b) {
+    for (int a = 0; a < 2; ++a) {
+      const int i0 = order * a, j0 = order * b, i1 = i0 + order, j1 = j0 + order;
+      if (order == 1) {
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1);
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1);
+      } else {
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1), id(i0 + 1, j0),
+            id(i1, j0 + 1), id(i0 + 1, j0 + 1);
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1), id(i0 + 1, j0 + 1),
+            id(i0 + 1, j1), id(i0, j0 + 1);
+      }
+    }
+  }
+  for (int i = 0; i < g; ++i) mesh.node_sets["bottom"].push_back(id(i, 0));
+  for (int j = 0; j < g; ++j) mesh.node_sets["left"].push_back(id(0, j));
+  mesh.node_sets["empty"] = {};
+  Eigen::MatrixXi bottom(2, order == 1 ? 2 : 3);
+  for (int a = 0; a < 2; ++a) {
+    bottom(a, 0) = id(order * a, 0);
+    bottom(a, 1) = id(order * a + order, 0);
+    if (order == 2) bottom(a, 2) = id(order * a + 1, 0);
+  }
+  mesh.edge_sets["bottom"] = bottom;
+  return mesh;
+}
+
+ResultsMeta test_meta() {
+  ResultsMeta meta;
+  meta.program_version = "9.8.7-test";
+  // Multi-line, quotes, non-ASCII: must come back byte for byte.
+  meta.scene_text = "# scène \"test\"\n[wall]\nheight = 2.5  # m\n\n\ttab = 'x'\n";
+  meta.scene_sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+  meta.scene_path = "scenes/wall.toml";
+  meta.plane = "stress";
+  meta.thickness = 0.35;
+  return meta;
+}
+
+// Deterministic snapshot fields: every entry distinct so a transposition would show.
+struct Snapshot {
+  double time;
+  Eigen::MatrixX2d displacement, velocity;
+  Eigen::MatrixX3d stress, stress_nodal;
+  Eigen::VectorXd von_mises;
+};
+
+Snapshot make_snapshot(const FeMesh& mesh, int k) {
+  const int n = mesh.n_nodes();
+  const int m = mesh.n_elements();
+  Snapshot s;
+  s.time = 0.125 * k + 1e-3;
+  s.displacement.resize(n, 2);
+  s.velocity.resize(n, 2);
+  s.stress_nodal.resize(n, 3);
+  s.von_mises.resize(n);
+  s.stress.resize(m, 3);
+  for (int i = 0; i < n; ++i) {
+    for (int c = 0; c < 2; ++c) {
+      s.displacement(i, c) = 1e-3 * (100 * k + 10 * i + c + 1);
+      s.velocity(i, c) = -0.5 * (100 * k + 10 * i + c + 1);
+    }
+    for (int c = 0; c < 3; ++c) s.stress_nodal(i, c) = 1e5 * k + 1e3 * i + c;
+    s.von_mises(i) = 2e5 * k + 7.0 * i;
+  }
+  for (int e = 0; e < m; ++e) {
+    for (int c = 0; c < 3; ++c) s.stress(e, c) = -1e6 * k + 1e2 * e + c;
+  }
+  return s;
+}
+
+void write(ResultsWriter& writer, const Snapshot& s) {
+  writer.write_snapshot(s.time, s.displacement, s.velocity, s.stress, s.stress_nodal,
+                        s.von_mises);
+}
+
+fs::path output_dir() {
+  const fs::path dir = fs::path(IW_BINARY_DIR) / "tests" / "io" / "unit_output";
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Each test writes its own file, so tests may run in parallel.
+std::string output_file(const std::string& stem) {
+  const fs::path path = output_dir() / (stem + ".h5");
+  fs::remove(path);
+  fs::remove(fs::path(path).replace_extension(".xdmf"));
+  return path.string();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+int count_of(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
+  return n;
+}
+
+// ---- a minimal reader on the HDF5 C API ----------------------------------------------------
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::runtime_error("HDF5 read failed: " + what);
+}
+
+class File {
+ public:
+  explicit File(const std::string& path) : id_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {
+    require(id_ >= 0, "open " + path);
+  }
+  ~File() { H5Fclose(id_); }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+  hid_t id() const { return id_; }
+
+  bool exists(const std::string& path) const {
+    // H5Lexists needs every parent to exist, so walk the path one link at a time.
+    std::string prefix;
+    std::istringstream parts(path.substr(1));
+    for (std::string part; std::getline(parts, part, '/');) {
+      prefix += "/" + part;
+      if (H5Lexists(id_, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    }
+    return true;
+  }
+
+  std::vector<hsize_t> dims(const std::string& path) const {
+    const hid_t ds = H5Dopen2(id_, path.c_str(), H5P_DEFAULT);
+    require(ds >= 0, "open dataset " + path);
+    const hid_t space = H5Dget_space(ds);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+    H5Sget_simple_extent_dims(space, d.data(), nullptr);
+    H5Sclose(space);
+    H5Dclose(ds);
+    return d;
+  }
+
+  template <class T>
+  std::vector<T> read(const std::string& path) const {
+    static_assert(std::is_same_v<T, double> || std::is_same_v<T, int>);
+    const hid_t ds = H5Dopen2(id_, path.c_str(), H5P_DEFAULT);
+    require(ds >= 0, "open dataset " + path);
+    // The stored type must be what the format documents, not merely convertible to it.
+    const hid_t type = H5Dget_type(ds);
+    const bool is_double = H5Tequal(type, H5T_IEEE_F64LE) > 0;
+    const bool is_int32 = H5Tequal(type, H5T_STD_I32LE) > 0;
+    H5Tclose(type);
+    require(std::is_same_v<T, double> ? is_double : is_int32, "type of " + path);
+    std::size_t count = 1;
+    for (const hsize_t d : dims(path)) count *= d;
+    std::vector<T> values(count);
+    if (count > 0) {
+      const hid_t memory = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+      require(H5Dread(ds, memory, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0,
+              "read " + path);
+    }
+    H5Dclose(ds);
+    return values;
+  }
+
+  template <class T>
+  T attribute(const std::string& object, const std::string& name) const {
+    const hid_t attr = H5Aopen_by_name(id_, object.c_str(), name.c_str(), H5P_DEFAULT,
+                                       H5P_DEFAULT);
+    require(attr >= 0, "open attribute " + object + " " + name);
+    T value{};
+    if constexpr (std::is_same_v<T, std::string>) {
+      value = read_string(attr, true, object + " " + name);
+    } else {
+      const hid_t memory = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+      require(H5Aread(attr, memory, &value) >= 0, "read attribute " + object + " " + name);
+    }
+    H5Aclose(attr);
+    return value;
+  }
+
+  std::string string_dataset(const std::string& path) const {
+    const hid_t ds = H5Dopen2(id_, path.c_str(), H5P_DEFAULT);
+    require(ds >= 0, "open dataset " + path);
+    std::string value = read_string(ds, false, path);
+    H5Dclose(ds);
+    return value;
+  }
+
+  // Filters of a chunked dataset (empty when contiguous).
+  bool chunked(const std::string& path, bool* deflated) const {
+    const hid_t ds = H5Dopen2(id_, path.c_str(), H5P_DEFAULT);
+    require(ds >= 0, "open dataset " + path);
+    const hid_t plist = H5Dget_create_plist(ds);
+    const bool is_chunked = H5Pget_layout(plist) == H5D_CHUNKED;
+    *deflated = false;
+    for (int f = 0; f < H5Pget_nfilters(plist); ++f) {
+      unsigned flags = 0;
+      std::size_t n_values = 0;
+      if (H5Pget_filter2(plist, static_cast<unsigned>(f), &flags, &n_values, nullptr, 0,
+                         nullptr, nullptr) == H5Z_FILTER_DEFLATE) {
+        *deflated = true;
+      }
+    }
+    H5Pclose(plist);
+    H5Dclose(ds);
+    return is_chunked;
+  }
+
+ private:
+  // Variable-length UTF-8 string, as the format documents.
+  static std::string read_string(hid_t object, bool is_attribute, const std::string& what) {
+    const hid_t stored = is_attribute ? H5Aget_type(object) : H5Dget_type(object);
+    require(H5Tis_variable_str(stored) > 0, "variable-length string " + what);
+    require(H5Tget_cset(stored) == H5T_CSET_UTF8, "UTF-8 string " + what);
+    char* text = nullptr;
+    const herr_t status = is_attribute
+                              ? H5Aread(object, stored, &text)
+                              : H5Dread(object, stored, H5S_ALL, H5S_ALL, H5P_DEFAULT, &text);
+    H5Tclose(stored);
+    require(status >= 0 && text != nullptr, "read string " + what);
+    std::string value(text);
+    H5free_memory(text);
+    return value;
+  }
+
+  hid_t id_;
+};
+
+template <class Derived>
+std::vector<typename Derived::Scalar> row_major(const Eigen::MatrixBase<Derived>& m) {
+  std::vector<typename Derived::Scalar> values;
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) values.push_back(m(r, c));
+  }
+  return values;
+}
+
+using Dims = std::vector<hsize_t>;
+
+// Probe sample s of probe p, every column distinct.
+double probe_value(int p, int s, int column) { return 1000.0 * p + 1e-3 * s + 0.1 * column; }
+
+// ---- tests ----------------------------------------------------------------------------------
+
+TEST(results_writer, WritesDocumentedLayoutT3) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("layout_t3");
+  const int n_a = 10000;  // more than two buffers, not a multiple of the buffer size
+  const int n_b = 4097;
+  std::vector<Snapshot> snapshots;
+  Eigen::MatrixX2d shape0 = Eigen::MatrixX2d::Zero(9, 2), shape1(9, 2);
+  for (int i = 0; i < 9; ++i) shape1.row(i) << 0.01 * i, -0.02 * i;
+  shape0(4, 1) = 1.0;
+  {
+    ResultsWriter writer(path, test_meta(), mesh);
+    EXPECT_EQ(writer.h5_path(), path);
+    EXPECT_EQ(writer.xdmf_path(), fs::path(path).replace_extension(".xdmf").string());
+    writer.write_modes({3.5, 17.25}, {shape0, shape1});
+    writer.add_probe("a", 0.25, 0.75, -1);
+    writer.add_probe("b", 1.0, 0.0, 2);
+    writer.add_section("base");
+    int k = 0;
+    for (int s = 0; s < n_a; ++s) {
+      writer.append_probe("a", 1e-4 * s, probe_value(0, s, 1), probe_value(0, s, 2),
+                          probe_value(0, s, 3), probe_value(0, s, 4));
+      if (s < n_b) {
+        writer.append_probe("b", 1e-4 * s, probe_value(1, s, 1), probe_value(1, s, 2),
+                            probe_value(1, s, 3), probe_value(1, s, 4));
+      }
+      if (s < 300) writer.append_section("base", 1e-4 * s, -1.0 * s, 2.0 * s, 3.0 * s);
+      if (s < 5) writer.append_energy(0.1 * s, 1.0 * s, 2.0 * s, 3.0 * s, 4.0 * s);
+      // Snapshots in between appends, so that blocks of odd sizes reach the file.
+      if (s == 0 || s == 4500 || s == 9999) {
+        snapshots.push_back(make_snapshot(mesh, k++));
+        write(writer, snapshots.back());
+      }
+    }
+    writer.close();
+  }
+
+  File f(path);
+  // /meta
+  EXPECT_EQ(f.attribute<std::string>("/meta", "program_version"), "9.8.7-test");
+  EXPECT_EQ(f.attribute<std::string>("/meta", "scene_sha256"), test_meta().scene_sha256);
+  EXPECT_EQ(f.attribute<std::string>("/meta", "scene_path"), "scenes/wall.toml");
+  EXPECT_EQ(f.attribute<std::string>("/meta", "units"), "SI");
+  EXPECT_EQ(f.attribute<std::string>("/meta", "plane"), "stress");
+  EXPECT_EQ(f.attribute<double>("/meta", "thickness"), 0.35);
+  const std::string created = f.attribute<std::string>("/meta", "created");
+  ASSERT_EQ(created.size(), 20u) << created;  // 2024-01-31T12:34:56Z
+  EXPECT_EQ(created[4], '-');
+  EXPECT_EQ(created[10], 'T');
+  EXPECT_EQ(created.back(), 'Z');
+  EXPECT_EQ(f.string_dataset("/meta/scene_text"), test_meta().scene_text);
+
+  // /mesh
+  EXPECT_EQ(f.dims("/mesh/nodes"), (Dims{9, 2}));
+  EXPECT_EQ(f.read<double>("/mesh/nodes"), row_major(mesh.nodes));
+  EXPECT_EQ(f.dims("/mesh/elements"), (Dims{8, 3}));
+  EXPECT_EQ(f.read<int>("/mesh/elements"), row_major(mesh.elements));
+  EXPECT_EQ(f.attribute<int>("/mesh/elements", "order"), 1);
+  EXPECT_EQ(f.read<int>("/mesh/node_sets/bottom"), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(f.read<int>("/mesh/node_sets/left"), (std::vector<int>{0, 3, 6}));
+  EXPECT_EQ(f.dims("/mesh/node_sets/empty"), (Dims{0}));
+  EXPECT_EQ(f.dims("/mesh/edge_sets/bottom"), (Dims{2, 2}));
+  EXPECT_EQ(f.read<int>("/mesh/edge_sets/bottom"), (std::vector<int>{0, 1, 1, 2}));
+
+  // /time and /snapshots
+  ASSERT_EQ(f.dims("/time"), (Dims{3}));
+  const std::vector<double> times = f.read<double>("/time");
+  for (int k = 0; k < 3; ++k) {
+    const Snapshot& s = snapshots[static_cast<std::size_t>(k)];
+    const std::string g = "/snapshots/" + std::to_string(k);
+    EXPECT_EQ(times[static_cast<std::size_t>(k)], s.time);
+    EXPECT_EQ(f.attribute<double>(g, "time"), s.time);
+    EXPECT_EQ(f.dims(g + "/displacement"), (Dims{9, 2}));
+    EXPECT_EQ(f.read<double>(g + "/displacement"), row_major(s.displacement));
+    EXPECT_EQ(f.dims(g + "/velocity"), (Dims{9, 2}));
+    EXPECT_EQ(f.read<double>(g + "/velocity"), row_major(s.velocity));
+    EXPECT_EQ(f.dims(g + "/stress"), (Dims{8, 3}));
+    EXPECT_EQ(f.read<double>(g + "/stress"), row_major(s.stress));
+    EXPECT_EQ(f.dims(g + "/stress_nodal"), (Dims{9, 3}));
+    EXPECT_EQ(f.read<double>(g + "/stress_nodal"), row_major(s.stress_nodal));
+    EXPECT_EQ(f.dims(g + "/von_mises_nodal"), (Dims{9}));
+    EXPECT_EQ(f.read<double>(g + "/von_mises_nodal"), row_major(s.von_mises));
+  }
+  EXPECT_FALSE(f.exists("/snapshots/3"));
+
+  // /probes
+  const char* probe_columns[] = {"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"};
+  for (int p = 0; p < 2; ++p) {
+    const std::string g = std::string("/probes/") + (p == 0 ? "a" : "b");
+    const int rows = p == 0 ? n_a : n_b;
+    for (int c = 0; c < 5; ++c) {
+      const std::string ds = g + "/" + probe_columns[c];
+      ASSERT_EQ(f.dims(ds), (Dims{static_cast<hsize_t>(rows)})) << ds;
+      const std::vector<double> values = f.read<double>(ds);
+      for (int s = 0; s < rows; ++s) {
+        const double expected = c == 0 ? 1e-4 * s : probe_value(p, s, c);
+        ASSERT_EQ(values[static_cast<std::size_t>(s)], expected) << ds << " row " << s;
+      }
+      bool deflated = false;
+      EXPECT_TRUE(f.chunked(ds, &deflated)) << ds;
+      EXPECT_TRUE(deflated) << ds;
+    }
+  }
+  EXPECT_EQ(f.attribute<double>("/probes/a", "x"), 0.25);
+  EXPECT_EQ(f.attribute<double>("/probes/a", "y"), 0.75);
+  EXPECT_EQ(f.attribute<int>("/probes/a", "node"), -1);
+  EXPECT_EQ(f.attribute<double>("/probes/b", "x"), 1.0);
+  EXPECT_EQ(f.attribute<int>("/probes/b", "node"), 2);
+
+  // /sections
+  const std::vector<double> section_t = f.read<double>("/sections/base/t");
+  const std::vector<double> section_m = f.read<double>("/sections/base/M");
+  ASSERT_EQ(section_t.size(), 300u);
+  ASSERT_EQ(f.read<double>("/sections/base/N").size(), 300u);
+  ASSERT_EQ(f.read<double>("/sections/base/V").size(), 300u);
+  ASSERT_EQ(section_m.size(), 300u);
+  EXPECT_EQ(section_t[299], 1e-4 * 299);
+  EXPECT_EQ(f.read<double>("/sections/base/N")[7], -7.0);
+  EXPECT_EQ(f.read<double>("/sections/base/V")[7], 14.0);
+  EXPECT_EQ(section_m[7], 21.0);
+
+  // /energy
+  EXPECT_EQ(f.read<double>("/energy/t"), (std::vector<double>{0.0, 0.1, 0.2, 0.1 * 3, 0.4}));
+  EXPECT_EQ(f.read<double>("/energy/kinetic"), (std::vector<double>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(f.read<double>("/energy/strain"), (std::vector<double>{0, 2, 4, 6, 8}));
+  EXPECT_EQ(f.read<double>("/energy/external_work"), (std::vector<double>{0, 3, 6, 9, 12}));
+  EXPECT_EQ(f.read<double>("/energy/damping_dissipated"),
+            (std::vector<double>{0, 4, 8, 12, 16}));
+
+  // /modes
+  EXPECT_EQ(f.read<double>("/modes/frequencies_Hz"), (std::vector<double>{3.5, 17.25}));
+  ASSERT_EQ(f.dims("/modes/shapes"), (Dims{2, 9, 2}));
+  // [mode][node][component], row-major.
+  std::vector<double> expected_shapes = row_major(shape0);
+  for (const double v : row_major(shape1)) expected_shapes.push_back(v);
+  EXPECT_EQ(f.read<double>("/modes/shapes"), expected_shapes);
+}
+
+TEST(results_writer, WritesT6ConnectivityAndEdgeSets) {
+  const FeMesh mesh = two_by_two(2);
+  const std::string path = output_file("layout_t6");
+  const Snapshot s = make_snapshot(mesh, 1);
+  {
+    ResultsWriter writer(path, test_meta(), mesh);
+    write(writer, s);
+  }  // closed by the destructor
+  File f(path);
+  EXPECT_EQ(f.dims("/mesh/nodes"), (Dims{25, 2}));
+  EXPECT_EQ(f.dims("/mesh/elements"), (Dims{8, 6}));
+  EXPECT_EQ(f.read<int>("/mesh/elements"), row_major(mesh.elements));
+  EXPECT_EQ(f.attribute<int>("/mesh/elements", "order"), 2);
+  EXPECT_EQ(f.dims("/mesh/edge_sets/bottom"), (Dims{2, 3}));
+  EXPECT_EQ(f.read<int>("/mesh/edge_sets/bottom"), (std::vector<int>{0, 2, 1, 2, 4, 3}));
+  EXPECT_EQ(f.read<double>("/snapshots/0/displacement"), row_major(s.displacement));
+  EXPECT_EQ(f.dims("/snapshots/0/stress"), (Dims{8, 3}));
+  // No modes were written: the group is absent rather than empty.
+  EXPECT_FALSE(f.exists("/modes"));
+
+  const std::string xdmf = read_text(fs::path(path).replace_extension(".xdmf").string());
+  EXPECT_NE(xdmf.find("TopologyType=\"Triangle_6\""), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find("NodesPerElement=\"6\""), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find("Dimensions=\"8 6\""), std::string::npos) << xdmf;
+}
+
+TEST(results_writer, AppendsReachTheFileInBlocks) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("blocks");
+  ResultsWriter writer(path, test_meta(), mesh);
+  writer.add_probe("p", 0, 0, -1);
+  // A second handle on the same open file sees what has been handed to HDF5, which shows
+  // whether rows are still buffered in the writer.
+  const auto rows_in_file = [&] {
+    File f(path);
+    return f.dims("/probes/p/t").front();
+  };
+  for (int s = 0; s < 4095; ++s) writer.append_probe("p", s, 1, 2, 3, 4);
+  EXPECT_EQ(rows_in_file(), 0u);  // still buffered: no per-sample HDF5 call
+  writer.append_probe("p", 4095, 1, 2, 3, 4);
+  EXPECT_EQ(rows_in_file(), 4096u);  // one full buffer written as one block
+  for (int s = 4096; s < 5000; ++s) writer.append_probe("p", s, 1, 2, 3, 4);
+  EXPECT_EQ(rows_in_file(), 4096u);
+  writer.flush();
+  EXPECT_EQ(rows_in_file(), 5000u);
+  // A million samples stay cheap because they reach HDF5 in blocks.
+  for (int s = 5000; s < 1'000'000; ++s) writer.append_probe("p", s, 1, 2, 3, 4);
+  writer.close();
+  File f(path);
+  const std::vector<double> t = f.read<double>("/probes/p/t");
+  ASSERT_EQ(t.size(), 1'000'000u);
+  for (std::size_t s = 0; s < t.size(); ++s) ASSERT_EQ(t[s], static_cast<double>(s));
+}
+
+TEST(results_writer, FileIsReadableAfterASnapshotWhileTheWriterIsOpen) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("open_reader");
+  const std::string copy = (output_dir() / "open_reader_copy.h5").string();
+  ResultsWriter writer(path, test_meta(), mesh);
+  writer.add_probe("p", 0, 0, -1);
+  for (int s = 0; s < 10; ++s) writer.append_probe("p", s, s, s, s, s);
+  const Snapshot s0 = make_snapshot(mesh, 0);
+  write(writer, s0);
+  writer.append_probe("p", 10, 0, 0, 0, 0);  // buffered, not part of the snapshot
+
+  {
+    // Another handle on the live file.
+    File f(path);
+    EXPECT_EQ(f.dims("/time"), (Dims{1}));
+    EXPECT_EQ(f.read<double>("/snapshots/0/velocity"), row_major(s0.velocity));
+    EXPECT_EQ(f.dims("/probes/p/t"), (Dims{10}));
+  }
+  {
+    // The bytes on disk right now, as a crash would leave them.
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    File f(copy);
+    EXPECT_EQ(f.read<double>("/time"), (std::vector<double>{s0.time}));
+    EXPECT_EQ(f.read<double>("/snapshots/0/displacement"), row_major(s0.displacement));
+    EXPECT_EQ(f.read<double>("/probes/p/sigma_xx").size(), 10u);
+    EXPECT_EQ(f.string_dataset("/meta/scene_text"), test_meta().scene_text);
+  }
+  write(writer, make_snapshot(mesh, 1));
+  writer.close();
+  File f(path);
+  EXPECT_EQ(f.dims("/time"), (Dims{2}));
+  EXPECT_EQ(f.dims("/probes/p/t"), (Dims{11}));
+}
+
+TEST(results_writer_death, KilledRunKeepsEveryCompletedSnapshot) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("killed");
+  // The child writes two snapshots, appends more probe rows and is killed before close().
+  EXPECT_EXIT(
+      {
+        ResultsWriter writer(path, test_meta(), mesh);
+        writer.add_probe("p", 0, 0, -1);
+        for (int k = 0; k < 2; ++k) {
+          for (int s = 0; s < 100; ++s) writer.append_probe("p", 100 * k + s, 1, 2, 3, 4);
+          write(writer, make_snapshot(mesh, k));
+        }
+        for (int s = 0; s < 50; ++s) writer.append_probe("p", 1000 + s, 1, 2, 3, 4);
+        std::raise(SIGKILL);
+      },
+      testing::KilledBySignal(SIGKILL), "");
+  File f(path);
+  EXPECT_EQ(f.dims("/time"), (Dims{2}));
+  EXPECT_EQ(f.read<double>("/snapshots/1/stress"), row_major(make_snapshot(mesh, 1).stress));
+  EXPECT_EQ(f.dims("/probes/p/t"), (Dims{200}));
+  const std::string xdmf = read_text(fs::path(path).replace_extension(".xdmf").string());
+  EXPECT_EQ(count_of(xdmf, "<Time Value="), 2) << xdmf;
+}
+
+TEST(results_writer, XdmfHasTheMeshAloneThenOneGridPerSnapshot) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("xdmf");
+  const std::string xdmf_path = fs::path(path).replace_extension(".xdmf").string();
+  ResultsWriter writer(path, test_meta(), mesh);
+
+  std::string xdmf = read_text(xdmf_path);
+  EXPECT_NE(xdmf.find("<Xdmf Version=\"3.0\">"), std::string::npos) << xdmf;
+  EXPECT_EQ(xdmf.find("Collection"), std::string::npos) << xdmf;
+  EXPECT_EQ(count_of(xdmf, "<Grid "), 1) << xdmf;
+  EXPECT_NE(xdmf.find("TopologyType=\"Triangle\""), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find(">xdmf.h5:/mesh/elements<"), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find(">xdmf.h5:/mesh/nodes<"), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find("GeometryType=\"XY\""), std::string::npos) << xdmf;
+
+  for (int k = 0; k < 3; ++k) {
+    write(writer, make_snapshot(mesh, k));
+    xdmf = read_text(xdmf_path);
+    EXPECT_EQ(count_of(xdmf, "<Time Value="), k + 1);
+  }
+  EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos) << xdmf;
+  EXPECT_EQ(count_of(xdmf, "<Grid "), 4) << xdmf;
+  // Times are written so that they read back exactly.
+  EXPECT_NE(xdmf.find("<Time Value=\"0.251\"/>"), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find(">xdmf.h5:/snapshots/2/displacement<"), std::string::npos);
+  EXPECT_NE(xdmf.find(">xdmf.h5:/snapshots/2/von_mises_nodal<"), std::string::npos);
+  EXPECT_NE(xdmf.find(">xdmf.h5:/snapshots/2/stress_nodal<"), std::string::npos);
+  EXPECT_NE(xdmf.find("Name=\"stress\" AttributeType=\"Vector\" Center=\"Cell\""),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(xdmf_path + ".tmp"));
+  writer.close();
+}
+
+TEST(results_writer, MissingFolderIsAnInputErrorNamingThePath) {
+  const std::string path = (output_dir() / "no_such_folder" / "results.h5").string();
+  try {
+    ResultsWriter writer(path, test_meta(), two_by_two(1));
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+TEST(results_writer, HdfFailureThrowsNamingFileAndDatasetWithoutPrinting) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("hdf_failure");
+  ResultsWriter writer(path, test_meta(), mesh);
+  writer.write_modes({1.0}, {Eigen::MatrixX2d::Zero(9, 2)});
+  testing::internal::CaptureStderr();
+  try {
+    writer.write_modes({1.0}, {Eigen::MatrixX2d::Zero(9, 2)});  // /modes exists already
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("/modes"), std::string::npos) << message;
+  }
+  // HDF5's automatic error printing is off: the exception is the only report.
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  // The writer still works after a failed call.
+  write(writer, make_snapshot(mesh, 0));
+  writer.close();
+}
+
+TEST(results_writer, RejectsMisuse) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("misuse");
+  ResultsWriter writer(path, test_meta(), mesh);
+  EXPECT_THROW(writer.append_probe("nope", 0, 0, 0, 0, 0), std::invalid_argument);
+  EXPECT_THROW(writer.append_section("nope", 0, 0, 0, 0), std::invalid_argument);
+  writer.add_probe("p", 0, 0, -1);
+  EXPECT_THROW(writer.add_probe("p", 0, 0, -1), std::invalid_argument);
+  EXPECT_THROW(writer.add_probe("a/b", 0, 0, -1), InputError);
+  EXPECT_THROW(writer.add_section(""), InputError);
+  Snapshot s = make_snapshot(mesh, 0);
+  s.stress.conservativeResize(7, 3);
+  EXPECT_THROW(write(writer, s), std::invalid_argument);
+  EXPECT_THROW(writer.write_modes({1.0, 2.0}, {Eigen::MatrixX2d::Zero(9, 2)}),
+               std::invalid_argument);
+  EXPECT_THROW(writer.write_modes({1.0}, {Eigen::MatrixX2d::Zero(8, 2)}), std::invalid_argument);
+  writer.close();
+  writer.close();  // closing twice is harmless
+  EXPECT_THROW(writer.append_energy(0, 0, 0, 0, 0), std::logic_error);
+  EXPECT_THROW(write(writer, make_snapshot(mesh, 0)), std::logic_error);
+
+  FeMesh bad = mesh;
+  bad.node_sets["x/y"] = {0};
+  EXPECT_THROW(ResultsWriter(output_file("misuse_set"), test_meta(), bad), InputError);
+  EXPECT_THROW(ResultsWriter((output_dir() / "misuse.xdmf").string(), test_meta(), mesh),
+               InputError);
+}
+
+}  // namespace
+}  // namespace iw

@@ -1,0 +1,154 @@
+// Writes small but complete results files for the reader regression test
+// (check_results.py opens them with h5py and meshio). Usage: write_sample_results OUT_DIR
+// Writes OUT_DIR/sample_t3.h5 (+ .xdmf): T3 mesh, 4 snapshots, probes crest and toe, section
+// base, energy, 3 modes; OUT_DIR/sample_t6.h5: T6 mesh, 2 snapshots, no modes;
+// OUT_DIR/sample_mesh_only.h5: T3 mesh and nothing else.
+#include "core/io/results_writer.h"
+
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+namespace {
+
+// A width x height block of nx x ny squares, each split into two triangles along the diagonal
+// from its lower-left corner; order 2 adds mid-edge nodes (Gmsh numbering, see mesh.h).
+iw::FeMesh block_mesh(int nx, int ny, double width, double height, int order) {
+  iw::FeMesh mesh;
+  mesh.order = order;
+  const int s = order;  // grid steps per square side
+  const int gx = s * nx + 1;
+  const int gy = s * ny + 1;
+  const auto id = [gx](int i, int j) { return j * gx + i; };
+  mesh.nodes.resize(gx * gy, 2);
+  for (int j = 0; j < gy; ++j) {
+    for (int i = 0; i < gx; ++i) {
+      mesh.nodes(id(i, j), 0) = width * i / (gx - 1);
+      mesh.nodes(id(i, j), 1) = height * j / (gy - 1);
+    }
+  }
+  mesh.elements.resize(2 * nx * ny, 3 * order);
+  int e = 0;
+  for (int b = 0; b < ny; ++b) {
+    for (int a = 0; a < nx; ++a) {
+      const int i0 = s * a, j0 = s * b, i1 = i0 + s, j1 = j0 + s;
+      if (order == 1) {
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1);
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1);
+      } else {
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1), id(i0 + 1, j0),
+            id(i1, j0 + 1), id(i0 + 1, j0 + 1);
+        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1), id(i0 + 1, j0 + 1),
+            id(i0 + 1, j1), id(i0, j0 + 1);
+      }
+    }
+  }
+  for (int i = 0; i < gx; ++i) {
+    mesh.node_sets["base"].push_back(id(i, 0));
+    mesh.node_sets["crest"].push_back(id(i, gy - 1));
+  }
+  Eigen::MatrixXi base(nx, order == 1 ? 2 : 3);
+  for (int a = 0; a < nx; ++a) {
+    base(a, 0) = id(s * a, 0);
+    base(a, 1) = id(s * a + s, 0);
+    if (order == 2) base(a, 2) = id(s * a + 1, 0);
+  }
+  mesh.edge_sets["base"] = base;
+  return mesh;
+}
+
+iw::ResultsMeta sample_meta() {
+  iw::ResultsMeta meta;
+  meta.program_version = IW_VERSION;
+  meta.scene_text = "# sample scene\n[wall]\nheight = 1.0 # m\n";
+  meta.scene_sha256 = std::string(64, '0');
+  meta.scene_path = "samples/sample.toml";
+  meta.plane = "strain";
+  meta.thickness = 1.0;
+  return meta;
+}
+
+// A smooth made-up field so that a ParaView user sees something sensible.
+void write_snapshots(iw::ResultsWriter& writer, const iw::FeMesh& mesh, int count) {
+  const int n = mesh.n_nodes();
+  const int m = mesh.n_elements();
+  for (int k = 0; k < count; ++k) {
+    const double t = 0.01 * k;
+    Eigen::MatrixX2d u(n, 2), v(n, 2);
+    Eigen::MatrixX3d sn(n, 3), se(m, 3);
+    Eigen::VectorXd vm(n);
+    for (int i = 0; i < n; ++i) {
+      const double y = mesh.nodes(i, 1);
+      u(i, 0) = 1e-3 * k * y * y;
+      u(i, 1) = -1e-4 * k * y;
+      v(i, 0) = 0.1 * y * y;
+      v(i, 1) = -0.01 * y;
+      sn(i, 0) = 1e5 * k * (1.0 - y);
+      sn(i, 1) = -2e4 * k;
+      sn(i, 2) = 5e3 * k * y;
+      vm(i) = std::sqrt(sn(i, 0) * sn(i, 0) - sn(i, 0) * sn(i, 1) + sn(i, 1) * sn(i, 1) +
+                        3.0 * sn(i, 2) * sn(i, 2));
+    }
+    for (int e = 0; e < m; ++e) se.row(e) << 1e5 * k, -2e4 * k, 1e3 * e;
+    writer.write_snapshot(t, u, v, se, sn, vm);
+  }
+}
+
+void write_series(iw::ResultsWriter& writer, bool two_probes, int samples) {
+  writer.add_probe("crest", 0.5, 1.0, -1);
+  if (two_probes) writer.add_probe("toe", 0.0, 0.0, 0);
+  writer.add_section("base");
+  for (int s = 0; s < samples; ++s) {
+    const double t = 1e-4 * s;
+    writer.append_probe("crest", t, 1e3 * s, -2e2 * s, 5.0 * s, 1.1e3 * s);
+    if (two_probes) writer.append_probe("toe", t, -1e3 * s, 0.0, 0.0, 1e3 * s);
+    writer.append_section("base", t, -1e4, 2e3 * s, 1e3 * s);
+    writer.append_energy(t, 0.5 * s, 0.25 * s, 0.8 * s, 0.05 * s);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: write_sample_results OUT_DIR\n";
+    return 2;
+  }
+  try {
+    const std::filesystem::path dir(argv[1]);
+    std::filesystem::create_directories(dir);
+    {
+      const iw::FeMesh mesh = block_mesh(6, 2, 3.0, 1.0, 1);
+      iw::ResultsWriter writer((dir / "sample_t3.h5").string(), sample_meta(), mesh);
+      std::vector<double> frequencies{12.5, 30.25, 61.0};
+      std::vector<Eigen::MatrixX2d> shapes;
+      for (std::size_t k = 0; k < frequencies.size(); ++k) {
+        shapes.push_back(Eigen::MatrixX2d::Constant(mesh.n_nodes(), 2, 0.1 * (k + 1)));
+      }
+      writer.write_modes(frequencies, shapes);
+      // More samples than one buffer holds, so the block-wise appends are exercised.
+      write_series(writer, true, 5000);
+      write_snapshots(writer, mesh, 4);
+      writer.close();
+    }
+    {
+      const iw::FeMesh mesh = block_mesh(2, 1, 2.0, 1.0, 2);
+      iw::ResultsWriter writer((dir / "sample_t6.h5").string(), sample_meta(), mesh);
+      write_series(writer, false, 100);
+      write_snapshots(writer, mesh, 2);
+      writer.close();
+    }
+    {
+      const iw::FeMesh mesh = block_mesh(3, 1, 3.0, 1.0, 1);
+      iw::ResultsWriter writer((dir / "sample_mesh_only.h5").string(), sample_meta(), mesh);
+      writer.close();
+    }
+    std::cout << "wrote sample results to " << dir.string() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "write_sample_results: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
