@@ -205,7 +205,6 @@ ValidationReport run_validation(const ValidationOptions& options) {
   } else {
     add("face", 1, {0.125, 0.0625, 0.03125});
     add("face", 2, {0.5, 0.25, 0.125, 0.0625});
-    add("point", 1, {0.125, 0.0625, 0.03125});
     add("point", 2, {0.5, 0.25, 0.125, 0.0625});
   }
   struct Level {

@@ -4,29 +4,24 @@
 // failure becomes one InputError line "FILE:LINE:COL: key.path: message", because the user needs
 // the line to fix and the rule broken. Values that came from a --set carry that --set instead of
 // a file location (their nodes have no place in the file). The typed, located accessors live in
-// core/io/toml_check.h; this file holds the format itself, the overrides and SHA-256.
+// core/io/scene_toml.h, with the --set overrides; this file holds the format itself and SHA-256.
 #include "core/io/scene_loader.h"
 
 #include "core/error.h"
-#include "core/io/toml_check.h"
+#include "core/io/scene_toml.h"
 
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <limits>
-#include <map>
 #include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
-#include <unordered_map>
-#include <utility>
 #include <vector>
 
 namespace iw {
@@ -91,7 +86,7 @@ std::string sha256_hex(const std::string& data) {
 
 namespace {
 
-using namespace toml_check;
+using namespace scene_toml;
 
 // --------------------------------------------------------------------------- scene sections
 
@@ -480,125 +475,6 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
   read_analysis(root, s);
   read_damping(root, s.damping);
   read_output(root, s);
-}
-
-// ------------------------------------------------------------------------------ --set overrides
-
-// Marks (or unmarks) a node and everything under it as produced by a --set.
-void mark(Checker& c, const toml::node* n, const std::string* spec) {
-  if (spec != nullptr)
-    c.from_set[n] = *spec;
-  else
-    c.from_set.erase(n);
-  if (const auto* t = n->as_table())
-    for (auto&& [k, v] : *t) mark(c, &v, spec);
-  if (const auto* a = n->as_array())
-    for (const toml::node& v : *a) mark(c, &v, spec);
-}
-
-bool all_digits(std::string_view s) {
-  return !s.empty() &&
-         std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-}
-
-[[noreturn]] void override_fail(const std::string& spec, const std::string& msg) {
-  throw InputError("--set " + spec + ": " + msg);
-}
-
-struct Step {
-  std::string key;
-  bool bracket = false;  // written [N]
-};
-
-void apply_override(toml::table& root, const std::string& spec, Checker& c) {
-  const std::size_t eq = spec.find('=');
-  if (eq == std::string::npos) override_fail(spec, "expected key.path=value");
-  auto trim = [](std::string s) {
-    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
-    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  };
-  const std::string path = trim(spec.substr(0, eq)), raw = trim(spec.substr(eq + 1));
-
-  std::vector<Step> steps;
-  for (std::size_t i = 0; i <= path.size();) {
-    std::size_t j = i;
-    while (j < path.size() && is_bare_key_char(path[j])) ++j;
-    if (j == i)
-      override_fail(
-          spec, "bad key path " + in_quotes(path) + " (expected keys such as bodies[0].thickness)");
-    steps.push_back({path.substr(i, j - i), false});
-    while (j < path.size() && path[j] == '[') {
-      const std::size_t close = path.find(']', j);
-      if (close == std::string::npos ||
-          !all_digits(std::string_view(path).substr(j + 1, close - j - 1)))
-        override_fail(spec,
-                      "bad array index in " + in_quotes(path) + " (expected [N] with N >= 0)");
-      steps.push_back({path.substr(j + 1, close - j - 1), true});
-      j = close + 1;
-    }
-    if (j == path.size()) break;
-    if (path[j] != '.')
-      override_fail(spec, "bad key path " + in_quotes(path) + " (unexpected " +
-                              in_quotes(path.substr(j, 1)) + ")");
-    i = j + 1;
-  }
-
-  // The value in TOML syntax; anything that is not one (a bare word, "5 cm") is a string.
-  toml::table parsed;
-  toml::node* value = nullptr;
-  try {
-    parsed = toml::parse(std::string_view("v = " + raw), std::string_view("--set"));
-    if (parsed.size() == 1) value = parsed.get("v");
-  } catch (const toml::parse_error&) {
-  }
-  if (value == nullptr) {
-    parsed = toml::table{};
-    parsed.insert_or_assign("v", raw);
-    value = parsed.get("v");
-  }
-
-  toml::node* cur = &root;
-  std::string walked;
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    const Step& st = steps[k];
-    const bool last = k + 1 == steps.size();
-    toml::node* next = nullptr;
-    if (toml::table* t = cur->as_table()) {
-      if (st.bracket) override_fail(spec, in_quotes(walked) + " is a table, not an array");
-      if (last) {
-        if (toml::node* old = t->get(st.key)) mark(c, old, nullptr);
-        t->insert_or_assign(st.key, std::move(*value));
-      } else if (t->get(st.key) == nullptr) {
-        if (steps[k + 1].bracket || all_digits(steps[k + 1].key))
-          override_fail(spec, in_quotes(walked.empty() ? st.key : walked + "." + st.key) +
-                                  " does not exist, so it has no entries to index");
-        t->insert_or_assign(st.key, toml::table{});
-        c.from_set[t->get(st.key)] = spec;
-      }
-      next = t->get(st.key);
-      walked = walked.empty() ? st.key : walked + "." + st.key;
-    } else if (toml::array* a = cur->as_array()) {
-      if (!st.bracket && !all_digits(st.key))
-        override_fail(spec,
-                      in_quotes(walked) + " is an array; address its entries as " + walked + "[N]");
-      std::size_t idx = 0;
-      const auto r = std::from_chars(st.key.data(), st.key.data() + st.key.size(), idx);
-      if (r.ec != std::errc() || idx >= a->size())
-        override_fail(spec, "index " + st.key + " out of range (" + walked + " has " +
-                                std::to_string(a->size()) +
-                                (a->size() == 1 ? " entry)" : " entries)"));
-      if (last) {
-        mark(c, a->get(idx), nullptr);
-        a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(idx), std::move(*value));
-      }
-      next = a->get(idx);
-      walked += "[" + st.key + "]";
-    } else {
-      override_fail(spec, in_quotes(walked) + " is a " + describe(*cur) + ", not a table");
-    }
-    cur = next;
-  }
-  mark(c, cur, &spec);
 }
 
 // toml++'s description, kept on one line, plus a hint for the commonest slip: a unit written

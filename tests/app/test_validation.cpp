@@ -51,10 +51,20 @@ TEST(Validation, QuickBeamModesPassEveryRow) {
   std::printf("%s", report.table().c_str());
   ASSERT_GE(report.rows.size(), 10u);
   for (const auto& row : report.rows) EXPECT_TRUE(row.pass) << row.quantity << " " << row.element << " " << row.mesh << ": " << row.note;
-  // The converged 2D value lies between Timoshenko and Euler-Bernoulli is NOT guaranteed with
-  // point supports; what must hold is that it is within 3 % of Timoshenko for this slender beam.
-  for (const auto& row : report.rows)
-    EXPECT_NEAR(row.converged, row.timoshenko, 0.03 * row.timoshenko) << row.quantity;
+  // With face supports the 2D problem is regular and, for this slender beam (L / h = 10), its
+  // converged value lies within 0.5 % of Timoshenko with kappa = 5/6.
+  int converged_rows = 0, transient_rows = 0, point_rows = 0;
+  for (const auto& row : report.rows) {
+    if (row.converged > 0.0) {
+      ++converged_rows;
+      EXPECT_NEAR(row.converged, row.timoshenko, 0.005 * row.timoshenko) << row.quantity;
+    }
+    if (row.quantity.find("transient") != std::string::npos) ++transient_rows;
+    if (row.case_name == "beam_point") ++point_rows;
+  }
+  EXPECT_GE(converged_rows, 12);
+  EXPECT_EQ(transient_rows, 2);
+  EXPECT_GE(point_rows, 6);
 }
 
 }  // namespace

@@ -299,10 +299,11 @@ TEST(TrapezoidMesh, TopAsWideAsBaseIsARectangle) {
 // ---------------------------------------------------------------------------------------------
 // .msh files
 
-// Two triangles on the unit square with sparse node tags, an unused node (50), the second
-// triangle clockwise, an unnamed physical curve (tag 7) whose line runs against the boundary's
-// counter-clockwise sense, and a named physical point.
-const char* kTwoTriangles = R"($MeshFormat
+// Two triangles on the unit square with sparse node tags, the second triangle clockwise, an
+// unnamed physical curve (tag 7) whose line runs against the boundary's counter-clockwise sense,
+// and a named physical point. With `orphan`, node 50 is used by no element.
+std::string two_triangles(bool orphan) {
+  return std::string(R"($MeshFormat
 4.1 0 8
 $EndMeshFormat
 $PhysicalNames
@@ -316,19 +317,9 @@ $Entities
 1 0 0 0 1 1 0 0 0
 $EndEntities
 $Nodes
-1 5 10 50
-2 1 0 5
-10
-20
-30
-40
-50
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-5 5 0
-$EndNodes
+)") + (orphan ? "1 5 10 50\n2 1 0 5\n" : "1 4 10 40\n2 1 0 4\n") +
+         "10\n20\n30\n40\n" + (orphan ? "50\n" : "") +
+         "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" + (orphan ? "5 5 0\n" : "") + R"($EndNodes
 $Elements
 3 4 1 4
 0 3 15 1
@@ -340,9 +331,10 @@ $Elements
 4 10 40 30
 $EndElements
 )";
+}
 
 TEST(MshFile, ReadsHandWrittenFile) {
-  const std::string path = write_text("two_triangles.msh", kTwoTriangles);
+  const std::string path = write_text("two_triangles.msh", two_triangles(true));
   const FeMesh m = mesh_body(msh_file(path), 1, "");
   ASSERT_EQ(m.n_nodes(), 4);   // node 50 is used by no element
   ASSERT_EQ(m.n_elements(), 2);
@@ -358,7 +350,8 @@ TEST(MshFile, ReadsHandWrittenFile) {
 }
 
 TEST(MshFile, ConvertsT3FileToT6) {
-  const std::string path = write_text("two_triangles_t6.msh", kTwoTriangles);
+  // No orphan node here: Gmsh 4.8's setOrder leaks nodes used by no element (LeakSanitizer).
+  const std::string path = write_text("two_triangles_t6.msh", two_triangles(false));
   const FeMesh m = mesh_body(msh_file(path), 2, "");
   ASSERT_EQ(m.n_elements(), 2);
   EXPECT_EQ(m.n_nodes(), 9);
@@ -371,7 +364,7 @@ TEST(MshFile, ConvertsT3FileToT6) {
 }
 
 TEST(MshFile, RelativePathIsResolvedAgainstBaseDir) {
-  write_text("relative.msh", kTwoTriangles);
+  write_text("relative.msh", two_triangles(false));
   const FeMesh m = mesh_body(msh_file("relative.msh"), 1, temp_dir().string());
   EXPECT_EQ(m.n_elements(), 2);
 }
