@@ -95,7 +95,7 @@ std::uint64_t edge_key(int a, int b) {
 // Where a directed corner edge a->b occurs in the (counter-clockwise) elements.
 struct EdgeUse {
   int element;
-  int local;   // 0: (0,1), 1: (1,2), 2: (2,0)
+  int local;  // 0: (0,1), 1: (1,2), 2: (2,0)
 };
 
 class Builder {
@@ -261,7 +261,7 @@ class Builder {
       const std::string name = group_name(gdim, gtag);
       std::vector<int> entities;
       gmsh::model::getEntitiesForPhysicalGroup(gdim, gtag, entities);
-      std::vector<int> edge_nodes;   // flattened edges, per_edge ints each
+      std::vector<int> edge_nodes;  // flattened edges, per_edge ints each
       std::set<int> nodes;
       for (const int entity : entities) {
         const Elements el = get_elements(gdim, entity);

@@ -46,7 +46,7 @@ void require_positive(double value, const std::string& key) {
 // The boundary of a generated body: points counter-clockwise, segment i joins point i to i+1
 // (cyclically), named point and segment groups, and the four transfinite corners.
 struct Outline {
-  std::string what;   // "rectangle" or "trapezoid", for messages
+  std::string what;  // "rectangle" or "trapezoid", for messages
   std::vector<Eigen::Vector2d> points;
   std::vector<std::pair<std::string, int>> named_points;
   std::vector<std::pair<std::string, std::vector<int>>> named_segments;
@@ -64,9 +64,8 @@ Outline rectangle_outline(const GeometrySpec& g) {
   o.what = "rectangle";
   // A point at every side's middle so that the *_mid node sets exist exactly.
   o.points = {{x0, y0}, {xm, y0}, {x1, y0}, {x1, ym}, {x1, y1}, {xm, y1}, {x0, y1}, {x0, ym}};
-  o.named_points = {{"bottom_left", 0}, {"bottom_mid", 1}, {"bottom_right", 2},
-                    {"right_mid", 3},   {"top_right", 4},  {"top_mid", 5},
-                    {"top_left", 6},    {"left_mid", 7}};
+  o.named_points = {{"bottom_left", 0}, {"bottom_mid", 1}, {"bottom_right", 2}, {"right_mid", 3},
+                    {"top_right", 4},   {"top_mid", 5},    {"top_left", 6},     {"left_mid", 7}};
   o.named_segments = {{"bottom", {0, 1}}, {"right", {2, 3}}, {"top", {4, 5}}, {"left", {6, 7}}};
   o.corners = {0, 2, 4, 6};
   o.area = g.width * g.height;
@@ -78,16 +77,22 @@ Outline trapezoid_outline(const GeometrySpec& g) {
   require_positive(g.base_width, "base_width");
   require_positive(g.top_width, "top_width");
   if (g.top_width > g.base_width) {
-    throw InputError("geometry.top_width: must be <= geometry.base_width (got " +
-                     fmt(g.top_width) + " > " + fmt(g.base_width) + ", unit m)");
+    throw InputError("geometry.top_width: must be <= geometry.base_width (got " + fmt(g.top_width) +
+                     " > " + fmt(g.base_width) + ", unit m)");
   }
   const double x0 = g.origin.x(), y0 = g.origin.y();
   const double y1 = y0 + g.height;
   double top_left = x0;
   switch (g.vertical) {
-    case VerticalFace::back: top_left = x0 + g.base_width - g.top_width; break;
-    case VerticalFace::impact: top_left = x0; break;
-    case VerticalFace::none: top_left = x0 + 0.5 * (g.base_width - g.top_width); break;
+    case VerticalFace::back:
+      top_left = x0 + g.base_width - g.top_width;
+      break;
+    case VerticalFace::impact:
+      top_left = x0;
+      break;
+    case VerticalFace::none:
+      top_left = x0 + 0.5 * (g.base_width - g.top_width);
+      break;
   }
   Outline o;
   o.what = "trapezoid";
@@ -107,13 +112,12 @@ void check_sizing(const GeometrySpec& g, double area) {
                      ", unit m)");
   }
   if (g.element_count < 0) {
-    throw InputError("geometry.element_count: must be > 0 (got " +
-                     std::to_string(g.element_count) + ")");
+    throw InputError("geometry.element_count: must be > 0 (got " + std::to_string(g.element_count) +
+                     ")");
   }
   if (by_size == by_count) {
-    throw InputError(
-        "geometry: give exactly one of element_size and element_count (both are " +
-        std::string(by_size ? "set" : "missing") + ")");
+    throw InputError("geometry: give exactly one of element_size and element_count (both are " +
+                     std::string(by_size ? "set" : "missing") + ")");
   }
   const double estimate =
       by_size ? area / (kEquilateralArea * g.element_size * g.element_size) : g.element_count;
@@ -144,7 +148,8 @@ GmshOutline build_geometry(const Outline& o) {
   t.surface = gmsh::model::geo::addPlaneSurface({loop});
   gmsh::model::geo::synchronize();
   for (const auto& [name, index] : o.named_points) {
-    const int group = gmsh::model::addPhysicalGroup(0, {t.point_tags[static_cast<std::size_t>(index)]});
+    const int group =
+        gmsh::model::addPhysicalGroup(0, {t.point_tags[static_cast<std::size_t>(index)]});
     gmsh::model::setPhysicalName(0, group, name);
   }
   for (const auto& [name, segments] : o.named_segments) {
@@ -258,7 +263,7 @@ FeMesh mesh_generated(const GeometrySpec& g, int order) {
   FeMesh mesh = with_gmsh(source, [&] {
     gmsh::model::add("iw_body");
     const GmshOutline t = build_geometry(o);
-    gmsh::option::setNumber("Mesh.Algorithm", 6);   // Frontal-Delaunay
+    gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay
     // Mid nodes on the straight chord: the sides are straight, and interior ones must be too.
     gmsh::option::setNumber("Mesh.SecondOrderLinear", 1);
     if (g.type == GeometryType::rectangle && g.structured) {
@@ -324,8 +329,10 @@ FeMesh mesh_file(const GeometrySpec& g, int order, const std::string& base_dir) 
       gmsh::open(path);
     } catch (...) {
       // Gmsh's own text is terse ("Could not read nodes"): say what it means for the user.
-      throw InputError(path + ": cannot read the mesh (corrupt, truncated or not a Gmsh .msh "
-                       "file): " + current_gmsh_error_text());
+      throw InputError(path +
+                       ": cannot read the mesh (corrupt, truncated or not a Gmsh .msh "
+                       "file): " +
+                       current_gmsh_error_text());
     }
     return extract_fe_mesh(order, path);
   });
@@ -348,13 +355,15 @@ void check_for_writing(const FeMesh& mesh, const std::string& path) {
   if (!in_range(mesh.elements)) fail("an element refers to a node out of range");
   for (const auto& [name, edges] : mesh.edge_sets) {
     if (name.empty()) fail("an edge set has an empty name");
-    if (edges.rows() > 0 && edges.cols() != per_edge) fail("edge set '" + name + "' has wrong columns");
+    if (edges.rows() > 0 && edges.cols() != per_edge)
+      fail("edge set '" + name + "' has wrong columns");
     if (!in_range(edges)) fail("edge set '" + name + "' refers to a node out of range");
   }
   for (const auto& [name, nodes] : mesh.node_sets) {
     if (name.empty()) fail("a node set has an empty name");
     for (const int n : nodes) {
-      if (n < 0 || n >= mesh.n_nodes()) fail("node set '" + name + "' refers to a node out of range");
+      if (n < 0 || n >= mesh.n_nodes())
+        fail("node set '" + name + "' refers to a node out of range");
     }
   }
 }
@@ -378,8 +387,10 @@ FeMesh mesh_body(const GeometrySpec& geometry, int order, const std::string& bas
   }
   switch (geometry.type) {
     case GeometryType::rectangle:
-    case GeometryType::trapezoid: return mesh_generated(geometry, order);
-    case GeometryType::msh_file: return mesh_file(geometry, order, base_dir);
+    case GeometryType::trapezoid:
+      return mesh_generated(geometry, order);
+    case GeometryType::msh_file:
+      return mesh_file(geometry, order, base_dir);
   }
   throw InputError("geometry.type: unknown geometry type");
 }
@@ -409,7 +420,9 @@ void write_msh(const FeMesh& mesh, const std::string& path) {
         if (!point_entity.count(n)) point_entity.emplace(n, gmsh::model::addDiscreteEntity(0));
       }
     }
-    const auto xyz = [&](int n) { return std::vector<double>{mesh.nodes(n, 0), mesh.nodes(n, 1), 0.0}; };
+    const auto xyz = [&](int n) {
+      return std::vector<double>{mesh.nodes(n, 0), mesh.nodes(n, 1), 0.0};
+    };
     std::vector<std::size_t> surface_tags;
     std::vector<double> surface_coord;
     for (int n = 0; n < mesh.n_nodes(); ++n) {

@@ -7,12 +7,10 @@
 // core/io/scene_toml.h, with the --set overrides; this file holds the format itself and SHA-256.
 #include "core/io/scene_loader.h"
 
-#include "core/error.h"
-#include "core/io/scene_toml.h"
-
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -23,6 +21,9 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "core/error.h"
+#include "core/io/scene_toml.h"
 
 namespace iw {
 
@@ -410,10 +411,12 @@ void read_analysis(const Tbl& root, Scene& s) {
                "must be <= duration = " + fmt(t.duration) + " (got " + fmt(t.dt) + ", unit s)");
     // Step counts are ints downstream; beyond this the run would not end anyway.
     if (t.duration / t.dt > 1e9)
-      tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e+09; got " +
+      tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e9; got " +
                          fmt(t.dt) + ", unit s)");
     t.theta1 = tr->num_or("theta1", kRatio, closed(0.5, 1.0), 0.5);
-    t.theta2 = tr->num_or("theta2", kRatio, closed(0.5, 1.0), 0.5);
+    // Defaulting theta2 to theta1 (0.5 when both are absent) keeps a scene that raises theta1
+    // alone valid instead of failing on a value the user never wrote.
+    t.theta2 = tr->num_or("theta2", kRatio, closed(0.5, 1.0), t.theta1);
     if (t.theta2 < t.theta1)
       tr->fail("theta2", "must be >= theta1 = " + fmt(t.theta1) +
                              " for unconditional stability (got " + fmt(t.theta2) + ")");

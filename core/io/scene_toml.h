@@ -6,11 +6,9 @@
 // iw_core), header-only so that it needs no build change.
 #pragma once
 
-#include "core/error.h"
-
 #include <toml++/toml.h>
-#include <Eigen/Core>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -24,7 +22,10 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
+
 namespace iw::scene_toml {
+
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 using Names = std::vector<std::string_view>;
 
@@ -151,15 +152,16 @@ struct Range {
   double lo = -kInf, hi = kInf;
   bool lo_open = false, hi_open = false;
 };
+// (0, hi], [lo, hi] and [lo, hi)
 inline constexpr Range positive(double hi) {
   return {0.0, hi, true, false};
-}  // (0, hi]
+}
 inline constexpr Range closed(double lo, double hi) {
   return {lo, hi, false, false};
-}  // [lo, hi]
+}
 inline constexpr Range half_open(double lo, double hi) {
   return {lo, hi, false, true};
-}  // [lo, hi)
+}
 
 inline std::optional<std::string> range_violation(double v, const Range& r) {
   if (v < r.lo || (r.lo_open && v == r.lo))

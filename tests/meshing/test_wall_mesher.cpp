@@ -36,7 +36,9 @@ double total_area(const FeMesh& m) {
   return sum;
 }
 
-Eigen::Vector2d node(const FeMesh& m, int n) { return m.nodes.row(n).transpose(); }
+Eigen::Vector2d node(const FeMesh& m, int n) {
+  return m.nodes.row(n).transpose();
+}
 
 fs::path temp_dir() {
   const fs::path dir = fs::path(IW_BINARY_DIR) / "test_tmp" / "meshing";
@@ -318,8 +320,8 @@ $Entities
 $EndEntities
 $Nodes
 )") + (orphan ? "1 5 10 50\n2 1 0 5\n" : "1 4 10 40\n2 1 0 4\n") +
-         "10\n20\n30\n40\n" + (orphan ? "50\n" : "") +
-         "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" + (orphan ? "5 5 0\n" : "") + R"($EndNodes
+         "10\n20\n30\n40\n" + (orphan ? "50\n" : "") + "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" +
+         (orphan ? "5 5 0\n" : "") + R"($EndNodes
 $Elements
 3 4 1 4
 0 3 15 1
@@ -336,16 +338,16 @@ $EndElements
 TEST(MshFile, ReadsHandWrittenFile) {
   const std::string path = write_text("two_triangles.msh", two_triangles(true));
   const FeMesh m = mesh_body(msh_file(path), 1, "");
-  ASSERT_EQ(m.n_nodes(), 4);   // node 50 is used by no element
+  ASSERT_EQ(m.n_nodes(), 4);  // node 50 is used by no element
   ASSERT_EQ(m.n_elements(), 2);
-  EXPECT_EQ(node(m, 2), Eigen::Vector2d(1.0, 1.0));   // tags 10..40 -> 0..3 in order
+  EXPECT_EQ(node(m, 2), Eigen::Vector2d(1.0, 1.0));  // tags 10..40 -> 0..3 in order
   expect_all_ccw(m);
   EXPECT_NEAR(total_area(m), 1.0, 1e-15);
   expect_single_node_at(m, "tip", {1.0, 1.0});
   ASSERT_TRUE(m.edge_sets.count("group_7"));
-  EXPECT_EQ(m.elements.row(1), Eigen::RowVector3i(0, 2, 3));   // was 10 40 30, clockwise
+  EXPECT_EQ(m.elements.row(1), Eigen::RowVector3i(0, 2, 3));  // was 10 40 30, clockwise
   ASSERT_EQ(m.edge_sets.at("group_7").rows(), 1);
-  EXPECT_EQ(m.edge_sets.at("group_7").row(0), Eigen::RowVector2i(0, 1));   // body on the left
+  EXPECT_EQ(m.edge_sets.at("group_7").row(0), Eigen::RowVector2i(0, 1));  // body on the left
   EXPECT_EQ(m.node_sets.at("group_7"), (std::vector<int>{0, 1}));
 }
 
@@ -361,6 +363,7 @@ TEST(MshFile, ConvertsT3FileToT6) {
   ASSERT_EQ(edge.cols(), 3);
   EXPECT_EQ(node(m, edge(0, 2)), Eigen::Vector2d(0.5, 0.0));
   EXPECT_EQ(m.node_sets.at("group_7").size(), 3u);
+  expect_single_node_at(m, "tip", {1.0, 1.0});  // setOrder renumbers, the set follows
 }
 
 TEST(MshFile, RelativePathIsResolvedAgainstBaseDir) {
@@ -374,7 +377,8 @@ void expect_same_mesh(const FeMesh& a, const FeMesh& b) {
   ASSERT_EQ(a.n_nodes(), b.n_nodes());
   ASSERT_EQ(a.n_elements(), b.n_elements());
   // Gmsh writes coordinates with 16 significant digits: equal to round-off.
-  EXPECT_LE((a.nodes - b.nodes).cwiseAbs().maxCoeff(), 1e-15 * (1.0 + a.nodes.cwiseAbs().maxCoeff()));
+  EXPECT_LE((a.nodes - b.nodes).cwiseAbs().maxCoeff(),
+            1e-15 * (1.0 + a.nodes.cwiseAbs().maxCoeff()));
   EXPECT_EQ(a.elements, b.elements);
   EXPECT_EQ(a.node_sets, b.node_sets);
   ASSERT_EQ(a.edge_sets.size(), b.edge_sets.size());
@@ -517,7 +521,8 @@ $Elements
 1 1 2
 $EndElements
 )");
-  expect_error_mentions([&] { mesh_body(msh_file(path), 1, ""); }, {"lines_only.msh", "no triangles"});
+  expect_error_mentions([&] { mesh_body(msh_file(path), 1, ""); },
+                        {"lines_only.msh", "no triangles"});
 }
 
 TEST(MeshErrors, DegenerateTriangleInFileIsRejected) {

@@ -2,9 +2,6 @@
 // default, a full one that sets every key) and small helpers to load text and catch messages.
 #pragma once
 
-#include "core/error.h"
-#include "core/io/scene_loader.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +11,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "core/error.h"
+#include "core/io/scene_loader.h"
 
 namespace scene_test {
 

@@ -2,8 +2,6 @@
 // mangled input that must never escape as anything but InputError, and the malformed scenes in
 // tests/bad_inputs/, each of which must fail with the message (and location) in its first lines.
 // Suites are named scene_* so that `ctest -R scene` selects them.
-#include "scene_fixtures.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +10,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "scene_fixtures.h"
 
 using namespace scene_test;
 

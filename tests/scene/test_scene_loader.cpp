@@ -2,8 +2,6 @@
 // exact values, defaults and every enum, unit strings, Rayleigh targets, file handling, SHA-256,
 // and the complete example of docs/scene-format.md. Error paths are in test_scene_errors.cpp.
 // Suites are named scene_* so that `ctest -R scene` selects them.
-#include "scene_fixtures.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +10,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "scene_fixtures.h"
 
 using namespace scene_test;
 
@@ -199,6 +199,10 @@ TEST(scene_loader, defaults_when_keys_are_absent) {
   EXPECT_EQ(t.transient.theta1, 0.5);
   EXPECT_EQ(t.transient.theta2, 0.5);
   EXPECT_FALSE(t.modal.enabled);
+  // theta2 follows theta1 when only theta1 is given, so the pair stays stable.
+  const Scene u = load(with(kMinimal, "[analysis.modal]",
+                            "[analysis.transient]\nduration = 1\ndt = 0.5\ntheta1 = 0.7"));
+  EXPECT_EQ(u.transient.theta2, 0.7);
 
   const Scene z = load(with(kMinimal, "type = \"rectangle\"\nwidth = 1",
                             "type = \"trapezoid\"\nbase_width = 1\ntop_width = 0.5"));
