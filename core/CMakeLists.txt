@@ -14,6 +14,9 @@ add_library(iw_core STATIC
   io/results_writer.cpp
   io/summary.cpp
   sim/fe_analysis.cpp
+  dem/discs.cpp
+  dem/cell_grid.cpp
+  contact/contact_laws.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})

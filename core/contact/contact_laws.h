@@ -1,0 +1,115 @@
+// Contact laws of the DEM as pure functions of kinematics, parameters and history (ARCHITECTURE.md,
+// contact/): no particle or wall pointers, so each law is testable alone.
+//  - normal spring-dashpot, seed eq. 5, never tensile; damping from the restitution coefficient,
+//    both the classical unclipped relation and its inverse for the clipped force (Schwager &
+//    Poeschel, Granular Matter 9 (2007) 465);
+//  - tangential Cundall-Strack spring-dashpot with Coulomb cap, seed eq. 6;
+//  - disc-disc kinematics, effective masses, the critical time step.
+// Sign conventions: the normal n points from disc 1 to disc 2; every returned force is the force
+// ON DISC 2 (disc 1 receives its opposite); angles and torques are counter-clockwise positive.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace iw {
+
+// ---------------------------------------------------------------------------- normal (eq. 5)
+
+/// Normal force magnitude [N], seed eq. 5: F_n = k_n delta + c_n d(delta)/dt, clipped at 0
+/// (a contact never pulls). 0 when delta <= 0 (no contact).
+/// k_n [N/m], c_n [N s/m], delta: overlap [m], delta_dot: its rate [m/s].
+[[nodiscard]] double normal_force(double k_n, double c_n, double delta, double delta_dot);
+
+/// Damping ratio of the linear dashpot that returns restitution e in (0, 1] IF the force may
+/// turn tensile (the contact ends when the overlap returns to 0):
+/// zeta = -ln e / sqrt(pi^2 + ln^2 e).
+[[nodiscard]] double damping_ratio_from_restitution(double e);
+
+/// Restitution of a binary collision under the clipped law normal_force(): the contact ends when
+/// k x + c x' reaches 0, before the overlap closes. Closed form from the damped-oscillator
+/// solution, for every damping ratio zeta >= 0 (under-, critically and over-damped).
+[[nodiscard]] double clipped_restitution(double zeta);
+
+/// Inverse of clipped_restitution(): the damping ratio for which the clipped law returns exactly
+/// e in (0, 1] (bisection on the monotone closed form, to ~1e-14 in zeta). e = 1 gives 0.
+[[nodiscard]] double clipped_damping_ratio_for_restitution(double e);
+
+/// Dashpot coefficient c = 2 zeta sqrt(m k) [N s/m] (m: the effective mass of the spring).
+[[nodiscard]] double damping_coefficient(double zeta, double m, double k);
+
+/// Duration [s] of a binary collision under the UNCLIPPED linear spring-dashpot:
+/// t_c = pi / sqrt(omega^2 - beta^2), omega^2 = k / m_eff, beta = c / (2 m_eff).
+/// Requires an under-damped contact (beta < omega).
+[[nodiscard]] double unclipped_contact_duration(double k, double m_eff, double c);
+
+// ---------------------------------------------------------------------- masses and time step
+
+/// Effective (reduced) mass m1 m2 / (m1 + m2); an infinite mass (a rigid wall) gives the other.
+[[nodiscard]] double effective_mass(double m1, double m2);
+
+/// Effective mass of the tangential spring, with rotational inertia:
+/// 1/m_t = 1/m1 + 1/m2 + r1^2/I1 + r2^2/I2 (m_eff / 3 for two solid discs). Infinite masses or
+/// inertias (a wall) contribute 0.
+[[nodiscard]] double tangential_effective_mass(double m1, double m2, double r1, double r2,
+                                               double i1, double i2);
+
+/// Critical time step [s] of the central-difference (leapfrog / velocity Verlet) scheme for a
+/// damped 1-DOF oscillator with the damping force taken from the half-step velocity of the
+/// previous step: dt_crit = (2 / omega) (sqrt(1 + zeta^2) - zeta), omega = sqrt(k / m)
+/// (Belytschko, Liu & Moran, Nonlinear FE, sec. 6.3). k [N/m], m [kg], zeta >= 0.
+[[nodiscard]] double critical_time_step(double k, double m, double zeta);
+
+// -------------------------------------------------------------------------- kinematics
+
+/// Relative kinematics of two discs.
+struct DiscPairKinematics {
+  double overlap;                      ///< delta = r1 + r2 - |p2 - p1| [m] (> 0 in contact)
+  Eigen::Vector2d normal;              ///< unit normal from disc 1 to disc 2 [-]
+  double overlap_rate;                 ///< d(delta)/dt = -(v2 - v1) . n [m/s]
+  Eigen::Vector2d tangential_velocity; ///< tangential part of the velocity of disc 2's contact
+                                       ///< point relative to disc 1's [m/s]
+};
+
+/// Kinematics of discs 1 and 2 (centres p [m], velocities v [m/s], angular velocities omega
+/// [rad/s], radii r [m]). The contact points are p1 + r1 n and p2 - r2 n; their velocities are
+/// v + omega x arm. Coincident centres get n = (1, 0) (arbitrary but finite).
+[[nodiscard]] DiscPairKinematics disc_pair_kinematics(const Eigen::Vector2d& p1,
+                                                      const Eigen::Vector2d& v1, double omega1,
+                                                      double r1, const Eigen::Vector2d& p2,
+                                                      const Eigen::Vector2d& v2, double omega2,
+                                                      double r2);
+
+/// Torques [N m] on discs 1 and 2 from a contact force f_on_2 [N] acting on disc 2 (and -f_on_2
+/// on disc 1) at the contact points p1 + r1 n and p2 - r2 n.
+struct PairTorques {
+  double on_1;
+  double on_2;
+};
+[[nodiscard]] PairTorques contact_torques(const Eigen::Vector2d& n, double r1, double r2,
+                                          const Eigen::Vector2d& f_on_2);
+
+// ------------------------------------------------------------------- tangential (eq. 6)
+
+/// Result of one step of the tangential law.
+struct TangentialResult {
+  Eigen::Vector2d force;        ///< tangential force on disc 2 [N]
+  Eigen::Vector2d spring;       ///< updated spring elongation xi [m]
+  bool sliding;                 ///< Coulomb cap active this step
+  double friction_dissipation;  ///< energy dissipated by sliding this step [J]: mu F_n times the
+                                ///< slip, the part of the trial elongation not kept in the spring
+};
+
+/// Cundall-Strack tangential law, seed eq. 6. xi_prev: spring of the previous step [m]; n: unit
+/// contact normal (current); v_t: tangential relative velocity of disc 2's contact point with
+/// respect to disc 1's [m/s] (from disc_pair_kinematics); dt [s]; k_t [N/m]; c_t [N s/m];
+/// mu [-]; f_n: normal force magnitude (>= 0) [N].
+/// Steps: xi is rotated into the current tangent line (normal part removed, length kept, since
+/// the pair has rotated, not stretched); xi += v_t dt; F_t = -(k_t xi + c_t v_t); if
+/// |F_t| > mu F_n, F_t is scaled to mu F_n and xi is reset to -F_t / k_t, so that
+/// k_t |xi| = mu F_n: no spring energy is stored beyond the Coulomb limit.
+[[nodiscard]] TangentialResult tangential_force(const Eigen::Vector2d& xi_prev,
+                                                const Eigen::Vector2d& n,
+                                                const Eigen::Vector2d& v_t, double dt, double k_t,
+                                                double c_t, double mu, double f_n);
+
+}  // namespace iw

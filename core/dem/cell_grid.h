@@ -1,0 +1,54 @@
+// CellGrid: the contact search of the DEM, Munjiza's no-binary-search (NBS) cell grid (seed
+// section 3.1; Munjiza & Andrews 1998). Square cells of side at least the largest contact
+// distance (largest diameter plus the margin); a disc belongs to the cell holding its centre; each
+// cell tests its own discs and those of half of its 8 neighbours (E, NW, N, NE), so every pair is
+// tested once. Discs are bucketed by cell with a counting sort into flat arrays, so the cost and
+// the memory of a rebuild are linear in the number of discs.
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace iw {
+
+/// A pair of discs whose gap is below the search margin; always i < j.
+struct DiscPair {
+  std::size_t i;
+  std::size_t j;
+  friend bool operator==(const DiscPair&, const DiscPair&) = default;
+  friend auto operator<=>(const DiscPair&, const DiscPair&) = default;
+};
+
+/// Reusable NBS grid. It keeps its work arrays between calls so that a rebuild every step does
+/// not allocate once the sizes have settled.
+///
+/// Extent: the grid covers only the bounding box of the disc centres of the current call, so its
+/// memory is bounded by the number of discs, not by the domain. When the box is huge and sparse
+/// (few discs spread far apart), the cells are enlarged until there are at most
+/// max(4 n, 1) cells: larger cells never miss a pair, they only add candidates to test.
+class CellGrid {
+ public:
+  /// Finds every pair (i < j) with centre distance < r_i + r_j + margin, i.e. overlap
+  /// r_i + r_j - d > -margin (margin = 0: actual contacts with overlap > 0). x, y, r are the
+  /// centre coordinates and radii [m] of n discs (same length); margin >= 0 [m].
+  /// The pairs are written to `pairs` (cleared first) sorted by (i, j).
+  void find_pairs(std::span<const double> x, std::span<const double> y,
+                  std::span<const double> r, double margin, std::vector<DiscPair>& pairs);
+
+  /// Cell side [m] and cell counts of the last call (for tests and diagnostics).
+  [[nodiscard]] double cell_size() const { return cell_; }
+  [[nodiscard]] std::size_t cells_x() const { return nx_; }
+  [[nodiscard]] std::size_t cells_y() const { return ny_; }
+
+ private:
+  double cell_ = 0.0;
+  std::size_t nx_ = 0;
+  std::size_t ny_ = 0;
+  std::vector<std::size_t> cell_of_;     // cell index of each disc
+  std::vector<std::size_t> cell_start_;  // counting-sort offsets, size cells + 1
+  std::vector<std::size_t> cursor_;      // write cursor of each cell during the scatter
+  std::vector<std::size_t> sorted_;      // disc indices grouped by cell
+};
+
+}  // namespace iw

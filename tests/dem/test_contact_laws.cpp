@@ -1,0 +1,180 @@
+// Unit tests of the contact laws (core/contact/contact_laws.h; seed eqs. 5 and 6): hand values
+// of the kinematics, the Cundall-Strack spring (stick, Coulomb cap, rescale, rotation, Newton's
+// third law), effective masses, damping formulas.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/contact/contact_laws.h"
+
+namespace iw {
+namespace {
+
+using Eigen::Vector2d;
+
+TEST(contact_kinematics, HandValuesWithSpin) {
+  // Disc 1 at the origin, r = 1; disc 2 at (1.5, 0), r = 1: overlap 0.5, n = (1, 0).
+  // Contact points: (1, 0) on disc 1 and (0.5, 0) on disc 2.
+  // v_c1 = (1, 0) + 2 z x (1, 0) = (1, 2); v_c2 = (-1, 0.5) + 3 z x (-1, 0) = (-1, -2.5).
+  // Relative (2 wrt 1) = (-2, -4.5): normal part -2 (approach: delta grows at 2 m/s),
+  // tangential part (0, -4.5).
+  const auto k = disc_pair_kinematics({0, 0}, {1, 0}, 2.0, 1.0, {1.5, 0}, {-1, 0.5}, 3.0, 1.0);
+  EXPECT_DOUBLE_EQ(k.overlap, 0.5);
+  EXPECT_DOUBLE_EQ(k.normal.x(), 1.0);
+  EXPECT_DOUBLE_EQ(k.normal.y(), 0.0);
+  EXPECT_DOUBLE_EQ(k.overlap_rate, 2.0);
+  EXPECT_DOUBLE_EQ(k.tangential_velocity.x(), 0.0);
+  EXPECT_DOUBLE_EQ(k.tangential_velocity.y(), -4.5);
+}
+
+TEST(contact_kinematics, RollingWithoutSlipHasNoTangentialVelocity) {
+  // Disc 1 (r = 1) rolls clockwise at 1 rad/s on a fixed disc 2 below it: its lowest point is at
+  // rest, so the relative tangential velocity is 0. Diagonal normal to exercise the projection.
+  const Vector2d n(std::sqrt(0.5), -std::sqrt(0.5));
+  const Vector2d t(n.y(), -n.x());  // n rotated clockwise: the tangent the rolling moves along
+  const Vector2d v1 = -t * 1.0;     // v = -omega x (r n) with omega = -1
+  const auto k = disc_pair_kinematics({0, 0}, v1, -1.0, 1.0, 2.0 * n, {0, 0}, 0.0, 1.0);
+  EXPECT_NEAR(k.tangential_velocity.norm(), 0.0, 1e-15);
+  EXPECT_NEAR(k.overlap, 0.0, 1e-15);
+  // And the same pair seen from the other side gives the opposite tangential velocity.
+  const auto a = disc_pair_kinematics({0, 0}, {0.3, 0.1}, 0.7, 0.5, {0.8, 0.2}, {-0.1, 0.4}, -1.2,
+                                      0.4);
+  const auto b = disc_pair_kinematics({0.8, 0.2}, {-0.1, 0.4}, -1.2, 0.4, {0, 0}, {0.3, 0.1}, 0.7,
+                                      0.5);
+  EXPECT_NEAR((a.tangential_velocity + b.tangential_velocity).norm(), 0.0, 1e-15);
+  EXPECT_DOUBLE_EQ(a.overlap_rate, b.overlap_rate);
+  EXPECT_NEAR((a.normal + b.normal).norm(), 0.0, 1e-15);
+}
+
+TEST(contact_kinematics, TorquesOfATangentialForce) {
+  // Force (0, 1) on disc 2 at its contact point (-r2 n): torque -r2 (n x f) = -2 for r2 = 2.
+  // Disc 1 gets (0, -1) at r1 n = (1, 0): torque 1 * (-1) = -1.
+  const auto t = contact_torques({1, 0}, 1.0, 2.0, {0, 1});
+  EXPECT_DOUBLE_EQ(t.on_1, -1.0);
+  EXPECT_DOUBLE_EQ(t.on_2, -2.0);
+  // A purely normal force makes no torque.
+  const auto z = contact_torques({0.6, 0.8}, 1.0, 2.0, {0.6 * 5, 0.8 * 5});
+  EXPECT_NEAR(z.on_1, 0.0, 1e-14);
+  EXPECT_NEAR(z.on_2, 0.0, 1e-14);
+}
+
+TEST(contact_normal, ClippedNeverTensile) {
+  EXPECT_DOUBLE_EQ(normal_force(1e6, 1e3, 1e-3, 0.5), 1e3 + 5e2);
+  EXPECT_EQ(normal_force(1e6, 1e3, 1e-3, -2.0), 0.0);  // separating fast: would pull, clipped
+  EXPECT_EQ(normal_force(1e6, 1e3, -1e-3, 5.0), 0.0);  // no overlap, no force
+}
+
+TEST(contact_normal, DampingRatioFormulas) {
+  EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(1.0), 0.0);
+  const double l = std::log(0.5);
+  EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(0.5),
+                   -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l));
+  EXPECT_THROW((void)damping_ratio_from_restitution(0.0), std::invalid_argument);
+  EXPECT_THROW((void)clipped_damping_ratio_for_restitution(1.5), std::invalid_argument);
+  // Known points of the clipped relation: zeta = 0 is elastic; critical damping ends the contact
+  // at omega t = 2 with x' = -e^{-2} v0.
+  EXPECT_DOUBLE_EQ(clipped_restitution(0.0), 1.0);
+  EXPECT_NEAR(clipped_restitution(1.0), std::exp(-2.0), 1e-15);
+  EXPECT_NEAR(clipped_restitution(1.0 - 1e-6), std::exp(-2.0), 1e-6);
+  EXPECT_NEAR(clipped_restitution(1.0 + 1e-6), std::exp(-2.0), 1e-6);
+  // Monotone decreasing across the three branches.
+  double prev = 1.0;
+  for (double z = 0.01; z < 20.0; z *= 1.1) {
+    const double e = clipped_restitution(z);
+    EXPECT_LT(e, prev) << z;
+    prev = e;
+  }
+  for (double e : {0.01, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99}) {
+    EXPECT_NEAR(clipped_restitution(clipped_damping_ratio_for_restitution(e)), e, 1e-12 * e);
+  }
+  EXPECT_EQ(clipped_damping_ratio_for_restitution(1.0), 0.0);
+  EXPECT_DOUBLE_EQ(damping_coefficient(0.25, 4.0, 9.0), 2.0 * 0.25 * 6.0);
+}
+
+TEST(contact_masses, EffectiveAndTangentialMass) {
+  EXPECT_DOUBLE_EQ(effective_mass(2.0, 2.0), 1.0);
+  EXPECT_DOUBLE_EQ(effective_mass(3.0, INFINITY), 3.0);
+  EXPECT_DOUBLE_EQ(effective_mass(INFINITY, 3.0), 3.0);
+  // Two solid discs: m_t = m_eff / 3.
+  const double m1 = 2.0, r1 = 0.3, m2 = 5.0, r2 = 0.7;
+  const double mt = tangential_effective_mass(m1, m2, r1, r2, 0.5 * m1 * r1 * r1,
+                                              0.5 * m2 * r2 * r2);
+  EXPECT_NEAR(mt, effective_mass(m1, m2) / 3.0, 1e-15);
+  // Disc on a rigid wall: 1/m_t = 1/m + r^2/I = 3/m.
+  EXPECT_NEAR(tangential_effective_mass(m1, INFINITY, r1, 0.0, 0.5 * m1 * r1 * r1, INFINITY),
+              m1 / 3.0, 1e-15);
+}
+
+TEST(contact_time_step, Formula) {
+  EXPECT_DOUBLE_EQ(critical_time_step(4.0, 1.0, 0.0), 1.0);  // 2 / omega, omega = 2
+  EXPECT_DOUBLE_EQ(critical_time_step(4.0, 1.0, 0.75), (2.0 / 2.0) * (1.25 - 0.75));
+}
+
+TEST(contact_tangential, PureStickSpring) {
+  const Vector2d n(0.6, 0.8);
+  const Vector2d t(-0.8, 0.6);
+  const Vector2d v = 1e-3 * t;
+  const double dt = 1e-4, kt = 1e5;
+  Vector2d xi = Vector2d::Zero();
+  TangentialResult r{};
+  for (int s = 0; s < 100; ++s) {
+    r = tangential_force(xi, n, v, dt, kt, 0.0, 0.5, 1e3);
+    xi = r.spring;
+    ASSERT_FALSE(r.sliding);
+    ASSERT_EQ(r.friction_dissipation, 0.0);
+  }
+  const Vector2d expected = -kt * v * dt * 100;
+  EXPECT_NEAR((r.force - expected).norm(), 0.0, 1e-12 * expected.norm());
+  // The dashpot adds -c_t v_t.
+  const auto d = tangential_force(xi, n, v, dt, kt, 50.0, 0.5, 1e3);
+  EXPECT_NEAR((d.force - (-kt * d.spring - 50.0 * v)).norm(), 0.0, 1e-12);
+}
+
+TEST(contact_tangential, CoulombCapAndRescale) {
+  const Vector2d n(0.0, 1.0);
+  const Vector2d v(2.0, 0.0);
+  const double kt = 1e6, mu = 0.4, fn = 100.0, dt = 1e-3;
+  const auto r = tangential_force(Vector2d::Zero(), n, v, dt, kt, 10.0, mu, fn);
+  ASSERT_TRUE(r.sliding);
+  EXPECT_DOUBLE_EQ(r.force.norm(), mu * fn);
+  EXPECT_DOUBLE_EQ(r.force.x(), -mu * fn);  // opposes the relative slip
+  EXPECT_DOUBLE_EQ(kt * r.spring.norm(), mu * fn);
+  // Force times slip: the trial elongation was v dt = 2e-3, the spring keeps mu fn / kt = 4e-5.
+  EXPECT_NEAR(r.friction_dissipation, mu * fn * (v.x() * dt - mu * fn / kt), 1e-12);
+  // Continued sliding stays on the cap with the spring at the limit.
+  const auto r2 = tangential_force(r.spring, n, v, dt, kt, 10.0, mu, fn);
+  EXPECT_TRUE(r2.sliding);
+  EXPECT_DOUBLE_EQ(kt * r2.spring.norm(), mu * fn);
+  // No normal force, no friction.
+  const auto r0 = tangential_force(r.spring, n, v, dt, kt, 10.0, mu, 0.0);
+  EXPECT_EQ(r0.force.norm(), 0.0);
+  EXPECT_EQ(r0.spring.norm(), 0.0);
+}
+
+TEST(contact_tangential, RotationKeepsLength) {
+  const Vector2d xi(0.0, 2e-3);  // tangent to n = (1, 0)
+  const double a = 0.3;          // the pair has turned by 0.3 rad
+  const Vector2d n(std::cos(a), std::sin(a));
+  const auto r = tangential_force(xi, n, Vector2d::Zero(), 1e-4, 1e5, 0.0, 10.0, 1e6);
+  EXPECT_NEAR(r.spring.norm(), xi.norm(), 1e-18);
+  EXPECT_NEAR(r.spring.dot(n), 0.0, 1e-18);
+  EXPECT_GT(r.spring.dot(xi), 0.0);  // same sense as before
+}
+
+TEST(contact_tangential, NewtonsThirdLawFromTheOtherSide) {
+  // Seen from disc 2 the normal, the relative velocity and the spring all change sign, so the
+  // force on "disc 2" (now disc 1) is the opposite: action equals reaction.
+  const Vector2d n(0.6, 0.8), xi(-4e-4, 3e-4), v(-0.08, 0.06);
+  for (double fn : {1e3, 10.0}) {  // sticking, then sliding
+    const auto a = tangential_force(xi, n, v, 1e-3, 1e5, 20.0, 0.5, fn);
+    const auto b = tangential_force(-xi, -n, -v, 1e-3, 1e5, 20.0, 0.5, fn);
+    EXPECT_EQ(a.sliding, b.sliding);
+    EXPECT_NEAR((a.force + b.force).norm(), 0.0, 1e-13);
+    EXPECT_NEAR((a.spring + b.spring).norm(), 0.0, 1e-18);
+    EXPECT_DOUBLE_EQ(a.friction_dissipation, b.friction_dissipation);
+  }
+}
+
+}  // namespace
+}  // namespace iw
