@@ -6,6 +6,7 @@
 #include "core/io/summary.h"
 #include "meshing/wall_mesher.h"
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -42,6 +43,18 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
     writer = std::make_unique<ResultsWriter>(out.results_path, meta, out.mesh);
   }
   out.result = analysis.run(writer.get(), options.progress);
+  // Unstructured element counts move in steps (a thin body gains a whole row at once), so a
+  // small target may be missed; say so instead of passing the nearest count off as the target.
+  const GeometrySpec& geometry = scene.bodies.front().geometry;
+  if (geometry.element_count > 0) {
+    const double ratio = static_cast<double>(out.mesh.n_elements()) / geometry.element_count;
+    if (std::abs(ratio - 1.0) > 0.10)
+      out.result.warnings.push_back(
+          "bodies[0].geometry.element_count = " + std::to_string(geometry.element_count) +
+          ": the nearest mesh Gmsh produced has " + std::to_string(out.mesh.n_elements()) +
+          " elements (" + std::to_string(static_cast<int>(std::lround(100.0 * (ratio - 1.0)))) +
+          " %); give element_size for exact control");
+  }
   if (writer) {
     writer->close();
     out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
