@@ -1,7 +1,8 @@
 // What accuracy costs on the paper's beam (section 5.1): T3 and T6 over a mesh sequence, with
 // DOFs, the f1 and f2 errors against the mesh-converged 2D value, assembly time, modal time and
 // transient time per SS22 step, printed as one table (ratios to the coarsest T6 in one run).
-// Usage: bench_beam_modes [SAMPLES_DIR]
+// Usage: bench_beam_modes [SAMPLES_DIR]. Timings: wall clock of one run on the machine it runs
+// on; compare rows within one run (the ratio columns), not across machines.
 #include "app/pipeline.h"
 #include "app/validation.h"
 #include "core/fem/fe_model.h"
@@ -49,8 +50,12 @@ int main(int argc, char** argv) {
       auto t0 = std::chrono::steady_clock::now();
       iw::FeModel model(mesh, mat, iw::MassModel::consistent);
       const double assembly = seconds_since(t0);
-      model.fix_nodes(model.node_set("left_mid"), true, true);
-      model.fix_nodes(model.node_set("right_mid"), false, true);
+      // Face supports (u_y = 0 on both end faces, u_x = 0 at the left mid-height node): the
+      // regular 2D problem, which has a mesh-converged limit (docs/validation.md); the sample's
+      // point supports soften without limit as h shrinks.
+      model.fix_nodes(model.node_set("left"), false, true);
+      model.fix_nodes(model.node_set("right"), false, true);
+      model.fix_nodes(model.node_set("left_mid"), true, false);
       const iw::SparseMatrix k = model.restrict_to_free(model.stiffness());
       const iw::SparseMatrix mm = model.restrict_to_free(model.mass());
       t0 = std::chrono::steady_clock::now();
@@ -80,7 +85,7 @@ int main(int argc, char** argv) {
   const Row* ref = nullptr;
   for (const auto& r : rows)
     if (r.order == 2 && !ref) ref = &r;
-  std::printf("beam modes (paper 5.1), converged 2D f1 = %.4f Hz (order %.2f), f2 = %.4f Hz "
+  std::printf("beam modes (paper 5.1, face supports), converged 2D f1 = %.4f Hz (order %.2f), f2 = %.4f Hz "
               "(order %.2f); EB 64.13 / 256.51, Timoshenko 63.07 / 241.03 Hz\n",
               c1, p1, c2, p2);
   std::printf("%-3s %9s %8s %10s %9s %10s %9s %11s %10s %11s %8s %8s\n", "el", "h_m", "DOFs",
