@@ -13,10 +13,7 @@
 namespace iw {
 
 FeMesh mesh_scene_body(const Scene& scene) {
-  if (scene.bodies.size() != 1)
-    throw InputError(scene.source_path + ": bodies: this version analyses exactly one FE body, "
-                     "the scene has " + std::to_string(scene.bodies.size()));
-  const BodySpec& body = scene.bodies.front();
+  const BodySpec& body = single_fe_body(scene);
   const std::string base_dir =
       std::filesystem::path(scene.source_path).parent_path().string();
   return mesh_body(body.geometry, body.order, base_dir.empty() ? "." : base_dir);

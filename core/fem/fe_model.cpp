@@ -263,17 +263,14 @@ SectionResultants section_resultants(const FeMesh& mesh, const std::vector<int>&
                                      const Eigen::VectorXd& reactions) {
   SectionResultants s;
   if (nodes.empty()) return s;
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (int n : nodes) centre += mesh.nodes.row(n).transpose();
-  centre /= static_cast<double>(nodes.size());
-  // The centroid of the node positions is the section centroid only for uniform node spacing;
-  // use the midpoint of the extent instead, which is the centroid of a straight uniform section.
+  // The mean of the node positions is the section centroid only for uniform node spacing; the
+  // midpoint of the extent is the centroid of a straight uniform section.
   Eigen::Vector2d lo = mesh.nodes.row(nodes[0]).transpose(), hi = lo;
   for (int n : nodes) {
     lo = lo.cwiseMin(mesh.nodes.row(n).transpose());
     hi = hi.cwiseMax(mesh.nodes.row(n).transpose());
   }
-  centre = 0.5 * (lo + hi);
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
   for (int n : nodes) {
     const double rx = reactions(2 * n), ry = reactions(2 * n + 1);
     const double dx = mesh.nodes(n, 0) - centre(0), dy = mesh.nodes(n, 1) - centre(1);

@@ -51,7 +51,7 @@ StressProbe StressProbe::at_node(const FeModel& model, int node) {
     for (int k = 0; k < mesh.nodes_per_element(); ++k)
       if (mesh.elements(e, k) == node) {
         const auto r = node_natural_coordinates(mesh.order, k);
-        probe.samples_.push_back({e, r[0], r[1]});
+        probe.add_sample(model, e, r[0], r[1]);
       }
   if (probe.samples_.empty())
     throw InputError("node " + std::to_string(node) + " belongs to no element");
@@ -68,13 +68,21 @@ StressProbe StressProbe::at_point(const FeModel& model, const Eigen::Vector2d& p
   }
   StressProbe probe;
   probe.position = p;
-  probe.samples_.push_back({e, r[0], r[1]});
+  probe.add_sample(model, e, r[0], r[1]);
   return probe;
 }
 
-Eigen::Vector3d StressProbe::evaluate(const FeModel& model, const Eigen::VectorXd& u) const {
+void StressProbe::add_sample(const FeModel& model, int element, double xi, double eta) {
+  Eigen::MatrixXd b;
+  strain_displacement(model.element_coordinates(element), xi, eta, b);
+  samples_.push_back({model.material().elasticity_matrix() * b, model.element_dofs(element)});
+}
+
+Eigen::Vector3d StressProbe::evaluate(const FeModel& /*model*/, const Eigen::VectorXd& u) const {
   Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  for (const auto& sample : samples_) s += element_stress(model, u, sample.element, sample.xi, sample.eta);
+  for (const auto& sample : samples_)
+    for (std::size_t k = 0; k < sample.dofs.size(); ++k)
+      s += sample.stress_matrix.col(static_cast<Eigen::Index>(k)) * u(sample.dofs[k]);
   return s / static_cast<double>(samples_.size());
 }
 

@@ -31,10 +31,13 @@ class StressProbe {
   int node = -1;   ///< -1 for a point probe
 
  private:
+  /// One element's contribution: sigma = (D B) u_e, with D B evaluated once at set-up so that
+  /// a probe costs a small matrix-vector product per record.
   struct Sample {
-    int element;
-    double xi, eta;
+    Eigen::MatrixXd stress_matrix;   ///< D B [3 x 2n]
+    std::vector<int> dofs;           ///< [2n]
   };
+  void add_sample(const FeModel& model, int element, double xi, double eta);
   std::vector<Sample> samples_;
 };
 

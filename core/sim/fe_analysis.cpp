@@ -17,13 +17,6 @@
 namespace iw {
 namespace {
 
-const BodySpec& single_body(const Scene& scene) {
-  if (scene.bodies.size() != 1)
-    throw InputError(scene.source_path + ": bodies: this version analyses exactly one FE body, "
-                     "the scene has " + std::to_string(scene.bodies.size()));
-  return scene.bodies.front();
-}
-
 Elastic2D make_material(const Scene& scene, const BodySpec& body) {
   const MaterialSpec& m = scene.material(body.material);
   Elastic2D mat;
@@ -41,8 +34,15 @@ std::string where(const Scene& scene, const std::string& what) {
 
 }  // namespace
 
+const BodySpec& single_fe_body(const Scene& scene) {
+  if (scene.bodies.size() != 1)
+    throw InputError(scene.source_path + ": bodies: this version analyses exactly one FE body, "
+                     "the scene has " + std::to_string(scene.bodies.size()));
+  return scene.bodies.front();
+}
+
 FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
-  const BodySpec& body = single_body(scene);
+  const BodySpec& body = single_fe_body(scene);
   model_ = std::make_unique<FeModel>(std::move(mesh), make_material(scene, body), body.mass);
   effects_.push_back(body.order == 1 ? "fe_elastic_t3" : "fe_elastic_t6");
   if (scene.transient.enabled || scene.modal.enabled)
@@ -230,7 +230,8 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
     for (const auto& l : loads_) f += l.force;
     const Eigen::VectorXd u = model_->solve_static(f);
-    record(0.0, u, model_->reactions(u, f), result, writer);
+    record(0.0, u, sections_.empty() ? Eigen::VectorXd() : model_->reactions(u, f), result,
+           writer);
     if (!scene_.transient.enabled) snapshot(0.0, u, Eigen::VectorXd::Zero(model_->n_dofs()));
   }
 
@@ -283,8 +284,11 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     // acceleration of the step for theta1 = 1/2); used for the inertial part of the reactions.
     Eigen::SimplicialLDLT<SparseMatrix> mass_solver(m_ff);
     Eigen::VectorXd a = mass_solver.solve(model_->restrict_to_free(load_at(0.0)));
+    // Reactions feed the section resultants only: skip the three full products when no section
+    // is asked for.
     auto reactions = [&](double t, const Eigen::VectorXd& uf, const Eigen::VectorXd& vf,
                          const Eigen::VectorXd& af) {
+      if (sections_.empty()) return Eigen::VectorXd();
       return model_->reactions(model_->expand(uf, true), load_at(t), model_->expand(vf, true),
                                model_->expand(af, true), damped ? &damping_full_ : nullptr);
     };

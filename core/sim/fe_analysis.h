@@ -48,6 +48,10 @@ struct FeRunResult {
   std::vector<std::string> warnings;
 };
 
+/// The scene's single FE body; throws InputError when the scene has none or several (this
+/// version analyses one body).
+const BodySpec& single_fe_body(const Scene& scene);
+
 /// Progress callback: fraction of the transient done, in [0, 1].
 using ProgressCallback = std::function<void(double)>;
 

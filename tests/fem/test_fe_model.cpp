@@ -183,6 +183,26 @@ TEST(FeModel, ReactionsBalanceTheLoadsAndTheMassIsRhoAt) {
     }
 }
 
+TEST(StressProbe, NodeProbeEqualsTheRecoveredNodalStressAndPointProbeTheElementStress) {
+  for (int order : {1, 2}) {
+    FeModel model(test::structured_rectangle(2.0, 1.0, 4, 3, order, 0.3), concrete(),
+                  MassModel::consistent);
+    Eigen::VectorXd u(model.n_dofs());
+    for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = 1e-5 * std::sin(0.37 * i + 0.1 * i * i);
+    const StressField field = recover_stress(model, u);
+    for (int n : {0, 7, model.mesh().n_nodes() / 2}) {
+      const Eigen::Vector3d s = StressProbe::at_node(model, n).evaluate(model, u);
+      EXPECT_LT((s - field.nodal.row(n).transpose()).norm(), 1e-9 * field.nodal.norm()) << n;
+    }
+    const Eigen::Vector2d p(0.77, 0.41);
+    std::array<double, 2> r{};
+    const int e = model.locate(p, &r);
+    ASSERT_GE(e, 0);
+    const Eigen::Vector3d s = StressProbe::at_point(model, p).evaluate(model, u);
+    EXPECT_LT((s - element_stress(model, u, e, r[0], r[1])).norm(), 1e-9 * s.norm());
+  }
+}
+
 TEST(FeModel, MechanismIsReportedNotSolved) {
   FeModel model(test::structured_rectangle(1.0, 1.0, 2, 2, 1), concrete(), MassModel::consistent);
   model.fix_nodes(model.node_set("bottom"), false, true);  // free to slide in x
