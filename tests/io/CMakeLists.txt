@@ -6,11 +6,11 @@
 
 # The test re-reads files with the HDF5 C API directly (iw_core links HDF5 privately).
 iw_add_test(test_results_writer LABEL unit SOURCES test_results_writer.cpp
-  LIBS ${HDF5_C_LIBRARIES})
+  LIBS iw_test_meshes ${HDF5_C_LIBRARIES})
 target_include_directories(test_results_writer SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
 add_executable(write_sample_results write_sample_results.cpp)
-target_link_libraries(write_sample_results PRIVATE iw_core)
+target_link_libraries(write_sample_results PRIVATE iw_core iw_test_meshes)
 iw_warnings(write_sample_results)
 
 set(IW_RESULTS_SAMPLE_DIR ${PROJECT_BINARY_DIR}/tests/io/sample_results)

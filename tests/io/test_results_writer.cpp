@@ -6,6 +6,7 @@
 #include "core/io/results_writer.h"
 
 #include "core/error.h"
+#include "tests/fem/test_meshes.h"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -27,42 +28,15 @@ namespace fs = std::filesystem;
 // ---- fixtures -------------------------------------------------------------------------------
 
 // 2 x 2 unit squares on [0, 1]^2, each split along its lower-left to upper-right diagonal:
-// 9 nodes and 8 T3, or 25 nodes and 8 T6 (corner nodes first, then mid-edge 01, 12, 20).
+// 9 nodes and 8 T3, or 25 nodes and 8 T6 (the test-mesh factory's grid), with only the sets
+// these tests check: node sets bottom, left and an empty one, edge set bottom.
 FeMesh two_by_two(int order) {
-  FeMesh mesh;
-  mesh.order = order;
-  const int g = 2 * order + 1;  // nodes per grid line
-  const auto id = [g](int i, int j) { return j * g + i; };
-  mesh.nodes.resize(g * g, 2);
-  for (int j = 0; j < g; ++j) {
-    for (int i = 0; i < g; ++i) mesh.nodes.row(id(i, j)) << 0.5 * i / order, 0.5 * j / order;
-  }
-  mesh.elements.resize(8, 3 * order);
-  int e = 0;
-  for (int b = 0; b < 2; ++b) {
-    for (int a = 0; a < 2; ++a) {
-      const int i0 = order * a, j0 = order * b, i1 = i0 + order, j1 = j0 + order;
-      if (order == 1) {
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1);
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1);
-      } else {
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1), id(i0 + 1, j0),
-            id(i1, j0 + 1), id(i0 + 1, j0 + 1);
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1), id(i0 + 1, j0 + 1),
-            id(i0 + 1, j1), id(i0, j0 + 1);
-      }
-    }
-  }
-  for (int i = 0; i < g; ++i) mesh.node_sets["bottom"].push_back(id(i, 0));
-  for (int j = 0; j < g; ++j) mesh.node_sets["left"].push_back(id(0, j));
-  mesh.node_sets["empty"] = {};
-  Eigen::MatrixXi bottom(2, order == 1 ? 2 : 3);
-  for (int a = 0; a < 2; ++a) {
-    bottom(a, 0) = id(order * a, 0);
-    bottom(a, 1) = id(order * a + order, 0);
-    if (order == 2) bottom(a, 2) = id(order * a + 1, 0);
-  }
-  mesh.edge_sets["bottom"] = bottom;
+  FeMesh mesh = test::structured_rectangle(1.0, 1.0, 2, 2, order);
+  const Eigen::MatrixXi bottom = mesh.edge_sets.at("bottom");
+  const std::vector<int> bottom_nodes = mesh.node_sets.at("bottom");
+  const std::vector<int> left_nodes = mesh.node_sets.at("left");
+  mesh.node_sets = {{"bottom", bottom_nodes}, {"left", left_nodes}, {"empty", {}}};
+  mesh.edge_sets = {{"bottom", bottom}};
   return mesh;
 }
 

@@ -4,6 +4,7 @@
 // base, energy, 3 modes; OUT_DIR/sample_t6.h5: T6 mesh, 2 snapshots, no modes;
 // OUT_DIR/sample_mesh_only.h5: T3 mesh and nothing else.
 #include "core/io/results_writer.h"
+#include "tests/fem/test_meshes.h"
 
 #include <cmath>
 #include <exception>
@@ -13,49 +14,15 @@
 
 namespace {
 
-// A width x height block of nx x ny squares, each split into two triangles along the diagonal
-// from its lower-left corner; order 2 adds mid-edge nodes (Gmsh numbering, see mesh.h).
+// A width x height block of nx x ny squares from the test-mesh factory, with the sets the
+// samples use: node sets base and crest (bottom and top rows), edge set base.
 iw::FeMesh block_mesh(int nx, int ny, double width, double height, int order) {
-  iw::FeMesh mesh;
-  mesh.order = order;
-  const int s = order;  // grid steps per square side
-  const int gx = s * nx + 1;
-  const int gy = s * ny + 1;
-  const auto id = [gx](int i, int j) { return j * gx + i; };
-  mesh.nodes.resize(gx * gy, 2);
-  for (int j = 0; j < gy; ++j) {
-    for (int i = 0; i < gx; ++i) {
-      mesh.nodes(id(i, j), 0) = width * i / (gx - 1);
-      mesh.nodes(id(i, j), 1) = height * j / (gy - 1);
-    }
-  }
-  mesh.elements.resize(2 * nx * ny, 3 * order);
-  int e = 0;
-  for (int b = 0; b < ny; ++b) {
-    for (int a = 0; a < nx; ++a) {
-      const int i0 = s * a, j0 = s * b, i1 = i0 + s, j1 = j0 + s;
-      if (order == 1) {
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1);
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1);
-      } else {
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j0), id(i1, j1), id(i0 + 1, j0),
-            id(i1, j0 + 1), id(i0 + 1, j0 + 1);
-        mesh.elements.row(e++) << id(i0, j0), id(i1, j1), id(i0, j1), id(i0 + 1, j0 + 1),
-            id(i0 + 1, j1), id(i0, j0 + 1);
-      }
-    }
-  }
-  for (int i = 0; i < gx; ++i) {
-    mesh.node_sets["base"].push_back(id(i, 0));
-    mesh.node_sets["crest"].push_back(id(i, gy - 1));
-  }
-  Eigen::MatrixXi base(nx, order == 1 ? 2 : 3);
-  for (int a = 0; a < nx; ++a) {
-    base(a, 0) = id(s * a, 0);
-    base(a, 1) = id(s * a + s, 0);
-    if (order == 2) base(a, 2) = id(s * a + 1, 0);
-  }
-  mesh.edge_sets["base"] = base;
+  iw::FeMesh mesh = iw::test::structured_rectangle(width, height, nx, ny, order);
+  const Eigen::MatrixXi base = mesh.edge_sets.at("bottom");
+  const std::vector<int> base_nodes = mesh.node_sets.at("bottom");
+  const std::vector<int> crest_nodes = mesh.node_sets.at("top");
+  mesh.node_sets = {{"base", base_nodes}, {"crest", crest_nodes}};
+  mesh.edge_sets = {{"base", base}};
   return mesh;
 }
 
