@@ -11,12 +11,15 @@ add_library(iw_core STATIC
   modal/modal.cpp
   scene/scene.cpp
   io/scene_loader.cpp
+  io/scene_loader_dem.cpp
   io/results_writer.cpp
   io/summary.cpp
   sim/fe_analysis.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp
+  contact/boundary_contact.cpp
+  dem/dem_system.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})

@@ -1,8 +1,12 @@
-# iw_meshing: Gmsh-generated wall and beam meshes, .msh v4 reading and writing.
+# iw_meshing: Gmsh-generated wall and beam meshes, .msh v4 reading and writing, and rock packing
+# (discs in a polygon; CGAL's Apollonius graph, used in packing.cpp only).
+find_package(CGAL REQUIRED)
+
 add_library(iw_meshing STATIC
   wall_mesher.cpp
   gmsh_session.cpp
   gmsh_extract.cpp
+  packing.cpp
 )
-target_link_libraries(iw_meshing PUBLIC iw_core PRIVATE iw_gmsh)
+target_link_libraries(iw_meshing PUBLIC iw_core PRIVATE iw_gmsh CGAL::CGAL)
 iw_warnings(iw_meshing)

@@ -17,6 +17,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -181,6 +182,8 @@ struct ResultsWriter::Impl {
   std::string h5_path;
   std::string xdmf_path;
   std::string h5_name;  // the file name the XDMF refers to (relative: it sits beside the .h5)
+  std::string discs_xdmf_path;
+  bool has_mesh = true;  // false: a DEM-only file (0 nodes, 0 elements), no FE snapshots
   int n_nodes = 0;
   int n_elements = 0;
   int nodes_per_element = 3;
@@ -195,6 +198,17 @@ struct ResultsWriter::Impl {
   // The XDMF <Grid> of each snapshot, kept so that rewriting the file after snapshot k
   // formats one new grid rather than all k + 1.
   std::vector<std::string> xdmf_grids;
+
+  // Discs (DEM). Present only once write_discs_initial ran.
+  bool discs_written = false;
+  std::vector<int> initial_ids_sorted;  // for the "is this an initial disc" check
+  Series disc_time;
+  std::size_t disc_snapshots = 0;
+  std::vector<std::string> discs_xdmf_grids;
+  // /dem_energy: created by the first append_dem_energy, which fixes the column names.
+  bool dem_energy_started = false;
+  std::vector<std::string> dem_energy_names;
+  Series dem_energy;
 
   // ---- error helpers ----------------------------------------------------------------------
 
@@ -215,6 +229,13 @@ struct ResultsWriter::Impl {
   void require_open(const char* function) const {
     if (closed) {
       throw std::logic_error("results file '" + h5_path + "': " + function + " after close()");
+    }
+  }
+
+  void require_mesh(const char* function) const {
+    if (!has_mesh) {
+      throw std::logic_error("results file '" + h5_path + "': " + function +
+                             " on a file without FE mesh (a DEM-only scene)");
     }
   }
 
@@ -308,6 +329,17 @@ struct ResultsWriter::Impl {
     close(type, object_path + " attribute " + name);
   }
 
+  // 1D dataset of variable-length UTF-8 strings.
+  void write_strings(const std::string& path, const std::vector<std::string>& values) {
+    Hid type = string_type(path);
+    std::vector<const char*> texts;
+    texts.reserve(values.size());
+    for (const std::string& value : values) texts.push_back(value.c_str());
+    write_dataset(path, type.get(), type.get(), {static_cast<hsize_t>(values.size())},
+                  texts.data());
+    close(type, path);
+  }
+
   // Opens an object by path to hang attributes on it.
   Hid open_object(const std::string& path) const {
     return Hid(check_id(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), "cannot open", path),
@@ -385,6 +417,8 @@ struct ResultsWriter::Impl {
     flush_series(energy);
     for (auto& [name, series] : probes) flush_series(series);
     for (auto& [name, series] : sections) flush_series(series);
+    flush_series(disc_time);
+    flush_series(dem_energy);
   }
 
   void close_series(Series& series) {
@@ -468,21 +502,71 @@ struct ResultsWriter::Impl {
   }
 
   // Write-then-rename so that a reader polling the file never sees a half-written document.
-  void write_xdmf() const {
-    const std::string temp_path = xdmf_path + ".tmp";
+  static void write_text_atomically(const std::string& path, const std::string& text) {
+    const std::string temp_path = path + ".tmp";
     {
       std::ofstream out(temp_path, std::ios::binary | std::ios::trunc);
       if (!out) throw std::runtime_error("cannot write XDMF file '" + temp_path + "'");
-      out << xdmf_text();
+      out << text;
       out.close();
       if (!out) throw std::runtime_error("cannot write XDMF file '" + temp_path + "'");
     }
     std::error_code error;
-    std::filesystem::rename(temp_path, xdmf_path, error);
+    std::filesystem::rename(temp_path, path, error);
     if (error) {
-      throw std::runtime_error("cannot rename '" + temp_path + "' to XDMF file '" + xdmf_path +
+      throw std::runtime_error("cannot rename '" + temp_path + "' to XDMF file '" + path +
                                "': " + error.message());
     }
+  }
+  void write_xdmf() const { write_text_atomically(xdmf_path, xdmf_text()); }
+
+  // ---- discs XDMF -----------------------------------------------------------------------------
+
+  // Snapshot k of the discs as a point cloud. meshio needs exactly one DataItem in a Topology,
+  // hence the explicit Polyvertex connectivity `vertex` (0..m-1). `position` is also given as a
+  // point attribute because meshio's TimeSeriesReader takes the points from the first step only.
+  std::string xdmf_disc_grid(std::size_t k, double time, std::size_t m) const {
+    const std::string n = std::to_string(m);
+    const std::string group = "/disc_snapshots/" + std::to_string(k) + "/";
+    const std::string in = "        ";
+    std::ostringstream out;
+    out << "      <Grid Name=\"disc_snapshot_" << k << "\" GridType=\"Uniform\">\n"
+        << in << "<Time Value=\"" << format_double(time) << "\"/>\n"
+        << in << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+        << "\" NodesPerElement=\"1\">\n"
+        << in << "  " << data_item(group + "vertex", n, true) << "\n"
+        << in << "</Topology>\n"
+        << in << "<Geometry GeometryType=\"XY\">\n"
+        << in << "  " << data_item(group + "position", n + " 2", false) << "\n"
+        << in << "</Geometry>\n";
+    const auto attribute = [&](const char* name, const char* type, const std::string& dims,
+                               bool integer) {
+      out << in << "<Attribute Name=\"" << name << "\" AttributeType=\"" << type
+          << "\" Center=\"Node\">\n"
+          << in << "  " << data_item(group + name, dims, integer) << "\n"
+          << in << "</Attribute>\n";
+    };
+    attribute("radius", "Scalar", n, false);
+    attribute("velocity", "Vector", n + " 2", false);
+    attribute("omega", "Scalar", n, false);
+    attribute("theta", "Scalar", n, false);
+    attribute("id", "Scalar", n, true);
+    attribute("position", "Vector", n + " 2", false);
+    out << "      </Grid>\n";
+    return out.str();
+  }
+
+  void write_discs_xdmf() const {
+    std::ostringstream out;
+    out << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+        << "<Xdmf Version=\"3.0\">\n"
+        << "  <Domain>\n"
+        << "    <Grid Name=\"discs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const std::string& grid : discs_xdmf_grids) out << grid;
+    out << "    </Grid>\n"
+        << "  </Domain>\n"
+        << "</Xdmf>\n";
+    write_text_atomically(discs_xdmf_path, out.str());
   }
 
   // ---- content ------------------------------------------------------------------------------
@@ -517,7 +601,12 @@ struct ResultsWriter::Impl {
   void write_mesh(const FeMesh& mesh) {
     create_group("/mesh");
     write_matrix("/mesh/nodes", mesh.nodes);
-    write_matrix("/mesh/elements", mesh.elements);
+    if (has_mesh) {
+      write_matrix("/mesh/elements", mesh.elements);
+    } else {
+      // DEM-only: 0 x npe, whatever the column count of the (empty) matrix passed in.
+      write_matrix("/mesh/elements", Eigen::MatrixXi(0, mesh.nodes_per_element()));
+    }
     {
       Hid elements = open_object("/mesh/elements");
       write_attribute(elements.get(), "/mesh/elements", "order", mesh.order);
@@ -544,6 +633,7 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
   const std::filesystem::path path(h5_path);
   d.h5_name = path.filename().string();
   d.xdmf_path = std::filesystem::path(path).replace_extension(".xdmf").string();
+  d.discs_xdmf_path = (path.parent_path() / (path.stem().string() + "_discs.xdmf")).string();
   if (d.xdmf_path == h5_path) {
     throw InputError("results file '" + h5_path +
                      "': the name must not end in .xdmf (the XDMF file is written beside it)");
@@ -556,7 +646,9 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
                      "' does not exist");
   }
 
-  if (mesh.elements.cols() != mesh.nodes_per_element()) {
+  // No nodes and no elements: a scene with discs only.
+  d.has_mesh = !(mesh.n_nodes() == 0 && mesh.n_elements() == 0);
+  if (d.has_mesh && mesh.elements.cols() != mesh.nodes_per_element()) {
     throw std::invalid_argument("results file '" + h5_path + "': mesh has order " +
                                 std::to_string(mesh.order) + " but elements have " +
                                 std::to_string(mesh.elements.cols()) + " columns");
@@ -596,7 +688,23 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
   d.energy = d.create_series("/energy",
                              {"t", "kinetic", "strain", "external_work", "damping_dissipated"});
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
-  d.write_xdmf();
+  // Companions left by an earlier run under this name would describe datasets this file does
+  // not have (yet): the FE XDMF of a DEM-only file, and the discs XDMF before a disc snapshot.
+  const auto remove_stale = [&](const std::string& stale) {
+    std::error_code remove_error;
+    std::filesystem::remove(stale, remove_error);
+    if (remove_error) {
+      throw InputError("results file '" + h5_path + "': cannot remove the stale file '" + stale +
+                       "': " + remove_error.message());
+    }
+  };
+  remove_stale(d.discs_xdmf_path);
+  if (d.has_mesh) {
+    d.write_xdmf();
+  } else {
+    remove_stale(d.xdmf_path);
+    d.xdmf_path.clear();
+  }
 }
 
 ResultsWriter::~ResultsWriter() {
@@ -613,6 +721,7 @@ void ResultsWriter::write_modes(const std::vector<double>& frequencies_hz,
                                 const std::vector<Eigen::MatrixX2d>& shapes) {
   Impl& d = *impl_;
   d.require_open("write_modes");
+  d.require_mesh("write_modes");
   if (frequencies_hz.size() != shapes.size()) {
     throw std::invalid_argument("results file '" + d.h5_path + "': write_modes got " +
                                 std::to_string(frequencies_hz.size()) + " frequencies and " +
@@ -648,6 +757,7 @@ void ResultsWriter::write_snapshot(double time, const Eigen::MatrixX2d& displace
                                    const Eigen::VectorXd& von_mises_nodal) {
   Impl& d = *impl_;
   d.require_open("write_snapshot");
+  d.require_mesh("write_snapshot");
   const auto check_rows = [&](const char* what, Eigen::Index rows, int expected,
                               const char* per) {
     if (rows != expected) {
@@ -775,6 +885,8 @@ void ResultsWriter::close() {
     d.close_series(d.energy);
     for (auto& [name, series] : d.probes) d.close_series(series);
     for (auto& [name, series] : d.sections) d.close_series(series);
+    d.close_series(d.disc_time);
+    d.close_series(d.dem_energy);
     d.close(d.file, "/");
   } catch (...) {
     if (!first_error) first_error = std::current_exception();
@@ -782,7 +894,183 @@ void ResultsWriter::close() {
   if (first_error) std::rethrow_exception(first_error);
 }
 
+// ---- discs (DEM) ----------------------------------------------------------------------------
+
+void ResultsWriter::write_discs_initial(const std::vector<int>& ids,
+                                        const std::vector<double>& radius,
+                                        const std::vector<int>& material,
+                                        const std::vector<std::string>& material_names,
+                                        double thickness) {
+  Impl& d = *impl_;
+  d.require_open("write_discs_initial");
+  const std::string where = "results file '" + d.h5_path + "': write_discs_initial: ";
+  if (d.discs_written) throw std::logic_error(where + "called twice");
+  if (radius.size() != ids.size() || material.size() != ids.size()) {
+    throw std::invalid_argument(where + std::to_string(ids.size()) + " ids, " +
+                                std::to_string(radius.size()) + " radii and " +
+                                std::to_string(material.size()) +
+                                " materials (one of each per disc)");
+  }
+  if (!(std::isfinite(thickness) && thickness > 0)) {
+    throw std::invalid_argument(where + "thickness " + format_double(thickness) +
+                                " is not a finite value > 0");
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (!(std::isfinite(radius[i]) && radius[i] > 0)) {
+      throw std::invalid_argument(where + "disc " + std::to_string(ids[i]) + " has radius " +
+                                  format_double(radius[i]) + ", not a finite value > 0");
+    }
+    if (material[i] < 0 || static_cast<std::size_t>(material[i]) >= material_names.size()) {
+      throw std::invalid_argument(where + "disc " + std::to_string(ids[i]) + " has material " +
+                                  std::to_string(material[i]) + ", outside the " +
+                                  std::to_string(material_names.size()) + " material names");
+    }
+  }
+  std::vector<int> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  if (const auto repeated = std::adjacent_find(sorted.begin(), sorted.end());
+      repeated != sorted.end()) {
+    throw std::invalid_argument(where + "disc id " + std::to_string(*repeated) +
+                                " appears twice");
+  }
+
+  const hsize_t n = ids.size();
+  d.create_group("/discs");
+  d.create_group("/discs/initial");
+  {
+    Hid group = d.open_object("/discs/initial");
+    d.write_attribute(group.get(), "/discs/initial", "thickness", thickness);
+    d.close(group, "/discs/initial");
+  }
+  d.write_ints("/discs/initial/id", {n}, ids.data());
+  d.write_doubles("/discs/initial/radius", {n}, radius.data());
+  d.write_ints("/discs/initial/material", {n}, material.data());
+  d.write_strings("/discs/materials", material_names);
+  d.create_group("/disc_snapshots");
+  d.disc_time = d.create_series("", {"disc_time"});
+  d.initial_ids_sorted = std::move(sorted);
+  d.discs_written = true;
+  d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/discs");
+}
+
+void ResultsWriter::write_disc_snapshot(double time, const std::vector<int>& ids,
+                                        const std::vector<double>& x,
+                                        const std::vector<double>& y,
+                                        const std::vector<double>& vx,
+                                        const std::vector<double>& vy,
+                                        const std::vector<double>& theta,
+                                        const std::vector<double>& omega,
+                                        const std::vector<double>& radius) {
+  Impl& d = *impl_;
+  d.require_open("write_disc_snapshot");
+  const std::string where = "results file '" + d.h5_path + "': write_disc_snapshot: ";
+  if (!d.discs_written) throw std::logic_error(where + "call write_discs_initial first");
+  const std::pair<const char*, std::size_t> sizes[] = {
+      {"x", x.size()},         {"y", y.size()},         {"vx", vx.size()},
+      {"vy", vy.size()},       {"theta", theta.size()}, {"omega", omega.size()},
+      {"radius", radius.size()}};
+  for (const auto& [name, size] : sizes) {
+    if (size != ids.size()) {
+      throw std::invalid_argument(where + name + " has " + std::to_string(size) +
+                                  " entries, ids has " + std::to_string(ids.size()) +
+                                  " (one per disc)");
+    }
+  }
+  if (!std::isfinite(time)) throw std::invalid_argument(where + "time is not finite");
+  std::vector<int> sorted = ids;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    if (i > 0 && sorted[i] == sorted[i - 1]) {
+      throw std::invalid_argument(where + "disc id " + std::to_string(sorted[i]) +
+                                  " appears twice");
+    }
+    if (!std::binary_search(d.initial_ids_sorted.begin(), d.initial_ids_sorted.end(),
+                            sorted[i])) {
+      throw std::invalid_argument(where + "disc id " + std::to_string(sorted[i]) +
+                                  " is not one of the ids given to write_discs_initial");
+    }
+  }
+
+  const std::size_t m = ids.size();
+  std::vector<double> position(2 * m), velocity(2 * m);
+  std::vector<int> vertex(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    position[2 * i] = x[i];
+    position[2 * i + 1] = y[i];
+    velocity[2 * i] = vx[i];
+    velocity[2 * i + 1] = vy[i];
+    vertex[i] = static_cast<int>(i);
+  }
+  const std::size_t k = d.disc_snapshots;
+  const std::string group_path = "/disc_snapshots/" + std::to_string(k);
+  d.create_group(group_path);
+  {
+    Hid group = d.open_object(group_path);
+    d.write_attribute(group.get(), group_path, "time", time);
+    d.close(group, group_path);
+  }
+  const hsize_t rows = m;
+  d.write_ints(group_path + "/id", {rows}, ids.data());
+  d.write_doubles(group_path + "/position", {rows, 2}, position.data());
+  d.write_doubles(group_path + "/velocity", {rows, 2}, velocity.data());
+  d.write_doubles(group_path + "/theta", {rows}, theta.data());
+  d.write_doubles(group_path + "/omega", {rows}, omega.data());
+  d.write_doubles(group_path + "/radius", {rows}, radius.data());
+  d.write_ints(group_path + "/vertex", {rows}, vertex.data());
+  d.append_row(d.disc_time, {time});
+  d.disc_snapshots = k + 1;
+  d.discs_xdmf_grids.push_back(d.xdmf_disc_grid(k, time, m));
+  flush();
+  d.write_discs_xdmf();
+}
+
+void ResultsWriter::append_dem_energy(double time,
+                                      const std::vector<std::pair<std::string, double>>& columns) {
+  Impl& d = *impl_;
+  d.require_open("append_dem_energy");
+  const std::string where = "results file '" + d.h5_path + "': append_dem_energy: ";
+  if (!d.dem_energy_started) {
+    std::vector<std::string> names;
+    for (const auto& [name, value] : columns) {
+      if (name.empty() || name == "." || name == "t" || name.find('/') != std::string::npos) {
+        throw std::invalid_argument(where + "column name '" + name +
+                                    "' is not allowed (non-empty, not '.' or 't', no '/')");
+      }
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        throw std::invalid_argument(where + "column '" + name + "' given twice");
+      }
+      names.push_back(name);
+    }
+    std::vector<std::string> datasets{"t"};
+    datasets.insert(datasets.end(), names.begin(), names.end());
+    d.create_group("/dem_energy");
+    d.dem_energy = d.create_series("/dem_energy", datasets);
+    d.dem_energy_names = std::move(names);
+    d.dem_energy_started = true;
+  } else {
+    bool same = columns.size() == d.dem_energy_names.size();
+    for (std::size_t i = 0; same && i < columns.size(); ++i) {
+      same = columns[i].first == d.dem_energy_names[i];
+    }
+    if (!same) {
+      std::string expected, got;
+      for (const std::string& name : d.dem_energy_names) expected += " " + name;
+      for (const auto& column : columns) got += " " + column.first;
+      throw std::invalid_argument(where + "columns (" + got + " ) differ from those of the "
+                                  "first call (" + expected + " ), names and order must match");
+    }
+  }
+  Series& series = d.dem_energy;
+  series.columns[0].push_back(time);
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    series.columns[i + 1].push_back(columns[i].second);
+  }
+  if (series.rows_buffered() >= kFlushRows) d.flush_series(series);
+}
+
 const std::string& ResultsWriter::h5_path() const { return impl_->h5_path; }
 const std::string& ResultsWriter::xdmf_path() const { return impl_->xdmf_path; }
+const std::string& ResultsWriter::discs_xdmf_path() const { return impl_->discs_xdmf_path; }
+
 
 }  // namespace iw

@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace iw {
@@ -24,6 +25,11 @@ struct ResultsMeta {
 
 /// Opens (truncates) `h5_path`, writes /meta and /mesh at once. XDMF is rewritten beside it
 /// (same stem, .xdmf) at each snapshot so that a reader sees every completed snapshot.
+///
+/// A mesh with 0 nodes and 0 elements means a DEM-only scene: /mesh is then written with
+/// 0-row datasets, no FE XDMF is written (xdmf_path() is empty), and write_snapshot and
+/// write_modes throw std::logic_error. Discs (DEM) go to /discs, /disc_snapshots, /disc_time and
+/// /dem_energy, with their own XDMF beside the .h5 (stem + "_discs.xdmf").
 class ResultsWriter {
  public:
   ResultsWriter(const std::string& h5_path, const ResultsMeta& meta, const FeMesh& mesh);
@@ -58,13 +64,41 @@ class ResultsWriter {
   void append_energy(double time, double kinetic, double strain, double external_work,
                      double damping_dissipated);
 
+  /// /discs/initial/{id [n] int32, radius [n] m, material [n] int32} (attribute thickness [m]
+  /// on /discs/initial) and /discs/materials [k] (UTF-8 strings; material[i] indexes it).
+  /// Also creates /disc_snapshots and /disc_time. Call once, before any disc snapshot
+  /// (std::logic_error otherwise). Throws std::invalid_argument on unequal lengths, repeated
+  /// ids, a material index outside material_names, a radius or thickness not finite and > 0.
+  void write_discs_initial(const std::vector<int>& ids, const std::vector<double>& radius,
+                           const std::vector<int>& material,
+                           const std::vector<std::string>& material_names, double thickness);
+
+  /// /disc_snapshots/K (K = 0, 1, ...): attribute time [s]; id [m] int32 (the discs still in
+  /// the domain, each one of the initial ids), position, velocity [m x 2] [m], [m/s], theta [m]
+  /// [rad], omega [m] [rad/s], radius [m] [m], vertex [m] int32 (0..m-1, XDMF connectivity).
+  /// Appends t to /disc_time, flushes the file and rewrites the discs XDMF. Throws
+  /// std::invalid_argument when the vectors differ in length from `ids`.
+  void write_disc_snapshot(double time, const std::vector<int>& ids, const std::vector<double>& x,
+                           const std::vector<double>& y, const std::vector<double>& vx,
+                           const std::vector<double>& vy, const std::vector<double>& theta,
+                           const std::vector<double>& omega, const std::vector<double>& radius);
+
+  /// /dem_energy/{t, NAME...} [s], [J]: extendible 1D datasets, buffered like the other series.
+  /// The first call creates the group and fixes the column names (valid HDF5 names, unique,
+  /// not "t"); every later call must pass the same names in the same order, else
+  /// std::invalid_argument.
+  void append_dem_energy(double time, const std::vector<std::pair<std::string, double>>& columns);
+
   /// Flushes buffered appends to the file (called at snapshots and at close).
   void flush();
   /// Flushes and closes; further calls are errors. Called by the destructor when not done.
   void close();
 
   const std::string& h5_path() const;
+  /// The FE XDMF (stem + ".xdmf"); empty for a DEM-only file (no mesh), which has none.
   const std::string& xdmf_path() const;
+  /// The discs XDMF (stem + "_discs.xdmf"), written from the first disc snapshot on.
+  const std::string& discs_xdmf_path() const;
 
  private:
   struct Impl;

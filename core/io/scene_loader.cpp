@@ -4,7 +4,8 @@
 // failure becomes one InputError line "FILE:LINE:COL: key.path: message", because the user needs
 // the line to fix and the rule broken. Values that came from a --set carry that --set instead of
 // a file location (their nodes have no place in the file). The typed, located accessors live in
-// core/io/scene_toml.h, with the --set overrides; this file holds the format itself and SHA-256.
+// core/io/scene_toml.h, with the --set overrides; this file holds the FE part of the format and
+// SHA-256, core/io/scene_loader_dem.cpp the DEM part ([gravity], [dem]).
 #include "core/io/scene_loader.h"
 
 #include <toml++/toml.h>
@@ -99,6 +100,8 @@ std::string body_list(const Scene& s) {
 
 // `body` of a support, load, probe or section: optional when the scene has exactly one body.
 std::string body_ref(const Tbl& t, const Scene& s) {
+  if (s.bodies.empty())
+    t.fail_here("refers to an FE body, but the scene has no [[bodies]] (a DEM-only scene)");
   if (!t.has("body")) {
     if (s.bodies.size() == 1) return s.bodies.front().name;
     t.missing("body", "string; required when the scene has more than one body; " + body_list(s));
@@ -220,7 +223,6 @@ void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Sce
     spec.geometry = read_geometry(*g, base_dir);
     s.bodies.push_back(spec);
   });
-  if (s.bodies.empty()) root.fail_in("bodies", "at least one [[bodies]] entry is required");
 }
 
 void read_supports(const Tbl& root, Scene& s) {
@@ -331,10 +333,14 @@ void read_loads(const Tbl& root, Scene& s) {
   });
 }
 
-void read_damping(const Tbl& root, DampingSpec& d) {
+void read_damping(const Tbl& root, const Scene& s, DampingSpec& d) {
   const std::optional<Tbl> t = root.table("damping");
   if (!t) return;
   t->only({"type", "a0", "a1", "targets"});
+  if (s.bodies.empty())
+    t->fail_here(
+        "Rayleigh damping acts on FE bodies and the scene has none (discs lose energy through "
+        "their restitution, friction and [dem].air_drag)");
   t->choice_or("type", {"rayleigh"}, 0);
   d.enabled = true;
   const bool coeffs = t->has("a0") || t->has("a1");
@@ -385,18 +391,27 @@ void read_damping(const Tbl& root, DampingSpec& d) {
   d.zeta2 = z[1];
 }
 
+constexpr const char* kDiscsNeedTransient =
+    "a scene with discs needs [analysis.transient] with its duration";
+
 void read_analysis(const Tbl& root, Scene& s) {
   const std::optional<Tbl> a = root.table("analysis");
+  if (!a && s.dem.enabled) root.missing("analysis", kDiscsNeedTransient);
   if (!a)
     root.missing("analysis",
                  "at least one of [analysis.static], [analysis.modal], [analysis.transient]");
   a->only({"static", "modal", "transient"});
+  const bool fe = !s.bodies.empty();
+  const std::string no_body =
+      "needs an FE body ([[bodies]]); a DEM-only scene runs [analysis.transient] only";
   if (const std::optional<Tbl> st = a->table("static")) {
     st->only({});
+    if (!fe) st->fail_here(no_body);
     s.static_analysis.enabled = true;
   }
   if (const std::optional<Tbl> m = a->table("modal")) {
     m->only({"modes"});
+    if (!fe) m->fail_here(no_body);
     s.modal.enabled = true;
     s.modal.n_modes = static_cast<int>(m->integer_or("modes", 1, 200, 6));
   }
@@ -405,14 +420,18 @@ void read_analysis(const Tbl& root, Scene& s) {
     TransientAnalysisSpec& t = s.transient;
     t.enabled = true;
     t.duration = tr->num("duration", kTime, positive(1e5));
-    t.dt = tr->num("dt", kTime, positive(10.0));
-    if (t.dt > t.duration)
-      tr->fail("dt",
-               "must be <= duration = " + fmt(t.duration) + " (got " + fmt(t.dt) + ", unit s)");
-    // Step counts are ints downstream; beyond this the run would not end anyway.
-    if (t.duration / t.dt > 1e9)
-      tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e9; got " +
-                         fmt(t.dt) + ", unit s)");
+    // dt is the FE step: required with an FE body; a DEM-only scene takes its step from [dem].dt
+    // and may leave it out (0 then).
+    if (fe || tr->has("dt")) {
+      t.dt = tr->num("dt", kTime, positive(10.0));
+      if (t.dt > t.duration)
+        tr->fail("dt",
+                 "must be <= duration = " + fmt(t.duration) + " (got " + fmt(t.dt) + ", unit s)");
+      // Step counts are ints downstream; beyond this the run would not end anyway.
+      if (t.duration / t.dt > 1e9)
+        tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e9; got " +
+                           fmt(t.dt) + ", unit s)");
+    }
     t.theta1 = tr->num_or("theta1", kRatio, closed(0.5, 1.0), 0.5);
     // Defaulting theta2 to theta1 (0.5 when both are absent) keeps a scene that raises theta1
     // alone valid instead of failing on a value the user never wrote.
@@ -424,6 +443,7 @@ void read_analysis(const Tbl& root, Scene& s) {
   if (!s.static_analysis.enabled && !s.modal.enabled && !s.transient.enabled)
     a->fail_here(
         "at least one of [analysis.static], [analysis.modal], [analysis.transient] is required");
+  if (s.dem.enabled && !s.transient.enabled) a->fail_here(kDiscsNeedTransient);
 }
 
 void read_output(const Tbl& root, Scene& s) {
@@ -470,13 +490,20 @@ void read_output(const Tbl& root, Scene& s) {
 void read_scene(const Checker& c, const toml::table& root_table, const std::string& base_dir,
                 Scene& s) {
   const Tbl root(c, root_table, "");
-  root.only({"title", "materials", "bodies", "supports", "loads", "damping", "analysis", "output"});
+  root.only({"title", "materials", "bodies", "supports", "loads", "damping", "gravity", "dem",
+             "analysis", "output"});
   if (root.has("title")) s.title = root.str("title", false);
   read_materials_and_bodies(root, base_dir, s);
+  read_dem(root, s);
+  if (s.bodies.empty() && !s.dem.enabled)
+    root.fail_in("bodies",
+                 "at least one [[bodies]] entry is required (or, for a DEM-only scene, "
+                 "[[dem.discs]] or [[dem.sources]])");
   read_supports(root, s);
   read_loads(root, s);
   read_analysis(root, s);
-  read_damping(root, s.damping);
+  check_dem_against_analysis(root, s);
+  read_damping(root, s, s.damping);
   read_output(root, s);
 }
 

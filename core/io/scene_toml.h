@@ -2,8 +2,8 @@
 // checks the node's type, converts unit strings such as "5 cm" to SI, range-checks, and fails
 // with one InputError line "FILE:LINE:COL: key.path: message"; unknown keys get the nearest
 // valid key suggested), and the --set overrides that edit the tree before it is read.
-// Internal to core/io: included by scene_loader.cpp only (toml++ is a private dependency of
-// iw_core), header-only so that it needs no build change.
+// Internal to core/io: included by scene_loader.cpp and scene_loader_dem.cpp only (toml++ is a
+// private dependency of iw_core); the readers the two share are declared at the end.
 #pragma once
 
 #include <toml++/toml.h>
@@ -140,6 +140,11 @@ inline const Quantity kForce{"N", {{"N", 1.0}, {"kN", 1e3}, {"MN", 1e6}}};
 inline const Quantity kFrequency{"Hz", {{"Hz", 1.0}}};
 inline const Quantity kAcceleration{"m/s2", {{"m/s2", 1.0}}};
 inline const Quantity kRate{"1/s", {{"1/s", 1.0}}};
+inline const Quantity kVelocity{"m/s", {{"m/s", 1.0}, {"km/h", 1.0 / 3.6}}};
+inline const Quantity kAngularVelocity{"rad/s", {{"rad/s", 1.0}}};
+// Contact stiffness per unit disc thickness: N/m per m, dimensionally N/m2.
+inline const Quantity kStiffnessPerThickness{
+    "N/m2", {{"N/m2", 1.0}, {"kN/m2", 1e3}, {"MN/m2", 1e6}, {"GN/m2", 1e9}}};
 
 inline std::string unit_list(const Quantity& q) {
   std::vector<std::string_view> names;
@@ -393,6 +398,24 @@ class Tbl {
   std::size_t choice_or(std::string_view key, const Names& names, std::size_t def) const {
     return has(key) ? choice(key, names) : def;
   }
+  // A number (or "VALUE UNIT") or the word `word`; std::nullopt for the word, and when absent.
+  std::optional<double> word_or_num(std::string_view key, std::string_view word, const Quantity& q,
+                                    const Range& r) const {
+    const toml::node* n = get(key);
+    if (n == nullptr) return std::nullopt;
+    const auto* s = n->as_string();
+    if (s != nullptr && s->get() == word) return std::nullopt;
+    // A string that starts like a number is a unit string: its own messages are more precise.
+    const bool numeric_string =
+        s != nullptr && !q.units.empty() && !s->get().empty() &&
+        std::string_view("0123456789+-. ").find(s->get().front()) != std::string_view::npos;
+    if (n->is_integer() || n->is_floating_point() || numeric_string)
+      return to_number(c_, *n, sub(key), q, r);
+    fail(key, "must be \"" + std::string(word) + "\" or a number" +
+                  (q.si.empty() ? std::string()
+                                : " [" + std::string(q.si) + "] or a string \"VALUE UNIT\"") +
+                  " (got " + describe(*n) + (q.si.empty() ? "" : "; " + unit_list(q)) + ")");
+  }
   Eigen::Vector2d vec2(std::string_view key, const Quantity& q, const Range& r) const {
     if (const toml::node* n = get(key)) return to_vec2(c_, *n, sub(key), q, r);
     missing(key, "[x, y]" + (q.si.empty() ? std::string() : ", unit " + std::string(q.si)));
@@ -413,6 +436,21 @@ class Tbl {
     std::vector<double> out;
     for (std::size_t i = 0; i < a->size(); ++i)
       out.push_back(to_number(c_, *a->get(i), sub(key) + "[" + std::to_string(i) + "]", q, r));
+    return out;
+  }
+  // An array of [x, y] points, at least `min_points` of them.
+  std::vector<Eigen::Vector2d> points(std::string_view key, const Quantity& q, const Range& r,
+                                      std::size_t min_points) const {
+    const toml::array* a = array(key);
+    if (a == nullptr)
+      missing(key, "array of [x, y] points, unit " + std::string(q.si) + ", at least " +
+                       std::to_string(min_points));
+    if (a->size() < min_points)
+      fail(key, "needs at least " + std::to_string(min_points) + " points [x, y] (got " +
+                    std::to_string(a->size()) + ")");
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      out.push_back(to_vec2(c_, *a->get(i), sub(key) + "[" + std::to_string(i) + "]", q, r));
     return out;
   }
   std::optional<Tbl> table(std::string_view key) const {
@@ -578,3 +616,13 @@ inline void apply_override(toml::table& root, const std::string& spec, Checker& 
 }
 
 }  // namespace iw::scene_toml
+
+namespace iw {
+struct Scene;
+namespace scene_toml {
+// scene_loader_dem.cpp: [gravity] and [dem], read after the FE bodies (fills Scene::dem and
+// Scene::gravity); then, after [analysis], the DEM checks that need the analysis.
+void read_dem(const Tbl& root, Scene& s);
+void check_dem_against_analysis(const Tbl& root, const Scene& s);
+}  // namespace scene_toml
+}  // namespace iw

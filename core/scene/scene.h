@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -135,6 +136,78 @@ struct OutputSpec {
   int probe_every = 1;             ///< record probes every N steps
 };
 
+// ------------------------------------------------------------------------------ DEM (rocks)
+
+/// Contact properties of a rock material (rock-rock contacts mix two materials: geometric mean
+/// of the restitutions, the smaller friction and rolling coefficients).
+struct RockMaterialSpec {
+  std::string name;
+  double density = 2600.0;          ///< rho [kg/m^3]
+  double restitution_normal = 0.5;  ///< e_n in (0, 1]
+  double restitution_tangential = 0.9;  ///< e_t in (0, 1] (tangential spring-dashpot, see design.md)
+  double friction = 0.5;            ///< mu >= 0
+  double rolling_resistance = 0.0;  ///< mu_r >= 0 [-]: resisting torque mu_r r F_n (0 = off)
+};
+
+/// One disc given explicitly.
+struct DiscSpec {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();   ///< [m]
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();   ///< [m/s]
+  double angular_velocity = 0.0;                        ///< [rad/s], counter-clockwise
+  double radius = 0.0;                                  ///< [m]
+  std::string material;
+};
+
+/// A zone packed with discs (meshing/packing): exactly `count` discs or up to a solid fraction.
+struct RockSourceSpec {
+  std::vector<Eigen::Vector2d> polygon;   ///< [m]
+  int count = 0;
+  double target_fraction = 0.0;
+  double r_min = 0.0, r_max = 0.0;        ///< [m] uniform radius distribution, or
+  std::vector<double> grading_radius;     ///< [m] ascending
+  std::vector<double> grading_passing;    ///< [-] cumulative fraction by count, ends at 1
+  unsigned seed = 1;
+  std::string material;
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();   ///< initial velocity of every disc [m/s]
+};
+
+/// A rigid polyline (ground, slope profile, box wall): open unless `closed`.
+struct BoundarySpec {
+  std::string name;
+  std::vector<Eigen::Vector2d> points;   ///< >= 2 [m]
+  bool closed = false;
+  double restitution_normal = 0.5;
+  double restitution_tangential = 0.9;
+  double friction = 0.5;
+  double rolling_resistance = 0.0;
+};
+
+struct DemSpec {
+  bool enabled = false;                  ///< true when the scene has discs or sources
+  double thickness = 1.0;                ///< out-of-plane disc thickness t [m]
+  std::vector<RockMaterialSpec> materials;
+  std::vector<DiscSpec> discs;
+  std::vector<RockSourceSpec> sources;
+  std::vector<BoundarySpec> boundaries;
+  // normal stiffness: given [N/m per m of thickness], or auto from a target overlap
+  bool stiffness_auto = true;
+  double stiffness = 0.0;                ///< k_n [N/m per m thickness] when not auto
+  double max_overlap = 0.01;             ///< auto: target max overlap / radius [-]
+  double impact_speed = 0.0;             ///< auto: [m/s]; 0 = from the drop height under gravity
+  double tangential_stiffness_ratio = 2.0 / 7.0;   ///< k_t / k_n [-]
+  double air_drag = 0.0;                 ///< viscous drag rate c [1/s]: F = -c m v (0 = off)
+  // time step
+  bool dt_auto = true;
+  double dt = 0.0;                       ///< [s] when not auto
+  double safety = 0.2;                   ///< dt = safety * dt_crit when auto, in (0, 1]
+  bool allow_unstable = false;           ///< a dt above dt_crit is then a warning, not an error
+  // what leaves the domain is counted and removed; the domain is the box around the boundaries
+  // and the initial discs grown by `domain_margin` unless given
+  std::optional<std::array<double, 4>> domain;   ///< xmin, ymin, xmax, ymax [m]
+  double domain_margin = 5.0;            ///< [m]
+  double energy_tolerance = 0.05;        ///< stop when energy is created beyond this fraction
+};
+
 struct Scene {
   std::string source_path;   ///< the file it came from ("<string>" when parsed from text)
   std::string source_text;   ///< the exact text read (stored in the results for provenance)
@@ -150,6 +223,9 @@ struct Scene {
   ModalAnalysisSpec modal;
   TransientAnalysisSpec transient;
   OutputSpec output;
+  DemSpec dem;
+  /// Gravity on the discs (the `[gravity]` table); FE bodies take gravity as a load.
+  std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]
 
   const MaterialSpec& material(const std::string& name) const;   ///< throws InputError
 };

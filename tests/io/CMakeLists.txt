@@ -2,7 +2,8 @@
 #   test_results_writer            unit: writes files and re-reads them with the HDF5 C API.
 #   results_readers_h5py_meshio*   regression: a sample file written by write_sample_results is
 #                                  opened by h5py and meshio (the readers users have) through
-#                                  check_results.py, run with the system python.
+#                                  check_results.py, run with the system python (FE samples,
+#                                  a DEM-only one with discs, a coupled one).
 
 # The test re-reads files with the HDF5 C API directly (iw_core links HDF5 privately).
 iw_add_test(test_results_writer LABEL unit SOURCES test_results_writer.cpp
@@ -38,8 +39,24 @@ if(SYSTEM_PYTHON3)
   add_test(NAME results_readers_h5py_meshio_mesh_only
     COMMAND ${SYSTEM_PYTHON3} ${_check} ${IW_RESULTS_SAMPLE_DIR}/sample_mesh_only.h5
       --expect-snapshots 0 --expect-probes "" --expect-sections "")
+  # DEM-only (no FE mesh): 6 discs, 4 disc snapshots as discs leave, DEM energy; the discs
+  # XDMF is read with meshio's TimeSeriesReader.
+  add_test(NAME results_readers_h5py_meshio_discs
+    COMMAND ${SYSTEM_PYTHON3} ${_check} ${IW_RESULTS_SAMPLE_DIR}/sample_discs.h5
+      --expect-snapshots 0 --expect-probes "" --expect-sections "" --expect-modes 0
+      --expect-disc-snapshots 4)
+  # Coupled: T3 mesh with 3 snapshots and 5 discs with 3 disc snapshots, two XDMF files.
+  add_test(NAME results_readers_h5py_meshio_coupled
+    COMMAND ${SYSTEM_PYTHON3} ${_check} ${IW_RESULTS_SAMPLE_DIR}/sample_coupled.h5
+      --expect-snapshots 3 --expect-probes crest --expect-sections base --expect-modes 0
+      --expect-disc-snapshots 3)
+  # The FE-only samples have no discs.
+  add_test(NAME results_readers_h5py_meshio_no_discs
+    COMMAND ${SYSTEM_PYTHON3} ${_check} ${IW_RESULTS_SAMPLE_DIR}/sample_t3.h5
+      --expect-disc-snapshots 0)
   set_tests_properties(results_readers_h5py_meshio results_readers_h5py_meshio_t6
-    results_readers_h5py_meshio_mesh_only PROPERTIES
+    results_readers_h5py_meshio_mesh_only results_readers_h5py_meshio_discs
+    results_readers_h5py_meshio_coupled results_readers_h5py_meshio_no_discs PROPERTIES
     LABELS regression FIXTURES_REQUIRED results_sample)
 else()
   message(WARNING "tests/io: /usr/bin/python3 not found; results_readers_h5py_meshio skipped")

@@ -4,12 +4,15 @@
 Opens RESULTS.h5 with h5py and checks every dataset documented in docs/results-format.md
 (presence, shape, dtype, finite values, cross-references), then opens the XDMF beside it with
 meshio (TimeSeriesReader when there are snapshots, meshio.read for a mesh-only file) and checks
-the mesh and the point/cell data of every time step.
+the mesh and the point/cell data of every time step. A DEM-only file (0 nodes, 0 elements) has
+no FE XDMF. When the file has discs, also checks /discs, /disc_time, /disc_snapshots and
+/dem_energy, and reads RESULTS_discs.xdmf with meshio's TimeSeriesReader.
 
 Run with the Debian python (/usr/bin/python3), which has python3-h5py and python3-meshio:
 
     check_results.py RESULTS.h5 [--expect-snapshots N] [--expect-probes a,b]
                      [--expect-sections s] [--expect-modes M]
+                     [--expect-disc-snapshots N]
 
 Exits 0 when everything holds, 1 with one line per failure otherwise, 2 on bad usage.
 """
@@ -38,6 +41,9 @@ SNAPSHOT_FIELDS = {  # name -> (columns or None for 1D, "node" | "element")
 PROBE_COLUMNS = ["t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"]
 SECTION_COLUMNS = ["t", "N", "V", "M"]
 ENERGY_COLUMNS = ["t", "kinetic", "strain", "external_work", "damping_dissipated"]
+DISC_FIELDS = {"id": (None, "i4"), "position": (2, "f8"), "velocity": (2, "f8"),
+               "theta": (None, "f8"), "omega": (None, "f8"), "radius": (None, "f8"),
+               "vertex": (None, "i4")}
 META_STRINGS = ["program_version", "scene_sha256", "scene_path", "units", "plane", "created"]
 
 
@@ -198,6 +204,11 @@ def check_cells(c, where, cells, e, npe, conn):
 
 def check_xdmf(c, xdmf, mesh_info):
     n, e, npe, times, nodes, conn = mesh_info
+    if n == 0 and e == 0:
+        # DEM-only file: no FE snapshots and no FE XDMF (it would describe nothing).
+        c.expect(len(times) == 0, f"/time: {len(times)} FE snapshots in a file without mesh")
+        c.expect(not xdmf.exists(), f"{xdmf}: present, but the file has no FE mesh")
+        return
     if not c.expect(xdmf.exists(), f"{xdmf}: missing"):
         return
     # Which form: a Temporal collection (snapshots) or a single mesh grid (none yet).
@@ -238,6 +249,135 @@ def check_xdmf(c, xdmf, mesh_info):
                 c.expect(got == [(e, 3)], f"{where}: cell data stress {got}, expected {[(e, 3)]}")
 
 
+def discs_xdmf_path(results):
+    return results.with_name(results.stem + "_discs.xdmf")
+
+
+def check_discs_h5(c, f, args):
+    """Checks /discs, /disc_time, /disc_snapshots and /dem_energy; returns the list of
+    per-snapshot dicts {time, id, position, velocity, omega, radius} for the XDMF check."""
+    expected = args.expect_disc_snapshots
+    if "dem_energy" in f:
+        columns = list(f["dem_energy"])
+        if c.expect("t" in columns, "/dem_energy/t: missing"):
+            c.series(f, "/dem_energy", ["t"] + sorted(n for n in columns if n != "t"))
+    if "discs" not in f:
+        for path in ("disc_time", "disc_snapshots"):
+            c.expect(path not in f, f"/{path}: present without /discs")
+        c.expect(expected in (None, 0), f"/discs: missing, expected {expected} disc snapshots")
+        return []
+
+    initial = "/discs/initial"
+    ids = c.dataset(f, f"{initial}/id", [None], "i4")
+    n = ids.shape[0] if ids is not None else None
+    radius = c.dataset(f, f"{initial}/radius", [n])
+    material = c.dataset(f, f"{initial}/material", [n], "i4")
+    thickness = f[initial].attrs.get("thickness") if initial in f else None
+    c.expect(thickness is not None and math.isfinite(float(thickness)) and thickness > 0,
+             f"{initial} thickness: {thickness!r}, expected a finite value > 0")
+    materials = []
+    if c.expect("discs/materials" in f, "/discs/materials: missing"):
+        ds = f["discs/materials"]
+        c.expect(ds.ndim == 1 and h5py.check_string_dtype(ds.dtype) is not None,
+                 f"/discs/materials: {ds.shape} {ds.dtype}, expected a 1D string dataset")
+        materials = list(ds.asstr()[()])
+    initial_ids = set()
+    if ids is not None:
+        values = ids[()]
+        initial_ids = set(values.tolist())
+        c.expect(len(initial_ids) == len(values), f"{initial}/id: repeated ids")
+    if radius is not None:
+        c.expect(radius.size == 0 or np.all(radius[()] > 0), f"{initial}/radius: not all > 0")
+    if material is not None and material.size:
+        c.expect(material[()].min() >= 0 and material[()].max() < len(materials),
+                 f"{initial}/material: index outside /discs/materials ({len(materials)})")
+
+    time = c.dataset(f, "/disc_time", [None])
+    times = time[()] if time is not None else np.empty(0)
+    c.expect(time is None or time.chunks is not None,
+             "/disc_time: not chunked (must be extendible)")
+    c.expect(np.all(np.diff(times) >= 0), "/disc_time: not non-decreasing")
+    if expected is not None:
+        c.expect(len(times) == expected,
+                 f"/disc_time: {len(times)} disc snapshots, expected {expected}")
+    if not c.expect("disc_snapshots" in f, "/disc_snapshots: missing"):
+        return []
+    groups = sorted(f["disc_snapshots"], key=lambda k: int(k) if k.isdigit() else -1)
+    c.expect(groups == [str(k) for k in range(len(times))],
+             f"/disc_snapshots: groups {groups}, expected {len(times)} groups named 0, 1, ... "
+             "(one per /disc_time entry)")
+    steps = []
+    for k in range(len(times)):
+        g = f"/disc_snapshots/{k}"
+        if g not in f:
+            steps.append(None)
+            continue
+        c.expect(f[g].attrs.get("time") == times[k],
+                 f"{g}: attribute time {f[g].attrs.get('time')!r} != /disc_time[{k}] "
+                 f"{times[k]!r}")
+        m = f[f"{g}/id"].shape[0] if f"{g}/id" in f and f[f"{g}/id"].ndim == 1 else None
+        step = {"time": times[k]}
+        for field, (columns, kind) in DISC_FIELDS.items():
+            ds = c.dataset(f, f"{g}/{field}", [m] if columns is None else [m, columns], kind)
+            step[field] = ds[()] if ds is not None else None
+        if step["id"] is not None:
+            present = step["id"].tolist()
+            c.expect(len(set(present)) == len(present), f"{g}/id: repeated ids")
+            c.expect(set(present) <= initial_ids, f"{g}/id: ids not in {initial}/id")
+        if step["vertex"] is not None and m is not None:
+            c.expect(np.array_equal(step["vertex"], np.arange(m)), f"{g}/vertex: not 0..m-1")
+        if step["radius"] is not None:
+            c.expect(step["radius"].size == 0 or np.all(step["radius"] > 0),
+                     f"{g}/radius: not all > 0")
+        steps.append(step)
+    return steps
+
+
+def check_discs_xdmf(c, xdmf, steps):
+    if not steps:
+        c.expect(not xdmf.exists(), f"{xdmf}: present, but there is no disc snapshot")
+        return
+    if not c.expect(xdmf.exists(), f"{xdmf}: missing"):
+        return
+    if any(step is None or any(v is None for v in step.values()) for step in steps):
+        return  # already reported on the HDF5 side
+    # Point counts per step, as the XML states them (meshio reads the points of step 0 only).
+    domain = ElementTree.parse(xdmf).getroot().find("Domain")
+    collections = [g for g in domain.findall("Grid") if g.get("CollectionType") == "Temporal"]
+    if not c.expect(len(collections) == 1, f"{xdmf}: {len(collections)} temporal collections"):
+        return
+    for k, grid in enumerate(collections[0].findall("Grid")):
+        topology = grid.find("Topology")
+        if k >= len(steps) or topology is None:
+            continue
+        m = len(steps[k]["id"])
+        c.expect(topology.get("TopologyType") == "Polyvertex",
+                 f"{xdmf} step {k}: topology {topology.get('TopologyType')}, expected Polyvertex")
+        c.expect(topology.get("NumberOfElements") == str(m),
+                 f"{xdmf} step {k}: NumberOfElements {topology.get('NumberOfElements')}, "
+                 f"expected {m}")
+    with meshio.xdmf.TimeSeriesReader(xdmf) as reader:
+        points, cells = reader.read_points_cells()
+        m0 = len(steps[0]["id"])
+        c.expect(points.shape == (m0, 2) and np.array_equal(points, steps[0]["position"]),
+                 f"{xdmf}: points {points.shape} differ from /disc_snapshots/0/position")
+        c.expect(len(cells) == 1 and cells[0].type == "vertex" and len(cells[0].data) == m0,
+                 f"{xdmf}: cells {cells}, expected one vertex block of {m0}")
+        c.expect(reader.num_steps == len(steps),
+                 f"{xdmf}: {reader.num_steps} time steps, expected {len(steps)} (/disc_time)")
+        for k in range(min(reader.num_steps, len(steps))):
+            t, point_data, _ = reader.read_data(k)
+            step = steps[k]
+            where = f"{xdmf} step {k}"
+            c.expect(t == step["time"], f"{where}: time {t} != /disc_time {step['time']}")
+            for name in ("radius", "velocity", "omega", "id", "position"):
+                if c.expect(name in point_data, f"{where}: point data {name} missing"):
+                    got = np.asarray(point_data[name])
+                    c.expect(got.shape == step[name].shape and np.array_equal(got, step[name]),
+                             f"{where}: point data {name} {got.shape} differs from "
+                             f"/disc_snapshots/{k}/{name} {step[name].shape}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("results", type=pathlib.Path, help="RESULTS.h5")
@@ -245,14 +385,18 @@ def main():
     parser.add_argument("--expect-probes", metavar="a,b", help="exact probe names ('' = none)")
     parser.add_argument("--expect-sections", metavar="s", help="exact section names ('' = none)")
     parser.add_argument("--expect-modes", type=int, metavar="M", help="0 = no /modes")
+    parser.add_argument("--expect-disc-snapshots", type=int, metavar="N",
+                        help="0 = no disc snapshots (or no discs at all)")
     args = parser.parse_args()
 
     c = Checker()
     try:
         with h5py.File(args.results, "r") as f:
             mesh_info = check_h5(c, f, args)
+            disc_steps = check_discs_h5(c, f, args)
         if mesh_info is not None:
             check_xdmf(c, args.results.with_suffix(".xdmf"), mesh_info)
+        check_discs_xdmf(c, discs_xdmf_path(args.results), disc_steps)
     # An unreadable file is a failure to report, not a traceback; meshio.read even calls
     # sys.exit(1) when it cannot read a file, hence SystemExit.
     except (Exception, SystemExit) as error:
@@ -263,7 +407,7 @@ def main():
             print(f"check_results: FAIL: {args.results}: {failure}", file=sys.stderr)
         return 1
     print(f"check_results: OK: {args.results}: {mesh_info[0]} nodes, {mesh_info[1]} elements, "
-          f"{len(mesh_info[3])} snapshots (h5py {h5py.__version__}, meshio {meshio.__version__})")
+          f"{len(mesh_info[3])} snapshots, {len(disc_steps)} disc snapshots (h5py {h5py.__version__}, meshio {meshio.__version__})")
     return 0
 
 

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -95,11 +96,18 @@ fs::path output_dir() {
   return dir;
 }
 
+// The discs XDMF beside `h5`.
+std::string discs_xdmf_of(const std::string& h5) {
+  const fs::path path(h5);
+  return (path.parent_path() / (path.stem().string() + "_discs.xdmf")).string();
+}
+
 // Each test writes its own file, so tests may run in parallel.
 std::string output_file(const std::string& stem) {
   const fs::path path = output_dir() / (stem + ".h5");
   fs::remove(path);
   fs::remove(fs::path(path).replace_extension(".xdmf"));
+  fs::remove(discs_xdmf_of(path.string()));
   return path.string();
 }
 
@@ -200,6 +208,30 @@ class File {
     std::string value = read_string(ds, false, path);
     H5Dclose(ds);
     return value;
+  }
+
+  // 1D dataset of variable-length UTF-8 strings.
+  std::vector<std::string> string_list(const std::string& path) const {
+    const hid_t ds = H5Dopen2(id_, path.c_str(), H5P_DEFAULT);
+    require(ds >= 0, "open dataset " + path);
+    const hid_t stored = H5Dget_type(ds);
+    require(H5Tis_variable_str(stored) > 0, "variable-length string " + path);
+    require(H5Tget_cset(stored) == H5T_CSET_UTF8, "UTF-8 string " + path);
+    std::size_t count = 1;
+    for (const hsize_t d : dims(path)) count *= d;
+    std::vector<char*> texts(count, nullptr);
+    std::vector<std::string> values;
+    if (count > 0) {
+      require(H5Dread(ds, stored, H5S_ALL, H5S_ALL, H5P_DEFAULT, texts.data()) >= 0,
+              "read " + path);
+      for (char* text : texts) {
+        values.emplace_back(text != nullptr ? text : "");
+        H5free_memory(text);
+      }
+    }
+    H5Tclose(stored);
+    H5Dclose(ds);
+    return values;
   }
 
   // Filters of a chunked dataset (empty when contiguous).
@@ -598,6 +630,322 @@ TEST(results_writer, RejectsMisuse) {
   EXPECT_THROW(ResultsWriter(output_file("misuse_set"), test_meta(), bad), InputError);
   EXPECT_THROW(ResultsWriter((output_dir() / "misuse.xdmf").string(), test_meta(), mesh),
                InputError);
+}
+
+// ---- discs (DEM) ----------------------------------------------------------------------------
+
+// A scene without FE body: no nodes, no elements.
+FeMesh no_mesh() { return FeMesh{}; }
+
+// Disc state of one snapshot: the discs in `ids`, every value distinct and derived from the id
+// and the snapshot number so that a misplaced row or column shows.
+struct DiscSnapshot {
+  double time;
+  std::vector<int> ids;
+  std::vector<double> x, y, vx, vy, theta, omega, radius;
+};
+
+DiscSnapshot make_disc_snapshot(int k, const std::vector<int>& ids) {
+  DiscSnapshot s;
+  s.time = 0.02 * k + 0.5;
+  s.ids = ids;
+  for (const int id : ids) {
+    s.x.push_back(1.0 * id + 0.01 * k);
+    s.y.push_back(-2.0 * id - 0.01 * k);
+    s.vx.push_back(10.0 * id + k + 0.25);
+    s.vy.push_back(-10.0 * id - k - 0.5);
+    s.theta.push_back(0.1 * id * k);
+    s.omega.push_back(3.0 * id - k);
+    s.radius.push_back(0.05 * (id + 1));
+  }
+  return s;
+}
+
+void write(ResultsWriter& writer, const DiscSnapshot& s) {
+  writer.write_disc_snapshot(s.time, s.ids, s.x, s.y, s.vx, s.vy, s.theta, s.omega, s.radius);
+}
+
+std::vector<double> interleave(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    out.push_back(a[i]);
+    out.push_back(b[i]);
+  }
+  return out;
+}
+
+void write_initial_discs(ResultsWriter& writer) {
+  // ids deliberately not 0..n-1 and not sorted.
+  writer.write_discs_initial({7, 3, 11, 5}, {0.4, 0.2, 0.6, 0.3}, {1, 0, 1, 0},
+                             {"granite", "limestone"}, 0.8);
+}
+
+void expect_disc_snapshot(const File& f, int k, const DiscSnapshot& s) {
+  const std::string g = "/disc_snapshots/" + std::to_string(k);
+  const auto m = static_cast<hsize_t>(s.ids.size());
+  EXPECT_EQ(f.attribute<double>(g, "time"), s.time) << g;
+  EXPECT_EQ(f.dims(g + "/id"), (Dims{m})) << g;
+  EXPECT_EQ(f.read<int>(g + "/id"), s.ids) << g;
+  EXPECT_EQ(f.dims(g + "/position"), (Dims{m, 2})) << g;
+  EXPECT_EQ(f.read<double>(g + "/position"), interleave(s.x, s.y)) << g;
+  EXPECT_EQ(f.dims(g + "/velocity"), (Dims{m, 2})) << g;
+  EXPECT_EQ(f.read<double>(g + "/velocity"), interleave(s.vx, s.vy)) << g;
+  EXPECT_EQ(f.read<double>(g + "/theta"), s.theta) << g;
+  EXPECT_EQ(f.read<double>(g + "/omega"), s.omega) << g;
+  EXPECT_EQ(f.read<double>(g + "/radius"), s.radius) << g;
+  EXPECT_EQ(f.dims(g + "/theta"), (Dims{m})) << g;
+  std::vector<int> vertex(s.ids.size());
+  for (std::size_t i = 0; i < vertex.size(); ++i) vertex[i] = static_cast<int>(i);
+  EXPECT_EQ(f.read<int>(g + "/vertex"), vertex) << g;
+}
+
+TEST(results_writer_discs, DemOnlyFileHasEmptyMeshDiscsSnapshotsAndEnergy) {
+  const std::string path = output_file("dem_only");
+  const std::vector<DiscSnapshot> snapshots{make_disc_snapshot(0, {7, 3, 11, 5}),
+                                            make_disc_snapshot(1, {3, 11, 5}),
+                                            make_disc_snapshot(2, {11})};
+  const int n_energy = 5000;  // more than one buffer
+  {
+    ResultsWriter writer(path, test_meta(), no_mesh());
+    EXPECT_EQ(writer.xdmf_path(), "");
+    EXPECT_EQ(writer.discs_xdmf_path(), discs_xdmf_of(path));
+    write_initial_discs(writer);
+    EXPECT_FALSE(fs::exists(discs_xdmf_of(path)));  // no disc snapshot yet
+    for (int s = 0; s < n_energy; ++s) {
+      writer.append_dem_energy(1e-4 * s, {{"kinetic", 1.0 * s},
+                                          {"gravity_work", -2.0 * s},
+                                          {"contact_dissipated", 0.5 * s}});
+      // Disc snapshots in between appends, so that blocks of odd sizes reach the file.
+      if (s == 10) write(writer, snapshots[0]);
+      if (s == 2000) write(writer, snapshots[1]);
+      if (s == n_energy - 1) write(writer, snapshots[2]);
+    }
+    writer.close();
+  }
+  EXPECT_FALSE(fs::exists(fs::path(path).replace_extension(".xdmf")));
+
+  File f(path);
+  EXPECT_EQ(f.attribute<std::string>("/meta", "units"), "SI");
+  // /mesh is there, with 0-row datasets.
+  EXPECT_EQ(f.dims("/mesh/nodes"), (Dims{0, 2}));
+  EXPECT_EQ(f.dims("/mesh/elements"), (Dims{0, 3}));
+  EXPECT_EQ(f.attribute<int>("/mesh/elements", "order"), 1);
+  EXPECT_TRUE(f.exists("/mesh/node_sets"));
+  EXPECT_TRUE(f.exists("/mesh/edge_sets"));
+  EXPECT_EQ(f.dims("/time"), (Dims{0}));
+  EXPECT_TRUE(f.exists("/snapshots"));
+  EXPECT_FALSE(f.exists("/snapshots/0"));
+  EXPECT_FALSE(f.exists("/modes"));
+
+  // /discs
+  EXPECT_EQ(f.read<int>("/discs/initial/id"), (std::vector<int>{7, 3, 11, 5}));
+  EXPECT_EQ(f.read<double>("/discs/initial/radius"), (std::vector<double>{0.4, 0.2, 0.6, 0.3}));
+  EXPECT_EQ(f.read<int>("/discs/initial/material"), (std::vector<int>{1, 0, 1, 0}));
+  EXPECT_EQ(f.attribute<double>("/discs/initial", "thickness"), 0.8);
+  EXPECT_EQ(f.dims("/discs/materials"), (Dims{2}));
+  EXPECT_EQ(f.string_list("/discs/materials"), (std::vector<std::string>{"granite", "limestone"}));
+
+  // /disc_time and /disc_snapshots, shrinking
+  EXPECT_EQ(f.read<double>("/disc_time"),
+            (std::vector<double>{snapshots[0].time, snapshots[1].time, snapshots[2].time}));
+  bool deflated = false;
+  EXPECT_TRUE(f.chunked("/disc_time", &deflated));
+  for (int k = 0; k < 3; ++k) expect_disc_snapshot(f, k, snapshots[static_cast<std::size_t>(k)]);
+  EXPECT_FALSE(f.exists("/disc_snapshots/3"));
+
+  // /dem_energy
+  const char* names[] = {"t", "kinetic", "gravity_work", "contact_dissipated"};
+  const double factor[] = {1e-4, 1.0, -2.0, 0.5};
+  for (int c = 0; c < 4; ++c) {
+    const std::string ds = std::string("/dem_energy/") + names[c];
+    const std::vector<double> values = f.read<double>(ds);
+    ASSERT_EQ(values.size(), static_cast<std::size_t>(n_energy)) << ds;
+    for (int s = 0; s < n_energy; ++s) {
+      ASSERT_EQ(values[static_cast<std::size_t>(s)], factor[c] * s) << ds << " row " << s;
+    }
+    EXPECT_TRUE(f.chunked(ds, &deflated)) << ds;
+  }
+  // /energy (FE) is still there, empty.
+  EXPECT_EQ(f.dims("/energy/kinetic"), (Dims{0}));
+
+  // The discs XDMF: a temporal collection of 3 point clouds.
+  const std::string xdmf = read_text(discs_xdmf_of(path));
+  EXPECT_NE(xdmf.find("CollectionType=\"Temporal\""), std::string::npos) << xdmf;
+  EXPECT_EQ(count_of(xdmf, "<Time Value="), 3) << xdmf;
+  EXPECT_EQ(count_of(xdmf, "TopologyType=\"Polyvertex\""), 3) << xdmf;
+  EXPECT_NE(xdmf.find("NumberOfElements=\"4\" NodesPerElement=\"1\""), std::string::npos);
+  EXPECT_NE(xdmf.find("NumberOfElements=\"3\" NodesPerElement=\"1\""), std::string::npos);
+  EXPECT_NE(xdmf.find("NumberOfElements=\"1\" NodesPerElement=\"1\""), std::string::npos);
+  EXPECT_NE(xdmf.find(">dem_only.h5:/disc_snapshots/2/vertex<"), std::string::npos) << xdmf;
+  EXPECT_NE(xdmf.find(">dem_only.h5:/disc_snapshots/2/position<"), std::string::npos);
+  EXPECT_NE(xdmf.find("Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\""),
+            std::string::npos);
+  EXPECT_NE(xdmf.find("Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\""),
+            std::string::npos);
+  EXPECT_NE(xdmf.find("Name=\"omega\" AttributeType=\"Scalar\""), std::string::npos);
+  EXPECT_NE(xdmf.find("Name=\"id\" AttributeType=\"Scalar\""), std::string::npos);
+  EXPECT_FALSE(fs::exists(discs_xdmf_of(path) + ".tmp"));
+}
+
+TEST(results_writer_discs, DiscsXdmfIsRewrittenAfterEachDiscSnapshot) {
+  const std::string path = output_file("discs_xdmf");
+  // A stale discs XDMF from an earlier run must not survive a new file.
+  { std::ofstream(discs_xdmf_of(path)) << "stale"; }
+  ResultsWriter writer(path, test_meta(), no_mesh());
+  EXPECT_FALSE(fs::exists(discs_xdmf_of(path)));
+  write_initial_discs(writer);
+  for (int k = 0; k < 3; ++k) {
+    write(writer, make_disc_snapshot(k, {3, 5}));
+    EXPECT_EQ(count_of(read_text(discs_xdmf_of(path)), "<Time Value="), k + 1);
+    // Flushed: another handle on the live file sees the snapshot.
+    File f(path);
+    EXPECT_EQ(f.dims("/disc_time"), (Dims{static_cast<hsize_t>(k + 1)}));
+    EXPECT_EQ(f.read<int>("/disc_snapshots/" + std::to_string(k) + "/id"),
+              (std::vector<int>{3, 5}));
+  }
+  // Every disc has left: an empty step is still a valid step.
+  write(writer, make_disc_snapshot(3, {}));
+  writer.close();
+  File f(path);
+  EXPECT_EQ(f.dims("/disc_snapshots/3/position"), (Dims{0, 2}));
+  EXPECT_EQ(f.dims("/disc_snapshots/3/id"), (Dims{0}));
+  EXPECT_EQ(count_of(read_text(discs_xdmf_of(path)), "NumberOfElements=\"0\""), 1);
+}
+
+TEST(results_writer_discs, CoupledFileHasMeshSnapshotsAndDiscSnapshots) {
+  const FeMesh mesh = two_by_two(1);
+  const std::string path = output_file("coupled");
+  const std::string xdmf_path = fs::path(path).replace_extension(".xdmf").string();
+  {
+    ResultsWriter writer(path, test_meta(), mesh);
+    EXPECT_EQ(writer.xdmf_path(), xdmf_path);
+    write_initial_discs(writer);
+    write(writer, make_snapshot(mesh, 0));
+    write(writer, make_disc_snapshot(0, {7, 3, 11, 5}));
+    write(writer, make_disc_snapshot(1, {7, 5}));
+    write(writer, make_snapshot(mesh, 1));
+    writer.append_dem_energy(0.0, {{"kinetic", 4.0}});
+    writer.append_energy(0.0, 1, 2, 3, 4);
+  }
+  File f(path);
+  EXPECT_EQ(f.read<double>("/mesh/nodes"), row_major(mesh.nodes));
+  EXPECT_EQ(f.dims("/time"), (Dims{2}));
+  EXPECT_EQ(f.dims("/disc_time"), (Dims{2}));
+  EXPECT_EQ(f.read<double>("/snapshots/1/velocity"), row_major(make_snapshot(mesh, 1).velocity));
+  expect_disc_snapshot(f, 0, make_disc_snapshot(0, {7, 3, 11, 5}));
+  expect_disc_snapshot(f, 1, make_disc_snapshot(1, {7, 5}));
+  EXPECT_EQ(f.read<double>("/dem_energy/kinetic"), (std::vector<double>{4.0}));
+  EXPECT_EQ(f.read<double>("/energy/kinetic"), (std::vector<double>{1.0}));
+  // Two XDMF files, each with its own steps.
+  const std::string fe = read_text(xdmf_path);
+  EXPECT_EQ(count_of(fe, "<Time Value="), 2) << fe;
+  EXPECT_EQ(fe.find("disc"), std::string::npos) << fe;
+  const std::string discs = read_text(discs_xdmf_of(path));
+  EXPECT_EQ(count_of(discs, "<Time Value="), 2) << discs;
+  EXPECT_EQ(discs.find("/mesh/"), std::string::npos) << discs;
+}
+
+TEST(results_writer_discs, DemOnlyRejectsFeSnapshotsAndModes) {
+  const std::string path = output_file("dem_only_misuse");
+  ResultsWriter writer(path, test_meta(), no_mesh());
+  EXPECT_THROW(writer.write_snapshot(0.0, Eigen::MatrixX2d(0, 2), Eigen::MatrixX2d(0, 2),
+                                     Eigen::MatrixX3d(0, 3), Eigen::MatrixX3d(0, 3),
+                                     Eigen::VectorXd(0)),
+               std::logic_error);
+  EXPECT_THROW(writer.write_modes({}, {}), std::logic_error);
+  writer.close();
+  File f(path);
+  EXPECT_FALSE(f.exists("/snapshots/0"));
+  EXPECT_FALSE(f.exists("/modes"));
+  EXPECT_FALSE(f.exists("/discs"));  // no discs written: no disc groups
+  EXPECT_FALSE(f.exists("/dem_energy"));
+}
+
+TEST(results_writer_discs, RejectsDiscMisuse) {
+  const std::string path = output_file("discs_misuse");
+  ResultsWriter writer(path, test_meta(), no_mesh());
+  const DiscSnapshot s = make_disc_snapshot(0, {3, 5});
+  EXPECT_THROW(write(writer, s), std::logic_error);  // before write_discs_initial
+
+  const std::vector<std::string> materials{"granite"};
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1}, {0, 0}, materials, 1.0),
+               std::invalid_argument);
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0}, materials, 1.0),
+               std::invalid_argument);
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0, 1}, materials, 1.0),
+               std::invalid_argument);  // material 1 not in the list
+  EXPECT_THROW(writer.write_discs_initial({1, 1}, {0.1, 0.2}, {0, 0}, materials, 1.0),
+               std::invalid_argument);  // repeated id
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, -0.2}, {0, 0}, materials, 1.0),
+               std::invalid_argument);
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0, 0}, materials, 0.0),
+               std::invalid_argument);
+  write_initial_discs(writer);  // the failed calls wrote nothing
+  EXPECT_THROW(write_initial_discs(writer), std::logic_error);
+
+  // Each per-disc vector one entry short, in turn.
+  for (int field = 0; field < 7; ++field) {
+    DiscSnapshot bad = s;
+    std::vector<double>* vectors[] = {&bad.x,     &bad.y,     &bad.vx,    &bad.vy,
+                                      &bad.theta, &bad.omega, &bad.radius};
+    vectors[field]->pop_back();
+    EXPECT_THROW(write(writer, bad), std::invalid_argument) << "field " << field;
+  }
+  DiscSnapshot unknown = s;
+  unknown.ids[1] = 4;  // not an initial id
+  EXPECT_THROW(write(writer, unknown), std::invalid_argument);
+  DiscSnapshot twice = s;
+  twice.ids[1] = 3;
+  EXPECT_THROW(write(writer, twice), std::invalid_argument);
+  DiscSnapshot bad_time = s;
+  bad_time.time = std::nan("");
+  EXPECT_THROW(write(writer, bad_time), std::invalid_argument);
+  write(writer, s);  // still works, and is snapshot 0
+
+  EXPECT_THROW(writer.append_dem_energy(0, {{"t", 1.0}}), std::invalid_argument);
+  EXPECT_THROW(writer.append_dem_energy(0, {{"a", 1.0}, {"a", 2.0}}), std::invalid_argument);
+  EXPECT_THROW(writer.append_dem_energy(0, {{"a/b", 1.0}}), std::invalid_argument);
+  writer.append_dem_energy(0, {{"kinetic", 1.0}, {"work", 2.0}});
+  EXPECT_THROW(writer.append_dem_energy(1, {{"work", 2.0}, {"kinetic", 1.0}}),
+               std::invalid_argument);  // same names, other order
+  EXPECT_THROW(writer.append_dem_energy(1, {{"kinetic", 1.0}}), std::invalid_argument);
+  EXPECT_THROW(writer.append_dem_energy(1, {{"kinetic", 1.0}, {"work", 2.0}, {"x", 3.0}}),
+               std::invalid_argument);
+  EXPECT_THROW(writer.append_dem_energy(1, {{"kinetic", 1.0}, {"heat", 2.0}}),
+               std::invalid_argument);
+  writer.append_dem_energy(1, {{"kinetic", 3.0}, {"work", 4.0}});
+  writer.close();
+  EXPECT_THROW(write(writer, s), std::logic_error);
+  EXPECT_THROW(writer.append_dem_energy(2, {{"kinetic", 3.0}, {"work", 4.0}}), std::logic_error);
+  EXPECT_THROW(write_initial_discs(writer), std::logic_error);
+
+  File f(path);
+  EXPECT_EQ(f.read<int>("/discs/initial/id"), (std::vector<int>{7, 3, 11, 5}));
+  EXPECT_EQ(f.dims("/disc_time"), (Dims{1}));
+  EXPECT_FALSE(f.exists("/disc_snapshots/1"));
+  EXPECT_EQ(f.read<double>("/dem_energy/t"), (std::vector<double>{0.0, 1.0}));
+  EXPECT_EQ(f.read<double>("/dem_energy/work"), (std::vector<double>{2.0, 4.0}));
+}
+
+TEST(results_writer_discs_death, KilledRunKeepsEveryCompletedDiscSnapshot) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string path = output_file("discs_killed");
+  EXPECT_EXIT(
+      {
+        ResultsWriter writer(path, test_meta(), no_mesh());
+        write_initial_discs(writer);
+        writer.append_dem_energy(0.0, {{"kinetic", 1.0}});
+        write(writer, make_disc_snapshot(0, {7, 3}));
+        write(writer, make_disc_snapshot(1, {7}));
+        writer.append_dem_energy(1.0, {{"kinetic", 2.0}});
+        std::raise(SIGKILL);
+      },
+      testing::KilledBySignal(SIGKILL), "");
+  File f(path);
+  EXPECT_EQ(f.dims("/disc_time"), (Dims{2}));
+  expect_disc_snapshot(f, 1, make_disc_snapshot(1, {7}));
+  EXPECT_EQ(f.read<double>("/dem_energy/kinetic"), (std::vector<double>{1.0}));
+  EXPECT_EQ(count_of(read_text(discs_xdmf_of(path)), "<Time Value="), 2);
 }
 
 }  // namespace

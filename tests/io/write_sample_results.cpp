@@ -2,15 +2,19 @@
 // (check_results.py opens them with h5py and meshio). Usage: write_sample_results OUT_DIR
 // Writes OUT_DIR/sample_t3.h5 (+ .xdmf): T3 mesh, 4 snapshots, probes crest and toe, section
 // base, energy, 3 modes; OUT_DIR/sample_t6.h5: T6 mesh, 2 snapshots, no modes;
-// OUT_DIR/sample_mesh_only.h5: T3 mesh and nothing else.
+// OUT_DIR/sample_mesh_only.h5: T3 mesh and nothing else; OUT_DIR/sample_discs.h5 (+
+// _discs.xdmf): no FE mesh, 6 discs, 4 disc snapshots as discs leave, DEM energy;
+// OUT_DIR/sample_coupled.h5: T3 mesh with 3 snapshots and 5 discs with 3 disc snapshots.
 #include "core/io/results_writer.h"
 #include "tests/fem/test_meshes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -76,6 +80,44 @@ void write_series(iw::ResultsWriter& writer, bool two_probes, int samples) {
   }
 }
 
+// `count` discs on a row above the wall falling and rolling; disc i leaves the domain (is no
+// longer written) after snapshot count - 1 - i, so the disc count shrinks by one per step from
+// snapshot 1 on, down to one disc.
+void write_discs(iw::ResultsWriter& writer, int count, int snapshots, int energy_samples) {
+  std::vector<int> ids;
+  std::vector<double> radius;
+  std::vector<int> material;
+  for (int i = 0; i < count; ++i) {
+    ids.push_back(100 + i);
+    radius.push_back(0.1 + 0.02 * i);
+    material.push_back(i % 2);
+  }
+  writer.write_discs_initial(ids, radius, material, {"granite", "limestone"}, 1.0);
+  for (int k = 0; k < snapshots; ++k) {
+    const double t = 0.01 * k;
+    std::vector<int> id;
+    std::vector<double> x, y, vx, vy, theta, omega, r;
+    const int present = std::max(1, count - k);
+    for (int i = 0; i < present; ++i) {
+      id.push_back(ids[static_cast<std::size_t>(i)]);
+      r.push_back(radius[static_cast<std::size_t>(i)]);
+      x.push_back(0.5 * i + 2.0 * t);
+      y.push_back(2.0 - 4.905 * t * t);
+      vx.push_back(2.0);
+      vy.push_back(-9.81 * t);
+      omega.push_back(-2.0 / r.back());
+      theta.push_back(omega.back() * t);
+    }
+    writer.write_disc_snapshot(t, id, x, y, vx, vy, theta, omega, r);
+  }
+  for (int s = 0; s < energy_samples; ++s) {
+    const double t = 1e-4 * s;
+    writer.append_dem_energy(t, {{"kinetic", 10.0 + 0.1 * s},
+                                 {"gravity_work", 0.1 * s},
+                                 {"contact_dissipated", 0.0}});
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -110,6 +152,19 @@ int main(int argc, char** argv) {
     {
       const iw::FeMesh mesh = block_mesh(3, 1, 3.0, 1.0, 1);
       iw::ResultsWriter writer((dir / "sample_mesh_only.h5").string(), sample_meta(), mesh);
+      writer.close();
+    }
+    {
+      iw::ResultsWriter writer((dir / "sample_discs.h5").string(), sample_meta(), iw::FeMesh{});
+      write_discs(writer, 6, 4, 5000);
+      writer.close();
+    }
+    {
+      const iw::FeMesh mesh = block_mesh(6, 2, 3.0, 1.0, 1);
+      iw::ResultsWriter writer((dir / "sample_coupled.h5").string(), sample_meta(), mesh);
+      write_series(writer, false, 50);
+      write_snapshots(writer, mesh, 3);
+      write_discs(writer, 5, 3, 50);
       writer.close();
     }
     std::cout << "wrote sample results to " << dir.string() << "\n";

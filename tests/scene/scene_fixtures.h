@@ -1,5 +1,6 @@
 // Shared fixtures of the scene loader tests: two scenes (a minimal one that leans on every
-// default, a full one that sets every key) and small helpers to load text and catch messages.
+// default, a full one that sets every key) and small helpers to load text, catch messages and
+// mangle a scene.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -213,6 +214,63 @@ name = "base"
 body = "wall"
 set = "bottom"
 )";
+
+// Mangled versions of `text`: every line dropped, every value replaced by odd ones, every
+// prefix of the text. Each must load or raise InputError with one located line; anything else
+// (another exception, a crash) fails. Most of them must fail.
+inline void expect_only_input_errors(const std::string& text) {
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  auto joined = [&](std::size_t skip, const std::string& replacement) {
+    std::string out;
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      out += (i == skip ? replacement : lines[i]) + "\n";
+    return out;
+  };
+  std::vector<std::string> variants;
+  const char* odd[] = {"\"x\"",
+                       "-1",
+                       "0",
+                       "1e308",
+                       "-1e308",
+                       "[]",
+                       "{}",
+                       "true",
+                       "nan",
+                       "inf",
+                       "\"5 km\"",
+                       "[[1]]",
+                       "[1, \"a\"]",
+                       "1979-05-27",
+                       "\"\"",
+                       "\"\\u0000\"",
+                       "9223372036854775807",
+                       "-9223372036854775808",
+                       "[\"x\", \"x\", \"x\"]"};
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    variants.push_back(joined(i, ""));
+    const std::size_t eq = lines[i].find(" = ");
+    if (eq == std::string::npos) continue;
+    for (const char* v : odd) variants.push_back(joined(i, lines[i].substr(0, eq) + " = " + v));
+  }
+  for (std::size_t n = 0; n < text.size(); n += 7) variants.push_back(text.substr(0, n));
+  std::size_t errors = 0;
+  for (const std::string& v : variants) {
+    try {
+      load(v);
+    } catch (const InputError& e) {
+      ++errors;
+      EXPECT_EQ(std::string(e.what()).rfind("test.toml:", 0), 0u) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what() << "\n--- scene:\n" << v;
+    }
+  }
+  EXPECT_GT(errors, variants.size() / 2);
+}
 
 inline double zeta_at(const iw::DampingSpec& d, double f_hz) {
   const double w = 2.0 * std::numbers::pi * f_hz;

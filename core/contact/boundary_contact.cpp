@@ -1,0 +1,80 @@
+// Disc-polyline contact features (see boundary_contact.h).
+#include "core/contact/boundary_contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace iw {
+
+void polyline_contacts(const RigidPolyline& line, const Eigen::Vector2d& c, double r,
+                       std::vector<BoundaryContact>& out) {
+  const int n_seg = line.n_segments();
+  // Per segment: -1 no contact, 0 face contact, 1 touches its start vertex, 2 its end vertex.
+  thread_local std::vector<int> kind;
+  thread_local std::vector<BoundaryContact> found;
+  kind.assign(static_cast<std::size_t>(n_seg), -1);
+  found.resize(static_cast<std::size_t>(n_seg));
+  for (int s = 0; s < n_seg; ++s) {
+    const Eigen::Vector2d a = line.a(s), b = line.b(s);
+    // Cheap reject on the segment's box grown by r.
+    if (c.x() + r < std::min(a.x(), b.x()) || c.x() - r > std::max(a.x(), b.x()) ||
+        c.y() + r < std::min(a.y(), b.y()) || c.y() - r > std::max(a.y(), b.y()))
+      continue;
+    const Eigen::Vector2d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double t = std::clamp((c - a).dot(ab) / len2, 0.0, 1.0);
+    const Eigen::Vector2d q = a + t * ab;
+    const Eigen::Vector2d d = c - q;
+    const double dist = d.norm();
+    if (dist >= r) continue;
+    BoundaryContact bc;
+    bc.segment = s;
+    bc.point = q;
+    bc.overlap = r - dist;
+    // A centre exactly on the segment: take the left normal of the segment.
+    bc.normal = dist > 1e-14 * std::sqrt(len2) ? Eigen::Vector2d(d / dist)
+                                               : Eigen::Vector2d(-ab.y(), ab.x()).normalized();
+    bc.vertex = t <= 0.0 || t >= 1.0;
+    found[static_cast<std::size_t>(s)] = bc;
+    kind[static_cast<std::size_t>(s)] = !bc.vertex ? 0 : (t <= 0.0 ? 1 : 2);
+  }
+  auto face = [&](int s) {
+    if (s < 0 || s >= n_seg) return false;
+    return kind[static_cast<std::size_t>(s)] == 0;
+  };
+  auto prev = [&](int s) { return s > 0 ? s - 1 : (line.closed ? n_seg - 1 : -1); };
+  auto next = [&](int s) { return s + 1 < n_seg ? s + 1 : (line.closed ? 0 : -1); };
+  for (int s = 0; s < n_seg; ++s) {
+    const int k = kind[static_cast<std::size_t>(s)];
+    if (k < 0) continue;
+    if (k == 0) {
+      out.push_back(found[static_cast<std::size_t>(s)]);
+      continue;
+    }
+    // Vertex contact: the vertex is the start of s (shared with prev(s)) or its end (shared with
+    // next(s)). Drop it when the neighbour has a face contact; count a shared vertex once, from
+    // the segment that ends there (or the only one that exists).
+    const int neighbour = k == 1 ? prev(s) : next(s);
+    if (face(neighbour)) continue;
+    if (k == 1 && neighbour >= 0 && kind[static_cast<std::size_t>(neighbour)] == 2) continue;
+    out.push_back(found[static_cast<std::size_t>(s)]);
+  }
+}
+
+bool inside_closed_polyline(const RigidPolyline& line, const Eigen::Vector2d& p) {
+  int winding = 0;
+  const int n = static_cast<int>(line.points.size());
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = line.points[static_cast<std::size_t>(i)];
+    const Eigen::Vector2d b = line.points[static_cast<std::size_t>((i + 1) % n)];
+    const double cross = (b - a).x() * (p - a).y() - (b - a).y() * (p - a).x();
+    if (a.y() <= p.y()) {
+      if (b.y() > p.y() && cross > 0) ++winding;
+    } else if (b.y() <= p.y() && cross < 0) {
+      --winding;
+    }
+  }
+  return winding != 0;
+}
+
+}  // namespace iw

@@ -1,0 +1,456 @@
+// DEM engine (see dem_system.h).
+#include "core/dem/dem_system.h"
+
+#include "core/contact/contact_laws.h"
+#include "core/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace iw {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::uint64_t pair_key(std::size_t i, std::size_t j) {
+  return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
+}
+std::uint64_t wall_key(std::size_t disc, int line, int segment) {
+  return (static_cast<std::uint64_t>(disc) << 32) | (static_cast<std::uint64_t>(line) << 20) |
+         static_cast<std::uint64_t>(segment);
+}
+
+}  // namespace
+
+DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
+                     std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
+                     DemParameters parameters)
+    : discs_(std::move(discs)), materials_(std::move(materials)), lines_(std::move(lines)),
+      boundaries_(std::move(boundaries)), parameters_(parameters) {
+  const std::size_t n = discs_.size();
+  ids_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) ids_[i] = static_cast<int>(i);
+  if (!(parameters_.dt > 0.0)) throw InputError("dem: dt must be > 0");
+  const std::size_t nm = materials_.size(), nb = boundaries_.size();
+  for (int m : discs_.material)
+    if (m < 0 || static_cast<std::size_t>(m) >= nm)
+      throw InputError("dem: a disc refers to material " + std::to_string(m) + " of " +
+                       std::to_string(nm));
+  for (const auto& line : lines_)
+    if (line.boundary < 0 || static_cast<std::size_t>(line.boundary) >= nb)
+      throw InputError("dem: a polyline refers to boundary " + std::to_string(line.boundary));
+  pair_laws_.resize(nm * nm);
+  for (std::size_t a = 0; a < nm; ++a)
+    for (std::size_t b = 0; b < nm; ++b)
+      pair_laws_[a * nm + b] = law_for_pair(static_cast<int>(a), static_cast<int>(b));
+  wall_laws_.resize(nm * nb);
+  for (std::size_t a = 0; a < nm; ++a)
+    for (std::size_t b = 0; b < nb; ++b)
+      wall_laws_[a * nb + b] = law_for_wall(static_cast<int>(a), static_cast<int>(b));
+  for (const auto& l : pair_laws_) {
+    friction_on_ |= l.mu > 0.0;
+    rolling_on_ |= l.mu_r > 0.0;
+  }
+  for (const auto& l : wall_laws_) {
+    friction_on_ |= l.mu > 0.0;
+    rolling_on_ |= l.mu_r > 0.0;
+  }
+  for (double r : discs_.radius) r_max_ = std::max(r_max_, r);
+
+  // Initial overlaps are an input error: a spring loaded at t = 0 releases energy the scene
+  // never meant to put in.
+  grid_.find_pairs(discs_.x, discs_.y, discs_.radius, 0.0, pairs_);
+  std::ostringstream msg;
+  int reported = 0, total = 0;
+  for (const auto& p : pairs_) {
+    const double d = std::hypot(discs_.x[p.j] - discs_.x[p.i], discs_.y[p.j] - discs_.y[p.i]);
+    const double overlap = discs_.radius[p.i] + discs_.radius[p.j] - d;
+    if (overlap <= 1e-9 * std::min(discs_.radius[p.i], discs_.radius[p.j])) continue;
+    ++total;
+    if (reported++ < 5)
+      msg << " discs " << p.i << " and " << p.j << " overlap by " << overlap << " m;";
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t l = 0; l < lines_.size(); ++l) {
+      wall_contacts_.clear();
+      polyline_contacts(lines_[l], {discs_.x[i], discs_.y[i]}, discs_.radius[i], wall_contacts_);
+      for (const auto& c : wall_contacts_) {
+        if (c.overlap <= 1e-9 * discs_.radius[i]) continue;
+        ++total;
+        if (reported++ < 5)
+          msg << " disc " << i << " overlaps boundary " << lines_[l].boundary << " by "
+              << c.overlap << " m;";
+      }
+    }
+  if (total > 0)
+    throw InputError("dem: " + std::to_string(total) +
+                     " initial overlaps (discs must start apart and clear of the boundaries):" +
+                     msg.str() + " move or shrink the discs");
+
+  compute_forces();
+  energy_.damping_normal = energy_.damping_tangential = energy_.friction = 0.0;
+  energy_.rolling = energy_.drag = 0.0;
+  update_energy_after_step();
+  initial_energy_ = energy_.total();
+  energy_scale_ = energy_.kinetic + energy_.spring_normal + energy_.spring_tangential;
+}
+
+DemSystem::PairLaw DemSystem::law_for_pair(int a, int b) const {
+  const ContactProperties& pa = materials_[static_cast<std::size_t>(a)];
+  const ContactProperties& pb = materials_[static_cast<std::size_t>(b)];
+  const double e_n = std::sqrt(pa.restitution_normal * pb.restitution_normal);
+  const double e_t = std::sqrt(pa.restitution_tangential * pb.restitution_tangential);
+  return {clipped_damping_ratio_for_restitution(e_n), damping_ratio_from_restitution(e_t),
+          std::min(pa.friction, pb.friction),
+          std::min(pa.rolling_resistance, pb.rolling_resistance)};
+}
+
+DemSystem::PairLaw DemSystem::law_for_wall(int a, int b) const {
+  // Against a boundary the boundary's own properties govern (it is the surface the rock meets).
+  const ContactProperties& pb = boundaries_[static_cast<std::size_t>(b)];
+  (void)a;
+  return {clipped_damping_ratio_for_restitution(pb.restitution_normal),
+          damping_ratio_from_restitution(pb.restitution_tangential), pb.friction,
+          pb.rolling_resistance};
+}
+
+double DemSystem::critical_time_step(const Discs& discs,
+                                     const std::vector<ContactProperties>& materials,
+                                     const std::vector<ContactProperties>& boundaries,
+                                     bool has_boundaries, double k_n, double k_t) {
+  if (discs.size() == 0) return kInf;
+  const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
+  double zn_pair = 0.0, zt_pair = 0.0, zn_wall = 0.0, zt_wall = 0.0;
+  for (const auto& a : materials)
+    for (const auto& b : materials) {
+      zn_pair = std::max(zn_pair, clipped_damping_ratio_for_restitution(
+                                      std::sqrt(a.restitution_normal * b.restitution_normal)));
+      zt_pair = std::max(zt_pair, damping_ratio_from_restitution(std::sqrt(
+                                      a.restitution_tangential * b.restitution_tangential)));
+    }
+  for (const auto& b : boundaries) {
+    zn_wall = std::max(zn_wall, clipped_damping_ratio_for_restitution(b.restitution_normal));
+    zt_wall = std::max(zt_wall, damping_ratio_from_restitution(b.restitution_tangential));
+  }
+  double dt = kInf;
+  // Two of the lightest discs: m_eff = m/2, tangential m_t = m_eff/3 (solid discs).
+  if (discs.size() > 1) {
+    dt = std::min(dt, iw::critical_time_step(k_n, 0.5 * m_min, zn_pair));
+    dt = std::min(dt, iw::critical_time_step(k_t, 0.5 * m_min / 3.0, zt_pair));
+  }
+  if (has_boundaries) {
+    dt = std::min(dt, iw::critical_time_step(k_n, m_min, zn_wall));
+    dt = std::min(dt, iw::critical_time_step(k_t, m_min / 3.0, zt_wall));
+  }
+  return dt;
+}
+
+void DemSystem::compute_forces() {
+  Discs& d = discs_;
+  const std::size_t n = d.size();
+  const double dt = parameters_.dt;
+  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  d.clear_forces();
+  energy_.spring_normal = energy_.spring_tangential = 0.0;
+  if (parameters_.gravity) {
+    const Eigen::Vector2d g = *parameters_.gravity;
+    for (std::size_t i = 0; i < n; ++i) {
+      d.fx[i] += d.mass[i] * g.x();
+      d.fy[i] += d.mass[i] * g.y();
+    }
+  }
+  if (parameters_.air_drag > 0.0) {
+    const double c = parameters_.air_drag;
+    for (std::size_t i = 0; i < n; ++i) {
+      d.fx[i] -= c * d.mass[i] * d.vx[i];
+      d.fy[i] -= c * d.mass[i] * d.vy[i];
+    }
+  }
+  const std::size_t nm = materials_.size();
+  // A contact that ended takes its tangential spring energy with it: released by sliding as the
+  // normal force (and so the Coulomb cap) went to zero.
+  auto release = [&](const History& h) {
+    released_spring_energy_ += 0.5 * k_t * h.spring.squaredNorm();
+  };
+
+  // One contact: forces, torques, rolling resistance, energy terms, history.
+  auto apply = [&](std::size_t i, bool wall_contact, std::size_t j, const PairLaw& law,
+                   const DiscPairKinematics& kin, double m_eff, double m_t, double r1, double r2,
+                   double i_eff, double omega_rel, const Eigen::Vector2d& spring_prev,
+                   Eigen::Vector2d& spring_next) {
+    const double c_n = damping_coefficient(law.zeta_n, m_eff, k_n);
+    const double c_t = damping_coefficient(law.zeta_t, m_t, k_t);
+    const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
+    energy_.spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
+    ContactRecord rec;
+    rec.i = i;
+    rec.j = wall_contact ? kNoDisc : j;
+    rec.normal = kin.normal;
+    rec.r1 = r1;
+    rec.r2 = r2;
+    rec.damping_normal = f_n - k_n * kin.overlap;
+    Eigen::Vector2d force = f_n * kin.normal;   // on disc 2 (the disc, for a wall contact)
+    if (law.mu > 0.0 || k_t > 0.0) {
+      const TangentialResult t =
+          tangential_force(spring_prev, kin.normal, kin.tangential_velocity, dt, k_t, c_t,
+                           law.mu, f_n);
+      spring_next = t.spring;
+      rec.tangential_force = t.force;
+      rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
+      rec.friction = t.friction_dissipation;
+      energy_.spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
+      force += t.force;
+    }
+    const PairTorques tq = contact_torques(kin.normal, r1, r2, force);
+    double roll_on_2 = 0.0;
+    if (law.mu_r > 0.0 && omega_rel != 0.0) {
+      const double r_eff = wall_contact ? r2 : r1 * r2 / (r1 + r2);
+      const double cap = std::abs(omega_rel) * i_eff / dt;   // do not reverse the spin
+      const double m_r = std::min(law.mu_r * r_eff * f_n, cap);
+      roll_on_2 = -std::copysign(m_r, omega_rel);
+    }
+    rec.rolling_torque = roll_on_2;
+    records_.push_back(rec);
+    const std::size_t disc2 = wall_contact ? i : j;
+    d.fx[disc2] += force.x();
+    d.fy[disc2] += force.y();
+    d.torque[disc2] += tq.on_2 + roll_on_2;
+    if (!wall_contact) {
+      d.fx[i] -= force.x();
+      d.fy[i] -= force.y();
+      d.torque[i] += tq.on_1 - roll_on_2;
+    }
+  };
+
+  // Disc-disc contacts from the NBS grid. The history of the previous step is sorted by key and
+  // this step's keys come in ascending order, so the lookup is a merge: linear, no hashing.
+  next_pair_history_.clear();
+  records_.clear();
+  released_spring_energy_ = 0.0;
+  if (n > 1) {
+    grid_.find_pairs(d.x, d.y, d.radius, 0.0, pairs_);
+    std::size_t cursor = 0;
+    for (const auto& p : pairs_) {
+      const std::size_t i = p.i, j = p.j;
+      const DiscPairKinematics kin = disc_pair_kinematics(
+          {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
+          {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
+      if (kin.overlap <= 0.0) continue;
+      const std::uint64_t key = pair_key(i, j);
+      while (cursor < pair_history_.size() && pair_history_[cursor].key < key)
+        release(pair_history_[cursor++]);
+      const Eigen::Vector2d prev = cursor < pair_history_.size() && pair_history_[cursor].key == key
+                                       ? pair_history_[cursor].spring
+                                       : Eigen::Vector2d::Zero();
+      const PairLaw& law = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
+                                      static_cast<std::size_t>(d.material[j])];
+      const double m_eff = effective_mass(d.mass[i], d.mass[j]);
+      const double m_t = tangential_effective_mass(d.mass[i], d.mass[j], d.radius[i],
+                                                   d.radius[j], d.inertia[i], d.inertia[j]);
+      const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
+      Eigen::Vector2d next = Eigen::Vector2d::Zero();
+      apply(i, false, j, law, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
+            d.omega[j] - d.omega[i], prev, next);
+      next_pair_history_.push_back({key, next});
+      if (cursor < pair_history_.size() && pair_history_[cursor].key == key) ++cursor;
+    }
+    while (cursor < pair_history_.size()) release(pair_history_[cursor++]);
+  } else {
+    for (const auto& h : pair_history_) release(h);
+  }
+  std::swap(pair_history_, next_pair_history_);
+
+  // Disc-boundary contacts.
+  next_wall_history_.clear();
+  if (!lines_.empty()) {
+    const std::size_t nb = boundaries_.size();
+    std::size_t cursor = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d c(d.x[i], d.y[i]);
+      for (std::size_t l = 0; l < lines_.size(); ++l) {
+        wall_contacts_.clear();
+        polyline_contacts(lines_[l], c, d.radius[i], wall_contacts_);
+        for (const auto& bc : wall_contacts_) {
+          const DiscPairKinematics kin =
+              disc_pair_kinematics(bc.point, Eigen::Vector2d::Zero(), 0.0, 0.0, c,
+                                   {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+          if (kin.overlap <= 0.0) continue;
+          const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
+          while (cursor < wall_history_.size() && wall_history_[cursor].key < key)
+            release(wall_history_[cursor++]);
+          const Eigen::Vector2d prev =
+              cursor < wall_history_.size() && wall_history_[cursor].key == key
+                  ? wall_history_[cursor].spring
+                  : Eigen::Vector2d::Zero();
+          const PairLaw& law =
+              wall_laws_[static_cast<std::size_t>(d.material[i]) * nb +
+                         static_cast<std::size_t>(lines_[l].boundary)];
+          const double m = d.mass[i];
+          const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf,
+                                                       d.inertia[i]);
+          Eigen::Vector2d next = Eigen::Vector2d::Zero();
+          apply(i, true, i, law, kin, m, m_t, 0.0, d.radius[i], d.inertia[i], d.omega[i], prev,
+                next);
+          next_wall_history_.push_back({key, next});
+          if (cursor < wall_history_.size() && wall_history_[cursor].key == key) ++cursor;
+        }
+      }
+    }
+    while (cursor < wall_history_.size()) release(wall_history_[cursor++]);
+  }
+  std::swap(wall_history_, next_wall_history_);
+}
+
+void DemSystem::remove_escaped() {
+  Discs& d = discs_;
+  const auto& box = parameters_.domain;
+  std::vector<std::size_t> gone;
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (!(d.x[i] >= box[0] && d.x[i] <= box[2] && d.y[i] >= box[1] && d.y[i] <= box[3]))
+      gone.push_back(i);
+  if (gone.empty()) return;
+  const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
+  // Remove from the highest index down, moving the last disc into the hole; rename its
+  // history entries and drop those of the removed disc.
+  for (auto it = gone.rbegin(); it != gone.rend(); ++it) {
+    const std::size_t i = *it, last = d.size() - 1;
+    // The disc leaves between two ledger updates: take out exactly the energy the ledger held
+    // for it at the end of the previous step (x_n, v_n, from the half-step state and its force).
+    const double half = 0.5 * parameters_.dt;
+    const double vx = d.vx[i] - half * d.fx[i] / d.mass[i];
+    const double vy = d.vy[i] - half * d.fy[i] / d.mass[i];
+    const double w = d.omega[i] - half * d.torque[i] / d.inertia[i];
+    const double x = d.x[i] - parameters_.dt * d.vx[i], y = d.y[i] - parameters_.dt * d.vy[i];
+    energy_.removed += 0.5 * d.mass[i] * (vx * vx + vy * vy) + 0.5 * d.inertia[i] * w * w -
+                       d.mass[i] * (g.x() * x + g.y() * y);
+    auto rename_pairs = [&](std::vector<History>& h, bool wall) {
+      std::vector<History> kept;
+      for (const auto& e : h) {
+        std::size_t a = static_cast<std::size_t>(e.key >> 32);
+        std::size_t b = static_cast<std::size_t>(e.key & 0xffffffffu);
+        if (a == i || (!wall && b == i)) continue;
+        if (a == last) a = i;
+        if (!wall && b == last) b = i;
+        if (!wall && a > b) std::swap(a, b);
+        kept.push_back({wall ? ((static_cast<std::uint64_t>(a) << 32) | b) : pair_key(a, b),
+                        e.spring});
+      }
+      std::sort(kept.begin(), kept.end(), [](auto& x, auto& y) { return x.key < y.key; });
+      h = std::move(kept);
+    };
+    rename_pairs(pair_history_, false);
+    rename_pairs(wall_history_, true);
+    auto move_last = [&](auto& v) {
+      v[i] = v[last];
+      v.pop_back();
+    };
+    move_last(d.x); move_last(d.y); move_last(d.vx); move_last(d.vy); move_last(d.theta);
+    move_last(d.omega); move_last(d.fx); move_last(d.fy); move_last(d.torque);
+    move_last(d.radius); move_last(d.mass); move_last(d.inertia); move_last(d.material);
+    move_last(ids_);
+    ++removed_count_;
+  }
+}
+
+void DemSystem::step() {
+  Discs& d = discs_;
+  const double dt = parameters_.dt, half = 0.5 * dt;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    d.vx[i] += half * d.fx[i] / d.mass[i];
+    d.vy[i] += half * d.fy[i] / d.mass[i];
+    d.omega[i] += half * d.torque[i] / d.inertia[i];
+    d.x[i] += dt * d.vx[i];
+    d.y[i] += dt * d.vy[i];
+    d.theta[i] += dt * d.omega[i];
+  }
+  remove_escaped();
+  compute_forces();
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    d.vx[i] += half * d.fx[i] / d.mass[i];
+    d.vy[i] += half * d.fy[i] / d.mass[i];
+    d.omega[i] += half * d.torque[i] / d.inertia[i];
+  }
+  account_dissipation();
+  time_ += dt;
+  ++steps_;
+  update_energy_after_step();
+}
+
+void DemSystem::account_dissipation() {
+  // Velocity Verlet applies the force evaluated at x_{n+1} over [t_{n+1/2}, t_{n+3/2}], whose
+  // displacement is dt v_{n+1} to second order: so the power of each non-conservative force is
+  // taken with the full-step velocities. (With the half-step velocity the ledger would close
+  // only to first order in dt.)
+  const Discs& d = discs_;
+  const double dt = parameters_.dt;
+  auto contact_velocity = [&](std::size_t k, const Eigen::Vector2d& arm) {
+    return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
+  };
+  for (const auto& rec : records_) {
+    const bool wall = rec.j == kNoDisc;
+    const std::size_t disc2 = wall ? rec.i : rec.j;
+    Eigen::Vector2d v_rel = contact_velocity(disc2, -rec.r2 * rec.normal);
+    double omega_rel = d.omega[disc2];
+    if (!wall) {
+      v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
+      omega_rel -= d.omega[rec.i];
+    }
+    const double overlap_rate = -v_rel.dot(rec.normal);
+    energy_.damping_normal += rec.damping_normal * overlap_rate * dt;
+    const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
+    energy_.friction += rec.friction;
+    energy_.damping_tangential += lost_t - rec.friction;
+    energy_.rolling -= rec.rolling_torque * omega_rel * dt;
+  }
+  energy_.friction += released_spring_energy_;
+  released_spring_energy_ = 0.0;
+  if (parameters_.air_drag > 0.0)
+    for (std::size_t i = 0; i < d.size(); ++i)
+      energy_.drag += parameters_.air_drag * d.mass[i] *
+                      (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) * dt;
+}
+
+void DemSystem::update_energy_after_step() {
+  const Discs& d = discs_;
+  const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
+  double kinetic = 0.0, potential = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    kinetic += 0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+               0.5 * d.inertia[i] * d.omega[i] * d.omega[i];
+    potential -= d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]);
+  }
+  if (steps_ == 0) initial_potential_ = potential;
+  energy_.kinetic = kinetic;
+  energy_.potential = potential - initial_potential_;
+  energy_scale_ = std::max(energy_scale_, kinetic + energy_.spring_normal +
+                                              energy_.spring_tangential + energy_.dissipated());
+}
+
+double DemSystem::relative_balance_error() const {
+  // removed holds the absolute potential of what left; put it on the same footing as potential.
+  const double total = energy_.total();
+  return std::abs(total - initial_energy_) / std::max(energy_scale_, 1e-300);
+}
+
+double DemSystem::max_speed() const {
+  double v = 0.0;
+  for (std::size_t i = 0; i < discs_.size(); ++i)
+    v = std::max(v, std::hypot(discs_.vx[i], discs_.vy[i]));
+  return v;
+}
+
+std::vector<std::string> DemSystem::effects() const {
+  std::vector<std::string> e;
+  if (discs_.size() > 1) e.push_back("dem_contacts");
+  if (!lines_.empty()) e.push_back("rigid_boundaries");
+  if (parameters_.gravity) e.push_back("gravity");
+  const bool contacts = discs_.size() > 1 || !lines_.empty();
+  if (contacts && friction_on_) e.push_back("friction");
+  if (contacts && rolling_on_) e.push_back("rolling_resistance");
+  if (parameters_.air_drag > 0.0) e.push_back("air_drag");
+  return e;
+}
+
+}  // namespace iw

@@ -1,0 +1,151 @@
+// The DEM engine: discs with rotation (seed section 3), NBS contact search, linear
+// spring-dashpot normal and Cundall-Strack tangential contacts with per-pair history, rigid
+// polylines, optional rolling resistance and air drag, gravity as its own effect, the critical
+// time step, and an energy ledger. Integrator: velocity Verlet in kick-drift-kick form (second
+// order; forces use the half-step velocity, which the critical-step formula assumes).
+#pragma once
+
+#include "core/contact/boundary_contact.h"
+#include "core/dem/cell_grid.h"
+#include "core/dem/discs.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace iw {
+
+/// Contact properties of a rock material or a boundary.
+struct ContactProperties {
+  double restitution_normal = 0.5;       ///< e_n in (0, 1]
+  double restitution_tangential = 0.9;   ///< e_t in (0, 1]
+  double friction = 0.5;                 ///< mu
+  double rolling_resistance = 0.0;       ///< mu_r [-]
+};
+
+struct DemParameters {
+  double normal_stiffness = 0.0;      ///< k_n of one contact [N/m] (already times thickness)
+  double tangential_stiffness = 0.0;  ///< k_t [N/m]
+  double dt = 0.0;                    ///< [s]
+  std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]; none = no gravity effect
+  double air_drag = 0.0;              ///< [1/s]; 0 = no drag effect
+  std::array<double, 4> domain{-1e300, -1e300, 1e300, 1e300};   ///< xmin, ymin, xmax, ymax [m]
+};
+
+/// Energy ledger [J]. Potential energy is measured from the initial state. The balance
+/// kinetic + potential + springs + dissipated + removed stays at its initial value.
+struct DemEnergy {
+  double kinetic = 0.0;          ///< translation + rotation
+  double potential = 0.0;        ///< gravity, relative to t = 0
+  double spring_normal = 0.0;
+  double spring_tangential = 0.0;
+  double damping_normal = 0.0;   ///< dissipated by normal dashpots (cumulative)
+  double damping_tangential = 0.0;
+  double friction = 0.0;         ///< dissipated by sliding
+  double rolling = 0.0;          ///< dissipated by rolling resistance
+  double drag = 0.0;             ///< dissipated by air drag
+  double removed = 0.0;          ///< kinetic + potential carried out by discs that left
+  double total() const {
+    return kinetic + potential + spring_normal + spring_tangential + damping_normal +
+           damping_tangential + friction + rolling + drag + removed;
+  }
+  double dissipated() const {
+    return damping_normal + damping_tangential + friction + rolling + drag;
+  }
+};
+
+class DemSystem {
+ public:
+  /// `materials[k]` are the properties of material k of the discs; `boundaries[b]` of boundary b
+  /// (RigidPolyline::boundary indexes it). Throws InputError when discs overlap each other or a
+  /// boundary at the start (the message lists the first pairs).
+  DemSystem(Discs discs, std::vector<ContactProperties> materials,
+            std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
+            DemParameters parameters);
+
+  /// Critical step of the stiffest contact on the lightest disc, damping included (normal and
+  /// tangential springs, disc-disc and disc-boundary): (2/w)(sqrt(1 + zeta^2) - zeta).
+  static double critical_time_step(const Discs& discs,
+                                   const std::vector<ContactProperties>& materials,
+                                   const std::vector<ContactProperties>& boundaries,
+                                   bool has_boundaries, double k_n, double k_t);
+
+  /// One step of dt: kick, drift, remove what left the domain, forces, kick.
+  void step();
+
+  const Discs& discs() const { return discs_; }
+  const std::vector<int>& ids() const { return ids_; }   ///< original index of each disc
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  const DemEnergy& energy() const { return energy_; }
+  double initial_energy() const { return initial_energy_; }
+  /// |total - initial| / (largest kinetic + springs + dissipated seen), the ledger's closure.
+  double relative_balance_error() const;
+  int removed_count() const { return removed_count_; }
+  std::size_t n_contacts() const { return pair_history_.size() + wall_history_.size(); }
+  double max_speed() const;   ///< [m/s] of the discs in the domain
+  const DemParameters& parameters() const { return parameters_; }
+  /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
+  /// "rolling_resistance", "air_drag" (each only when the scene calls for it).
+  std::vector<std::string> effects() const;
+
+ private:
+  struct PairLaw {
+    double zeta_n, zeta_t, mu, mu_r;
+  };
+  struct History {
+    std::uint64_t key;
+    Eigen::Vector2d spring;
+  };
+  /// What a contact did in the last force evaluation, for the dissipation ledger.
+  struct ContactRecord {
+    std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary contact
+    Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+    double r1 = 0.0, r2 = 0.0;       ///< contact arms along the normal [m]
+    double damping_normal = 0.0;     ///< f_n - k_n delta [N]
+    Eigen::Vector2d tangential_force = Eigen::Vector2d::Zero();   ///< on disc 2 [N]
+    double spring_change = 0.0;      ///< change of the tangential spring energy [J]
+    double friction = 0.0;           ///< sliding loss [J]
+    double rolling_torque = 0.0;     ///< on disc 2 [N m]
+  };
+  static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
+  void compute_forces();
+  void account_dissipation();
+  void remove_escaped();
+  void update_energy_after_step();
+  PairLaw law_for_pair(int mat_a, int mat_b) const;
+  PairLaw law_for_wall(int mat, int boundary) const;
+
+  Discs discs_;
+  std::vector<int> ids_;
+  std::vector<ContactProperties> materials_;
+  std::vector<RigidPolyline> lines_;
+  std::vector<ContactProperties> boundaries_;
+  DemParameters parameters_;
+  std::vector<PairLaw> pair_laws_;   ///< n_materials x n_materials
+  std::vector<PairLaw> wall_laws_;   ///< n_materials x n_boundaries
+  bool friction_on_ = false, rolling_on_ = false;
+
+  CellGrid grid_;
+  std::vector<DiscPair> pairs_;
+  std::vector<History> pair_history_, next_pair_history_;
+  std::vector<History> wall_history_, next_wall_history_;
+  std::vector<BoundaryContact> wall_contacts_;
+  std::vector<ContactRecord> records_;
+  double released_spring_energy_ = 0.0;
+
+  double time_ = 0.0;
+  long steps_ = 0;
+  int removed_count_ = 0;
+  DemEnergy energy_;
+  double initial_energy_ = 0.0;
+  double energy_scale_ = 0.0;
+  double initial_potential_ = 0.0;
+  double r_max_ = 0.0;
+};
+
+}  // namespace iw

@@ -1,0 +1,296 @@
+// The DEM engine's physics outcomes (validation-cases.md 7, 8, 10, 11): free fall exact under
+// velocity Verlet, second-order convergence, requested restitution on a floor and head on with
+// momentum conserved, rolling and sliding on a 30 degree incline, rolling resistance stopping
+// distance, a smooth pass over polyline joints, energy conservation of an elastic box, a
+// settling pile that creates no energy, removal of discs leaving the domain, initial overlaps.
+#include "core/contact/contact_laws.h"
+#include "core/dem/dem_system.h"
+#include "core/error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace iw {
+namespace {
+
+constexpr double kRho = 2600.0, kThick = 1.0, kG = 9.81;
+
+ContactProperties props(double e_n, double e_t, double mu, double mu_r = 0.0) {
+  return {e_n, e_t, mu, mu_r};
+}
+
+RigidPolyline line(std::vector<Eigen::Vector2d> pts, int boundary = 0, bool closed = false) {
+  RigidPolyline l;
+  l.points = std::move(pts);
+  l.boundary = boundary;
+  l.closed = closed;
+  return l;
+}
+
+DemParameters params(double k_n, double dt, bool gravity, double kt_ratio = 2.0 / 7.0) {
+  DemParameters p;
+  p.normal_stiffness = k_n;
+  p.tangential_stiffness = kt_ratio * k_n;
+  p.dt = dt;
+  if (gravity) p.gravity = Eigen::Vector2d(0.0, -kG);
+  return p;
+}
+
+TEST(dem_system, FreeFallIsExactUnderVelocityVerlet) {
+  Discs discs;
+  discs.add_disc(0.0, 10.0, 0.1, kRho, kThick, 0);
+  DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {}, {}, params(1e6, 1e-3, true));
+  for (int n = 0; n < 1000; ++n) sim.step();
+  const double t = sim.time();
+  EXPECT_NEAR(sim.discs().y[0], 10.0 - 0.5 * kG * t * t, 1e-11);
+  EXPECT_NEAR(sim.discs().vy[0], -kG * t, 1e-11);
+  EXPECT_LT(sim.relative_balance_error(), 1e-12);
+  EXPECT_EQ(sim.effects(), std::vector<std::string>{"gravity"});
+}
+
+/// Rebound speed ratio of a disc thrown at a floor (no gravity) at speed v.
+double floor_restitution(double e_n, double dt_fraction, double* momentum_error = nullptr) {
+  Discs discs;
+  discs.add_disc(0.0, 0.2, 0.1, kRho, kThick, 0);
+  discs.vy[0] = -2.0;
+  const double k = 1e7;
+  const double m = discs.mass[0];
+  const double zeta = clipped_damping_ratio_for_restitution(e_n);
+  const double dt = dt_fraction * critical_time_step(k, m, zeta);
+  DemSystem sim(discs, {props(e_n, 0.9, 0.0)}, {line({{-1, 0}, {1, 0}})},
+                {props(e_n, 0.9, 0.0)}, params(k, dt, false));
+  while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
+  (void)momentum_error;
+  return sim.discs().vy[0] / 2.0;
+}
+
+TEST(dem_system, FloorReturnsTheRequestedRestitution) {
+  for (double e : {0.1, 0.5, 0.9}) EXPECT_NEAR(floor_restitution(e, 0.005), e, 0.01 * e) << e;
+}
+
+TEST(dem_system, HeadOnReturnsTheRequestedRestitutionAndKeepsMomentum) {
+  for (double e : {0.1, 0.5, 0.9}) {
+    Discs discs;
+    discs.add_disc(-0.15, 0.0, 0.1, kRho, kThick, 0);
+    discs.add_disc(0.15, 0.0, 0.1, kRho, kThick, 0);
+    discs.vx[0] = 3.0;
+    discs.vx[1] = -3.0;
+    const double k = 1e7, m_eff = discs.mass[0] / 2;
+    const double dt = 0.02 * critical_time_step(k, m_eff, clipped_damping_ratio_for_restitution(e));
+    DemSystem sim(discs, {props(e, 0.9, 0.5)}, {}, {}, params(k, dt, false));
+    const double p0 = discs.mass[0] * 3.0 - discs.mass[1] * 3.0;
+    double max_p_error = 0.0;
+    while (sim.n_contacts() > 0 || sim.discs().vx[0] > 0.0) {
+      sim.step();
+      const auto& d = sim.discs();
+      max_p_error = std::max(max_p_error, std::abs(d.mass[0] * d.vx[0] + d.mass[1] * d.vx[1] - p0));
+    }
+    const auto& d = sim.discs();
+    EXPECT_NEAR((d.vx[1] - d.vx[0]) / 6.0, e, 0.01 * e) << e;
+    EXPECT_LT(max_p_error, 1e-12 * discs.mass[0] * 3.0);
+  }
+}
+
+TEST(dem_system, SecondOrderInTheTimeStep) {
+  // A disc touching an elastic floor at t = 0 moving down at 1 m/s (no gravity, e_n = 1) moves
+  // on the contact spring as y = r - (v / w) sin(w t), w = sqrt(k / m), while in contact. The
+  // error at half the contact time falls by 4 per halving of dt: velocity Verlet is second order.
+  const double r = 0.1, k = 1e6;
+  auto error = [&](int steps_per_half_contact) {
+    Discs discs;
+    discs.add_disc(0.0, r, r, kRho, kThick, 0);
+    discs.vy[0] = -1.0;
+    const double w = std::sqrt(k / discs.mass[0]);
+    const double t_end = 0.5 * std::numbers::pi / w;
+    DemSystem sim(discs, {props(1.0, 1.0, 0.0)}, {line({{-1, 0}, {1, 0}})},
+                  {props(1.0, 1.0, 0.0)}, params(k, t_end / steps_per_half_contact, false));
+    for (int s = 0; s < steps_per_half_contact; ++s) sim.step();
+    return std::abs(sim.discs().y[0] - (r - (1.0 / w) * std::sin(w * sim.time())));
+  };
+  const double e1 = error(50), e2 = error(100), e3 = error(200);
+  EXPECT_NEAR(std::log2(e1 / e2), 2.0, 0.1) << e1 << " " << e2;
+  EXPECT_NEAR(std::log2(e2 / e3), 2.0, 0.1) << e2 << " " << e3;
+}
+
+/// Acceleration along a 30 degree incline of a disc released at rest on it, measured from the
+/// speed between t = 0.3 s and 0.8 s (after the normal contact has settled).
+double incline_acceleration(double mu, double mu_r, double* spin_ratio) {
+  const double theta = std::numbers::pi / 6.0, r = 0.1, length = 20.0;
+  const Eigen::Vector2d down(std::cos(theta), -std::sin(theta)), normal(std::sin(theta), std::cos(theta));
+  const double k = 1e7;
+  Discs discs;
+  const Eigen::Vector2d c = Eigen::Vector2d(0.5, 0.0) + 0.0 * down + r * normal;
+  const Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  discs.add_disc(c.x() + start.x(), c.y(), r, kRho, kThick, 0);
+  const Eigen::Vector2d top = Eigen::Vector2d(0.5, 0.0) - 1.0 * down;
+  const Eigen::Vector2d bottom = top + length * down;
+  // The disc centre is at distance r from the slope line through (0.5, 0) along `down`.
+  const double m = discs.mass[0];
+  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, m / 3.0, 0.0);
+  DemSystem sim(discs, {props(0.5, 0.9, mu, mu_r)}, {line({top, bottom})},
+                {props(0.5, 0.9, mu, mu_r)}, params(k, dt, true));
+  double s1 = 0.0, v1 = 0.0, w1 = 0.0;
+  while (sim.time() < 0.8) {
+    sim.step();
+    if (std::abs(sim.time() - 0.3) < 0.5 * dt) {
+      v1 = sim.discs().vx[0] * down.x() + sim.discs().vy[0] * down.y();
+      w1 = sim.discs().omega[0];
+      s1 = sim.time();
+    }
+  }
+  const double v2 = sim.discs().vx[0] * down.x() + sim.discs().vy[0] * down.y();
+  if (spin_ratio) *spin_ratio = -(sim.discs().omega[0] - w1) * r / (v2 - v1);
+  return (v2 - v1) / (sim.time() - s1);
+}
+
+TEST(dem_system, InclineRollsAtTwoThirdsGSinThetaOrSlidesAtTheCoulombRate) {
+  const double theta = std::numbers::pi / 6.0;
+  double spin = 0.0;
+  // mu = 0.5 >= tan(30)/3 = 0.192: rolls without slip.
+  const double a_roll = incline_acceleration(0.5, 0.0, &spin);
+  EXPECT_NEAR(a_roll, 2.0 / 3.0 * kG * std::sin(theta), 0.01 * a_roll);
+  EXPECT_NEAR(spin, 1.0, 0.01);   // omega r = v: no slip
+  // mu = 0.1 < 0.192: slides with a = g (sin - mu cos) and spins up at 2 mu g cos / r.
+  const double a_slide = incline_acceleration(0.1, 0.0, &spin);
+  EXPECT_NEAR(a_slide, kG * (std::sin(theta) - 0.1 * std::cos(theta)), 0.01 * a_slide);
+  EXPECT_NEAR(spin, 2.0 * 0.1 * std::cos(theta) / (std::sin(theta) - 0.1 * std::cos(theta)), 0.02);
+}
+
+TEST(dem_system, RollingResistanceStopsADiscWhereTheModelSays) {
+  // Rolling on flat ground at v0: constant resisting torque mu_r r N decelerates it at
+  // (2/3) mu_r g, so it stops after 3 v0^2 / (4 mu_r g).
+  const double r = 0.1, v0 = 2.0, mu_r = 0.05, k = 1e7;
+  Discs discs;
+  discs.add_disc(0.0, r, r, kRho, kThick, 0);   // touching the ground, it settles at once
+  const double m = discs.mass[0];
+  discs.vx[0] = v0;
+  discs.omega[0] = -v0 / r;
+  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, m / 3.0, 0.0);
+  DemSystem sim(discs, {props(0.5, 0.9, 0.8, mu_r)}, {line({{-1, 0}, {20, 0}})},
+                {props(0.5, 0.9, 0.8, mu_r)}, params(k, dt, true));
+  while (sim.time() < 0.1 || std::abs(sim.discs().vx[0]) > 1e-4) sim.step();
+  const double expected = 3.0 * v0 * v0 / (4.0 * mu_r * kG);
+  EXPECT_NEAR(sim.discs().x[0], expected, 0.01 * expected);
+  EXPECT_GT(sim.energy().rolling, 0.9 * 0.5 * m * v0 * v0 * 1.5);
+  EXPECT_LT(sim.relative_balance_error(), 0.01);
+}
+
+TEST(dem_system, RollsOverPolylineJointsWithoutSnagOrJump) {
+  // A disc rolling along a polyline with collinear joints and a slight convex crest keeps a
+  // continuous speed, never leaves the ground by more than its static overlap, and never
+  // touches two features at once at a convex joint.
+  const double r = 0.1, k = 1e7;
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i <= 8; ++i) pts.emplace_back(0.5 * i, 0.0);          // collinear joints
+  pts.emplace_back(4.5, -0.005);                                          // 0.57 deg convex crest
+  pts.emplace_back(6.0, -0.020);
+  Discs discs;
+  discs.add_disc(0.2, r, r, kRho, kThick, 0);
+  const double m = discs.mass[0];
+  discs.vx[0] = 1.5;
+  discs.omega[0] = -1.5 / r;
+  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, m / 3.0, 0.0);
+  DemSystem sim(discs, {props(0.5, 0.9, 0.8)}, {line(pts)}, {props(0.5, 0.9, 0.8)},
+                params(k, dt, true));
+  double max_jump = 0.0, prev_speed = 1.5, max_height = 0.0;
+  while (sim.discs().x[0] < 5.8) {
+    sim.step();
+    const double speed = std::hypot(sim.discs().vx[0], sim.discs().vy[0]);
+    max_jump = std::max(max_jump, std::abs(speed - prev_speed));
+    prev_speed = speed;
+    // Height above the local ground line.
+    const double x = sim.discs().x[0];
+    const double ground = x <= 4.0 ? 0.0 : (x <= 4.5 ? -0.005 * (x - 4.0) / 0.5
+                                                     : -0.005 - 0.015 * (x - 4.5) / 1.5);
+    max_height = std::max(max_height, sim.discs().y[0] - ground - r);
+    EXPECT_LE(sim.n_contacts(), 1u) << "x = " << x;
+  }
+  EXPECT_LT(max_jump, 1e-3);
+  EXPECT_LT(max_height, 1e-4);
+}
+
+TEST(dem_system, ElasticFrictionlessBoxConservesEnergyToOrderDtSquared) {
+  auto run = [](double dt) {
+    Discs discs;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        const std::size_t k = discs.add_disc(0.3 + 0.25 * i, 0.3 + 0.25 * j, 0.1, kRho, kThick, 0);
+        discs.vx[k] = 2.0 * u(rng);
+        discs.vy[k] = 2.0 * u(rng);
+      }
+    const std::vector<Eigen::Vector2d> box = {{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+    DemSystem sim(discs, {props(1.0, 1.0, 0.0)}, {line(box, 0, true)}, {props(1.0, 1.0, 0.0)},
+                  params(1e6, dt, true));
+    double worst = 0.0;
+    while (sim.time() < 1.0) {
+      sim.step();
+      worst = std::max(worst, std::abs(sim.energy().total() - sim.initial_energy()));
+    }
+    return worst / sim.initial_energy();
+  };
+  const double e1 = run(2e-4), e2 = run(1e-4);
+  EXPECT_LT(e1, 2e-3);
+  EXPECT_GT(e1 / e2, 3.0);   // second order: about 4
+}
+
+TEST(dem_system, SettlingPileCreatesNoEnergyAndComesToRest) {
+  Discs discs;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> radius(0.05, 0.1);
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 12; ++i) discs.add_disc(0.15 + 0.22 * i + 0.02 * (j % 2), 0.15 + 0.22 * j,
+                                                radius(rng), kRho, kThick, 0);
+  const std::vector<Eigen::Vector2d> box = {{0, 4}, {0, 0}, {2.8, 0}, {2.8, 4}};
+  const double k = 1e7;
+  const double dt = 0.2 * DemSystem::critical_time_step(discs, {props(0.5, 0.9, 0.5)},
+                                                        {props(0.5, 0.9, 0.5)}, true, k,
+                                                        2.0 / 7.0 * k);
+  DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {line(box)}, {props(0.5, 0.9, 0.5)},
+                params(k, dt, true));
+  double peak_kinetic = 0.0;
+  while (sim.time() < 3.0) {
+    sim.step();
+    peak_kinetic = std::max(peak_kinetic, sim.energy().kinetic);
+    ASSERT_LT(sim.energy().total() - sim.initial_energy(), 0.01 * peak_kinetic + 1e-9);
+  }
+  EXPECT_LT(sim.energy().kinetic, 1e-3 * peak_kinetic);
+  EXPECT_LT(sim.relative_balance_error(), 0.02);
+  EXPECT_EQ(sim.removed_count(), 0);
+}
+
+TEST(dem_system, DiscsLeavingTheDomainAreCountedAndRemoved) {
+  Discs discs;
+  for (int i = 0; i < 5; ++i) discs.add_disc(0.3 * i, 1.0 + 0.5 * i, 0.1, kRho, kThick, 0);
+  discs.vx[1] = 50.0;
+  discs.vx[3] = -50.0;
+  DemParameters p = params(1e6, 1e-4, true);
+  p.domain = {-1.0, -100.0, 2.5, 100.0};
+  DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {}, {}, p);
+  for (int n = 0; n < 2000; ++n) sim.step();
+  EXPECT_EQ(sim.removed_count(), 2);
+  EXPECT_EQ(sim.discs().size(), 3u);
+  std::vector<int> ids = sim.ids();
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<int>{0, 2, 4}));
+  EXPECT_LT(sim.relative_balance_error(), 1e-9);
+}
+
+TEST(dem_system, InitialOverlapsAreAnInputErrorNamingThePairs) {
+  Discs discs;
+  discs.add_disc(0.0, 1.0, 0.1, kRho, kThick, 0);
+  discs.add_disc(0.15, 1.0, 0.1, kRho, kThick, 0);
+  try {
+    DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {}, {}, params(1e6, 1e-4, true));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("discs 0 and 1 overlap"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace iw
