@@ -70,10 +70,13 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
   if (!quiet) {
     const auto& r = out.result;
     std::printf("scene     %s (%s)\n", scene.source_path.c_str(), scene.title.c_str());
-    std::printf("mesh      %d nodes, %d %s elements\n", out.mesh.n_nodes(), out.mesh.n_elements(),
-                out.mesh.order == 1 ? "T3" : "T6");
+    if (out.mesh.n_nodes() > 0)
+      std::printf("mesh      %d nodes, %d %s elements\n", out.mesh.n_nodes(),
+                  out.mesh.n_elements(), out.mesh.order == 1 ? "T3" : "T6");
     std::printf("effects  ");
     for (const auto& e : r.effects) std::printf(" %s", e.c_str());
+    if (out.dem)
+      for (const auto& e : out.dem->effects) std::printf(" %s", e.c_str());
     std::printf("\n");
     if (!r.modes_hz.empty()) {
       std::printf("modes    ");
@@ -83,13 +86,24 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
     if (r.steps > 0)
       std::printf("transient %ld steps of %.3g s (%.4g s simulated), energy balance error %.2e\n",
                   r.steps, r.dt, r.duration, r.max_relative_energy_error);
+    if (out.dem) {
+      const auto& d = *out.dem;
+      std::printf("discs     %d, %d left the domain, max speed %.3g m/s\n", d.discs_initial,
+                  d.discs_removed, d.max_speed);
+      std::printf("dem       %ld steps of %.3g s (critical %.3g s, k_n %.3g N/m%s), %.4g s "
+                  "simulated, energy balance error %.2e\n",
+                  d.steps, d.dt, d.dt_critical, d.normal_stiffness,
+                  d.stiffness_auto ? " auto" : "", d.duration, d.max_relative_energy_error);
+      for (const auto& w : d.warnings) std::printf("warning   %s\n", w.c_str());
+    }
     for (const auto& p : r.probes)
       std::printf("probe     %-16s max von Mises %.4g MPa at t = %.4g s\n", p.name.c_str(),
                   p.max_von_mises / 1e6, p.time_of_max);
     for (const auto& w : r.warnings) std::printf("warning   %s\n", w.c_str());
+    const double wall = out.dem ? out.dem->wall_time_s : r.wall_time_s;
+    const char* xdmf = out.dem ? "results_discs.xdmf" : "results.xdmf";
     std::printf("results   %s, %s, %s (%.2f s)\n", out.results_path.c_str(),
-                (std::filesystem::path(out_dir) / "results.xdmf").c_str(), out.summary_path.c_str(),
-                r.wall_time_s);
+                (std::filesystem::path(out_dir) / xdmf).c_str(), out.summary_path.c_str(), wall);
   }
   return 0;
 }

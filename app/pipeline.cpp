@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/io/results_writer.h"
 #include "core/io/summary.h"
+#include "meshing/packing.h"
 #include "meshing/wall_mesher.h"
 
 #include <cmath>
@@ -19,26 +20,91 @@ FeMesh mesh_scene_body(const Scene& scene) {
   return mesh_body(body.geometry, body.order, base_dir.empty() ? "." : base_dir);
 }
 
-RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
-  RunOutcome out;
-  out.mesh = mesh_scene_body(scene);
-  FeAnalysis analysis(scene, out.mesh);
-  std::unique_ptr<ResultsWriter> writer;
+std::vector<DiscSpec> scene_discs(const Scene& scene) {
+  std::vector<DiscSpec> discs = scene.dem.discs;
+  for (std::size_t k = 0; k < scene.dem.sources.size(); ++k) {
+    const RockSourceSpec& src = scene.dem.sources[k];
+    PackingSpec spec;
+    spec.polygon = src.polygon;
+    spec.count = src.count;
+    spec.target_fraction = src.target_fraction;
+    spec.radius.r_min = src.r_min;
+    spec.radius.r_max = src.r_max;
+    spec.radius.table_radius = src.grading_radius;
+    spec.radius.table_passing = src.grading_passing;
+    spec.seed = src.seed;
+    PackingResult packed;
+    try {
+      packed = pack_discs(spec);
+    } catch (const InputError& e) {
+      throw InputError(scene.source_path + ": dem.sources[" + std::to_string(k) + "]: " +
+                       e.what());
+    }
+    for (Eigen::Index i = 0; i < packed.radii.size(); ++i) {
+      DiscSpec d;
+      d.position = packed.centres.row(i).transpose();
+      d.radius = packed.radii(i);
+      d.velocity = src.velocity;
+      d.material = src.material;
+      discs.push_back(d);
+    }
+  }
+  return discs;
+}
+
+namespace {
+
+std::unique_ptr<ResultsWriter> open_writer(const Scene& scene, const RunOptions& options,
+                                           const FeMesh& mesh, RunOutcome& out) {
   namespace fs = std::filesystem;
-  if (!options.out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(options.out_dir, ec);
-    if (ec) throw InputError(options.out_dir + ": cannot create the output folder: " + ec.message());
-    out.results_path = (fs::path(options.out_dir) / "results.h5").string();
-    ResultsMeta meta;
-    meta.program_version = program_version();
-    meta.scene_text = scene.source_text;
-    meta.scene_sha256 = scene.sha256;
-    meta.scene_path = scene.source_path;
+  if (options.out_dir.empty()) return nullptr;
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) throw InputError(options.out_dir + ": cannot create the output folder: " + ec.message());
+  out.results_path = (fs::path(options.out_dir) / "results.h5").string();
+  ResultsMeta meta;
+  meta.program_version = program_version();
+  meta.scene_text = scene.source_text;
+  meta.scene_sha256 = scene.sha256;
+  meta.scene_path = scene.source_path;
+  if (!scene.bodies.empty()) {
     meta.plane = scene.bodies.front().plane == PlaneModel::stress ? "stress" : "strain";
     meta.thickness = scene.bodies.front().thickness;
-    writer = std::make_unique<ResultsWriter>(out.results_path, meta, out.mesh);
+  } else {
+    meta.plane = "none";
+    meta.thickness = scene.dem.thickness;
   }
+  return std::make_unique<ResultsWriter>(out.results_path, meta, mesh);
+}
+
+}  // namespace
+
+RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
+  namespace fs = std::filesystem;
+  RunOutcome out;
+  if (scene.dem.enabled) {
+    if (!scene.bodies.empty())
+      throw InputError(scene.source_path +
+                       ": bodies and dem: a scene with both FE bodies and discs needs the FE-DEM "
+                       "coupling, which this version does not have yet; run them as separate "
+                       "scenes");
+    DemAnalysis analysis(scene, scene_discs(scene));
+    std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
+    out.dem = analysis.run(writer.get(), options.progress);
+    if (writer) {
+      writer->close();
+      out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
+      SummaryInputs in;
+      in.scene = &scene;
+      in.dem = &*out.dem;
+      in.results_file = "results.h5";
+      write_summary(out.summary_path, in);
+    }
+    return out;
+  }
+  out.mesh = mesh_scene_body(scene);
+  FeAnalysis analysis(scene, out.mesh);
+  std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
   out.result = analysis.run(writer.get(), options.progress);
   // Unstructured element counts move in steps (a thin body gains a whole row at once), so a
   // small target may be missed; say so instead of passing the nearest count off as the target.
@@ -55,7 +121,12 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
   if (writer) {
     writer->close();
     out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
-    write_summary(out.summary_path, {&scene, &out.mesh, &out.result, "results.h5"});
+    SummaryInputs in;
+    in.scene = &scene;
+    in.mesh = &out.mesh;
+    in.result = &out.result;
+    in.results_file = "results.h5";
+    write_summary(out.summary_path, in);
   }
   return out;
 }

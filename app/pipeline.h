@@ -4,7 +4,10 @@
 
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
+#include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
+
+#include <optional>
 
 #include <string>
 
@@ -20,11 +23,15 @@ struct RunOptions {
 
 struct RunOutcome {
   FeMesh mesh;
-  FeRunResult result;
+  FeRunResult result;            ///< FE analyses (empty for a DEM-only scene)
+  std::optional<DemRunResult> dem;   ///< the DEM run, when the scene has discs
   std::string results_path;      ///< results.h5 (empty when nothing was written)
   std::string summary_path;      ///< summary.json
 };
 
 RunOutcome run_scene(const Scene& scene, const RunOptions& options);
+
+/// The scene's discs: the explicit ones, then each source zone packed (meshing/packing).
+std::vector<DiscSpec> scene_discs(const Scene& scene);
 
 }  // namespace iw

@@ -15,6 +15,7 @@ add_library(iw_core STATIC
   io/results_writer.cpp
   io/summary.cpp
   sim/fe_analysis.cpp
+  sim/dem_analysis.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp

@@ -94,7 +94,13 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   energy_.rolling = energy_.drag = 0.0;
   update_energy_after_step();
   initial_energy_ = energy_.total();
-  energy_scale_ = energy_.kinetic + energy_.spring_normal + energy_.spring_tangential;
+  // Scale of the balance error: the largest energy in motion seen so far, but never below the
+  // work of lifting every disc by its radius, so that a scene starting at rest is not judged by
+  // round-off against nothing.
+  double lift = 0.0;
+  if (parameters_.gravity)
+    for (std::size_t i = 0; i < n; ++i) lift += discs_.mass[i] * parameters_.gravity->norm() * discs_.radius[i];
+  energy_scale_ = std::max(lift, energy_.kinetic + energy_.spring_normal + energy_.spring_tangential);
 }
 
 DemSystem::PairLaw DemSystem::law_for_pair(int a, int b) const {

@@ -16,15 +16,18 @@ std::string program_version() { return std::string("impactwall ") + IW_VERSION; 
 void write_summary(const std::string& path, const SummaryInputs& in) {
   using nlohmann::json;
   const Scene& scene = *in.scene;
-  const FeRunResult& r = *in.result;
+  static const FeRunResult no_fe;
+  const FeRunResult& r = in.result ? *in.result : no_fe;
   json j;
   j["program"] = {{"name", "impactwall"}, {"version", IW_VERSION}};
   j["scene"] = {{"path", scene.source_path},
                 {"title", scene.title},
                 {"sha256", scene.sha256},
                 {"overrides", scene.overrides}};
-  j["effects"] = r.effects;
-  if (in.mesh) {
+  std::vector<std::string> effects = r.effects;
+  if (in.dem) effects.insert(effects.end(), in.dem->effects.begin(), in.dem->effects.end());
+  j["effects"] = effects;
+  if (in.mesh && in.mesh->n_nodes() > 0) {
     j["mesh"] = {{"nodes", in.mesh->n_nodes()},
                  {"elements", in.mesh->n_elements()},
                  {"element_type", in.mesh->order == 1 ? "T3" : "T6"},
@@ -56,9 +59,39 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
   }
   j["sections"] = sections;
   if (!r.modes_hz.empty()) j["modes_Hz"] = r.modes_hz;
-  j["energy"] = {{"max_relative_balance_error", r.max_relative_energy_error}};
+  double energy_error = r.max_relative_energy_error;
+  std::vector<std::string> warnings = r.warnings;
+  if (in.dem) {
+    const DemRunResult& d = *in.dem;
+    if (r.steps == 0)
+      j["run"] = {{"duration_s", d.duration},
+                  {"dt_s", d.dt},
+                  {"steps", d.steps},
+                  {"wall_time_s", d.wall_time_s}};
+    j["discs"] = {{"count", d.discs_initial},
+                  {"in_domain", d.discs_initial - d.discs_removed},
+                  {"removed", d.discs_removed},
+                  {"max_speed_mps", d.max_speed}};
+    j["dem"] = {{"dt_s", d.dt},
+                {"dt_critical_s", d.dt_critical},
+                {"steps", d.steps},
+                {"normal_stiffness_N_per_m", d.normal_stiffness},
+                {"stiffness_auto", d.stiffness_auto},
+                {"wall_time_s", d.wall_time_s}};
+    const DemEnergy& e = d.final_energy;
+    j["dem"]["energy_J"] = {{"initial", d.initial_energy},     {"kinetic", e.kinetic},
+                            {"potential", e.potential},        {"spring_normal", e.spring_normal},
+                            {"spring_tangential", e.spring_tangential},
+                            {"damping_normal", e.damping_normal},
+                            {"damping_tangential", e.damping_tangential},
+                            {"friction", e.friction},          {"rolling", e.rolling},
+                            {"drag", e.drag},                  {"removed", e.removed}};
+    energy_error = std::max(energy_error, d.max_relative_energy_error);
+    warnings.insert(warnings.end(), d.warnings.begin(), d.warnings.end());
+  }
+  j["energy"] = {{"max_relative_balance_error", energy_error}};
   j["results_file"] = in.results_file;
-  j["warnings"] = r.warnings;
+  j["warnings"] = warnings;
 
   const std::string tmp = path + ".tmp";
   {

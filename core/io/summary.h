@@ -4,6 +4,7 @@
 
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
+#include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
 
 #include <string>
@@ -13,7 +14,8 @@ namespace iw {
 struct SummaryInputs {
   const Scene* scene = nullptr;
   const FeMesh* mesh = nullptr;
-  const FeRunResult* result = nullptr;
+  const FeRunResult* result = nullptr;   ///< FE analyses (may be null for a DEM-only scene)
+  const DemRunResult* dem = nullptr;      ///< DEM run (null when the scene has no discs)
   std::string results_file;   ///< relative name of results.h5 in the output folder
 };
 

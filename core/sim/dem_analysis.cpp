@@ -1,0 +1,243 @@
+// DEM scene driver (see dem_analysis.h).
+#include "core/sim/dem_analysis.h"
+
+#include "core/error.h"
+#include "core/io/results_writer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace iw {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+ContactProperties contact_of(double e_n, double e_t, double mu, double mu_r) {
+  return {e_n, e_t, mu, mu_r};
+}
+
+}  // namespace
+
+DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs) : scene_(scene) {
+  const DemSpec& dem = scene.dem;
+  const std::string where = scene.source_path + ": ";
+  std::vector<ContactProperties> materials;
+  for (const auto& m : dem.materials) {
+    material_names_.push_back(m.name);
+    materials.push_back(contact_of(m.restitution_normal, m.restitution_tangential, m.friction,
+                                   m.rolling_resistance));
+  }
+  auto material_index = [&](const std::string& name) {
+    if (name.empty() && dem.materials.size() == 1) return 0;
+    for (std::size_t k = 0; k < dem.materials.size(); ++k)
+      if (dem.materials[k].name == name) return static_cast<int>(k);
+    throw InputError(where + "dem: no rock material named '" + name + "'");
+  };
+  Discs discs;
+  for (const auto& s : specs) {
+    const int m = material_index(s.material);
+    const std::size_t i = discs.add_disc(s.position.x(), s.position.y(), s.radius,
+                                         dem.materials[static_cast<std::size_t>(m)].density,
+                                         dem.thickness, m);
+    discs.vx[i] = s.velocity.x();
+    discs.vy[i] = s.velocity.y();
+    discs.omega[i] = s.angular_velocity;
+  }
+  if (discs.size() == 0) throw InputError(where + "dem: the scene has no discs");
+  std::vector<RigidPolyline> lines;
+  std::vector<ContactProperties> boundaries;
+  for (std::size_t b = 0; b < dem.boundaries.size(); ++b) {
+    const BoundarySpec& spec = dem.boundaries[b];
+    RigidPolyline line;
+    line.points = spec.points;
+    line.closed = spec.closed;
+    line.boundary = static_cast<int>(b);
+    lines.push_back(line);
+    boundaries.push_back(contact_of(spec.restitution_normal, spec.restitution_tangential,
+                                    spec.friction, spec.rolling_resistance));
+  }
+
+  // Normal stiffness. Auto: the overlap of a disc meeting a rigid surface at speed v is
+  // v sqrt(m / k) (undamped), and m = rho pi r^2 t, so a target overlap f r for every radius
+  // needs k = rho pi t v^2 / f^2 (the disc-disc case, m_eff = m / 2, is then milder).
+  DemParameters p;
+  p.gravity = scene.gravity;
+  p.air_drag = dem.air_drag;
+  DemRunResult& r = setup_;
+  r.stiffness_auto = dem.stiffness_auto;
+  if (dem.stiffness_auto) {
+    double v = dem.impact_speed;
+    if (!(v > 0.0)) {
+      double v0 = 0.0;
+      for (std::size_t i = 0; i < discs.size(); ++i)
+        v0 = std::max(v0, std::hypot(discs.vx[i], discs.vy[i]));
+      double drop = 0.0;
+      if (scene.gravity && scene.gravity->norm() > 0.0) {
+        // Drop height: highest disc above the lowest point of the scene, along gravity.
+        const Eigen::Vector2d down = scene.gravity->normalized();
+        auto height = [&](const Eigen::Vector2d& q) { return -down.dot(q); };
+        double highest = -std::numeric_limits<double>::infinity();
+        double lowest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < discs.size(); ++i) {
+          const double h = height({discs.x[i], discs.y[i]});
+          highest = std::max(highest, h);
+          lowest = std::min(lowest, h - discs.radius[i]);
+        }
+        for (const auto& l : lines)
+          for (const auto& q : l.points) lowest = std::min(lowest, height(q));
+        drop = std::max(0.0, highest - lowest);
+        v = v0 + std::sqrt(2.0 * scene.gravity->norm() * drop);
+      } else {
+        v = v0;
+      }
+      if (!(v > 0.0))
+        throw InputError(where + "dem.stiffness = \"auto\" needs a speed scale: set "
+                         "dem.impact_speed (m/s), or give gravity or initial velocities");
+    }
+    double rho = 0.0;
+    for (const auto& m : dem.materials) rho = std::max(rho, m.density);
+    p.normal_stiffness =
+        rho * std::numbers::pi * dem.thickness * v * v / (dem.max_overlap * dem.max_overlap);
+  } else {
+    p.normal_stiffness = dem.stiffness * dem.thickness;
+  }
+  p.tangential_stiffness = dem.tangential_stiffness_ratio * p.normal_stiffness;
+  r.normal_stiffness = p.normal_stiffness;
+
+  r.dt_critical = DemSystem::critical_time_step(discs, materials, boundaries, !lines.empty(),
+                                                p.normal_stiffness, p.tangential_stiffness);
+  if (dem.dt_auto) {
+    p.dt = dem.safety * r.dt_critical;
+  } else {
+    p.dt = dem.dt;
+    if (p.dt > r.dt_critical) {
+      const std::string msg = "dem.dt = " + fmt(p.dt) + " s is above the critical step " +
+                              fmt(r.dt_critical) + " s of the stiffest contact (k_n = " +
+                              fmt(p.normal_stiffness) + " N/m on the lightest disc)";
+      if (!dem.allow_unstable)
+        throw InputError(where + msg + ": use dt <= " + fmt(r.dt_critical) +
+                         " s, dt = \"auto\", or set dem.allow_unstable = true");
+      r.warnings.push_back(msg + " (allowed by dem.allow_unstable)");
+    }
+  }
+  // Domain: given, or the box of everything in the scene grown by the margin.
+  if (dem.domain) {
+    p.domain = *dem.domain;
+  } else {
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    auto grow = [&](double x, double y, double rad) {
+      x0 = std::min(x0, x - rad);
+      y0 = std::min(y0, y - rad);
+      x1 = std::max(x1, x + rad);
+      y1 = std::max(y1, y + rad);
+    };
+    for (std::size_t i = 0; i < discs.size(); ++i) grow(discs.x[i], discs.y[i], discs.radius[i]);
+    for (const auto& l : lines)
+      for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
+    const double m = dem.domain_margin;
+    p.domain = {x0 - m, y0 - m, x1 + m, y1 + m};
+  }
+  r.dt = p.dt;
+  r.discs_initial = static_cast<int>(discs.size());
+  try {
+    system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
+  } catch (const InputError& e) {
+    throw InputError(where + e.what());
+  }
+  r.effects = system_->effects();
+}
+
+DemAnalysis::~DemAnalysis() = default;
+
+DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  DemRunResult r = setup_;
+  DemSystem& sim = *system_;
+  const double dt = sim.parameters().dt;
+  const long n_steps = static_cast<long>(std::ceil(scene_.transient.duration / dt - 1e-9));
+  r.steps = n_steps;
+  r.duration = static_cast<double>(n_steps) * dt;
+
+  auto write_snapshot = [&]() {
+    const Discs& d = sim.discs();
+    writer->write_disc_snapshot(sim.time(), sim.ids(), d.x, d.y, d.vx, d.vy, d.theta, d.omega,
+                                d.radius);
+  };
+  auto write_energy = [&]() {
+    const DemEnergy& e = sim.energy();
+    writer->append_dem_energy(
+        sim.time(), {{"kinetic", e.kinetic}, {"potential", e.potential},
+                     {"spring_normal", e.spring_normal}, {"spring_tangential", e.spring_tangential},
+                     {"damping_normal", e.damping_normal},
+                     {"damping_tangential", e.damping_tangential}, {"friction", e.friction},
+                     {"rolling", e.rolling}, {"drag", e.drag}, {"removed", e.removed},
+                     {"balance_error", sim.relative_balance_error()}});
+  };
+  std::vector<long> snapshot_steps;
+  for (double ts : scene_.output.snapshots)
+    snapshot_steps.push_back(std::min(n_steps, std::lround(ts / dt)));
+  std::size_t next_snapshot = 0;
+  auto maybe_snapshot = [&](long step) {
+    bool written = false;
+    while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
+      if (!written && writer) write_snapshot();
+      written = true;
+      ++next_snapshot;
+    }
+  };
+  if (writer) {
+    const Discs& d = sim.discs();
+    writer->write_discs_initial(sim.ids(), d.radius, d.material, material_names_,
+                                scene_.dem.thickness);
+    write_energy();
+  }
+  maybe_snapshot(0);
+  // The ledger is read every `check_every` steps: creation of energy beyond the tolerance or a
+  // NaN stops the run with the likely cause.
+  const long check_every = std::max<long>(1, std::min<long>(100, n_steps / 1000 + 1));
+  const long energy_every = std::max<long>(1, n_steps / 2000);
+  const long report_every = std::max<long>(1, n_steps / 200);
+  r.max_speed = sim.max_speed();
+  for (long step = 1; step <= n_steps; ++step) {
+    sim.step();
+    if (step % check_every == 0 || step == n_steps) {
+      const DemEnergy& e = sim.energy();
+      const double total = e.total();
+      if (!std::isfinite(total))
+        throw SolverError(scene_.source_path + ": the DEM state became NaN or infinite at t = " +
+                          fmt(sim.time()) + " s: the time step " + fmt(dt) +
+                          " s is too large for the contacts (critical " + fmt(r.dt_critical) +
+                          " s); use dem.dt = \"auto\" or a smaller dem.safety");
+      const double error = sim.relative_balance_error();
+      r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
+      if (total > sim.initial_energy() && error > scene_.dem.energy_tolerance)
+        throw SolverError(scene_.source_path + ": energy was created (" + fmt(100.0 * error) +
+                          " % of the energy in motion) by t = " + fmt(sim.time()) +
+                          " s: the time step " + fmt(dt) + " s is too coarse for k_n = " +
+                          fmt(r.normal_stiffness) + " N/m (critical " + fmt(r.dt_critical) +
+                          " s); lower dem.safety or dem.dt, or soften dem.stiffness");
+      r.max_speed = std::max(r.max_speed, sim.max_speed());
+    }
+    if (writer && (step % energy_every == 0 || step == n_steps)) write_energy();
+    maybe_snapshot(step);
+    if (progress && (step % report_every == 0 || step == n_steps))
+      progress(static_cast<double>(step) / static_cast<double>(n_steps));
+  }
+  r.discs_removed = sim.removed_count();
+  r.final_energy = sim.energy();
+  r.initial_energy = sim.initial_energy();
+  if (writer) writer->flush();
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace iw
