@@ -3,6 +3,7 @@
 add_library(iw_app STATIC
   pipeline.cpp
   validation.cpp
+  validation_dem.cpp
 )
 target_link_libraries(iw_app PUBLIC iw_core iw_meshing PRIVATE nlohmann_json::nlohmann_json)
 iw_warnings(iw_app)

@@ -4,6 +4,7 @@
 #include "app/validation.h"
 
 #include "app/pipeline.h"
+#include "app/validation_dem.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/fe_analysis.h"
@@ -131,18 +132,19 @@ bool ValidationReport::all_pass() const {
 std::string ValidationReport::table() const {
   std::ostringstream s;
   char line[512];
-  std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %8s %-9s %s\n",
+  std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %9s %8s %-9s %s\n",
                 "case", "quantity", "el", "mesh", "value", "EB err%", "Tim err%", "conv err%",
-                "tol%", "result", "note");
+                "ana err%", "tol%", "result", "note");
   s << line;
   auto err = [](double v, double ref) {
     return ref != 0.0 ? fmt(100.0 * (v - ref) / ref, 3) : std::string("-");
   };
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %8s %-9s %s\n",
+    std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %9s %8s %-9s %s\n",
                   r.case_name.c_str(), r.quantity.c_str(), r.element.c_str(), r.mesh.c_str(),
                   (fmt(r.value, 3) + " " + r.unit).c_str(), err(r.value, r.euler_bernoulli).c_str(),
                   err(r.value, r.timoshenko).c_str(), err(r.value, r.converged).c_str(),
+                  err(r.value, r.analytic).c_str(),
                   fmt(r.tolerance_percent, 2).c_str(), r.pass ? "pass" : "FAIL", r.note.c_str());
     s << line;
   }
@@ -157,7 +159,7 @@ std::string ValidationReport::json() const {
     j.push_back({{"case", r.case_name}, {"quantity", r.quantity}, {"element", r.element},
                  {"mesh", r.mesh}, {"value", r.value}, {"unit", r.unit},
                  {"euler_bernoulli", r.euler_bernoulli}, {"timoshenko", r.timoshenko},
-                 {"converged", r.converged}, {"versus", r.versus},
+                 {"converged", r.converged}, {"analytic", r.analytic}, {"versus", r.versus},
                  {"error_percent", r.error_percent}, {"tolerance_percent", r.tolerance_percent},
                  {"pass", r.pass}, {"note", r.note}});
   return nlohmann::json{{"rows", j}, {"all_pass", all_pass()}}.dump(2);
@@ -359,6 +361,8 @@ ValidationReport run_validation(const ValidationOptions& options) {
       report.rows.push_back(row);
     }
   }
+  if (options.log) options.log("dem: restitution, incline, rolling resistance");
+  append_dem_validation(report);
   return report;
 }
 

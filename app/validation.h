@@ -16,6 +16,7 @@ struct ValidationRow {
   double value = 0.0;
   std::string unit;
   double euler_bernoulli = 0.0, timoshenko = 0.0, converged = 0.0;  ///< references (0 = none)
+  double analytic = 0.0;   ///< closed-form reference of a DEM case (0 = none)
   double error_percent = 0.0;       ///< against the governing reference (`versus`)
   std::string versus;               ///< which reference the pass/fail compares with
   double tolerance_percent = 0.0;

@@ -3,3 +3,7 @@ add_executable(bench_beam_modes bench_beam_modes.cpp)
 target_link_libraries(bench_beam_modes PRIVATE iw_app)
 target_compile_definitions(bench_beam_modes PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
 iw_warnings(bench_beam_modes)
+
+add_executable(bench_dem_pile bench_dem_pile.cpp)
+target_link_libraries(bench_dem_pile PRIVATE iw_app)
+iw_warnings(bench_dem_pile)

@@ -21,3 +21,23 @@ set_tests_properties(cli_bad_inputs_exit_2 PROPERTIES LABELS regression)
 
 add_test(NAME cli_help_and_version COMMAND $<TARGET_FILE:impactwall> --version)
 set_tests_properties(cli_help_and_version PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "impactwall [0-9]+\\.[0-9]+\\.[0-9]+")
+
+# DEM samples end to end, and their results read by h5py and meshio.
+foreach(case disc_drop incline_roll pile)
+  add_test(NAME cli_run_${case}
+    COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_dem_run.py $<TARGET_FILE:impactwall>
+            ${PROJECT_SOURCE_DIR}/samples/${case}.toml ${CMAKE_CURRENT_BINARY_DIR}/out_${case} ${case})
+  set_tests_properties(cli_run_${case} PROPERTIES LABELS regression FIXTURES_SETUP dem_${case})
+endforeach()
+add_test(NAME cli_dem_results_readers
+  COMMAND ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/io/check_results.py
+          ${CMAKE_CURRENT_BINARY_DIR}/out_disc_drop/results.h5 --expect-snapshots 0
+          --expect-probes "" --expect-sections "" --expect-disc-snapshots 5)
+set_tests_properties(cli_dem_results_readers PROPERTIES LABELS regression FIXTURES_REQUIRED dem_disc_drop)
+
+# A DEM step above the critical one is refused with the critical step in the message (exit 2).
+add_test(NAME cli_dem_dt_above_critical
+  COMMAND $<TARGET_FILE:impactwall> run ${PROJECT_SOURCE_DIR}/samples/incline_roll.toml
+          -o ${CMAKE_CURRENT_BINARY_DIR}/out_unstable --set dem.dt=0.01)
+set_tests_properties(cli_dem_dt_above_critical PROPERTIES LABELS regression
+  PASS_REGULAR_EXPRESSION "above the critical step [0-9.e-]+ s")

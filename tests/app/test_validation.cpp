@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -65,6 +66,9 @@ TEST(Validation, QuickBeamModesPassEveryRow) {
   EXPECT_GE(converged_rows, 12);
   EXPECT_EQ(transient_rows, 2);
   EXPECT_GE(point_rows, 6);
+  const auto dem_rows = std::count_if(report.rows.begin(), report.rows.end(),
+                                      [](const ValidationRow& r) { return r.element == "DEM"; });
+  EXPECT_EQ(dem_rows, 9);
 }
 
 }  // namespace

@@ -3,4 +3,4 @@
 iw_add_test(test_dem_grid LABEL unit SOURCES test_dem_grid.cpp)
 iw_add_test(test_contact_laws LABEL unit SOURCES test_contact_laws.cpp)
 iw_add_test(test_contact_validation LABEL validation SOURCES test_contact_validation.cpp)
-iw_add_test(test_dem_system LABEL validation SOURCES test_dem_system.cpp)
+iw_add_test(test_dem_system LABEL validation SOURCES test_dem_system.cpp LIBS iw_app)

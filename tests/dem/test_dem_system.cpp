@@ -3,6 +3,7 @@
 // momentum conserved, rolling and sliding on a 30 degree incline, rolling resistance stopping
 // distance, a smooth pass over polyline joints, energy conservation of an elastic box, a
 // settling pile that creates no energy, removal of discs leaving the domain, initial overlaps.
+#include "app/validation_dem.h"
 #include "core/contact/contact_laws.h"
 #include "core/dem/dem_system.h"
 #include "core/error.h"
@@ -51,46 +52,17 @@ TEST(dem_system, FreeFallIsExactUnderVelocityVerlet) {
   EXPECT_EQ(sim.effects(), std::vector<std::string>{"gravity"});
 }
 
-/// Rebound speed ratio of a disc thrown at a floor (no gravity) at speed v.
-double floor_restitution(double e_n, double dt_fraction, double* momentum_error = nullptr) {
-  Discs discs;
-  discs.add_disc(0.0, 0.2, 0.1, kRho, kThick, 0);
-  discs.vy[0] = -2.0;
-  const double k = 1e7;
-  const double m = discs.mass[0];
-  const double zeta = clipped_damping_ratio_for_restitution(e_n);
-  const double dt = dt_fraction * critical_time_step(k, m, zeta);
-  DemSystem sim(discs, {props(e_n, 0.9, 0.0)}, {line({{-1, 0}, {1, 0}})},
-                {props(e_n, 0.9, 0.0)}, params(k, dt, false));
-  while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
-  (void)momentum_error;
-  return sim.discs().vy[0] / 2.0;
-}
-
+// The restitution, incline and rolling-resistance set-ups are the validation suite's own
+// (app/validation_dem.cpp), so `impactwall validate` and these tests measure the same thing.
 TEST(dem_system, FloorReturnsTheRequestedRestitution) {
-  for (double e : {0.1, 0.5, 0.9}) EXPECT_NEAR(floor_restitution(e, 0.005), e, 0.01 * e) << e;
+  for (double e : {0.1, 0.5, 0.9}) EXPECT_NEAR(dem_floor_restitution(e), e, 0.01 * e) << e;
 }
 
 TEST(dem_system, HeadOnReturnsTheRequestedRestitutionAndKeepsMomentum) {
   for (double e : {0.1, 0.5, 0.9}) {
-    Discs discs;
-    discs.add_disc(-0.15, 0.0, 0.1, kRho, kThick, 0);
-    discs.add_disc(0.15, 0.0, 0.1, kRho, kThick, 0);
-    discs.vx[0] = 3.0;
-    discs.vx[1] = -3.0;
-    const double k = 1e7, m_eff = discs.mass[0] / 2;
-    const double dt = 0.02 * critical_time_step(k, m_eff, clipped_damping_ratio_for_restitution(e));
-    DemSystem sim(discs, {props(e, 0.9, 0.5)}, {}, {}, params(k, dt, false));
-    const double p0 = discs.mass[0] * 3.0 - discs.mass[1] * 3.0;
-    double max_p_error = 0.0;
-    while (sim.n_contacts() > 0 || sim.discs().vx[0] > 0.0) {
-      sim.step();
-      const auto& d = sim.discs();
-      max_p_error = std::max(max_p_error, std::abs(d.mass[0] * d.vx[0] + d.mass[1] * d.vx[1] - p0));
-    }
-    const auto& d = sim.discs();
-    EXPECT_NEAR((d.vx[1] - d.vx[0]) / 6.0, e, 0.01 * e) << e;
-    EXPECT_LT(max_p_error, 1e-12 * discs.mass[0] * 3.0);
+    const HeadOnOutcome h = dem_head_on(e);
+    EXPECT_NEAR(h.restitution, e, 0.01 * e) << e;
+    EXPECT_LT(h.momentum_drift, 1e-12);
   }
 }
 
@@ -115,67 +87,29 @@ TEST(dem_system, SecondOrderInTheTimeStep) {
   EXPECT_NEAR(std::log2(e2 / e3), 2.0, 0.1) << e2 << " " << e3;
 }
 
-/// Acceleration along a 30 degree incline of a disc released at rest on it, measured from the
-/// speed between t = 0.3 s and 0.8 s (after the normal contact has settled).
-double incline_acceleration(double mu, double mu_r, double* spin_ratio) {
-  const double theta = std::numbers::pi / 6.0, r = 0.1, length = 20.0;
-  const Eigen::Vector2d down(std::cos(theta), -std::sin(theta)), normal(std::sin(theta), std::cos(theta));
-  const double k = 1e7;
-  Discs discs;
-  const Eigen::Vector2d c = Eigen::Vector2d(0.5, 0.0) + 0.0 * down + r * normal;
-  const Eigen::Vector2d start = Eigen::Vector2d::Zero();
-  discs.add_disc(c.x() + start.x(), c.y(), r, kRho, kThick, 0);
-  const Eigen::Vector2d top = Eigen::Vector2d(0.5, 0.0) - 1.0 * down;
-  const Eigen::Vector2d bottom = top + length * down;
-  // The disc centre is at distance r from the slope line through (0.5, 0) along `down`.
-  const double m = discs.mass[0];
-  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, m / 3.0, 0.0);
-  DemSystem sim(discs, {props(0.5, 0.9, mu, mu_r)}, {line({top, bottom})},
-                {props(0.5, 0.9, mu, mu_r)}, params(k, dt, true));
-  double s1 = 0.0, v1 = 0.0, w1 = 0.0;
-  while (sim.time() < 0.8) {
-    sim.step();
-    if (std::abs(sim.time() - 0.3) < 0.5 * dt) {
-      v1 = sim.discs().vx[0] * down.x() + sim.discs().vy[0] * down.y();
-      w1 = sim.discs().omega[0];
-      s1 = sim.time();
-    }
-  }
-  const double v2 = sim.discs().vx[0] * down.x() + sim.discs().vy[0] * down.y();
-  if (spin_ratio) *spin_ratio = -(sim.discs().omega[0] - w1) * r / (v2 - v1);
-  return (v2 - v1) / (sim.time() - s1);
-}
-
 TEST(dem_system, InclineRollsAtTwoThirdsGSinThetaOrSlidesAtTheCoulombRate) {
   const double theta = std::numbers::pi / 6.0;
-  double spin = 0.0;
   // mu = 0.5 >= tan(30)/3 = 0.192: rolls without slip.
-  const double a_roll = incline_acceleration(0.5, 0.0, &spin);
-  EXPECT_NEAR(a_roll, 2.0 / 3.0 * kG * std::sin(theta), 0.01 * a_roll);
-  EXPECT_NEAR(spin, 1.0, 0.01);   // omega r = v: no slip
+  const InclineOutcome roll = dem_incline(0.5);
+  EXPECT_NEAR(roll.acceleration, 2.0 / 3.0 * kG * std::sin(theta), 0.01 * roll.acceleration);
+  EXPECT_NEAR(roll.spin_ratio, 1.0, 0.01);   // omega r = v: no slip
   // mu = 0.1 < 0.192: slides with a = g (sin - mu cos) and spins up at 2 mu g cos / r.
-  const double a_slide = incline_acceleration(0.1, 0.0, &spin);
-  EXPECT_NEAR(a_slide, kG * (std::sin(theta) - 0.1 * std::cos(theta)), 0.01 * a_slide);
-  EXPECT_NEAR(spin, 2.0 * 0.1 * std::cos(theta) / (std::sin(theta) - 0.1 * std::cos(theta)), 0.02);
+  const InclineOutcome slide = dem_incline(0.1);
+  EXPECT_NEAR(slide.acceleration, kG * (std::sin(theta) - 0.1 * std::cos(theta)),
+              0.01 * slide.acceleration);
+  EXPECT_NEAR(slide.spin_ratio,
+              2.0 * 0.1 * std::cos(theta) / (std::sin(theta) - 0.1 * std::cos(theta)), 0.02);
 }
 
 TEST(dem_system, RollingResistanceStopsADiscWhereTheModelSays) {
   // Rolling on flat ground at v0: constant resisting torque mu_r r N decelerates it at
   // (2/3) mu_r g, so it stops after 3 v0^2 / (4 mu_r g).
-  const double r = 0.1, v0 = 2.0, mu_r = 0.05, k = 1e7;
-  Discs discs;
-  discs.add_disc(0.0, r, r, kRho, kThick, 0);   // touching the ground, it settles at once
-  const double m = discs.mass[0];
-  discs.vx[0] = v0;
-  discs.omega[0] = -v0 / r;
-  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, m / 3.0, 0.0);
-  DemSystem sim(discs, {props(0.5, 0.9, 0.8, mu_r)}, {line({{-1, 0}, {20, 0}})},
-                {props(0.5, 0.9, 0.8, mu_r)}, params(k, dt, true));
-  while (sim.time() < 0.1 || std::abs(sim.discs().vx[0]) > 1e-4) sim.step();
+  const double v0 = 2.0, mu_r = 0.05;
+  double balance = 1.0;
+  const double distance = dem_rolling_stop_distance(mu_r, v0, &balance);
   const double expected = 3.0 * v0 * v0 / (4.0 * mu_r * kG);
-  EXPECT_NEAR(sim.discs().x[0], expected, 0.01 * expected);
-  EXPECT_GT(sim.energy().rolling, 0.9 * 0.5 * m * v0 * v0 * 1.5);
-  EXPECT_LT(sim.relative_balance_error(), 0.01);
+  EXPECT_NEAR(distance, expected, 0.01 * expected);
+  EXPECT_LT(balance, 0.01);
 }
 
 TEST(dem_system, RollsOverPolylineJointsWithoutSnagOrJump) {

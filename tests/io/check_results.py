@@ -108,8 +108,11 @@ def check_h5(c, f, args):
             if c.expect(key in meta, f"/meta: attribute {key} missing"):
                 c.expect(isinstance(meta[key], str), f"/meta {key}: not a string")
         c.expect(meta.get("units") == "SI", f"/meta units: {meta.get('units')!r}, expected 'SI'")
-        c.expect(meta.get("plane") in ("stress", "strain"),
-                 f"/meta plane: {meta.get('plane')!r}, expected 'stress' or 'strain'")
+        # A DEM-only run has no FE body and says plane = "none" (with an empty /mesh).
+        fe_nodes = f["mesh/nodes"].shape[0] if "mesh/nodes" in f else 0
+        allowed = ("stress", "strain") if fe_nodes > 0 else ("stress", "strain", "none")
+        c.expect(meta.get("plane") in allowed,
+                 f"/meta plane: {meta.get('plane')!r}, expected one of {allowed}")
         thickness = meta.get("thickness")
         c.expect(thickness is not None and math.isfinite(float(thickness)) and thickness > 0,
                  f"/meta thickness: {thickness!r}, expected a finite value > 0")

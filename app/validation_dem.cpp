@@ -1,0 +1,162 @@
+// DEM validation cases (see validation_dem.h). Each sets up a DemSystem directly, so that the
+// figure measures the engine alone.
+#include "app/validation_dem.h"
+
+#include "core/contact/contact_laws.h"
+#include "core/dem/dem_system.h"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+namespace iw {
+namespace {
+
+constexpr double kRho = 2600.0, kThick = 1.0, kG = 9.81;
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+
+DemParameters parameters(double k_n, double dt, bool gravity) {
+  DemParameters p;
+  p.normal_stiffness = k_n;
+  p.tangential_stiffness = 2.0 / 7.0 * k_n;
+  p.dt = dt;
+  if (gravity) p.gravity = Eigen::Vector2d(0.0, -kG);
+  return p;
+}
+
+RigidPolyline segment(Eigen::Vector2d a, Eigen::Vector2d b) {
+  RigidPolyline l;
+  l.points = {a, b};
+  return l;
+}
+
+}  // namespace
+
+double dem_floor_restitution(double e_n, double dt_fraction) {
+  Discs discs;
+  discs.add_disc(0.0, 0.2, 0.1, kRho, kThick, 0);
+  discs.vy[0] = -2.0;
+  const double k = 1e7;
+  const ContactProperties props{e_n, 0.9, 0.0, 0.0};
+  const double dt =
+      dt_fraction * critical_time_step(k, discs.mass[0], clipped_damping_ratio_for_restitution(e_n));
+  DemSystem sim(discs, {props}, {segment({-1, 0}, {1, 0})}, {props}, parameters(k, dt, false));
+  while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
+  return sim.discs().vy[0] / 2.0;
+}
+
+HeadOnOutcome dem_head_on(double e_n, double dt_fraction) {
+  Discs discs;
+  discs.add_disc(-0.15, 0.0, 0.1, kRho, kThick, 0);
+  discs.add_disc(0.15, 0.0, 0.1, kRho, kThick, 0);
+  discs.vx[0] = 3.0;
+  discs.vx[1] = -3.0;
+  const double k = 1e7;
+  const double dt = dt_fraction * critical_time_step(k, 0.5 * discs.mass[0],
+                                                     clipped_damping_ratio_for_restitution(e_n));
+  DemSystem sim(discs, {ContactProperties{e_n, 0.9, 0.5, 0.0}}, {}, {}, parameters(k, dt, false));
+  const double p_one = discs.mass[0] * 3.0;
+  HeadOnOutcome out;
+  while (sim.n_contacts() > 0 || sim.discs().vx[0] > 0.0) {
+    sim.step();
+    const Discs& d = sim.discs();
+    out.momentum_drift =
+        std::max(out.momentum_drift, std::abs(d.mass[0] * d.vx[0] + d.mass[1] * d.vx[1]) / p_one);
+  }
+  const Discs& d = sim.discs();
+  out.restitution = (d.vx[1] - d.vx[0]) / 6.0;
+  return out;
+}
+
+InclineOutcome dem_incline(double mu) {
+  const double theta = std::numbers::pi / 6.0, r = 0.1, k = 1e7;
+  const Eigen::Vector2d down(std::cos(theta), -std::sin(theta));
+  const Eigen::Vector2d normal(std::sin(theta), std::cos(theta));
+  const Eigen::Vector2d contact(0.5, 0.0);   // a point of the slope surface
+  Discs discs;
+  const Eigen::Vector2d c = contact + r * normal;
+  discs.add_disc(c.x(), c.y(), r, kRho, kThick, 0);
+  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, discs.mass[0] / 3.0, 0.0);
+  const ContactProperties props{0.5, 0.9, mu, 0.0};
+  DemSystem sim(discs, {props}, {segment(contact - down, contact + 20.0 * down)}, {props},
+                parameters(k, dt, true));
+  double t1 = 0.0, v1 = 0.0, w1 = 0.0;
+  auto along = [&] { return sim.discs().vx[0] * down.x() + sim.discs().vy[0] * down.y(); };
+  while (sim.time() < 0.8) {
+    sim.step();
+    if (t1 == 0.0 && sim.time() >= 0.3) {
+      t1 = sim.time();
+      v1 = along();
+      w1 = sim.discs().omega[0];
+    }
+  }
+  InclineOutcome out;
+  const double v2 = along();
+  out.acceleration = (v2 - v1) / (sim.time() - t1);
+  out.spin_ratio = -(sim.discs().omega[0] - w1) * r / (v2 - v1);
+  return out;
+}
+
+double dem_rolling_stop_distance(double mu_r, double v0, double* balance_error) {
+  const double r = 0.1, k = 1e7;
+  Discs discs;
+  discs.add_disc(0.0, r, r, kRho, kThick, 0);
+  discs.vx[0] = v0;
+  discs.omega[0] = -v0 / r;
+  const double dt = 0.05 * critical_time_step(2.0 / 7.0 * k, discs.mass[0] / 3.0, 0.0);
+  const ContactProperties props{0.5, 0.9, 0.8, mu_r};
+  DemSystem sim(discs, {props}, {segment({-1, 0}, {100, 0})}, {props}, parameters(k, dt, true));
+  while (sim.time() < 0.1 || std::abs(sim.discs().vx[0]) > 1e-4) sim.step();
+  if (balance_error) *balance_error = sim.relative_balance_error();
+  return sim.discs().x[0];
+}
+
+void append_dem_validation(ValidationReport& report) {
+  auto row = [&](const std::string& c, const std::string& q, double value, double reference,
+                 const std::string& unit, double tol_percent, const std::string& note) {
+    ValidationRow r;
+    r.case_name = c;
+    r.quantity = q;
+    r.element.assign("DEM");
+    r.mesh.push_back('-');  // (assigning a 1-char literal trips a GCC 12 -Wrestrict false positive)
+    r.value = value;
+    r.unit = unit;
+    r.versus = "analytic";
+    r.analytic = reference;
+    r.error_percent = 100.0 * (value - reference) / reference;
+    r.tolerance_percent = tol_percent;
+    r.pass = std::abs(r.error_percent) <= tol_percent;
+    r.note = note;
+    report.rows.push_back(r);
+  };
+  for (double e : {0.1, 0.5, 0.9}) {
+    row("restitution", "e_n floor", dem_floor_restitution(e), e, "-", 1.0,
+        "requested " + fmt(e));
+    const HeadOnOutcome h = dem_head_on(e);
+    row("restitution", "e_n head-on", h.restitution, e, "-", 1.0,
+        "momentum drift " + fmt(h.momentum_drift));
+    if (!(h.momentum_drift <= 1e-12)) report.rows.back().pass = false;
+  }
+  const double theta = std::numbers::pi / 6.0;
+  const InclineOutcome roll = dem_incline(0.5);
+  row("incline30", "a rolling", roll.acceleration, 2.0 / 3.0 * kG * std::sin(theta), "m/s2", 1.0,
+      "mu 0.5 >= tan/3; (2/3) g sin; omega r / v = " + fmt(roll.spin_ratio));
+  const InclineOutcome slide = dem_incline(0.1);
+  row("incline30", "a sliding", slide.acceleration,
+      kG * (std::sin(theta) - 0.1 * std::cos(theta)), "m/s2", 1.0, "mu 0.1 < tan/3; g (sin - mu cos)");
+  const double v0 = 2.0, mu_r = 0.05;
+  double balance = 0.0;
+  const double distance = dem_rolling_stop_distance(mu_r, v0, &balance);   // before fmt(balance)
+  row("rolling_res", "stop distance", distance,
+      3.0 * v0 * v0 / (4.0 * mu_r * kG), "m", 1.0,
+      "3 v0^2 / (4 mu_r g), v0 2 m/s, mu_r 0.05; ledger " + fmt(balance));
+}
+
+}  // namespace iw

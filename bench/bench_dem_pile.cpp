@@ -1,0 +1,443 @@
+// DEM throughput on a settled, dense polydisperse 2D pile (DemSystem), side by side with LAMMPS
+// where `lmp` is installed, and the per-disc cost and memory over a range of sizes.
+//
+//  1. The pile: N discs (default 20,000), r uniform in [0.05, 0.15] m, rho = 2600 kg/m^3,
+//     thickness 1 m, k_n = 1e7 N/m, k_t = 2/7 k_n, mu = 0.8, e_n = 0.5, e_t = 0.9, dt = 2e-5 s,
+//     gravity, floor and side walls 30 m apart. Built with pack_discs (a gravity deposit in the
+//     box, 1 um clearance), settled under gravity for --settle steps, then --steps steps timed.
+//     Prints its solid fraction (disc area / area under the top surface, and in an interior
+//     window), contacts per disc, disc-steps/s and ns per disc-step.
+//  2. LAMMPS (skipped with a printed line when `lmp` is absent): the settled discs (positions,
+//     velocities, spins, radii) go to a data file, atom_style sphere, dimension 2, fix enforce2d,
+//     set density/disc (m = rho pi r^2), fix nve/sphere disc (I = m r^2 / 2), pair_style
+//     gran/hooke/history and fix wall/gran for the floor and the side walls with the same k_n,
+//     k_t, mu, dt and gravity, and gamma_n, gamma_t mapped from impactwall's dashpots (below).
+//     Run single-threaded (OMP_NUM_THREADS=1, one MPI rank); its own "Loop time" of the timed
+//     run is compared.
+//  3. Scaling: strips 5 m high, width chosen for each size, --sizes (default 1e3,1e4,1e5; add
+//     1e6 with --large), each in a forked child so that its VmRSS difference (before the
+//     DemSystem is built, after the timed steps) per disc is its own. One table with ratios to
+//     the smallest size.
+//
+// Damping mapping. impactwall: F_n = k_n delta + c_n delta', c_n = 2 zeta_n sqrt(m_eff k_n),
+// zeta_n from e_n (clipped law), m_eff = m1 m2 / (m1 + m2); tangential c_t = 2 zeta_t
+// sqrt(m_t k_t), m_t = m_eff / 3 for two solid discs. LAMMPS gran/hooke/history: F_n = k_n delta
+// - m_eff gamma_n v_n, F_t damping m_eff gamma_t v_t. So gamma_n = c_n / m_eff
+// = 2 zeta_n sqrt(k_n / m_eff) and gamma_t = c_t / m_eff, which depend on m_eff where LAMMPS
+// takes one constant: they are evaluated for two discs of the mean disc mass. (LAMMPS's wall
+// contacts, m_eff = m, then see sqrt(2) less zeta than impactwall's; its normal dashpot is not
+// clipped at zero force.)
+//
+// Usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] [--large]
+//                       [--no-lammps] [--no-scaling] [--keep-lammps DIR]
+// Timings are the wall clock of one run on the machine it runs on.
+#include "core/contact/boundary_contact.h"
+#include "core/contact/contact_laws.h"
+#include "core/dem/cell_grid.h"
+#include "core/dem/dem_system.h"
+#include "core/dem/discs.h"
+#include "meshing/packing.h"
+
+#include <malloc.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr double kRMin = 0.05, kRMax = 0.15, kRho = 2600.0, kKn = 1e7, kKt = 2.0 / 7.0 * kKn;
+constexpr double kMu = 0.8, kEn = 0.5, kEt = 0.9, kDt = 2e-5, kG = 9.81, kGap = 1e-6;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+long vm_rss_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return 1024L * std::atol(line.c_str() + 6);
+  return 0;
+}
+
+/// Mean disc area for r uniform in [kRMin, kRMax].
+double mean_disc_area() {
+  return std::numbers::pi * (kRMin * kRMin + kRMin * kRMax + kRMax * kRMax) / 3.0;
+}
+
+struct Box {
+  double width, height;   // packing polygon [m]
+};
+
+iw::PackingResult pack_box(int n, Box box, unsigned seed) {
+  iw::PackingSpec spec;
+  spec.polygon = {{0, 0}, {box.width, 0}, {box.width, box.height}, {0, box.height}};
+  spec.count = n;
+  spec.radius.r_min = kRMin;
+  spec.radius.r_max = kRMax;
+  spec.seed = seed;
+  spec.gap = kGap;
+  return iw::pack_discs(spec);
+}
+
+/// Box for n discs of the given width: room for a deposit at solid fraction 0.65 and more.
+Box box_for(int n, double width) {
+  return {width, n * mean_disc_area() / (0.65 * width) + 2.0 * kRMax};
+}
+
+iw::DemSystem make_system(const iw::PackingResult& p, double width) {
+  iw::Discs discs;
+  for (Eigen::Index k = 0; k < p.radii.size(); ++k)
+    discs.add_disc(p.centres(k, 0), p.centres(k, 1), p.radii(k), kRho, 1.0, 0);
+  const double wall_top = 4.0 * p.centres.col(1).maxCoeff() + 10.0;
+  iw::RigidPolyline walls;
+  walls.points = {{0, wall_top}, {0, 0}, {width, 0}, {width, wall_top}};
+  iw::ContactProperties rock{kEn, kEt, kMu, 0.0};
+  iw::DemParameters par;
+  par.normal_stiffness = kKn;
+  par.tangential_stiffness = kKt;
+  par.dt = kDt;
+  par.gravity = Eigen::Vector2d(0.0, -kG);
+  return iw::DemSystem(std::move(discs), {rock}, {walls}, {rock}, par);
+}
+
+struct PileStats {
+  double top_fraction = 0, window_fraction = 0, mean_top = 0;
+  double contacts_per_disc = 0, coordination = 0;
+  long pair_contacts = 0, wall_contacts = 0;
+};
+
+PileStats pile_stats(const iw::Discs& d, double width) {
+  PileStats s;
+  const std::size_t n = d.size();
+  // Top surface: highest disc edge in columns 0.5 m wide.
+  const int ncol = std::max(1, static_cast<int>(width / 0.5));
+  const double cw = width / ncol;
+  std::vector<double> top(static_cast<std::size_t>(ncol), 0.0);
+  double disc_area = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int c = std::clamp(static_cast<int>(d.x[i] / cw), 0, ncol - 1);
+    top[static_cast<std::size_t>(c)] = std::max(top[static_cast<std::size_t>(c)], d.y[i] + d.radius[i]);
+    disc_area += std::numbers::pi * d.radius[i] * d.radius[i];
+  }
+  double under = 0;
+  for (double t : top) under += cw * t;
+  s.mean_top = under / width;
+  s.top_fraction = disc_area / under;
+  // Interior window: middle half of the width, 20 %..70 % of the mean height.
+  const double x0 = 0.25 * width, x1 = 0.75 * width, y0 = 0.2 * s.mean_top, y1 = 0.7 * s.mean_top;
+  double in_window = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (d.x[i] >= x0 && d.x[i] < x1 && d.y[i] >= y0 && d.y[i] < y1)
+      in_window += std::numbers::pi * d.radius[i] * d.radius[i];
+  s.window_fraction = in_window / ((x1 - x0) * (y1 - y0));
+  // Contacts with overlap > 0.
+  iw::CellGrid grid;
+  std::vector<iw::DiscPair> pairs;
+  grid.find_pairs(d.x, d.y, d.radius, 0.0, pairs);
+  for (const auto& p : pairs)
+    if (d.radius[p.i] + d.radius[p.j] > std::hypot(d.x[p.j] - d.x[p.i], d.y[p.j] - d.y[p.i]))
+      ++s.pair_contacts;
+  for (std::size_t i = 0; i < n; ++i)
+    s.wall_contacts += (d.x[i] < d.radius[i]) + (d.x[i] > width - d.radius[i]) + (d.y[i] < d.radius[i]);
+  s.contacts_per_disc = static_cast<double>(s.pair_contacts + s.wall_contacts) / static_cast<double>(n);
+  s.coordination = static_cast<double>(2 * s.pair_contacts + s.wall_contacts) / static_cast<double>(n);
+  return s;
+}
+
+double time_steps(iw::DemSystem& sys, int steps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < steps; ++s) sys.step();
+  return seconds_since(t0);
+}
+
+// ------------------------------------------------------------------------------- LAMMPS
+
+struct LammpsResult {
+  bool ran = false;
+  double loop_s = 0, process_s = 0;
+  int steps = 0, atoms = 0;
+  double coordination = 0;   // contacts (disc-disc, both ends) per disc at the end
+  std::string error;
+};
+
+LammpsResult run_lammps(const iw::Discs& d, double width, double mean_top, int steps,
+                        double gamma_n, double gamma_t, const std::string& keep_dir) {
+  namespace fs = std::filesystem;
+  LammpsResult r;
+  const fs::path dir = keep_dir.empty()
+                           ? fs::temp_directory_path() / ("iw_bench_dem_pile_" + std::to_string(getpid()))
+                           : fs::path(keep_dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream data(dir / "pile.data");
+    data.precision(17);
+    data << "impactwall bench_dem_pile: settled pile\n\n" << d.size() << " atoms\n1 atom types\n\n"
+         << 0.0 << " " << width << " xlo xhi\n"
+         << 0.0 << " " << 3.0 * mean_top + 1.0 << " ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n";
+    // id type diameter density x y z (density re-set below with density/disc)
+    for (std::size_t i = 0; i < d.size(); ++i)
+      data << i + 1 << " 1 " << 2.0 * d.radius[i] << " " << kRho << " " << d.x[i] << " "
+           << d.y[i] << " 0\n";
+    data << "\nVelocities\n\n";
+    for (std::size_t i = 0; i < d.size(); ++i)
+      data << i + 1 << " " << d.vx[i] << " " << d.vy[i] << " 0 0 0 " << d.omega[i] << "\n";
+  }
+  std::ostringstream law;
+  law.precision(10);
+  law << kKn << " " << kKt << " " << gamma_n << " " << gamma_t << " " << kMu << " 1";
+  {
+    std::ofstream in(dir / "pile.in");
+    in << "# impactwall bench_dem_pile: the same settled pile in LAMMPS\n"
+          "units si\ndimension 2\natom_style sphere\nboundary f fm p\ncomm_modify vel yes\n"
+          "read_data pile.data\n"
+       << "set group all density/disc " << kRho << "\n"
+       << "pair_style gran/hooke/history " << law.str() << "\npair_coeff * *\n"
+       << "neighbor " << 0.2 * kRMin << " bin\nneigh_modify delay 0 every 1 check yes\n"
+       << "timestep " << kDt << "\n"
+       << "fix integrate all nve/sphere disc\n"
+       << "fix grav all gravity " << kG << " vector 0 -1 0\n"
+       << "fix sides all wall/gran hooke/history " << law.str() << " xplane 0 " << width << "\n"
+       << "fix floor all wall/gran hooke/history " << law.str() << " yplane 0 NULL\n"
+       << "fix flat all enforce2d\n"
+       << "compute z all contact/atom\ncompute zsum all reduce sum c_z\n"
+       << "thermo_style custom step atoms ke c_zsum\nthermo_modify norm no\nthermo 1000\n"
+       << "run 200\n"   // warm-up: neighbour lists and the shear history
+       << "run " << steps << "\n";
+  }
+  const std::string cmd = "cd '" + dir.string() +
+                          "' && OMP_NUM_THREADS=1 lmp -in pile.in -log pile.log -screen none";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  r.process_s = seconds_since(t0);
+  std::ifstream log(dir / "pile.log");
+  std::string line;
+  while (std::getline(log, line)) {
+    double t = 0, ke = 0, zsum = 0;
+    int procs = 0, st = 0, at = 0;
+    long step = 0, atoms = 0;
+    if (std::sscanf(line.c_str(), "%ld %ld %lf %lf", &step, &atoms, &ke, &zsum) == 4 && atoms > 0)
+      r.coordination = zsum / static_cast<double>(atoms);
+    if (std::sscanf(line.c_str(), "Loop time of %lf on %d procs for %d steps with %d atoms", &t,
+                    &procs, &st, &at) == 4) {
+      r.loop_s = t;
+      r.steps = st;
+      r.atoms = at;
+    }
+    if (line.rfind("ERROR", 0) == 0) r.error = line;
+  }
+  r.ran = rc == 0 && r.steps == steps;
+  if (!r.ran && r.error.empty()) r.error = "lmp exited with status " + std::to_string(rc);
+  if (keep_dir.empty()) fs::remove_all(dir);
+  return r;
+}
+
+// ------------------------------------------------------------------------------- scaling
+
+struct Row {
+  int n = 0;
+  double pack_s = 0, step_s = 0;
+  int settle = 0, steps = 0;
+  double ns_per_disc_step = 0, contacts_per_disc = 0, rss_per_disc = 0;
+  int ok = 0;
+};
+
+Row scaling_row(int n, int settle) {
+  Row row;
+  row.n = n;
+  const double height = 5.0;
+  const double width = n * mean_disc_area() / (0.8 * height);
+  auto t0 = std::chrono::steady_clock::now();
+  const iw::PackingResult p = pack_box(n, box_for(n, width), 7u);
+  row.pack_s = seconds_since(t0);
+  malloc_trim(0);
+  const long rss0 = vm_rss_bytes();
+  iw::DemSystem sys = make_system(p, width);
+  row.settle = settle;
+  time_steps(sys, settle);
+  row.steps = std::clamp(static_cast<int>(2e7 / n), 20, 2000);
+  row.step_s = time_steps(sys, row.steps);
+  const long rss1 = vm_rss_bytes();
+  row.ns_per_disc_step = 1e9 * row.step_s / (static_cast<double>(row.steps) * n);
+  row.contacts_per_disc = static_cast<double>(sys.n_contacts()) / n;
+  row.rss_per_disc = static_cast<double>(rss1 - rss0) / n;
+  row.ok = 1;
+  return row;
+}
+
+/// Runs scaling_row in a child process (its own address space, so VmRSS is its own).
+Row scaling_row_forked(int n, int settle) {
+  int fd[2];
+  Row row;
+  row.n = n;
+  if (pipe(fd) != 0) return row;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    Row r;
+    try {
+      r = scaling_row(n, settle);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "  n = %d failed: %s\n", n, e.what());
+    }
+    const ssize_t w = write(fd[1], &r, sizeof r);
+    close(fd[1]);
+    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+  }
+  close(fd[1]);
+  if (pid > 0) {
+    if (read(fd[0], &row, sizeof row) != static_cast<ssize_t>(sizeof row)) row.ok = 0;
+    int status = 0;
+    waitpid(pid, &status, 0);
+  }
+  close(fd[0]);
+  return row;
+}
+
+std::vector<int> parse_sizes(const std::string& s) {
+  std::vector<int> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(static_cast<int>(std::stod(item)));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 2500;
+  std::vector<int> sizes = {1000, 10000, 100000};
+  bool large = false, lammps = true, scaling = true;
+  std::string keep_dir;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "bench_dem_pile: %s needs a value\n", arg.c_str());
+        std::exit(2);
+      }
+      return argv[++a];
+    };
+    if (arg == "--pile") pile_n = static_cast<int>(std::stod(value()));
+    else if (arg == "--settle") settle = std::stoi(value());
+    else if (arg == "--steps") steps = std::stoi(value());
+    else if (arg == "--scale-settle") scale_settle = std::stoi(value());
+    else if (arg == "--sizes") sizes = parse_sizes(value());
+    else if (arg == "--large") large = true;
+    else if (arg == "--no-lammps") lammps = false;
+    else if (arg == "--no-scaling") scaling = false;
+    else if (arg == "--keep-lammps") keep_dir = value();
+    else {
+      std::fprintf(stderr,
+                   "usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] "
+                   "[--large] [--scale-settle S] [--no-lammps] [--no-scaling] [--keep-lammps DIR]\n");
+      return arg == "--help" || arg == "-h" ? 0 : 2;
+    }
+  }
+  if (large && std::find(sizes.begin(), sizes.end(), 1000000) == sizes.end()) sizes.push_back(1000000);
+
+  // ---- 1. the pile
+  const double width = 30.0;
+  auto t0 = std::chrono::steady_clock::now();
+  const iw::PackingResult packed = pack_box(pile_n, box_for(pile_n, width), 1u);
+  const double pack_s = seconds_since(t0);
+  iw::DemSystem sys = make_system(packed, width);
+  const double dt_crit = iw::DemSystem::critical_time_step(
+      sys.discs(), {iw::ContactProperties{kEn, kEt, kMu, 0.0}}, {iw::ContactProperties{kEn, kEt, kMu, 0.0}},
+      true, kKn, kKt);
+  std::fprintf(stderr, "  pile: %d discs packed in %.1f s, settling %d steps\n", pile_n, pack_s, settle);
+  t0 = std::chrono::steady_clock::now();
+  time_steps(sys, settle);
+  const double settle_s = seconds_since(t0);
+  const PileStats st = pile_stats(sys.discs(), width);
+  const double max_v = sys.max_speed();
+  const double run_s = time_steps(sys, steps);
+  const double n_d = static_cast<double>(sys.discs().size());
+  const double iw_rate = n_d * steps / run_s;
+  std::printf("DEM pile: %zu discs, r U[%.2f, %.2f] m, rho %.0f kg/m3, k_n %.0e N/m, k_t 2/7 k_n, "
+              "mu %.1f, e_n %.1f, e_t %.1f, dt %.0e s (critical %.2e s), walls %.0f m apart\n",
+              sys.discs().size(), kRMin, kRMax, kRho, kKn, kMu, kEn, kEt, kDt, dt_crit, width);
+  std::printf("  packed (pack_discs) in %.1f s; settled %d steps (%.3f s physical) in %.1f s; max speed "
+              "after settling %.3f m/s\n",
+              pack_s, settle, settle * kDt, settle_s, max_v);
+  std::printf("  pile top %.2f m; solid fraction %.3f (disc area / area under the top), %.3f (interior "
+              "window)\n",
+              st.mean_top, st.top_fraction, st.window_fraction);
+  std::printf("  contacts per disc %.3f (%ld disc-disc + %ld wall; coordination number %.3f, disc-disc "
+              "only %.3f; engine holds %zu)\n",
+              st.contacts_per_disc, st.pair_contacts, st.wall_contacts, st.coordination,
+              2.0 * static_cast<double>(st.pair_contacts) / static_cast<double>(sys.discs().size()),
+              sys.n_contacts());
+  std::printf("  impactwall: %d steps in %.3f s: %.3e disc-steps/s, %.1f ns per disc-step\n", steps,
+              run_s, iw_rate, 1e9 / iw_rate);
+
+  // ---- 2. LAMMPS
+  if (lammps) {
+    if (std::system("command -v lmp >/dev/null 2>&1") != 0) {
+      std::printf("LAMMPS: not installed (skipped)\n");
+    } else {
+      const double m_mean = kRho * mean_disc_area();
+      const double m_eff = 0.5 * m_mean, m_t = m_eff / 3.0;
+      const double c_n = iw::damping_coefficient(iw::clipped_damping_ratio_for_restitution(kEn), m_eff, kKn);
+      const double c_t = iw::damping_coefficient(iw::damping_ratio_from_restitution(kEt), m_t, kKt);
+      const double gamma_n = c_n / m_eff, gamma_t = c_t / m_eff;
+      std::fprintf(stderr, "  LAMMPS: running %d + 200 steps\n", steps);
+      const LammpsResult lr = run_lammps(sys.discs(), width, st.mean_top, steps, gamma_n, gamma_t, keep_dir);
+      if (!lr.ran) {
+        std::printf("LAMMPS: failed (%s)\n", lr.error.c_str());
+      } else {
+        const double lmp_rate = static_cast<double>(lr.atoms) * lr.steps / lr.loop_s;
+        std::printf("LAMMPS (lmp, 1 thread, gran/hooke/history, kn %.0e kt %.3e gamma_n %.2f gamma_t %.2f "
+                    "1/s, mu %.1f, dampflag 1; gamma from m_eff of two mean discs %.2f kg):\n",
+                    kKn, kKt, gamma_n, gamma_t, kMu, m_eff);
+        std::printf("  %d atoms, %d steps: loop time %.3f s (process %.1f s with setup and 200 warm-up "
+                    "steps): %.3e disc-steps/s, %.1f ns per disc-step\n",
+                    lr.atoms, lr.steps, lr.loop_s, lr.process_s, lmp_rate, 1e9 / lmp_rate);
+        std::printf("  LAMMPS coordination number (disc-disc only) at the end %.3f\n", lr.coordination);
+        std::printf("  impactwall / LAMMPS throughput: %.3f\n", iw_rate / lmp_rate);
+      }
+    }
+  }
+
+  // ---- 3. scaling
+  if (scaling && !sizes.empty()) {
+    std::vector<Row> rows;
+    for (int n : sizes) {
+      std::fprintf(stderr, "  scaling: n = %d\n", n);
+      rows.push_back(scaling_row_forked(n, scale_settle));
+    }
+    std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process):\n",
+                scale_settle);
+    std::printf("%9s %8s %7s %9s %12s %10s %12s %10s %9s\n", "discs", "pack_s", "steps", "step_s",
+                "ns/disc-step", "contacts", "RSS_B/disc", "time_x", "mem_x");
+    const Row* ref = nullptr;
+    for (const auto& r : rows)
+      if (r.ok && !ref) ref = &r;
+    for (const auto& r : rows) {
+      if (!r.ok) {
+        std::printf("%9d  failed\n", r.n);
+        continue;
+      }
+      std::printf("%9d %8.1f %7d %9.3f %12.1f %10.3f %12.0f %10.2f %9.2f\n", r.n, r.pack_s, r.steps,
+                  r.step_s, r.ns_per_disc_step, r.contacts_per_disc, r.rss_per_disc,
+                  r.ns_per_disc_step / ref->ns_per_disc_step, r.rss_per_disc / ref->rss_per_disc);
+    }
+    std::printf("(contacts: engine's contacts per disc after the run; RSS_B/disc: VmRSS growth from "
+                "building the DemSystem to the end of the run, per disc; time_x, mem_x: per disc, "
+                "relative to %d discs)\n",
+                ref ? ref->n : 0);
+  }
+  return 0;
+}
