@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -172,7 +173,11 @@ TEST(dem_system, ElasticFrictionlessBoxConservesEnergyToOrderDtSquared) {
   EXPECT_GT(e1 / e2, 3.0);   // second order: about 4
 }
 
-TEST(dem_system, SettlingPileCreatesNoEnergyAndComesToRest) {
+TEST(dem_system, SettledPileLeftTenSecondsDecaysCreatesNoEnergyAndDoesNotCreep) {
+  // 96 polydisperse discs poured into a box settle, then stay for 10 s of physical time:
+  // kinetic energy falls by 3 orders of magnitude, the ledger never shows energy created
+  // beyond 1 % of the peak kinetic energy, and between t = 5 s and 10 s nine discs in ten move
+  // by less than 0.1 mm (no creep).
   Discs discs;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> radius(0.05, 0.1);
@@ -187,14 +192,52 @@ TEST(dem_system, SettlingPileCreatesNoEnergyAndComesToRest) {
   DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {line(box)}, {props(0.5, 0.9, 0.5)},
                 params(k, dt, true));
   double peak_kinetic = 0.0;
-  while (sim.time() < 3.0) {
+  std::vector<double> x5, y5;
+  while (sim.time() < 10.0) {
     sim.step();
     peak_kinetic = std::max(peak_kinetic, sim.energy().kinetic);
     ASSERT_LT(sim.energy().total() - sim.initial_energy(), 0.01 * peak_kinetic + 1e-9);
+    if (x5.empty() && sim.time() >= 5.0) {
+      x5 = sim.discs().x;
+      y5 = sim.discs().y;
+    }
   }
   EXPECT_LT(sim.energy().kinetic, 1e-3 * peak_kinetic);
   EXPECT_LT(sim.relative_balance_error(), 0.02);
   EXPECT_EQ(sim.removed_count(), 0);
+  // Creep: the 90th percentile of the displacements between t = 5 s and 10 s. (Without
+  // rolling resistance a disc resting on a flat top may keep rolling slowly, which is not
+  // creep of the pile; the maximum is bounded more loosely for that reason.)
+  std::vector<double> moved;
+  for (std::size_t i = 0; i < x5.size(); ++i)
+    moved.push_back(std::hypot(sim.discs().x[i] - x5[i], sim.discs().y[i] - y5[i]));
+  std::sort(moved.begin(), moved.end());
+  EXPECT_LT(moved[moved.size() * 9 / 10], 1e-4) << "90th percentile";
+  EXPECT_LT(moved.back(), 1e-2) << "largest";
+}
+
+TEST(dem_system, ObliqueImpactInGrossSlipMatchesTheRigidBodyPrediction) {
+  // validation-cases.md 9: normal speed v_n, tangential v_t, no spin, |v_t| > 3 mu (1 + e_n) v_n:
+  // the disc slides throughout and leaves with v_t' = v_t - mu (1 + e_n) v_n and
+  // omega' r = -2 mu (1 + e_n) v_n (clockwise for motion to +x on a floor below).
+  const double r = 0.1, e_n = 0.5, mu = 0.3, v_n = 1.0, v_t = 3.0, k = 1e8;
+  Discs discs;
+  discs.add_disc(0.0, r + 1e-3, r, kRho, kThick, 0);
+  discs.vx[0] = v_t;
+  discs.vy[0] = -v_n;
+  const double dt = 0.01 * critical_time_step(k, discs.mass[0], clipped_damping_ratio_for_restitution(e_n));
+  DemSystem sim(discs, {props(e_n, 0.9, mu)}, {line({{-1, 0}, {5, 0}})}, {props(e_n, 0.9, mu)},
+                params(k, dt, false));
+  while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
+  const double impulse = mu * (1 + e_n) * v_n;
+  EXPECT_NEAR(sim.discs().vy[0], e_n * v_n, 0.01 * e_n * v_n);
+  EXPECT_NEAR(sim.discs().vx[0], v_t - impulse, 0.01 * (v_t - impulse));
+  // The tangential spring starts unloaded while the dashpot gives the normal force a jump at
+  // first touch, so friction reaches the Coulomb cap a few steps late: 1.3 % less spin here.
+  EXPECT_NEAR(sim.discs().omega[0] * r, -2.0 * impulse, 0.02 * 2.0 * impulse);
+  // The rebound angle from the normal: atan(v_t' / (e_n v_n)).
+  EXPECT_NEAR(std::atan2(sim.discs().vx[0], sim.discs().vy[0]),
+              std::atan2(v_t - impulse, e_n * v_n), 0.01);
 }
 
 TEST(dem_system, DiscsLeavingTheDomainAreCountedAndRemoved) {
