@@ -240,6 +240,34 @@ TEST(dem_system, ObliqueImpactInGrossSlipMatchesTheRigidBodyPrediction) {
               std::atan2(v_t - impulse, e_n * v_n), 0.01);
 }
 
+TEST(dem_system, ObliqueImpactInStickFollowsTheSpringModelsOwnPrediction) {
+  // validation-cases.md 9, stick branch: with e_n = e_t = 1 (no dashpots) and friction high
+  // enough to stick, the contact point moves tangentially as an oscillator of frequency
+  // w_t = sqrt(k_t / m_t), m_t = m / 3, during the normal contact of duration pi / w_n,
+  // w_n = sqrt(k_n / m): it leaves with v_t' = v_t cos(pi w_t / w_n) (Maw, Barber & Fawcett
+  // 1976, linear springs). With k_t / k_n = 2/7: w_t / w_n = sqrt(6/7) and v_t' = -0.973 v_t.
+  const double r = 0.1, v_n = 1.0, v_t = 0.5, k = 1e8;
+  Discs discs;
+  discs.add_disc(0.0, r + 1e-4, r, kRho, kThick, 0);
+  discs.vx[0] = v_t;
+  discs.vy[0] = -v_n;
+  const double dt = 0.002 * critical_time_step(k, discs.mass[0], 0.0);
+  DemSystem sim(discs, {props(1.0, 1.0, 1e3)}, {line({{-1, 0}, {5, 0}})}, {props(1.0, 1.0, 1e3)},
+                params(k, dt, false));
+  while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
+  const double predicted = v_t * std::cos(std::numbers::pi * std::sqrt(6.0 / 7.0));
+  // Tangential velocity of the contact point (below the centre): v_x + omega r.
+  const double contact = sim.discs().vx[0] + sim.discs().omega[0] * r;
+  EXPECT_NEAR(contact, predicted, 0.01 * std::abs(predicted));
+  EXPECT_NEAR(sim.discs().vy[0], v_n, 1e-3 * v_n);   // e_n = 1
+  // Angular momentum about the contact point is conserved in the impact: m v_x r + I omega
+  // (tangential impulse acts at the contact point).
+  const double m = discs.mass[0], inertia = discs.inertia[0];
+  const double l0 = -m * v_t * r;   // about the contact point, counter-clockwise
+  const double l1 = -m * sim.discs().vx[0] * r + inertia * sim.discs().omega[0];
+  EXPECT_NEAR(l1, l0, 0.01 * std::abs(l0));
+}
+
 TEST(dem_system, DiscsLeavingTheDomainAreCountedAndRemoved) {
   Discs discs;
   for (int i = 0; i < 5; ++i) discs.add_disc(0.3 * i, 1.0 + 0.5 * i, 0.1, kRho, kThick, 0);
