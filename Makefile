@@ -31,6 +31,7 @@ test: build
 
 bench: build
 	$(BUILD)/bin/bench_beam_modes
+	$(BUILD)/bin/bench_dem_pile
 
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIW_SANITIZE=ON -DIW_BUILD_BENCH=OFF
