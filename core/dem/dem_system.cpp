@@ -57,7 +57,12 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
   }
-  for (double r : discs_.radius) r_max_ = std::max(r_max_, r);
+  double r_min = std::numeric_limits<double>::infinity();
+  for (double r : discs_.radius) {
+    r_max_ = std::max(r_max_, r);
+    r_min = std::min(r_min, r);
+  }
+  skin_ = n > 0 ? 0.25 * r_min : 0.0;
 
   // Initial overlaps are an input error: a spring loaded at t = 0 releases energy the scene
   // never meant to put in.
@@ -230,13 +235,14 @@ void DemSystem::compute_forces() {
     }
   };
 
+  refresh_neighbours();
+
   // Disc-disc contacts from the NBS grid. The history of the previous step is sorted by key and
   // this step's keys come in ascending order, so the lookup is a merge: linear, no hashing.
   next_pair_history_.clear();
   records_.clear();
   released_spring_energy_ = 0.0;
   if (n > 1) {
-    grid_.find_pairs(d.x, d.y, d.radius, 0.0, pairs_);
     std::size_t cursor = 0;
     for (const auto& p : pairs_) {
       const std::size_t i = p.i, j = p.j;
@@ -273,9 +279,9 @@ void DemSystem::compute_forces() {
   if (!lines_.empty()) {
     const std::size_t nb = boundaries_.size();
     std::size_t cursor = 0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (const auto& [i, l] : wall_candidates_) {
       const Eigen::Vector2d c(d.x[i], d.y[i]);
-      for (std::size_t l = 0; l < lines_.size(); ++l) {
+      {
         wall_contacts_.clear();
         polyline_contacts(lines_[l], c, d.radius[i], wall_contacts_);
         for (const auto& bc : wall_contacts_) {
@@ -309,6 +315,39 @@ void DemSystem::compute_forces() {
   std::swap(wall_history_, next_wall_history_);
 }
 
+void DemSystem::refresh_neighbours() {
+  // Verlet list on top of the NBS grid: the grid finds every pair (and every disc-boundary
+  // couple) closer than the skin, and the list serves until some disc has moved by half the
+  // skin, since then no pair outside it can touch. Most steps thus skip the grid.
+  const Discs& d = discs_;
+  const std::size_t n = d.size();
+  bool rebuild = neighbours_stale_ || x_ref_.size() != n;
+  if (!rebuild) {
+    const double limit = 0.25 * skin_ * skin_;
+    for (std::size_t i = 0; i < n && !rebuild; ++i) {
+      const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
+      rebuild = dx * dx + dy * dy > limit;
+    }
+  }
+  if (!rebuild) return;
+  if (n > 1) {
+    grid_.find_pairs(d.x, d.y, d.radius, skin_, pairs_);
+  } else {
+    pairs_.clear();
+  }
+  wall_candidates_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t l = 0; l < lines_.size(); ++l) {
+      wall_contacts_.clear();
+      polyline_contacts(lines_[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
+      if (!wall_contacts_.empty()) wall_candidates_.emplace_back(i, l);
+    }
+  x_ref_ = d.x;
+  y_ref_ = d.y;
+  neighbours_stale_ = false;
+  ++neighbour_rebuilds_;
+}
+
 void DemSystem::remove_escaped() {
   Discs& d = discs_;
   const auto& box = parameters_.domain;
@@ -317,6 +356,7 @@ void DemSystem::remove_escaped() {
     if (!(d.x[i] >= box[0] && d.x[i] <= box[2] && d.y[i] >= box[1] && d.y[i] <= box[3]))
       gone.push_back(i);
   if (gone.empty()) return;
+  neighbours_stale_ = true;   // indices change
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
   // Remove from the highest index down, moving the last disc into the hole; rename its
   // history entries and drop those of the removed disc.

@@ -88,6 +88,7 @@ class DemSystem {
   int removed_count() const { return removed_count_; }
   std::size_t n_contacts() const { return pair_history_.size() + wall_history_.size(); }
   double max_speed() const;   ///< [m/s] of the discs in the domain
+  long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
   const DemParameters& parameters() const { return parameters_; }
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
   /// "rolling_resistance", "air_drag" (each only when the scene calls for it).
@@ -114,6 +115,7 @@ class DemSystem {
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   void compute_forces();
+  void refresh_neighbours();
   void account_dissipation();
   void remove_escaped();
   void update_energy_after_step();
@@ -131,7 +133,12 @@ class DemSystem {
   bool friction_on_ = false, rolling_on_ = false;
 
   CellGrid grid_;
-  std::vector<DiscPair> pairs_;
+  std::vector<DiscPair> pairs_;   ///< Verlet list: pairs closer than the skin at the last build
+  std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
+  std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
+  double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
+  bool neighbours_stale_ = true;
+  long neighbour_rebuilds_ = 0;
   std::vector<History> pair_history_, next_pair_history_;
   std::vector<History> wall_history_, next_wall_history_;
   std::vector<BoundaryContact> wall_contacts_;
