@@ -10,3 +10,7 @@ add_library(iw_meshing STATIC
 )
 target_link_libraries(iw_meshing PUBLIC iw_core PRIVATE iw_gmsh CGAL::CGAL)
 iw_warnings(iw_meshing)
+# GCC 12's middle end reports a false -Wmaybe-uninitialized inside CGAL's Apollonius_site_2 when
+# packing.cpp is built with the sanitizers (RelWithDebInfo + ASan/UBSan); the report points into
+# CGAL's header, not at project code, so that one warning is off for this one file.
+set_source_files_properties(packing.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
