@@ -7,7 +7,7 @@
 JOBS ?= 2
 BUILD ?= build
 ASAN_BUILD ?= build-asan
-DEMO_SCENE ?= samples/beam_modes.toml
+DEMO_SCENE ?= samples/impact_wall.toml
 DEMO_OUT ?= out/demo
 CTEST_ARGS ?=
 

@@ -74,9 +74,13 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
       std::printf("mesh      %d nodes, %d %s elements\n", out.mesh.n_nodes(),
                   out.mesh.n_elements(), out.mesh.order == 1 ? "T3" : "T6");
     std::printf("effects  ");
-    for (const auto& e : r.effects) std::printf(" %s", e.c_str());
-    if (out.dem)
-      for (const auto& e : out.dem->effects) std::printf(" %s", e.c_str());
+    if (out.coupled) {
+      for (const auto& e : out.coupled->effects) std::printf(" %s", e.c_str());
+    } else {
+      for (const auto& e : r.effects) std::printf(" %s", e.c_str());
+      if (out.dem)
+        for (const auto& e : out.dem->effects) std::printf(" %s", e.c_str());
+    }
     std::printf("\n");
     if (!r.modes_hz.empty()) {
       std::printf("modes    ");
@@ -94,14 +98,31 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
                   "simulated, energy balance error %.2e\n",
                   d.steps, d.dt, d.dt_critical, d.normal_stiffness,
                   d.stiffness_auto ? " auto" : "", d.duration, d.max_relative_energy_error);
-      for (const auto& w : d.warnings) std::printf("warning   %s\n", w.c_str());
+      if (!out.coupled)
+        for (const auto& w : d.warnings) std::printf("warning   %s\n", w.c_str());
+    }
+    if (out.coupled) {
+      const auto& c = *out.coupled;
+      std::printf("coupling  %d pinballs, %d DEM steps per FE step, coupled energy balance error "
+                  "%.2e\n",
+                  c.pinballs, c.substeps, c.max_relative_energy_error);
+      std::printf("rocks     %d retained, %d passed over the wall, highest point at the wall "
+                  "%.3g m\n",
+                  c.retained, c.passed, c.highest_at_wall);
+      for (std::size_t q = 0; q < c.critical.size(); ++q)
+        std::printf("critical  node %-5d (%.3g, %.3g) m: max von Mises %.4g MPa at t = %.4g s\n",
+                    c.critical[q].node, c.critical[q].position.x(), c.critical[q].position.y(),
+                    c.critical[q].max_von_mises / 1e6, c.critical[q].time_of_max);
     }
     for (const auto& p : r.probes)
       std::printf("probe     %-16s max von Mises %.4g MPa at t = %.4g s\n", p.name.c_str(),
                   p.max_von_mises / 1e6, p.time_of_max);
-    for (const auto& w : r.warnings) std::printf("warning   %s\n", w.c_str());
+    for (const auto& w : out.coupled ? out.coupled->warnings : r.warnings)
+      std::printf("warning   %s\n", w.c_str());
     const double wall = out.dem ? out.dem->wall_time_s : r.wall_time_s;
-    const char* xdmf = out.dem ? "results_discs.xdmf" : "results.xdmf";
+    const char* xdmf = out.coupled ? "results.xdmf and results_discs.xdmf"
+                       : out.dem   ? "results_discs.xdmf"
+                                   : "results.xdmf";
     std::printf("results   %s, %s, %s (%.2f s)\n", out.results_path.c_str(),
                 (std::filesystem::path(out_dir) / xdmf).c_str(), out.summary_path.c_str(), wall);
   }

@@ -82,12 +82,28 @@ std::unique_ptr<ResultsWriter> open_writer(const Scene& scene, const RunOptions&
 RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
   namespace fs = std::filesystem;
   RunOutcome out;
+  if (scene.coupling.enabled) {
+    out.mesh = mesh_scene_body(scene);
+    CoupledAnalysis analysis(scene, out.mesh, scene_discs(scene));
+    std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
+    out.coupled = analysis.run(writer.get(), options.progress);
+    out.result = out.coupled->fe;
+    out.dem = out.coupled->dem;
+    if (writer) {
+      writer->close();
+      out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
+      SummaryInputs in;
+      in.scene = &scene;
+      in.mesh = &out.mesh;
+      in.result = &out.result;
+      in.dem = &*out.dem;
+      in.coupled = &*out.coupled;
+      in.results_file = "results.h5";
+      write_summary(out.summary_path, in);
+    }
+    return out;
+  }
   if (scene.dem.enabled) {
-    if (!scene.bodies.empty())
-      throw InputError(scene.source_path +
-                       ": bodies and dem: a scene with both FE bodies and discs needs the FE-DEM "
-                       "coupling, which this version does not have yet; run them as separate "
-                       "scenes");
     DemAnalysis analysis(scene, scene_discs(scene));
     std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
     out.dem = analysis.run(writer.get(), options.progress);

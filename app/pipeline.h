@@ -4,6 +4,7 @@
 
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
+#include "core/sim/coupled_analysis.h"
 #include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
 
@@ -25,6 +26,7 @@ struct RunOutcome {
   FeMesh mesh;
   FeRunResult result;            ///< FE analyses (empty for a DEM-only scene)
   std::optional<DemRunResult> dem;   ///< the DEM run, when the scene has discs
+  std::optional<CoupledRunResult> coupled;   ///< FE-DEM run (result and dem are copies of its parts)
   std::string results_path;      ///< results.h5 (empty when nothing was written)
   std::string summary_path;      ///< summary.json
 };

@@ -16,11 +16,13 @@ add_library(iw_core STATIC
   io/summary.cpp
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
+  sim/coupled_analysis.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp
   contact/boundary_contact.cpp
   dem/dem_system.cpp
+  coupling/pinballs.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})

@@ -27,8 +27,16 @@ std::uint64_t wall_key(std::size_t disc, int line, int segment) {
 DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
                      std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
                      DemParameters parameters)
+    : DemSystem(std::move(discs), std::move(materials), std::move(lines), std::move(boundaries),
+                parameters, Pinballs{}, {}) {}
+
+DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
+                     std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
+                     DemParameters parameters, Pinballs pinballs,
+                     std::vector<ContactProperties> surfaces)
     : discs_(std::move(discs)), materials_(std::move(materials)), lines_(std::move(lines)),
-      boundaries_(std::move(boundaries)), parameters_(parameters) {
+      boundaries_(std::move(boundaries)), parameters_(parameters),
+      pinballs_(std::move(pinballs)), surfaces_(std::move(surfaces)) {
   const std::size_t n = discs_.size();
   ids_.resize(n);
   for (std::size_t i = 0; i < n; ++i) ids_[i] = static_cast<int>(i);
@@ -53,10 +61,26 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
   }
+  const std::size_t np = pinballs_.size();
+  for (auto* v : {&pinballs_.y, &pinballs_.vx, &pinballs_.vy, &pinballs_.omega, &pinballs_.radius})
+    if (v->size() != np) throw InputError("dem: the pinball arrays differ in length");
+  if (pinballs_.body.size() != np) throw InputError("dem: the pinball arrays differ in length");
+  for (std::size_t k = 0; k < np; ++k) {
+    if (pinballs_.body[k] < 0 || static_cast<std::size_t>(pinballs_.body[k]) >= surfaces_.size())
+      throw InputError("dem: a pinball refers to FE body " + std::to_string(pinballs_.body[k]) +
+                       " of " + std::to_string(surfaces_.size()));
+    if (!(pinballs_.radius[k] > 0.0)) throw InputError("dem: a pinball radius must be > 0");
+  }
+  for (const auto& s : surfaces_) surface_laws_.push_back(law_of_surface(s));
   for (const auto& l : wall_laws_) {
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
   }
+  if (np > 0)
+    for (const auto& l : surface_laws_) {
+      friction_on_ |= l.mu > 0.0;
+      rolling_on_ |= l.mu_r > 0.0;
+    }
   double r_min = std::numeric_limits<double>::infinity();
   for (double r : discs_.radius) {
     r_max_ = std::max(r_max_, r);
@@ -64,8 +88,26 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   }
   skin_ = n > 0 ? 0.25 * r_min : 0.0;
 
+  check_initial_overlaps();
+
+  compute_forces();
+  energy_.damping_normal = energy_.damping_tangential = energy_.friction = 0.0;
+  energy_.rolling = energy_.drag = 0.0;
+  update_energy_after_step();
+  initial_energy_ = energy_.total();
+  // Scale of the balance error: the largest energy in motion seen so far, but never below the
+  // work of lifting every disc by its radius, so that a scene starting at rest is not judged by
+  // round-off against nothing.
+  double lift = 0.0;
+  if (parameters_.gravity)
+    for (std::size_t i = 0; i < n; ++i) lift += discs_.mass[i] * parameters_.gravity->norm() * discs_.radius[i];
+  energy_scale_ = std::max(lift, energy_.kinetic + energy_.spring_normal + energy_.spring_tangential);
+}
+
+void DemSystem::check_initial_overlaps() {
   // Initial overlaps are an input error: a spring loaded at t = 0 releases energy the scene
   // never meant to put in.
+  const std::size_t n = discs_.size();
   grid_.find_pairs(discs_.x, discs_.y, discs_.radius, 0.0, pairs_);
   std::ostringstream msg;
   int reported = 0, total = 0;
@@ -89,23 +131,21 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
               << c.overlap << " m;";
       }
     }
+  for (std::size_t k = 0; k < pinballs_.size(); ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double gap = std::hypot(discs_.x[i] - pinballs_.x[k], discs_.y[i] - pinballs_.y[k]) -
+                         discs_.radius[i] - pinballs_.radius[k];
+      if (gap >= -1e-9 * discs_.radius[i]) continue;
+      ++total;
+      if (reported++ < 5)
+        msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
+            << ") by " << -gap << " m;";
+    }
   if (total > 0)
     throw InputError("dem: " + std::to_string(total) +
                      " initial overlaps (discs must start apart and clear of the boundaries):" +
                      msg.str() + " move or shrink the discs");
 
-  compute_forces();
-  energy_.damping_normal = energy_.damping_tangential = energy_.friction = 0.0;
-  energy_.rolling = energy_.drag = 0.0;
-  update_energy_after_step();
-  initial_energy_ = energy_.total();
-  // Scale of the balance error: the largest energy in motion seen so far, but never below the
-  // work of lifting every disc by its radius, so that a scene starting at rest is not judged by
-  // round-off against nothing.
-  double lift = 0.0;
-  if (parameters_.gravity)
-    for (std::size_t i = 0; i < n; ++i) lift += discs_.mass[i] * parameters_.gravity->norm() * discs_.radius[i];
-  energy_scale_ = std::max(lift, energy_.kinetic + energy_.spring_normal + energy_.spring_tangential);
 }
 
 DemSystem::PairLaw DemSystem::law_for_pair(int a, int b) const {
@@ -120,8 +160,11 @@ DemSystem::PairLaw DemSystem::law_for_pair(int a, int b) const {
 
 DemSystem::PairLaw DemSystem::law_for_wall(int a, int b) const {
   // Against a boundary the boundary's own properties govern (it is the surface the rock meets).
-  const ContactProperties& pb = boundaries_[static_cast<std::size_t>(b)];
   (void)a;
+  return law_of_surface(boundaries_[static_cast<std::size_t>(b)]);
+}
+
+DemSystem::PairLaw DemSystem::law_of_surface(const ContactProperties& pb) {
   return {clipped_damping_ratio_for_restitution(pb.restitution_normal),
           damping_ratio_from_restitution(pb.restitution_tangential), pb.friction,
           pb.rolling_resistance};
@@ -190,7 +233,7 @@ void DemSystem::compute_forces() {
   auto apply = [&](std::size_t i, bool wall_contact, std::size_t j, const PairLaw& law,
                    const DiscPairKinematics& kin, double m_eff, double m_t, double r1, double r2,
                    double i_eff, double omega_rel, const Eigen::Vector2d& spring_prev,
-                   Eigen::Vector2d& spring_next) {
+                   Eigen::Vector2d& spring_next, std::size_t pinball) -> Eigen::Vector2d {
     const double c_n = damping_coefficient(law.zeta_n, m_eff, k_n);
     const double c_t = damping_coefficient(law.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
@@ -223,6 +266,8 @@ void DemSystem::compute_forces() {
       roll_on_2 = -std::copysign(m_r, omega_rel);
     }
     rec.rolling_torque = roll_on_2;
+    rec.pinball = pinball;
+    rec.force = force;
     records_.push_back(rec);
     const std::size_t disc2 = wall_contact ? i : j;
     d.fx[disc2] += force.x();
@@ -233,6 +278,7 @@ void DemSystem::compute_forces() {
       d.fy[i] -= force.y();
       d.torque[i] += tq.on_1 - roll_on_2;
     }
+    return force;
   };
 
   refresh_neighbours();
@@ -264,7 +310,7 @@ void DemSystem::compute_forces() {
       const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       apply(i, false, j, law, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
-            d.omega[j] - d.omega[i], prev, next);
+            d.omega[j] - d.omega[i], prev, next, kNoDisc);
       next_pair_history_.push_back({key, next});
       if (cursor < pair_history_.size() && pair_history_[cursor].key == key) ++cursor;
     }
@@ -304,7 +350,7 @@ void DemSystem::compute_forces() {
                                                        d.inertia[i]);
           Eigen::Vector2d next = Eigen::Vector2d::Zero();
           apply(i, true, i, law, kin, m, m_t, 0.0, d.radius[i], d.inertia[i], d.omega[i], prev,
-                next);
+                next, kNoDisc);
           next_wall_history_.push_back({key, next});
           if (cursor < wall_history_.size() && wall_history_[cursor].key == key) ++cursor;
         }
@@ -313,6 +359,43 @@ void DemSystem::compute_forces() {
     while (cursor < wall_history_.size()) release(wall_history_[cursor++]);
   }
   std::swap(wall_history_, next_wall_history_);
+
+  // Disc-pinball contacts: the pinball is disc 1, moving with the FE body; the body is far
+  // heavier than a rock, so the dashpots are sized on the rock's mass, as against a boundary.
+  next_pin_history_.clear();
+  pinball_forces_.clear();
+  if (pinballs_.size() > 0) {
+    const Pinballs& pb = pinballs_;
+    const std::size_t nb = surfaces_.size();
+    std::size_t cursor = 0;
+    for (const auto& [i, k] : pin_pairs_) {
+      const DiscPairKinematics kin = disc_pair_kinematics(
+          {pb.x[k], pb.y[k]}, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k], {d.x[i], d.y[i]},
+          {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+      if (kin.overlap <= 0.0) continue;
+      const std::uint64_t key = pair_key(i, k);
+      while (cursor < pin_history_.size() && pin_history_[cursor].key < key)
+        release(pin_history_[cursor++]);
+      const Eigen::Vector2d prev = cursor < pin_history_.size() && pin_history_[cursor].key == key
+                                       ? pin_history_[cursor].spring
+                                       : Eigen::Vector2d::Zero();
+      const PairLaw& law = surface_laws_[static_cast<std::size_t>(pb.body[k])];
+      (void)nb;
+      const double m = d.mass[i];
+      const double m_t =
+          tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+      Eigen::Vector2d next = Eigen::Vector2d::Zero();
+      const Eigen::Vector2d force =
+          apply(i, true, i, law, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
+                d.omega[i] - pb.omega[k], prev, next, k);
+      pinball_forces_.push_back(
+          {k, Eigen::Vector2d(pb.x[k], pb.y[k]) + pb.radius[k] * kin.normal, -force});
+      next_pin_history_.push_back({key, next});
+      if (cursor < pin_history_.size() && pin_history_[cursor].key == key) ++cursor;
+    }
+    while (cursor < pin_history_.size()) release(pin_history_[cursor++]);
+  }
+  std::swap(pin_history_, next_pin_history_);
 }
 
 void DemSystem::refresh_neighbours() {
@@ -321,6 +404,8 @@ void DemSystem::refresh_neighbours() {
   // skin, since then no pair outside it can touch. Most steps thus skip the grid.
   const Discs& d = discs_;
   const std::size_t n = d.size();
+  const Pinballs& pb = pinballs_;
+  const std::size_t np = pb.size();
   bool rebuild = neighbours_stale_ || x_ref_.size() != n;
   if (!rebuild) {
     const double limit = 0.25 * skin_ * skin_;
@@ -328,9 +413,31 @@ void DemSystem::refresh_neighbours() {
       const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
       rebuild = dx * dx + dy * dy > limit;
     }
+    for (std::size_t k = 0; k < np && !rebuild; ++k) {
+      const double dx = pb.x[k] - px_ref_[k], dy = pb.y[k] - py_ref_[k];
+      rebuild = dx * dx + dy * dy > limit;
+    }
   }
   if (!rebuild) return;
-  if (n > 1) {
+  if (np > 0 && n > 0) {
+    // Pinballs join the discs in the same grid (indices n.. are pinballs); pairs of two
+    // pinballs are dropped (one FE body: its pinballs never touch each other).
+    cx_.assign(d.x.begin(), d.x.end());
+    cx_.insert(cx_.end(), pb.x.begin(), pb.x.end());
+    cy_.assign(d.y.begin(), d.y.end());
+    cy_.insert(cy_.end(), pb.y.begin(), pb.y.end());
+    cr_.assign(d.radius.begin(), d.radius.end());
+    cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
+    grid_.find_pairs(cx_, cy_, cr_, skin_, all_pairs_);
+    pairs_.clear();
+    pin_pairs_.clear();
+    for (const auto& p : all_pairs_) {
+      if (p.j < n) pairs_.push_back(p);
+      else if (p.i < n) pin_pairs_.push_back({p.i, p.j - n});
+    }
+    px_ref_ = pb.x;
+    py_ref_ = pb.y;
+  } else if (n > 1) {
     grid_.find_pairs(d.x, d.y, d.radius, skin_, pairs_);
   } else {
     pairs_.clear();
@@ -388,6 +495,7 @@ void DemSystem::remove_escaped() {
     };
     rename_pairs(pair_history_, false);
     rename_pairs(wall_history_, true);
+    rename_pairs(pin_history_, true);
     auto move_last = [&](auto& v) {
       v[i] = v[last];
       v.pop_back();
@@ -442,6 +550,17 @@ void DemSystem::account_dissipation() {
     if (!wall) {
       v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
       omega_rel -= d.omega[rec.i];
+    } else if (rec.pinball != kNoDisc) {
+      // The pinball's contact point moves with the FE body; the work of the contact force on
+      // it leaves the DEM for the FE.
+      const Pinballs& pb = pinballs_;
+      const std::size_t k = rec.pinball;
+      const Eigen::Vector2d arm = rec.r1 * rec.normal;
+      const Eigen::Vector2d v_pin(pb.vx[k] - pb.omega[k] * arm.y(),
+                                  pb.vy[k] + pb.omega[k] * arm.x());
+      v_rel -= v_pin;
+      omega_rel -= pb.omega[k];
+      energy_.transferred -= rec.force.dot(v_pin) * dt + rec.rolling_torque * pb.omega[k] * dt;
     }
     const double overlap_rate = -v_rel.dot(rec.normal);
     energy_.damping_normal += rec.damping_normal * overlap_rate * dt;
@@ -491,8 +610,9 @@ std::vector<std::string> DemSystem::effects() const {
   std::vector<std::string> e;
   if (discs_.size() > 1) e.push_back("dem_contacts");
   if (!lines_.empty()) e.push_back("rigid_boundaries");
+  if (pinballs_.size() > 0) e.push_back("fe_coupling_pinballs");
   if (parameters_.gravity) e.push_back("gravity");
-  const bool contacts = discs_.size() > 1 || !lines_.empty();
+  const bool contacts = discs_.size() > 1 || !lines_.empty() || pinballs_.size() > 0;
   if (contacts && friction_on_) e.push_back("friction");
   if (contacts && rolling_on_) e.push_back("rolling_resistance");
   if (parameters_.air_drag > 0.0) e.push_back("air_drag");

@@ -27,6 +27,25 @@ struct ContactProperties {
   double rolling_resistance = 0.0;       ///< mu_r [-]
 };
 
+/// Pinballs (seed section 4): massless discs embedded in the boundary elements of an FE body.
+/// The coupling sets their kinematics before every step (they move with the body, not by the
+/// integrator); the contact forces on them come back through DemSystem::pinball_forces().
+struct Pinballs {
+  std::vector<double> x, y;     ///< centre [m]
+  std::vector<double> vx, vy;   ///< centre velocity [m/s]
+  std::vector<double> omega;    ///< the element's rigid rotation rate [rad/s]
+  std::vector<double> radius;   ///< [m]
+  std::vector<int> body;        ///< FE body; indexes the surface properties
+  [[nodiscard]] std::size_t size() const { return x.size(); }
+};
+
+/// The force a disc put on a pinball in the last force evaluation.
+struct PinballForce {
+  std::size_t pinball;
+  Eigen::Vector2d point;   ///< contact point, on the pinball's surface [m]
+  Eigen::Vector2d force;   ///< on the pinball, i.e. on the FE body [N]
+};
+
 struct DemParameters {
   double normal_stiffness = 0.0;      ///< k_n of one contact [N/m] (already times thickness)
   double tangential_stiffness = 0.0;  ///< k_t [N/m]
@@ -49,9 +68,10 @@ struct DemEnergy {
   double rolling = 0.0;          ///< dissipated by rolling resistance
   double drag = 0.0;             ///< dissipated by air drag
   double removed = 0.0;          ///< kinetic + potential carried out by discs that left
+  double transferred = 0.0;      ///< work done by the discs on FE bodies through pinballs
   double total() const {
     return kinetic + potential + spring_normal + spring_tangential + damping_normal +
-           damping_tangential + friction + rolling + drag + removed;
+           damping_tangential + friction + rolling + drag + removed + transferred;
   }
   double dissipated() const {
     return damping_normal + damping_tangential + friction + rolling + drag;
@@ -66,6 +86,12 @@ class DemSystem {
   DemSystem(Discs discs, std::vector<ContactProperties> materials,
             std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
             DemParameters parameters);
+  /// With pinballs of FE bodies: `surfaces[b]` are the contact properties of body b's surface
+  /// (they govern a disc-pinball contact, as a boundary's do). Pinballs of one body never touch
+  /// each other; the scene has one FE body, so pinball-pinball contact is not built.
+  DemSystem(Discs discs, std::vector<ContactProperties> materials,
+            std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
+            DemParameters parameters, Pinballs pinballs, std::vector<ContactProperties> surfaces);
 
   /// Critical step of the stiffest contact on the lightest disc, damping included (normal and
   /// tangential springs, disc-disc and disc-boundary): (2/w)(sqrt(1 + zeta^2) - zeta).
@@ -74,8 +100,15 @@ class DemSystem {
                                    const std::vector<ContactProperties>& boundaries,
                                    bool has_boundaries, double k_n, double k_t);
 
-  /// One step of dt: kick, drift, remove what left the domain, forces, kick.
+  /// One step of dt: kick, drift, remove what left the domain, forces, kick. Pinballs must hold
+  /// their kinematics at the end of the step (t + dt) when it is called.
   void step();
+
+  /// Pinball kinematics, for the coupling to set before each step (sizes must not change).
+  Pinballs& pinballs() { return pinballs_; }
+  const Pinballs& pinballs() const { return pinballs_; }
+  /// Forces on the pinballs from the last force evaluation (at the end of the last step).
+  const std::vector<PinballForce>& pinball_forces() const { return pinball_forces_; }
 
   const Discs& discs() const { return discs_; }
   const std::vector<int>& ids() const { return ids_; }   ///< original index of each disc
@@ -85,8 +118,11 @@ class DemSystem {
   double initial_energy() const { return initial_energy_; }
   /// |total - initial| / (largest kinetic + springs + dissipated seen), the ledger's closure.
   double relative_balance_error() const;
+  double energy_scale() const { return energy_scale_; }   ///< denominator of the error [J]
   int removed_count() const { return removed_count_; }
-  std::size_t n_contacts() const { return pair_history_.size() + wall_history_.size(); }
+  std::size_t n_contacts() const {
+    return pair_history_.size() + wall_history_.size() + pin_history_.size();
+  }
   double max_speed() const;   ///< [m/s] of the discs in the domain
   long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
   const DemParameters& parameters() const { return parameters_; }
@@ -104,7 +140,9 @@ class DemSystem {
   };
   /// What a contact did in the last force evaluation, for the dissipation ledger.
   struct ContactRecord {
-    std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary contact
+    std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary or pinball contact
+    std::size_t pinball = kNoDisc;   ///< the pinball (disc 1) of a pinball contact
+    Eigen::Vector2d force = Eigen::Vector2d::Zero();   ///< total contact force on disc 2 [N]
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
     double r1 = 0.0, r2 = 0.0;       ///< contact arms along the normal [m]
     double damping_normal = 0.0;     ///< f_n - k_n delta [N]
@@ -121,6 +159,8 @@ class DemSystem {
   void update_energy_after_step();
   PairLaw law_for_pair(int mat_a, int mat_b) const;
   PairLaw law_for_wall(int mat, int boundary) const;
+  static PairLaw law_of_surface(const ContactProperties& surface);
+  void check_initial_overlaps();
 
   Discs discs_;
   std::vector<int> ids_;
@@ -142,6 +182,14 @@ class DemSystem {
   std::vector<History> pair_history_, next_pair_history_;
   std::vector<History> wall_history_, next_wall_history_;
   std::vector<BoundaryContact> wall_contacts_;
+  Pinballs pinballs_;
+  std::vector<ContactProperties> surfaces_;
+  std::vector<PairLaw> surface_laws_;   ///< per FE body
+  std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
+  std::vector<History> pin_history_, next_pin_history_;
+  std::vector<PinballForce> pinball_forces_;
+  std::vector<double> px_ref_, py_ref_, cx_, cy_, cr_;
+  std::vector<DiscPair> all_pairs_;
   std::vector<ContactRecord> records_;
   double released_spring_energy_ = 0.0;
 

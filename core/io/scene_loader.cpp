@@ -416,7 +416,7 @@ void read_analysis(const Tbl& root, Scene& s) {
     s.modal.n_modes = static_cast<int>(m->integer_or("modes", 1, 200, 6));
   }
   if (const std::optional<Tbl> tr = a->table("transient")) {
-    tr->only({"duration", "dt", "theta1", "theta2"});
+    tr->only({"duration", "dt", "theta1", "theta2", "initial"});
     TransientAnalysisSpec& t = s.transient;
     t.enabled = true;
     t.duration = tr->num("duration", kTime, positive(1e5));
@@ -432,6 +432,10 @@ void read_analysis(const Tbl& root, Scene& s) {
         tr->fail("dt", "gives " + fmt(std::ceil(t.duration / t.dt)) + " steps (at most 1e9; got " +
                            fmt(t.dt) + ", unit s)");
     }
+    t.static_start = tr->choice_or("initial", {"rest", "static"}, 0) == 1;
+    if (t.static_start && !fe)
+      tr->fail("initial", "\"static\" needs an FE body (it starts the body in equilibrium under "
+                          "its loads at t = 0)");
     t.theta1 = tr->num_or("theta1", kRatio, closed(0.5, 1.0), 0.5);
     // Defaulting theta2 to theta1 (0.5 when both are absent) keeps a scene that raises theta1
     // alone valid instead of failing on a value the user never wrote.
@@ -491,7 +495,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
                 Scene& s) {
   const Tbl root(c, root_table, "");
   root.only({"title", "materials", "bodies", "supports", "loads", "damping", "gravity", "dem",
-             "analysis", "output"});
+             "coupling", "analysis", "output"});
   if (root.has("title")) s.title = root.str("title", false);
   read_materials_and_bodies(root, base_dir, s);
   read_dem(root, s);
@@ -502,6 +506,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
   read_supports(root, s);
   read_loads(root, s);
   read_analysis(root, s);
+  read_coupling(root, s);
   check_dem_against_analysis(root, s);
   read_damping(root, s, s.damping);
   read_output(root, s);

@@ -304,7 +304,37 @@ void read_dem(const Tbl& root, Scene& s) {
               "[[loads]] entry with type = \"gravity\"");
 }
 
+void read_coupling(const Tbl& root, Scene& s) {
+  const std::optional<Tbl> c = root.table("coupling");
+  CouplingSpec& cs = s.coupling;
+  cs.enabled = s.dem.enabled && !s.bodies.empty();
+  if (!c) return;
+  if (!cs.enabled)
+    root.fail("coupling", "only allowed in a scene with both [[bodies]] and discs "
+                          "([[dem.discs]] or [[dem.sources]])");
+  c->only({"mode", "pinballs_per_edge", "substeps", "e_n", "e_t", "mu", "rolling_resistance",
+           "critical_nodes"});
+  c->choice_or("mode", {"pinballs"}, 0);
+  cs.pinballs_per_edge = static_cast<int>(c->integer_or("pinballs_per_edge", 1, 64, 2));
+  if (const toml::node* n = c->get("substeps")) {
+    const auto* w = n->as_string();
+    if (w == nullptr || w->get() != "auto")
+      cs.substeps = static_cast<int>(c->integer_or("substeps", 1, 100000, 1));
+  }
+  const Contact k = read_contact(*c);
+  cs.restitution_normal = k.e_n;
+  cs.restitution_tangential = k.e_t;
+  cs.friction = k.mu;
+  cs.rolling_resistance = k.mu_r;
+  cs.critical_nodes = static_cast<int>(c->integer_or("critical_nodes", 0, 100, 3));
+}
+
 void check_dem_against_analysis(const Tbl& root, const Scene& s) {
+  if (s.coupling.enabled && s.dem.enabled && !s.dem.dt_auto && s.coupling.substeps > 0)
+    root.table("dem")->fail(
+        "dt", "a scene with FE bodies and discs steps the discs at analysis.transient.dt / "
+              "coupling.substeps; give dem.dt (the largest DEM step) or coupling.substeps, not "
+              "both");
   if (!s.dem.enabled || s.dem.dt_auto) return;
   const Tbl d = *root.table("dem");
   const double duration = s.transient.duration;

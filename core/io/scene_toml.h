@@ -624,5 +624,6 @@ namespace scene_toml {
 // Scene::gravity); then, after [analysis], the DEM checks that need the analysis.
 void read_dem(const Tbl& root, Scene& s);
 void check_dem_against_analysis(const Tbl& root, const Scene& s);
+void read_coupling(const Tbl& root, Scene& s);
 }  // namespace scene_toml
 }  // namespace iw

@@ -25,7 +25,8 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                 {"sha256", scene.sha256},
                 {"overrides", scene.overrides}};
   std::vector<std::string> effects = r.effects;
-  if (in.dem) effects.insert(effects.end(), in.dem->effects.begin(), in.dem->effects.end());
+  if (in.coupled) effects = in.coupled->effects;
+  else if (in.dem) effects.insert(effects.end(), in.dem->effects.begin(), in.dem->effects.end());
   j["effects"] = effects;
   if (in.mesh && in.mesh->n_nodes() > 0) {
     j["mesh"] = {{"nodes", in.mesh->n_nodes()},
@@ -89,7 +90,46 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     energy_error = std::max(energy_error, d.max_relative_energy_error);
     warnings.insert(warnings.end(), d.warnings.begin(), d.warnings.end());
   }
+  if (in.coupled) {
+    const CoupledRunResult& c = *in.coupled;
+    j["discs"]["retained"] = c.retained;
+    j["discs"]["passed"] = c.passed;
+    j["discs"]["highest_point_at_wall_m"] = c.highest_at_wall;
+    j["dem"]["energy_J"]["transferred_to_fe"] = c.dem.final_energy.transferred;
+    j["coupling"] = {{"mode", "pinballs"},
+                     {"pinballs", c.pinballs},
+                     {"pinballs_per_edge", in.scene->coupling.pinballs_per_edge},
+                     {"pinball_radius_m", {c.pinball_radius_min, c.pinball_radius_max}},
+                     {"node_mass_min_kg", c.node_mass_min},
+                     {"staggered_limit_s", c.staggered_limit},
+                     {"substeps", c.substeps},
+                     {"fe_dt_s", c.fe_dt},
+                     {"dem_dt_s", c.dem_dt},
+                     {"work_on_fe_J", c.transferred},
+                     {"work_received_by_fe_J", c.received},
+                     {"max_relative_balance_error", c.max_relative_energy_error}};
+    json critical = json::array();
+    for (std::size_t q = 0; q < c.critical.size(); ++q) {
+      const NodeHistory& h = c.critical[q];
+      critical.push_back({{"name", "critical_" + std::to_string(q + 1)},
+                          {"node", h.node},
+                          {"x_m", h.position.x()},
+                          {"y_m", h.position.y()},
+                          {"max_von_mises_Pa", h.max_von_mises},
+                          {"time_of_max_s", h.time_of_max}});
+    }
+    j["critical_nodes"] = critical;
+    // The coupled ledger covers the FE body and the discs together; the FE ledger alone is
+    // relative to the (small) energy in the wall and counts SS22's numerical dissipation
+    // (theta > 1/2) as imbalance, so it is reported beside, not folded in.
+    energy_error = std::max(c.max_relative_energy_error, c.dem.max_relative_energy_error);
+  }
   j["energy"] = {{"max_relative_balance_error", energy_error}};
+  if (in.coupled) {
+    j["energy"]["fe_relative_balance_error"] = r.max_relative_energy_error;
+    j["energy"]["dem_relative_balance_error"] = in.coupled->dem.max_relative_energy_error;
+    j["energy"]["coupled_relative_balance_error"] = in.coupled->max_relative_energy_error;
+  }
   j["results_file"] = in.results_file;
   j["warnings"] = warnings;
 

@@ -4,6 +4,7 @@
 
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
+#include "core/sim/coupled_analysis.h"
 #include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
 
@@ -16,6 +17,7 @@ struct SummaryInputs {
   const FeMesh* mesh = nullptr;
   const FeRunResult* result = nullptr;   ///< FE analyses (may be null for a DEM-only scene)
   const DemRunResult* dem = nullptr;      ///< DEM run (null when the scene has no discs)
+  const CoupledRunResult* coupled = nullptr;   ///< FE-DEM run (then result and dem point into it)
   std::string results_file;   ///< relative name of results.h5 in the output folder
 };
 

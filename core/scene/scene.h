@@ -113,6 +113,7 @@ struct TransientAnalysisSpec {
   double dt = 0.0;         ///< [s]
   double theta1 = 0.5;     ///< SS22 parameter, [0.5, 1]
   double theta2 = 0.5;     ///< SS22 parameter, theta2 >= theta1 for unconditional stability
+  bool static_start = false;   ///< start in static equilibrium under the loads at t = 0
 };
 
 struct ProbeSpec {
@@ -208,6 +209,25 @@ struct DemSpec {
   double energy_tolerance = 0.05;        ///< stop when energy is created beyond this fraction
 };
 
+// ------------------------------------------------------------------------- FE-DEM coupling
+
+/// How discs meet an FE body. pinballs: massless discs embedded in the boundary elements (seed
+/// section 4). The smooth disc-to-edge mode is not built in this version.
+enum class CouplingMode { pinballs };
+
+/// Built when a scene has both FE bodies and discs.
+struct CouplingSpec {
+  bool enabled = false;
+  CouplingMode mode = CouplingMode::pinballs;
+  int pinballs_per_edge = 2;        ///< pinballs on each boundary edge, >= 1
+  int substeps = 0;                 ///< DEM steps per FE step n (dt = DT / n); 0 = auto
+  double restitution_normal = 0.5;  ///< of the body's surface against a rock
+  double restitution_tangential = 0.9;
+  double friction = 0.5;
+  double rolling_resistance = 0.0;
+  int critical_nodes = 3;           ///< K nodes with the highest peak von Mises, reported
+};
+
 struct Scene {
   std::string source_path;   ///< the file it came from ("<string>" when parsed from text)
   std::string source_text;   ///< the exact text read (stored in the results for provenance)
@@ -224,6 +244,7 @@ struct Scene {
   TransientAnalysisSpec transient;
   OutputSpec output;
   DemSpec dem;
+  CouplingSpec coupling;
   /// Gravity on the discs (the `[gravity]` table); FE bodies take gravity as a load.
   std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]
 

@@ -1,6 +1,7 @@
 // DEM scene driver (see dem_analysis.h).
 #include "core/sim/dem_analysis.h"
 
+#include "core/contact/contact_laws.h"
 #include "core/error.h"
 #include "core/io/results_writer.h"
 
@@ -27,7 +28,9 @@ ContactProperties contact_of(double e_n, double e_t, double mu, double mu_r) {
 
 }  // namespace
 
-DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs) : scene_(scene) {
+DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
+                         const DemCouplingInputs* coupling)
+    : scene_(scene), coupled_(coupling != nullptr) {
   const DemSpec& dem = scene.dem;
   const std::string where = scene.source_path + ": ";
   std::vector<ContactProperties> materials;
@@ -94,6 +97,10 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs)
         }
         for (const auto& l : lines)
           for (const auto& q : l.points) lowest = std::min(lowest, height(q));
+        if (coupling)
+          for (std::size_t k = 0; k < coupling->pinballs.size(); ++k)
+            lowest = std::min(lowest, height({coupling->pinballs.x[k], coupling->pinballs.y[k]}) -
+                                          coupling->pinballs.radius[k]);
         drop = std::max(0.0, highest - lowest);
         v = v0 + std::sqrt(2.0 * scene.gravity->norm() * drop);
       } else {
@@ -115,7 +122,42 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs)
 
   r.dt_critical = DemSystem::critical_time_step(discs, materials, boundaries, !lines.empty(),
                                                 p.normal_stiffness, p.tangential_stiffness);
-  if (dem.dt_auto) {
+  if (coupling && coupling->pinballs.size() > 0) {
+    // A pinball contact: the lightest rock against the lightest node behind a pinball.
+    const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
+    const double m_node = coupling->node_mass;
+    const double m_eff = m_node > 0.0 ? m_min * m_node / (m_min + m_node) : m_min;
+    for (const auto& s : coupling->surfaces) {
+      const double zn = clipped_damping_ratio_for_restitution(s.restitution_normal);
+      const double zt = damping_ratio_from_restitution(s.restitution_tangential);
+      r.dt_critical =
+          std::min({r.dt_critical, critical_time_step(p.normal_stiffness, m_eff, zn),
+                    critical_time_step(p.tangential_stiffness, m_eff / 3.0, zt)});
+    }
+  }
+  if (coupling) {
+    // The DEM steps divide the FE step: dt = DT / n.
+    const double big = coupling->fe_dt;
+    if (coupling->substeps > 0) {
+      substeps_ = coupling->substeps;
+    } else {
+      // The fewest substeps with dt <= dem.dt when given, else <= safety dt_crit.
+      const double target = dem.dt_auto ? dem.safety * r.dt_critical : dem.dt;
+      substeps_ = static_cast<int>(std::max(1.0, std::ceil(big / target - 1e-9)));
+    }
+    p.dt = big / substeps_;
+    if (p.dt > r.dt_critical) {
+      const std::string msg = "analysis.transient.dt / " + coupling->substeps_key + " = " +
+                              fmt(p.dt) + " s is above the critical step " + fmt(r.dt_critical) +
+                              " s of the stiffest contact (k_n = " + fmt(p.normal_stiffness) +
+                              " N/m)";
+      const int need = static_cast<int>(std::ceil(big / r.dt_critical));
+      if (!dem.allow_unstable)
+        throw InputError(where + msg + ": use " + coupling->substeps_key + " >= " +
+                         std::to_string(need) + " or \"auto\", or set dem.allow_unstable = true");
+      r.warnings.push_back(msg + " (allowed by dem.allow_unstable)");
+    }
+  } else if (dem.dt_auto) {
     p.dt = dem.safety * r.dt_critical;
   } else {
     p.dt = dem.dt;
@@ -143,13 +185,20 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs)
     for (std::size_t i = 0; i < discs.size(); ++i) grow(discs.x[i], discs.y[i], discs.radius[i]);
     for (const auto& l : lines)
       for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
+    if (coupling)
+      for (std::size_t k = 0; k < coupling->pinballs.size(); ++k)
+        grow(coupling->pinballs.x[k], coupling->pinballs.y[k], coupling->pinballs.radius[k]);
     const double m = dem.domain_margin;
     p.domain = {x0 - m, y0 - m, x1 + m, y1 + m};
   }
   r.dt = p.dt;
   r.discs_initial = static_cast<int>(discs.size());
   try {
-    system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
+    if (coupling)
+      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p,
+                                            coupling->pinballs, coupling->surfaces);
+    else
+      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
   } catch (const InputError& e) {
     throw InputError(where + e.what());
   }
@@ -157,6 +206,64 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs)
 }
 
 DemAnalysis::~DemAnalysis() = default;
+
+void DemAnalysis::write_initial(ResultsWriter& writer) const {
+  const DemSystem& sim = *system_;
+  const Discs& d = sim.discs();
+  writer.write_discs_initial(sim.ids(), d.radius, d.material, material_names_,
+                             scene_.dem.thickness);
+}
+
+void DemAnalysis::write_snapshot(ResultsWriter& writer) const {
+  const DemSystem& sim = *system_;
+  const Discs& d = sim.discs();
+  writer.write_disc_snapshot(sim.time(), sim.ids(), d.x, d.y, d.vx, d.vy, d.theta, d.omega,
+                             d.radius);
+}
+
+void DemAnalysis::write_energy(ResultsWriter& writer, double coupled_balance_error) const {
+  const DemSystem& sim = *system_;
+  const DemEnergy& e = sim.energy();
+  std::vector<std::pair<std::string, double>> columns{
+      {"kinetic", e.kinetic},
+      {"potential", e.potential},
+      {"spring_normal", e.spring_normal},
+      {"spring_tangential", e.spring_tangential},
+      {"damping_normal", e.damping_normal},
+      {"damping_tangential", e.damping_tangential},
+      {"friction", e.friction},
+      {"rolling", e.rolling},
+      {"drag", e.drag},
+      {"removed", e.removed}};
+  if (coupled_) {
+    columns.emplace_back("transferred_to_fe", e.transferred);
+    columns.emplace_back("balance_error", coupled_balance_error);
+  } else {
+    columns.emplace_back("balance_error", sim.relative_balance_error());
+  }
+  writer.append_dem_energy(sim.time(), columns);
+}
+
+void DemAnalysis::check(DemRunResult& r) const {
+  const DemSystem& sim = *system_;
+  const double dt = sim.parameters().dt;
+  const DemEnergy& e = sim.energy();
+  const double total = e.total();
+  if (!std::isfinite(total))
+    throw SolverError(scene_.source_path + ": the DEM state became NaN or infinite at t = " +
+                      fmt(sim.time()) + " s: the time step " + fmt(dt) +
+                      " s is too large for the contacts (critical " + fmt(r.dt_critical) +
+                      " s); use dem.dt = \"auto\" or a smaller dem.safety");
+  const double error = sim.relative_balance_error();
+  r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
+  if (total > sim.initial_energy() && error > scene_.dem.energy_tolerance)
+    throw SolverError(scene_.source_path + ": energy was created (" + fmt(100.0 * error) +
+                      " % of the energy in motion) by t = " + fmt(sim.time()) +
+                      " s: the time step " + fmt(dt) + " s is too coarse for k_n = " +
+                      fmt(r.normal_stiffness) + " N/m (critical " + fmt(r.dt_critical) +
+                      " s); lower dem.safety or dem.dt, or soften dem.stiffness");
+  r.max_speed = std::max(r.max_speed, sim.max_speed());
+}
 
 DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
@@ -167,21 +274,6 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   r.steps = n_steps;
   r.duration = static_cast<double>(n_steps) * dt;
 
-  auto write_snapshot = [&]() {
-    const Discs& d = sim.discs();
-    writer->write_disc_snapshot(sim.time(), sim.ids(), d.x, d.y, d.vx, d.vy, d.theta, d.omega,
-                                d.radius);
-  };
-  auto write_energy = [&]() {
-    const DemEnergy& e = sim.energy();
-    writer->append_dem_energy(
-        sim.time(), {{"kinetic", e.kinetic}, {"potential", e.potential},
-                     {"spring_normal", e.spring_normal}, {"spring_tangential", e.spring_tangential},
-                     {"damping_normal", e.damping_normal},
-                     {"damping_tangential", e.damping_tangential}, {"friction", e.friction},
-                     {"rolling", e.rolling}, {"drag", e.drag}, {"removed", e.removed},
-                     {"balance_error", sim.relative_balance_error()}});
-  };
   std::vector<long> snapshot_steps;
   for (double ts : scene_.output.snapshots)
     snapshot_steps.push_back(std::min(n_steps, std::lround(ts / dt)));
@@ -189,16 +281,14 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   auto maybe_snapshot = [&](long step) {
     bool written = false;
     while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
-      if (!written && writer) write_snapshot();
+      if (!written && writer) write_snapshot(*writer);
       written = true;
       ++next_snapshot;
     }
   };
   if (writer) {
-    const Discs& d = sim.discs();
-    writer->write_discs_initial(sim.ids(), d.radius, d.material, material_names_,
-                                scene_.dem.thickness);
-    write_energy();
+    write_initial(*writer);
+    write_energy(*writer);
   }
   maybe_snapshot(0);
   // The ledger is read every `check_every` steps: creation of energy beyond the tolerance or a
@@ -209,25 +299,8 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   r.max_speed = sim.max_speed();
   for (long step = 1; step <= n_steps; ++step) {
     sim.step();
-    if (step % check_every == 0 || step == n_steps) {
-      const DemEnergy& e = sim.energy();
-      const double total = e.total();
-      if (!std::isfinite(total))
-        throw SolverError(scene_.source_path + ": the DEM state became NaN or infinite at t = " +
-                          fmt(sim.time()) + " s: the time step " + fmt(dt) +
-                          " s is too large for the contacts (critical " + fmt(r.dt_critical) +
-                          " s); use dem.dt = \"auto\" or a smaller dem.safety");
-      const double error = sim.relative_balance_error();
-      r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
-      if (total > sim.initial_energy() && error > scene_.dem.energy_tolerance)
-        throw SolverError(scene_.source_path + ": energy was created (" + fmt(100.0 * error) +
-                          " % of the energy in motion) by t = " + fmt(sim.time()) +
-                          " s: the time step " + fmt(dt) + " s is too coarse for k_n = " +
-                          fmt(r.normal_stiffness) + " N/m (critical " + fmt(r.dt_critical) +
-                          " s); lower dem.safety or dem.dt, or soften dem.stiffness");
-      r.max_speed = std::max(r.max_speed, sim.max_speed());
-    }
-    if (writer && (step % energy_every == 0 || step == n_steps)) write_energy();
+    if (step % check_every == 0 || step == n_steps) check(r);
+    if (writer && (step % energy_every == 0 || step == n_steps)) write_energy(*writer);
     maybe_snapshot(step);
     if (progress && (step % report_every == 0 || step == n_steps))
       progress(static_cast<double>(step) / static_cast<double>(n_steps));

@@ -32,24 +32,52 @@ struct DemRunResult {
   std::vector<std::string> warnings;
 };
 
+/// What the FE-DEM coupling adds to the DEM set-up: the pinballs of the FE body (at their
+/// initial position), the contact properties of its surface, the lightest nodal mass behind a
+/// pinball (it enters the critical step), and the FE step DT the DEM steps must divide.
+struct DemCouplingInputs {
+  Pinballs pinballs;
+  std::vector<ContactProperties> surfaces;   ///< per FE body
+  double node_mass = 0.0;   ///< [kg]
+  double fe_dt = 0.0;       ///< DT [s]
+  int substeps = 0;         ///< n (dt = DT / n); 0 = the smallest n with dt <= safety dt_crit
+  std::string substeps_key = "coupling.substeps";
+};
+
 class DemAnalysis {
  public:
   /// `discs` are the scene's explicit discs followed by the packed sources (the caller packs,
   /// since packing lives in meshing). Throws InputError for an unknown material, a step above
   /// the critical one (unless dem.allow_unstable), an auto stiffness without a speed scale, or
   /// initial overlaps.
-  DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& discs);
+  /// `coupling` (may be null) adds the pinballs of an FE body and ties dt to its step.
+  DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& discs,
+              const DemCouplingInputs* coupling = nullptr);
   ~DemAnalysis();
 
   DemRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
   const DemSystem& system() const { return *system_; }
+  DemSystem& system() { return *system_; }
   const std::vector<std::string>& material_names() const { return material_names_; }
+  /// The set-up figures (stiffness, dt, dt_crit, effects, warnings) before any step.
+  const DemRunResult& setup() const { return setup_; }
+  int substeps() const { return substeps_; }
+
+  // Pieces of run() for drivers that step the system themselves (the coupling).
+  void write_initial(ResultsWriter& writer) const;
+  void write_snapshot(ResultsWriter& writer) const;
+  void write_energy(ResultsWriter& writer, double coupled_balance_error = -1.0) const;
+  /// Reads the ledger: throws SolverError on NaN or on energy created beyond the tolerance;
+  /// updates r.max_relative_energy_error and r.max_speed.
+  void check(DemRunResult& r) const;
 
  private:
   const Scene& scene_;
   std::unique_ptr<DemSystem> system_;
   std::vector<std::string> material_names_;
   DemRunResult setup_;
+  int substeps_ = 0;
+  bool coupled_ = false;
 };
 
 }  // namespace iw

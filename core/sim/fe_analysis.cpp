@@ -28,6 +28,12 @@ Elastic2D make_material(const Scene& scene, const BodySpec& body) {
   return mat;
 }
 
+Eigen::MatrixX2d nodal_pairs(const FeMesh& mesh, const Eigen::VectorXd& full) {
+  Eigen::MatrixX2d m(mesh.n_nodes(), 2);
+  for (int i = 0; i < mesh.n_nodes(); ++i) m.row(i) << full(2 * i), full(2 * i + 1);
+  return m;
+}
+
 std::string where(const Scene& scene, const std::string& what) {
   return scene.source_path + ": " + what + ": ";
 }
@@ -40,6 +46,20 @@ const BodySpec& single_fe_body(const Scene& scene) {
                      "the scene has " + std::to_string(scene.bodies.size()));
   return scene.bodies.front();
 }
+
+struct FeAnalysis::Transient {
+  SparseMatrix k_ff, m_ff, c_ff;
+  bool damped = false;
+  std::unique_ptr<Ss22> integrator;
+  Eigen::VectorXd u, v, a;   // free DOFs
+  double dt = 0.0;
+  long n_steps = 0, step = 0;
+  double work = 0.0, extra_work = 0.0, dissipated = 0.0, strain0 = 0.0;
+  std::vector<long> snapshot_steps;
+  std::size_t next_snapshot = 0;
+  Eigen::VectorXd u_old, v_old, f_avg, v_mid, extra;
+  Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
+};
 
 FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
   const BodySpec& body = single_fe_body(scene);
@@ -198,32 +218,9 @@ void FeAnalysis::record(double t, const Eigen::VectorXd& u, const Eigen::VectorX
 FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   FeRunResult result;
-  result.effects = effects_;
-  for (const auto& p : probes_) {
-    ProbeHistory h;
-    h.name = p.spec.name;
-    h.position = p.stress.position;
-    h.node = p.stress.node;
-    result.probes.push_back(h);
-    if (writer) writer->add_probe(h.name, h.position(0), h.position(1), h.node);
-  }
-  for (const auto& s : sections_) {
-    SectionHistory h;
-    h.name = s.first.name;
-    result.sections.push_back(h);
-    if (writer) writer->add_section(h.name);
-  }
+  start_series(result, writer);
   const FeMesh& mesh = model_->mesh();
-  auto as_nodes = [&](const Eigen::VectorXd& full) {
-    Eigen::MatrixX2d m(mesh.n_nodes(), 2);
-    for (int i = 0; i < mesh.n_nodes(); ++i) m.row(i) << full(2 * i), full(2 * i + 1);
-    return m;
-  };
-  auto snapshot = [&](double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
-    if (!writer) return;
-    const StressField s = recover_stress(*model_, u);
-    writer->write_snapshot(t, as_nodes(u), as_nodes(v), s.element, s.nodal, s.von_mises_nodal);
-  };
+  auto as_nodes = [&](const Eigen::VectorXd& full) { return nodal_pairs(mesh, full); };
 
   if (scene_.static_analysis.enabled) {
     // Static: every load at full magnitude (factor 1), time functions not applied.
@@ -232,7 +229,8 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     const Eigen::VectorXd u = model_->solve_static(f);
     record(0.0, u, sections_.empty() ? Eigen::VectorXd() : model_->reactions(u, f), result,
            writer);
-    if (!scene_.transient.enabled) snapshot(0.0, u, Eigen::VectorXd::Zero(model_->n_dofs()));
+    if (!scene_.transient.enabled)
+      snapshot(0.0, u, Eigen::VectorXd::Zero(model_->n_dofs()), writer);
   }
 
   if (scene_.modal.enabled) {
@@ -255,101 +253,175 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
   }
 
   if (scene_.transient.enabled) {
-    const TransientAnalysisSpec& tr = scene_.transient;
-    const double dt = tr.dt;
-    const long n_steps = static_cast<long>(std::ceil(tr.duration / dt - 1e-9));
-    result.dt = dt;
-    result.steps = n_steps;
-    result.duration = static_cast<double>(n_steps) * dt;
-    if (result.modal && !result.modal->omega.empty()) {
-      const double steps_per_period = 2.0 * std::numbers::pi / (result.modal->omega.front() * dt);
-      if (steps_per_period < 20.0) {
-        std::ostringstream msg;
-        msg << "transient dt = " << dt << " s gives " << steps_per_period
-            << " steps per period of the first mode; SS22 period error is about (w dt)^2/12 = "
-            << 100.0 * std::pow(result.modal->omega.front() * dt, 2) / 12.0
-            << " %: use dt <= T1/20 for accuracy";
-        result.warnings.push_back(msg.str());
-      }
-    }
-    const SparseMatrix k_ff = model_->restrict_to_free(model_->stiffness());
-    const SparseMatrix m_ff = model_->restrict_to_free(model_->mass());
-    const bool damped = damping_full_.nonZeros() > 0;
-    const SparseMatrix c_ff = damped ? model_->restrict_to_free(damping_full_) : SparseMatrix();
-    Ss22 integrator(m_ff, damped ? &c_ff : nullptr, k_ff, dt, tr.theta1, tr.theta2);
-
-    const int n_free = model_->n_free();
-    Eigen::VectorXd u = Eigen::VectorXd::Zero(n_free), v = Eigen::VectorXd::Zero(n_free);
-    // Acceleration at t = 0 from equilibrium, then a_{n+1} = 2 alpha - a_n (alpha is the mean
-    // acceleration of the step for theta1 = 1/2); used for the inertial part of the reactions.
-    Eigen::SimplicialLDLT<SparseMatrix> mass_solver(m_ff);
-    Eigen::VectorXd a = mass_solver.solve(model_->restrict_to_free(load_at(0.0)));
-    // Reactions feed the section resultants only: skip the three full products when no section
-    // is asked for.
-    auto reactions = [&](double t, const Eigen::VectorXd& uf, const Eigen::VectorXd& vf,
-                         const Eigen::VectorXd& af) {
-      if (sections_.empty()) return Eigen::VectorXd();
-      return model_->reactions(model_->expand(uf, true), load_at(t), model_->expand(vf, true),
-                               model_->expand(af, true), damped ? &damping_full_ : nullptr);
-    };
-
-    std::vector<long> snapshot_steps;
-    for (double ts : scene_.output.snapshots)
-      snapshot_steps.push_back(std::min(n_steps, std::lround(ts / dt)));
-    std::size_t next_snapshot = 0;
-    auto maybe_snapshot = [&](long step, const Eigen::VectorXd& uf, const Eigen::VectorXd& vf) {
-      bool written = false;
-      while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
-        if (!written) snapshot(static_cast<double>(step) * dt, model_->expand(uf, true),
-                               model_->expand(vf, true));
-        written = true;
-        ++next_snapshot;
-      }
-    };
-    const Eigen::VectorXd u_full0 = model_->expand(u, true);
-    record(0.0, u_full0, reactions(0.0, u, v, a), result, writer);
-    maybe_snapshot(0, u, v);
-
-    // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
-    // it closes to round-off (the scheme conserves the discrete energy exactly).
-    double work = 0.0, dissipated = 0.0, max_error = 0.0;
-    Eigen::VectorXd u_old, v_old, f_avg, v_mid;
+    begin_transient(result, writer);
+    const long n_steps = tr_->n_steps;
     const int report_every = std::max<long>(1, n_steps / 200);
     for (long n = 0; n < n_steps; ++n) {
-      const double t0 = static_cast<double>(n) * dt, t1 = t0 + dt;
-      f_avg = model_->restrict_to_free(load_average(t0, t1));
-      u_old = u;
-      v_old = v;
-      const Eigen::VectorXd& alpha = integrator.step(u, v, f_avg);
-      a = 2.0 * alpha - a;
-      work += f_avg.dot(u - u_old);
-      if (damped) {
-        v_mid = 0.5 * (v + v_old);
-        dissipated += dt * v_mid.dot(c_ff * v_mid);
-      }
-      const double kinetic = 0.5 * v.dot(m_ff * v);
-      const double strain = 0.5 * u.dot(k_ff * u);
-      const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
-      const double error = std::abs(kinetic + strain + dissipated - work) / scale;
-      if (!std::isfinite(kinetic + strain))
-        throw SolverError("transient: the solution became NaN or infinite at t = " +
-                          std::to_string(t1) + " s; check loads and material values");
-      max_error = std::max(max_error, error);
+      step_transient(nullptr, result, writer);
       const long step = n + 1;
-      if (step % scene_.output.probe_every == 0 || step == n_steps) {
-        record(t1, model_->expand(u, true), reactions(t1, u, v, a), result, writer);
-        if (writer) writer->append_energy(t1, kinetic, strain, work, dissipated);
-      }
-      maybe_snapshot(step, u, v);
       if (progress && (step % report_every == 0 || step == n_steps))
         progress(static_cast<double>(step) / static_cast<double>(n_steps));
     }
-    result.max_relative_energy_error = max_error;
   }
   if (writer) writer->flush();
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+// ------------------------------------------------------------------------------ transient
+
+
+void FeAnalysis::start_series(FeRunResult& result, ResultsWriter* writer) {
+  series_started_ = true;
+  result.effects = effects_;
+  for (const auto& p : probes_) {
+    ProbeHistory h;
+    h.name = p.spec.name;
+    h.position = p.stress.position;
+    h.node = p.stress.node;
+    result.probes.push_back(h);
+    if (writer) writer->add_probe(h.name, h.position(0), h.position(1), h.node);
+  }
+  for (const auto& s : sections_) {
+    SectionHistory h;
+    h.name = s.first.name;
+    result.sections.push_back(h);
+    if (writer) writer->add_section(h.name);
+  }
+}
+
+void FeAnalysis::snapshot(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                          ResultsWriter* writer) const {
+  if (!writer) return;
+  const StressField s = recover_stress(*model_, u);
+  writer->write_snapshot(t, nodal_pairs(model_->mesh(), u), nodal_pairs(model_->mesh(), v),
+                         s.element, s.nodal, s.von_mises_nodal);
+}
+
+Eigen::VectorXd FeAnalysis::transient_reactions(double t) const {
+  Transient& s = *tr_;
+  if (sections_.empty()) return Eigen::VectorXd();
+  Eigen::VectorXd rhs = model_->restrict_to_free(load_at(t)) - s.k_ff * s.u;
+  if (s.extra.size() == rhs.size()) rhs += s.extra;
+  if (s.damped) rhs -= s.c_ff * s.v;
+  s.a = s.mass_solver.solve(rhs);
+  return model_->reactions(model_->expand(s.u, true), load_at(t), model_->expand(s.v, true),
+                           model_->expand(s.a, true), s.damped ? &damping_full_ : nullptr);
+}
+
+void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
+  const TransientAnalysisSpec& spec = scene_.transient;
+  if (!series_started_) start_series(result, writer);
+  tr_ = std::make_unique<Transient>();
+  Transient& s = *tr_;
+  s.dt = spec.dt;
+  s.n_steps = static_cast<long>(std::ceil(spec.duration / s.dt - 1e-9));
+  result.dt = s.dt;
+  result.steps = s.n_steps;
+  result.duration = static_cast<double>(s.n_steps) * s.dt;
+  if (result.modal && !result.modal->omega.empty()) {
+    const double steps_per_period = 2.0 * std::numbers::pi / (result.modal->omega.front() * s.dt);
+    if (steps_per_period < 20.0) {
+      std::ostringstream msg;
+      msg << "transient dt = " << s.dt << " s gives " << steps_per_period
+          << " steps per period of the first mode; SS22 period error is about (w dt)^2/12 = "
+          << 100.0 * std::pow(result.modal->omega.front() * s.dt, 2) / 12.0
+          << " %: use dt <= T1/20 for accuracy";
+      result.warnings.push_back(msg.str());
+    }
+  }
+  s.k_ff = model_->restrict_to_free(model_->stiffness());
+  s.m_ff = model_->restrict_to_free(model_->mass());
+  s.damped = damping_full_.nonZeros() > 0;
+  if (s.damped) s.c_ff = model_->restrict_to_free(damping_full_);
+  s.integrator = std::make_unique<Ss22>(s.m_ff, s.damped ? &s.c_ff : nullptr, s.k_ff, s.dt,
+                                        spec.theta1, spec.theta2);
+  const int n_free = model_->n_free();
+  s.v = Eigen::VectorXd::Zero(n_free);
+  if (spec.static_start) {
+    s.u = model_->restrict_to_free(model_->solve_static(load_at(0.0)));
+    s.strain0 = 0.5 * s.u.dot(s.k_ff * s.u);
+  } else {
+    s.u = Eigen::VectorXd::Zero(n_free);
+  }
+  // Acceleration at t = 0 from equilibrium, then a_{n+1} = 2 alpha - a_n (alpha is the mean
+  // acceleration of the step for theta1 = 1/2); used for the inertial part of the reactions.
+  // The reactions' inertial part needs the acceleration; it is taken from equilibrium at the
+  // recorded state, M a = f - C v - K u (the recurrence a_{n+1} = 2 alpha - a_n would keep a
+  // sign-alternating error forever after a sudden load).
+  if (!sections_.empty()) s.mass_solver.compute(s.m_ff);
+  s.a = Eigen::VectorXd::Zero(n_free);
+  for (double ts : scene_.output.snapshots)
+    s.snapshot_steps.push_back(std::min(s.n_steps, std::lround(ts / s.dt)));
+  record(0.0, model_->expand(s.u, true), transient_reactions(0.0), result, writer);
+  bool written = false;
+  while (s.next_snapshot < s.snapshot_steps.size() && s.snapshot_steps[s.next_snapshot] <= 0) {
+    if (!written) snapshot(0.0, model_->expand(s.u, true), model_->expand(s.v, true), writer);
+    written = true;
+    ++s.next_snapshot;
+  }
+}
+
+void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResult& result,
+                                ResultsWriter* writer) {
+  Transient& s = *tr_;
+  const double t0 = static_cast<double>(s.step) * s.dt, t1 = t0 + s.dt;
+  s.f_avg = model_->restrict_to_free(load_average(t0, t1));
+  s.u_old = s.u;
+  s.v_old = s.v;
+  if (extra_average) {
+    s.extra = model_->restrict_to_free(*extra_average);
+    s.integrator->step(s.u, s.v, s.f_avg + s.extra);
+    s.extra_work += s.extra.dot(s.u - s.u_old);
+  } else {
+    s.integrator->step(s.u, s.v, s.f_avg);
+  }
+  s.work += s.f_avg.dot(s.u - s.u_old);
+  if (s.damped) {
+    s.v_mid = 0.5 * (s.v + s.v_old);
+    s.dissipated += s.dt * s.v_mid.dot(s.c_ff * s.v_mid);
+  }
+  ++s.step;
+  // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
+  // it closes to round-off (the scheme conserves the discrete energy exactly).
+  const double kinetic = kinetic_energy(), strain = strain_energy();
+  if (!std::isfinite(kinetic + strain))
+    throw SolverError("transient: the solution became NaN or infinite at t = " +
+                      std::to_string(t1) + " s; check loads and material values");
+  const double work = s.work + s.extra_work;
+  // Relative to the energy in the body (strain of a static start included) or the work done.
+  const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
+  const double error = std::abs(kinetic + strain - s.strain0 + s.dissipated - work) / scale;
+  result.max_relative_energy_error = std::max(result.max_relative_energy_error, error);
+  if (s.step % scene_.output.probe_every == 0 || s.step == s.n_steps) {
+    record(t1, model_->expand(s.u, true), transient_reactions(t1), result, writer);
+    if (writer) writer->append_energy(t1, kinetic, strain, work, s.dissipated);
+  }
+  bool written = false;
+  while (s.next_snapshot < s.snapshot_steps.size() &&
+         s.snapshot_steps[s.next_snapshot] <= s.step) {
+    if (!written) snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
+    written = true;
+    ++s.next_snapshot;
+  }
+}
+
+void FeAnalysis::record_now(FeRunResult& result, ResultsWriter* writer) {
+  const double t = transient_time();
+  record(t, model_->expand(tr_->u, true), transient_reactions(t), result, writer);
+}
+
+Eigen::VectorXd FeAnalysis::displacement() const { return model_->expand(tr_->u, true); }
+Eigen::VectorXd FeAnalysis::velocity() const { return model_->expand(tr_->v, true); }
+Eigen::VectorXd FeAnalysis::acceleration() const { return model_->expand(tr_->a, true); }
+double FeAnalysis::transient_time() const { return static_cast<double>(tr_->step) * tr_->dt; }
+long FeAnalysis::transient_steps() const { return tr_->n_steps; }
+double FeAnalysis::kinetic_energy() const { return 0.5 * tr_->v.dot(tr_->m_ff * tr_->v); }
+double FeAnalysis::strain_energy() const { return 0.5 * tr_->u.dot(tr_->k_ff * tr_->u); }
+double FeAnalysis::extra_work() const { return tr_->extra_work; }
+double FeAnalysis::transient_energy_without_extra() const {
+  return kinetic_energy() + strain_energy() - tr_->strain0 + tr_->dissipated - tr_->work;
 }
 
 }  // namespace iw

@@ -69,6 +69,33 @@ class FeAnalysis {
   const FeModel& model() const { return *model_; }
   const std::vector<std::string>& effects() const { return effects_; }
 
+  // --- transient stepping, for drivers that add loads of their own (the FE-DEM coupling) ----
+  /// Sets up SS22 with the scene's transient dt, the initial state (at rest, or in static
+  /// equilibrium under the loads at t = 0 when transient.initial = "static"), the probe and
+  /// section series, and records t = 0. run() calls it; a driver calls it instead of run().
+  void begin_transient(FeRunResult& result, ResultsWriter* writer);
+  /// One SS22 step under the scene's loads averaged over the step plus `extra_average` (a full
+  /// nodal vector [N], averaged over the step; may be null). Records, snapshots and checks the
+  /// energy ledger as run() does. Throws SolverError on NaN.
+  void step_transient(const Eigen::VectorXd* extra_average, FeRunResult& result,
+                      ResultsWriter* writer);
+  /// Transient state: full displacement and velocity vectors [m], [m/s], time [s], steps.
+  [[nodiscard]] Eigen::VectorXd displacement() const;
+  [[nodiscard]] Eigen::VectorXd velocity() const;
+  /// Acceleration at the end of the last step, a_{n+1} = 2 alpha - a_n (theta1 = 1/2) [m/s^2].
+  [[nodiscard]] Eigen::VectorXd acceleration() const;
+  [[nodiscard]] double transient_time() const;
+  [[nodiscard]] long transient_steps() const;   ///< steps the scene's duration needs
+  /// Energy of the FE body [J]: kinetic + strain - initial strain + Rayleigh dissipated - work of
+  /// the scene's loads (constant when the scheme conserves energy), and the work of the extra
+  /// loads alone.
+  [[nodiscard]] double transient_energy_without_extra() const;
+  [[nodiscard]] double extra_work() const;
+  [[nodiscard]] double kinetic_energy() const;
+  [[nodiscard]] double strain_energy() const;
+  /// Records the state at the current time even off the probe_every grid (end of a run).
+  void record_now(FeRunResult& result, ResultsWriter* writer);
+
   /// Full nodal force vector of all loads at time t, or averaged over [a, b].
   Eigen::VectorXd load_at(double t) const;
   Eigen::VectorXd load_average(double a, double b) const;
@@ -83,8 +110,15 @@ class FeAnalysis {
     StressProbe stress;
     Eigen::MatrixXd weights;   ///< displacement interpolation: (node, weight) rows
   };
+  struct Transient;
   void record(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& reactions,
               FeRunResult& result, ResultsWriter* writer) const;
+  void snapshot(double t, const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                ResultsWriter* writer) const;
+  void start_series(FeRunResult& result, ResultsWriter* writer);
+  Eigen::VectorXd transient_reactions(double t) const;
+  bool series_started_ = false;
+  std::unique_ptr<Transient> tr_;
 
   const Scene& scene_;
   std::unique_ptr<FeModel> model_;

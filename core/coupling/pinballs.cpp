@@ -1,0 +1,146 @@
+// Pinballs (see pinballs.h).
+#include "core/coupling/pinballs.h"
+
+#include "core/error.h"
+#include "core/fem/elements.h"
+
+#include <Eigen/LU>
+
+#include <map>
+#include <utility>
+
+namespace iw {
+namespace {
+
+Eigen::MatrixXd corners(const FeMesh& mesh, int e) {
+  Eigen::MatrixXd xy(3, 2);
+  for (int c = 0; c < 3; ++c) xy.row(c) = mesh.nodes.row(mesh.elements(e, c));
+  return xy;
+}
+
+}  // namespace
+
+PinballLayout::PinballLayout(const FeMesh& mesh, int per_edge, int body)
+    : mesh_(mesh), body_(body) {
+  if (per_edge < 1) throw InputError("coupling.pinballs_per_edge must be >= 1");
+  // Element of each corner pair.
+  std::map<std::pair<int, int>, int> owner;
+  for (int e = 0; e < mesh.n_elements(); ++e)
+    for (int c = 0; c < 3; ++c) {
+      int a = mesh.elements(e, c), b = mesh.elements(e, (c + 1) % 3);
+      if (a > b) std::swap(a, b);
+      owner[{a, b}] = e;
+    }
+  const Eigen::MatrixXi edges = boundary_edges(mesh);
+  const int npe = mesh.nodes_per_element();
+  for (Eigen::Index r = 0; r < edges.rows(); ++r) {
+    const int a = edges(r, 0), b = edges(r, 1);
+    const int e = owner.at({std::min(a, b), std::max(a, b)});
+    const Eigen::Vector2d pa = mesh.nodes.row(a).transpose(), pb = mesh.nodes.row(b).transpose();
+    const double length = (pb - pa).norm();
+    const Eigen::Vector2d along = (pb - pa) / length;
+    const Eigen::Vector2d inward(-along.y(), along.x());   // the body lies on the left
+    const double radius = length / (2.0 * per_edge);
+    const Eigen::MatrixXd xy = corners(mesh, e);
+    Eigen::MatrixXd all_xy(npe, 2);
+    for (int c = 0; c < npe; ++c) all_xy.row(c) = mesh.nodes.row(mesh.elements(e, c));
+    for (int k = 0; k < per_edge; ++k) {
+      const Eigen::Vector2d centre =
+          pa + (k + 0.5) * (length / per_edge) * along + radius * inward;
+      const std::array<double, 2> nat = natural_coordinates(xy, centre);
+      Eigen::VectorXd n;
+      Eigen::MatrixXd dn;
+      shape_functions(mesh.order, nat[0], nat[1], n, dn);
+      const Eigen::Matrix2d jac = dn.transpose() * all_xy;   // J(a, b) = d x_b / d xi_a
+      element_.push_back(e);
+      radius_.push_back(radius);
+      n_centre_.push_back(n);
+      dn_centre_.push_back(dn * jac.transpose().inverse());
+    }
+  }
+}
+
+Eigen::Vector2d PinballLayout::reference_centre(std::size_t k) const {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  const int e = element_[k];
+  for (Eigen::Index c = 0; c < n_centre_[k].size(); ++c)
+    p += n_centre_[k](c) * mesh_.nodes.row(mesh_.elements(e, c)).transpose();
+  return p;
+}
+
+std::vector<int> PinballLayout::nodes(std::size_t k) const {
+  std::vector<int> out;
+  for (int c = 0; c < mesh_.nodes_per_element(); ++c) out.push_back(mesh_.elements(element_[k], c));
+  return out;
+}
+
+Pinballs PinballLayout::initial() const {
+  Pinballs p;
+  const std::size_t n = size();
+  p.x.resize(n);
+  p.y.resize(n);
+  p.vx.assign(n, 0.0);
+  p.vy.assign(n, 0.0);
+  p.omega.assign(n, 0.0);
+  p.radius = radius_;
+  p.body.assign(n, body_);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d c = reference_centre(k);
+    p.x[k] = c.x();
+    p.y[k] = c.y();
+  }
+  return p;
+}
+
+void PinballLayout::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                               Pinballs& out) const {
+  for (std::size_t k = 0; k < size(); ++k) {
+    const int e = element_[k];
+    const Eigen::VectorXd& n = n_centre_[k];
+    const Eigen::MatrixXd& dn = dn_centre_[k];
+    double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0, curl = 0.0;
+    for (Eigen::Index c = 0; c < n.size(); ++c) {
+      const int node = mesh_.elements(e, c);
+      x += n(c) * (mesh_.nodes(node, 0) + u(2 * node));
+      y += n(c) * (mesh_.nodes(node, 1) + u(2 * node + 1));
+      vx += n(c) * v(2 * node);
+      vy += n(c) * v(2 * node + 1);
+      curl += dn(c, 0) * v(2 * node + 1) - dn(c, 1) * v(2 * node);
+    }
+    out.x[k] = x;
+    out.y[k] = y;
+    out.vx[k] = vx;
+    out.vy[k] = vy;
+    out.omega[k] = 0.5 * curl;
+  }
+}
+
+Eigen::VectorXd PinballLayout::weights_at(std::size_t k, const Eigen::Vector2d& point) const {
+  const std::array<double, 2> nat = natural_coordinates(corners(mesh_, element_[k]), point);
+  Eigen::VectorXd n;
+  Eigen::MatrixXd dn;
+  shape_functions(mesh_.order, nat[0], nat[1], n, dn);
+  return n;
+}
+
+void PinballLayout::scatter_force(std::size_t k, const Eigen::Vector2d& point,
+                                  const Eigen::Vector2d& force, const Eigen::VectorXd& u,
+                                  Eigen::VectorXd& f) const {
+  // Displacement of the pinball centre: the contact point is carried back to the undeformed
+  // element by it (small strains: the element moves as a whole at this scale).
+  const int e = element_[k];
+  const Eigen::VectorXd& nc = n_centre_[k];
+  Eigen::Vector2d uc = Eigen::Vector2d::Zero();
+  for (Eigen::Index c = 0; c < nc.size(); ++c) {
+    const int node = mesh_.elements(e, c);
+    uc += nc(c) * Eigen::Vector2d(u(2 * node), u(2 * node + 1));
+  }
+  const Eigen::VectorXd w = weights_at(k, point - uc);
+  for (Eigen::Index c = 0; c < w.size(); ++c) {
+    const int node = mesh_.elements(e, c);
+    f(2 * node) += w(c) * force.x();
+    f(2 * node + 1) += w(c) * force.y();
+  }
+}
+
+}  // namespace iw

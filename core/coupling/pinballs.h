@@ -1,0 +1,60 @@
+// Pinballs (seed section 4; ARCHITECTURE.md, coupling/): massless discs embedded in the boundary
+// elements of an FE body. Their centres and velocities are interpolated from the element's nodes
+// with the shape functions at the centre; the rotation they need for the tangential relative
+// velocity is the element's rigid rotation rate (1/2 curl v). The contact force on a pinball goes
+// back to the element's nodes with the shape functions evaluated at the contact point, so the
+// nodal forces sum to the force, have its moment and do its virtual work.
+//
+// Placement rule: each boundary edge (length L) carries `per_edge` pinballs of radius
+// r = L / (2 per_edge), centred at the points (k + 1/2) L / per_edge along the edge, moved by r
+// into the body along the inward normal: they touch the edge line from inside and their neighbours
+// on the same edge. The contact surface a rock meets is thus the edge itself at the tangent points
+// and a shallow dip between them (the known bumpiness of pinballs).
+#pragma once
+
+#include "core/dem/dem_system.h"
+#include "core/fem/mesh.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace iw {
+
+class PinballLayout {
+ public:
+  /// Places `per_edge` >= 1 pinballs on every boundary edge of `mesh` (body index `body`).
+  PinballLayout(const FeMesh& mesh, int per_edge, int body = 0);
+
+  [[nodiscard]] std::size_t size() const { return element_.size(); }
+  [[nodiscard]] int element(std::size_t k) const { return element_[k]; }
+  [[nodiscard]] double radius(std::size_t k) const { return radius_[k]; }
+  /// Centre of pinball k in the undeformed body [m].
+  [[nodiscard]] Eigen::Vector2d reference_centre(std::size_t k) const;
+
+  /// Pinballs at rest in the undeformed body (the DEM's initial state).
+  [[nodiscard]] Pinballs initial() const;
+  /// Sets positions, velocities and rotation rates of `out` from the full nodal displacement and
+  /// velocity vectors u, v [2 #nodes] (DOF 2i = x of node i).
+  void kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Pinballs& out) const;
+  /// Adds to the full nodal force vector f [2 #nodes] the nodal forces equivalent to `force` [N]
+  /// acting on pinball k at `point` [m] (deformed position; the shape functions are evaluated at
+  /// the matching point of the undeformed element, p - u(centre)).
+  void scatter_force(std::size_t k, const Eigen::Vector2d& point, const Eigen::Vector2d& force,
+                     const Eigen::VectorXd& u, Eigen::VectorXd& f) const;
+  /// Nodal forces of one pinball force into `f` (the element's nodes and the weights used), for
+  /// tests: returns the shape functions at the point.
+  [[nodiscard]] Eigen::VectorXd weights_at(std::size_t k, const Eigen::Vector2d& point) const;
+  /// Node indices of pinball k's element.
+  [[nodiscard]] std::vector<int> nodes(std::size_t k) const;
+
+ private:
+  const FeMesh& mesh_;
+  int body_ = 0;
+  std::vector<int> element_;
+  std::vector<double> radius_;
+  std::vector<Eigen::VectorXd> n_centre_;    ///< shape functions at the centre
+  std::vector<Eigen::MatrixXd> dn_centre_;   ///< their x, y derivatives [n x 2]
+};
+
+}  // namespace iw

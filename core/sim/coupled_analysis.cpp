@@ -1,0 +1,293 @@
+// FE-DEM coupled driver (see coupled_analysis.h).
+#include "core/sim/coupled_analysis.h"
+
+#include "core/error.h"
+#include "core/fem/stress.h"
+#include "core/io/results_writer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+namespace iw {
+
+CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
+                                 const std::vector<DiscSpec>& discs)
+    : scene_(scene) {
+  if (!scene.transient.enabled)
+    throw InputError(scene.source_path +
+                     ": a scene with FE bodies and discs needs [analysis.transient]");
+  fe_ = std::make_unique<FeAnalysis>(scene, std::move(mesh));
+  const FeModel& model = fe_->model();
+  layout_ = std::make_unique<PinballLayout>(model.mesh(), scene.coupling.pinballs_per_edge, 0);
+
+  DemCouplingInputs in;
+  in.pinballs = layout_->initial();
+  if (scene.transient.static_start) {
+    // The discs meet the body where it rests under its own loads.
+    const Eigen::VectorXd u0 = model.solve_static(fe_->load_at(0.0));
+    layout_->kinematics(u0, Eigen::VectorXd::Zero(model.n_dofs()), in.pinballs);
+  }
+  const CouplingSpec& c = scene.coupling;
+  in.surfaces.push_back(
+      {c.restitution_normal, c.restitution_tangential, c.friction, c.rolling_resistance});
+  // Mass behind a pinball: its element's mass shared equally among the element's nodes.
+  const Elastic2D& mat = model.material();
+  node_mass_min_ = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < layout_->size(); ++k) {
+    const int e = layout_->element(k);
+    const double m = mat.density * mat.thickness * std::abs(element_signed_area(model.mesh(), e)) /
+                     model.mesh().nodes_per_element();
+    node_mass_min_ = std::min(node_mass_min_, m);
+  }
+  in.node_mass = node_mass_min_;
+  in.fe_dt = scene.transient.dt;
+  in.substeps = c.substeps;
+  dem_ = std::make_unique<DemAnalysis>(scene, discs, &in);
+
+  // The FE sees the contact forces explicitly (from the predicted pinball motion), so its step
+  // must resolve the contact on the lightest node: DT omega_c small, omega_c = sqrt(k_n / m).
+  // Measured on the impact wall: DT omega_c = 0.3 keeps the coupled ledger within 0.3 %, 0.75
+  // gives 5 %, 1.5 gives 25 %.
+  const double k_n = dem_->setup().normal_stiffness;
+  staggered_limit_ = 2.0 * std::sqrt(node_mass_min_ / k_n);
+  const double allowed = scene.dem.safety * staggered_limit_;
+  if (scene.transient.dt > allowed) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "analysis.transient.dt = " << scene.transient.dt << " s is above dem.safety x the "
+        << "staggered contact limit 2 sqrt(m_node / k_n) = " << staggered_limit_
+        << " s (m_node = " << node_mass_min_ << " kg, k_n = " << k_n
+        << " N/m): the coupled energy error grows with DT; use analysis.transient.dt <= "
+        << allowed << " s";
+    warnings_.push_back(msg.str());
+  }
+}
+
+CoupledAnalysis::~CoupledAnalysis() = default;
+
+CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  CoupledRunResult r;
+  r.dem = dem_->setup();
+  DemSystem& sim = dem_->system();
+  const FeModel& model = fe_->model();
+  const FeMesh& mesh = model.mesh();
+  const int n_sub = dem_->substeps();
+  const double big = scene_.transient.dt, dt = sim.parameters().dt;
+  r.substeps = n_sub;
+  r.fe_dt = big;
+  r.dem_dt = dt;
+  r.pinballs = static_cast<int>(layout_->size());
+  r.node_mass_min = node_mass_min_;
+  r.pinball_radius_min = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < layout_->size(); ++k) {
+    r.pinball_radius_min = std::min(r.pinball_radius_min, layout_->radius(k));
+    r.pinball_radius_max = std::max(r.pinball_radius_max, layout_->radius(k));
+  }
+
+  fe_->begin_transient(r.fe, writer);
+  const long n_steps = fe_->transient_steps();
+  r.dem.steps = n_steps * n_sub;
+  r.dem.duration = static_cast<double>(n_steps) * big;
+  for (const auto& e : r.fe.effects) r.effects.push_back(e);
+  for (const auto& e : r.dem.effects)
+    if (std::find(r.effects.begin(), r.effects.end(), e) == r.effects.end()) r.effects.push_back(e);
+
+  // Wall line and uphill side.
+  const double x_lo = mesh.nodes.col(0).minCoeff(), x_hi = mesh.nodes.col(0).maxCoeff();
+  double x_mean = 0.0;
+  for (double x : sim.discs().x) x_mean += x;
+  x_mean /= std::max<std::size_t>(1, sim.discs().size());
+  const bool uphill_left = x_mean < 0.5 * (x_lo + x_hi);
+  std::set<int> passed;
+  r.highest_at_wall = -std::numeric_limits<double>::infinity();
+  auto watch_rocks = [&]() {
+    const Discs& d = sim.discs();
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const double x = d.x[i], rad = d.radius[i];
+      if (x >= x_lo - rad && x <= x_hi + rad) r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
+      if (uphill_left ? x > x_hi : x < x_lo) passed.insert(sim.ids()[i]);
+    }
+  };
+
+  // Coupled ledger: DEM total without the transfer, plus the FE energy without the coupling
+  // load's work; constant up to the coupling error.
+  auto coupled_energy = [&]() {
+    return sim.energy().total() - sim.energy().transferred + fe_->transient_energy_without_extra();
+  };
+  const double e0 = coupled_energy();
+  auto coupled_error = [&]() {
+    const double scale =
+        std::max({sim.energy_scale(), fe_->kinetic_energy() + fe_->strain_energy(), 1e-300});
+    return std::abs(coupled_energy() - e0) / scale;
+  };
+
+  // Nodal stress histories, to find the critical nodes at the end (float: 16 B per node and
+  // record).
+  const int n_nodes = mesh.n_nodes();
+  std::vector<float> hist;
+  std::vector<double> hist_t;
+  std::vector<double> peak(static_cast<std::size_t>(n_nodes), 0.0);
+  std::vector<double> peak_t(static_cast<std::size_t>(n_nodes), 0.0);
+  const bool want_critical = scene_.coupling.critical_nodes > 0;
+  auto record_nodes = [&](double t, const Eigen::VectorXd& u) {
+    if (!want_critical) return;
+    const StressField s = recover_stress(model, u);
+    hist_t.push_back(t);
+    for (int i = 0; i < n_nodes; ++i) {
+      const double vm = s.von_mises_nodal(i);
+      hist.push_back(static_cast<float>(s.nodal(i, 0)));
+      hist.push_back(static_cast<float>(s.nodal(i, 1)));
+      hist.push_back(static_cast<float>(s.nodal(i, 2)));
+      hist.push_back(static_cast<float>(vm));
+      if (vm > peak[static_cast<std::size_t>(i)] || hist_t.size() == 1) {
+        peak[static_cast<std::size_t>(i)] = vm;
+        peak_t[static_cast<std::size_t>(i)] = t;
+      }
+    }
+  };
+
+  std::vector<long> snapshot_steps;
+  for (double ts : scene_.output.snapshots)
+    snapshot_steps.push_back(std::min(n_steps, std::lround(ts / big)));
+  std::size_t next_snapshot = 0;
+  auto maybe_disc_snapshot = [&](long step) {
+    bool written = false;
+    while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
+      if (!written && writer) dem_->write_snapshot(*writer);
+      written = true;
+      ++next_snapshot;
+    }
+  };
+  if (writer) {
+    dem_->write_initial(*writer);
+    dem_->write_energy(*writer, 0.0);
+  }
+  record_nodes(0.0, fe_->displacement());
+  maybe_disc_snapshot(0);
+  watch_rocks();
+  r.dem.max_speed = sim.max_speed();
+
+  Pinballs& pins = sim.pinballs();
+  Pinballs base = pins;   // kinematics at the start of the FE step
+  Eigen::VectorXd impulse(model.n_dofs()), u_n, v_n;
+  std::vector<double> start_x(pins.size()), start_y(pins.size()), rate_x(pins.size()),
+      rate_y(pins.size());
+  const long energy_every = std::max<long>(1, n_steps / 2000);
+  const long report_every = std::max<long>(1, n_steps / 200);
+  const int probe_every = scene_.output.probe_every;
+  for (long step = 1; step <= n_steps; ++step) {
+    u_n = fe_->displacement();
+    v_n = fe_->velocity();
+    layout_->kinematics(u_n, v_n, base);
+    // Each pinball moves on a straight path from where the DEM last had it to the FE
+    // prediction for the end of the step, x_n + DT v_n: its path is continuous and its velocity
+    // is its actual rate, so the DEM ledger sees no jumps; the prediction error of the previous
+    // step (second order in DT) is spread over this one.
+    for (std::size_t q = 0; q < pins.size(); ++q) {
+      start_x[q] = pins.x[q];
+      start_y[q] = pins.y[q];
+      rate_x[q] = (base.x[q] + big * base.vx[q] - start_x[q]) / big;
+      rate_y[q] = (base.y[q] + big * base.vy[q] - start_y[q]) / big;
+    }
+    impulse.setZero();
+    for (int k = 1; k <= n_sub; ++k) {
+      const double s = k * dt;
+      for (std::size_t q = 0; q < pins.size(); ++q) {
+        pins.x[q] = start_x[q] + s * rate_x[q];
+        pins.y[q] = start_y[q] + s * rate_y[q];
+        pins.vx[q] = rate_x[q];
+        pins.vy[q] = rate_y[q];
+        pins.omega[q] = base.omega[q];
+      }
+      sim.step();
+      for (const PinballForce& f : sim.pinball_forces())
+        layout_->scatter_force(f.pinball, f.point, dt * f.force, u_n, impulse);
+    }
+    const Eigen::VectorXd load = impulse / big;
+    fe_->step_transient(&load, r.fe, writer);
+    dem_->check(r.dem);
+    watch_rocks();
+    const double error = coupled_error();
+    if (!std::isfinite(error))
+      throw SolverError(scene_.source_path + ": the coupled state became NaN or infinite at t = " +
+                        std::to_string(fe_->transient_time()) + " s");
+    r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
+    if (coupled_energy() > e0 && error > scene_.dem.energy_tolerance) {
+      std::ostringstream msg;
+      msg.precision(3);
+      msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error
+          << " % of the energy in motion) by t = " << fe_->transient_time()
+          << " s: analysis.transient.dt = " << big << " s is too long for the contact on the "
+          << "lightest node (staggered limit " << staggered_limit_
+          << " s); lower analysis.transient.dt to " << scene_.dem.safety * staggered_limit_
+          << " s or below, or soften dem.stiffness";
+      throw SolverError(msg.str());
+    }
+    if (step % probe_every == 0 || step == n_steps) record_nodes(fe_->transient_time(), fe_->displacement());
+    if (writer && (step % energy_every == 0 || step == n_steps)) dem_->write_energy(*writer, error);
+    maybe_disc_snapshot(step);
+    if (progress && (step % report_every == 0 || step == n_steps))
+      progress(static_cast<double>(step) / static_cast<double>(n_steps));
+  }
+
+  // Critical nodes: the K highest peaks.
+  if (want_critical && !hist_t.empty()) {
+    std::vector<int> order(static_cast<std::size_t>(n_nodes));
+    std::iota(order.begin(), order.end(), 0);
+    const std::size_t k_nodes =
+        std::min<std::size_t>(static_cast<std::size_t>(scene_.coupling.critical_nodes), order.size());
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k_nodes),
+                      order.end(), [&](int a, int b) {
+                        return peak[static_cast<std::size_t>(a)] > peak[static_cast<std::size_t>(b)];
+                      });
+    for (std::size_t q = 0; q < k_nodes; ++q) {
+      const int node = order[q];
+      NodeHistory h;
+      h.node = node;
+      h.position = mesh.nodes.row(node).transpose();
+      h.max_von_mises = peak[static_cast<std::size_t>(node)];
+      h.time_of_max = peak_t[static_cast<std::size_t>(node)];
+      h.t = hist_t;
+      for (std::size_t rec = 0; rec < hist_t.size(); ++rec) {
+        const std::size_t at = (rec * static_cast<std::size_t>(n_nodes) + static_cast<std::size_t>(node)) * 4;
+        h.sigma_xx.push_back(hist[at]);
+        h.sigma_yy.push_back(hist[at + 1]);
+        h.sigma_xy.push_back(hist[at + 2]);
+        h.von_mises.push_back(hist[at + 3]);
+      }
+      if (writer) {
+        const std::string name = "critical_" + std::to_string(q + 1);
+        writer->add_probe(name, h.position.x(), h.position.y(), node);
+        for (std::size_t rec = 0; rec < h.t.size(); ++rec)
+          writer->append_probe(name, h.t[rec], h.sigma_xx[rec], h.sigma_yy[rec], h.sigma_xy[rec],
+                               h.von_mises[rec]);
+      }
+      r.critical.push_back(std::move(h));
+    }
+  }
+
+  r.passed = static_cast<int>(passed.size());
+  for (int id : sim.ids())
+    if (passed.count(id) == 0) ++r.retained;
+  r.dem.discs_removed = sim.removed_count();
+  r.dem.final_energy = sim.energy();
+  r.dem.initial_energy = sim.initial_energy();
+  r.transferred = sim.energy().transferred;
+  r.received = fe_->extra_work();
+  r.warnings = warnings_;
+  r.staggered_limit = staggered_limit_;
+  for (const auto& w : r.fe.warnings) r.warnings.push_back(w);
+  for (const auto& w : r.dem.warnings) r.warnings.push_back(w);
+  if (writer) writer->flush();
+  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.fe.wall_time_s = r.dem.wall_time_s = r.wall_time_s;
+  return r;
+}
+
+}  // namespace iw

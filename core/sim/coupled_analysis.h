@@ -1,0 +1,80 @@
+// FE-DEM coupled run (seed section 4; ARCHITECTURE.md, sim/): one FE body (SS22 at DT) and the
+// discs (velocity Verlet at dt = DT / n) meet through pinballs.
+//
+// Multi-rate step over [t, t + DT]:
+//   1. the FE state (u_n, v_n) at t predicts the pinballs at t + DT, x_n + DT v_n (the FE
+//      velocity over the step is not known before the FE solve: the explicit predictor of a
+//      staggered scheme); each pinball goes there on a straight path from where the DEM last had
+//      it, at constant velocity over the substeps (continuous path, no jumps);
+//   2. the DEM takes n steps of dt; the contact forces on the pinballs after each substep are
+//      sent to the element nodes by the shape functions at the contact point and summed times dt
+//      (the impulse);
+//   3. the FE takes one SS22 step with its own loads plus impulse / DT as the step-averaged load.
+// n = 1 is lockstep. The coupled energy ledger is the DEM ledger (with the work done on the body,
+// `transferred`) plus the FE one; the mismatch between the work the discs did on the pinballs
+// and the work the averaged load did on the body is the coupling error it reports.
+#pragma once
+
+#include "core/coupling/pinballs.h"
+#include "core/sim/dem_analysis.h"
+#include "core/sim/fe_analysis.h"
+
+#include <memory>
+#include <vector>
+
+namespace iw {
+
+/// Stress history at one node, for the nodes found critical after the run.
+struct NodeHistory {
+  int node = -1;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();   ///< [m]
+  double max_von_mises = 0.0, time_of_max = 0.0;        ///< [Pa], [s]
+  std::vector<double> t, sigma_xx, sigma_yy, sigma_xy, von_mises;   ///< [s], [Pa]
+};
+
+struct CoupledRunResult {
+  FeRunResult fe;
+  DemRunResult dem;
+  std::vector<std::string> effects;   ///< FE, DEM and coupling contributors, each once
+  int substeps = 1;                   ///< n
+  double fe_dt = 0.0, dem_dt = 0.0;   ///< DT, dt [s]
+  int pinballs = 0;
+  double pinball_radius_min = 0.0, pinball_radius_max = 0.0;   ///< [m]
+  double node_mass_min = 0.0;         ///< lightest nodal mass behind a pinball [kg]
+  double staggered_limit = 0.0;       ///< 2 sqrt(m_node / k_n) [s]
+  double max_relative_energy_error = 0.0;   ///< coupled ledger
+  double transferred = 0.0;           ///< work of the discs on the body [J]
+  double received = 0.0;              ///< work of the averaged coupling load on the body [J]
+  std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
+  // Rocks against the wall: the wall line is the body's x-extent; the uphill side is where the
+  // discs start.
+  int retained = 0;             ///< in the domain at the end and never beyond the wall
+  int passed = 0;               ///< centre went beyond the far side of the wall
+  double highest_at_wall = 0.0; ///< highest rock point over the wall's x-extent [m] (y)
+  double wall_time_s = 0.0;
+  std::vector<std::string> warnings;
+};
+
+class CoupledAnalysis {
+ public:
+  /// Builds the FE body on `mesh`, its pinballs and the DEM. Throws InputError as FeAnalysis and
+  /// DemAnalysis do, and when the scene has no transient analysis.
+  CoupledAnalysis(const Scene& scene, FeMesh mesh, const std::vector<DiscSpec>& discs);
+  ~CoupledAnalysis();
+  CoupledRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+
+  const FeAnalysis& fe() const { return *fe_; }
+  const DemAnalysis& dem() const { return *dem_; }
+  const PinballLayout& pinballs() const { return *layout_; }
+
+ private:
+  const Scene& scene_;
+  std::unique_ptr<FeAnalysis> fe_;
+  std::unique_ptr<PinballLayout> layout_;
+  std::unique_ptr<DemAnalysis> dem_;
+  double node_mass_min_ = 0.0;
+  double staggered_limit_ = 0.0;
+  std::vector<std::string> warnings_;
+};
+
+}  // namespace iw

@@ -1,0 +1,74 @@
+#!/usr/bin/python3
+"""End-to-end check of `impactwall run` on the impact wall sample (paper 5.2), shortened to
+DURATION seconds: runs the CLI, then checks summary.json (coupling block, rocks against the
+wall, critical nodes, energy) and results.h5 (FE and disc snapshots, probes) with h5py.
+Usage: check_coupled_run.py IMPACTWALL SCENE OUTDIR DURATION"""
+import json
+import subprocess
+import sys
+
+import h5py
+
+
+def fail(msg):
+    print("check_coupled_run: FAIL: " + msg)
+    sys.exit(1)
+
+
+exe, scene, out, duration = sys.argv[1:5]
+half = float(duration) / 2
+cmd = [exe, "run", scene, "-o", out, "--quiet", "--set", "analysis.transient.duration=" + duration,
+       "--set", "output.snapshots=[0.0, %g, %s]" % (half, duration)]
+proc = subprocess.run(cmd, capture_output=True, text=True)
+if proc.returncode != 0:
+    fail("exit code %d: %s" % (proc.returncode, proc.stderr.strip()))
+with open(out + "/summary.json") as f:
+    s = json.load(f)
+for key in ("coupling", "discs", "dem", "energy", "effects", "critical_nodes", "probes", "sections"):
+    if key not in s:
+        fail("summary.json has no '%s'" % key)
+for effect in ("fe_elastic_t3", "dem_contacts", "rigid_boundaries", "fe_coupling_pinballs",
+               "gravity", "friction"):
+    if effect not in s["effects"]:
+        fail("effect '%s' missing from %s" % (effect, s["effects"]))
+if len(s["effects"]) != len(set(s["effects"])):
+    fail("an effect is listed twice: %s" % s["effects"])
+c, d = s["coupling"], s["discs"]
+if c["pinballs"] <= 0 or c["substeps"] < 1:
+    fail("coupling block %s" % c)
+if abs(c["fe_dt_s"] - c["substeps"] * c["dem_dt_s"]) > 1e-9 * c["fe_dt_s"]:
+    fail("DT %g is not n = %d DEM steps of %g" % (c["fe_dt_s"], c["substeps"], c["dem_dt_s"]))
+if d["count"] != 138:
+    fail("%d rocks, the paper has 138" % d["count"])
+if d["retained"] + d["passed"] < d["in_domain"]:
+    fail("retained %d + passed %d < in domain %d" % (d["retained"], d["passed"], d["in_domain"]))
+# The rocks reach the wall: work goes into it, and the wall feels more than its weight.
+if not c["work_on_fe_J"] > 1.0:
+    fail("the rocks did %g J of work on the wall" % c["work_on_fe_J"])
+if not (d["highest_point_at_wall_m"] or 0) > 0.1:
+    fail("no rock came to the wall (highest point %s)" % d["highest_point_at_wall_m"])
+self_weight = 2400 * 9.81 * 1.0   # Pa, rho g h at the base of a 1 m wall, order of magnitude
+crit = s["critical_nodes"]
+if len(crit) != 3:
+    fail("%d critical nodes, the sample asks for 3" % len(crit))
+if not all(crit[i]["max_von_mises_Pa"] >= crit[i + 1]["max_von_mises_Pa"] for i in range(2)):
+    fail("critical nodes not sorted by peak: %s" % crit)
+if not crit[0]["max_von_mises_Pa"] > 10 * self_weight:
+    fail("peak von Mises %g Pa: the impacts did not load the wall" % crit[0]["max_von_mises_Pa"])
+err = s["energy"]["max_relative_balance_error"]
+if not err < 0.02:
+    fail("coupled energy balance error %g (tolerance 0.02)" % err)
+with h5py.File(out + "/results.h5", "r") as h:
+    if len(h["snapshots"]) != 3 or len(h["disc_snapshots"]) != 3:
+        fail("snapshots %d FE, %d discs (want 3 each)" % (len(h["snapshots"]), len(h["disc_snapshots"])))
+    for name in ("bottom_right", "critical_1", "critical_2", "critical_3"):
+        if name not in h["probes"]:
+            fail("probe %s missing in results.h5" % name)
+        vm = h["probes"][name]["von_mises"][:]
+        if len(vm) < 10:
+            fail("probe %s has %d records" % (name, len(vm)))
+    if "transferred_to_fe" not in h["dem_energy"]:
+        fail("/dem_energy has no transferred_to_fe")
+print("check_coupled_run: OK: %d pinballs, n = %d, %d retained, %d passed, peak %.3g MPa, "
+      "coupled energy error %.2e" % (c["pinballs"], c["substeps"], d["retained"], d["passed"],
+                                     crit[0]["max_von_mises_Pa"] / 1e6, err))
