@@ -143,4 +143,61 @@ void PinballLayout::scatter_force(std::size_t k, const Eigen::Vector2d& point,
   }
 }
 
+BoundaryLoops::BoundaryLoops(const FeMesh& mesh, int body) : mesh_(mesh), body_(body) {
+  const Eigen::MatrixXi edges = boundary_edges(mesh);
+  std::map<int, Eigen::Index> from;   // start node -> edge row
+  for (Eigen::Index r = 0; r < edges.rows(); ++r) from[edges(r, 0)] = r;
+  std::vector<char> used(static_cast<std::size_t>(edges.rows()), 0);
+  for (Eigen::Index r0 = 0; r0 < edges.rows(); ++r0) {
+    if (used[static_cast<std::size_t>(r0)]) continue;
+    std::vector<int> loop;
+    Eigen::Index r = r0;
+    while (!used[static_cast<std::size_t>(r)]) {
+      used[static_cast<std::size_t>(r)] = 1;
+      loop.push_back(edges(r, 0));
+      if (mesh.order == 2) loop.push_back(edges(r, 2));
+      const auto next = from.find(edges(r, 1));
+      if (next == from.end())
+        throw InputError("mesh: the boundary is not a set of closed loops (node " +
+                         std::to_string(edges(r, 1)) + " ends an edge and starts none)");
+      r = next->second;
+    }
+    loops_.push_back(std::move(loop));
+  }
+}
+
+DrivenEdges BoundaryLoops::initial() const {
+  DrivenEdges e;
+  for (const auto& loop : loops_) {
+    RigidPolyline line;
+    line.closed = true;
+    line.boundary = body_;
+    for (int node : loop) line.points.emplace_back(mesh_.nodes(node, 0), mesh_.nodes(node, 1));
+    e.lines.push_back(std::move(line));
+    e.velocity.emplace_back(loop.size(), Eigen::Vector2d::Zero());
+  }
+  return e;
+}
+
+void BoundaryLoops::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                               DrivenEdges& out) const {
+  for (std::size_t l = 0; l < loops_.size(); ++l)
+    for (std::size_t k = 0; k < loops_[l].size(); ++k) {
+      const int node = loops_[l][k];
+      out.lines[l].points[k] = Eigen::Vector2d(mesh_.nodes(node, 0) + u(2 * node),
+                                               mesh_.nodes(node, 1) + u(2 * node + 1));
+      out.velocity[l][k] = Eigen::Vector2d(v(2 * node), v(2 * node + 1));
+    }
+}
+
+void BoundaryLoops::scatter_force(const EdgeForce& f, double factor, Eigen::VectorXd& out) const {
+  const std::vector<int>& loop = loops_[f.line];
+  const std::size_t a = static_cast<std::size_t>(f.segment);
+  const int na = loop[a], nb = loop[(a + 1) % loop.size()];
+  out(2 * na) += factor * (1.0 - f.s) * f.force.x();
+  out(2 * na + 1) += factor * (1.0 - f.s) * f.force.y();
+  out(2 * nb) += factor * f.s * f.force.x();
+  out(2 * nb + 1) += factor * f.s * f.force.y();
+}
+
 }  // namespace iw

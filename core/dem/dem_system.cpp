@@ -28,15 +28,15 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
                      std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
                      DemParameters parameters)
     : DemSystem(std::move(discs), std::move(materials), std::move(lines), std::move(boundaries),
-                parameters, Pinballs{}, {}) {}
+                parameters, FeContacts{}) {}
 
 DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
                      std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
-                     DemParameters parameters, Pinballs pinballs,
-                     std::vector<ContactProperties> surfaces)
+                     DemParameters parameters, FeContacts fe)
     : discs_(std::move(discs)), materials_(std::move(materials)), lines_(std::move(lines)),
       boundaries_(std::move(boundaries)), parameters_(parameters),
-      pinballs_(std::move(pinballs)), surfaces_(std::move(surfaces)) {
+      pinballs_(std::move(fe.pinballs)), surfaces_(std::move(fe.surfaces)),
+      edges_(std::move(fe.edges)) {
   const std::size_t n = discs_.size();
   ids_.resize(n);
   for (std::size_t i = 0; i < n; ++i) ids_[i] = static_cast<int>(i);
@@ -72,11 +72,21 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     if (!(pinballs_.radius[k] > 0.0)) throw InputError("dem: a pinball radius must be > 0");
   }
   for (const auto& s : surfaces_) surface_laws_.push_back(law_of_surface(s));
+  if (edges_.velocity.size() != edges_.lines.size())
+    throw InputError("dem: driven edges need one velocity list per line");
+  for (std::size_t l = 0; l < edges_.size(); ++l) {
+    if (edges_.velocity[l].size() != edges_.lines[l].points.size())
+      throw InputError("dem: a driven edge needs one velocity per vertex");
+    if (edges_.lines[l].boundary < 0 ||
+        static_cast<std::size_t>(edges_.lines[l].boundary) >= surfaces_.size())
+      throw InputError("dem: a driven edge refers to FE body " +
+                       std::to_string(edges_.lines[l].boundary));
+  }
   for (const auto& l : wall_laws_) {
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
   }
-  if (np > 0)
+  if (np > 0 || edges_.size() > 0)
     for (const auto& l : surface_laws_) {
       friction_on_ |= l.mu > 0.0;
       rolling_on_ |= l.mu_r > 0.0;
@@ -130,6 +140,18 @@ void DemSystem::check_initial_overlaps() {
           msg << " disc " << i << " overlaps boundary " << lines_[l].boundary << " by "
               << c.overlap << " m;";
       }
+    }
+  for (std::size_t l = 0; l < edges_.size(); ++l)
+    for (std::size_t i = 0; i < n; ++i) {
+      wall_contacts_.clear();
+      polyline_contacts(edges_.lines[l], {discs_.x[i], discs_.y[i]}, discs_.radius[i],
+                        wall_contacts_);
+      const bool inside = inside_closed_polyline(edges_.lines[l], {discs_.x[i], discs_.y[i]});
+      if (wall_contacts_.empty() && !inside) continue;
+      ++total;
+      if (reported++ < 5)
+        msg << " disc " << i << (inside ? " starts inside" : " overlaps") << " FE body "
+            << edges_.lines[l].boundary << ";";
     }
   for (std::size_t k = 0; k < pinballs_.size(); ++k)
     for (std::size_t i = 0; i < n; ++i) {
@@ -388,14 +410,66 @@ void DemSystem::compute_forces() {
       const Eigen::Vector2d force =
           apply(i, true, i, law, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
                 d.omega[i] - pb.omega[k], prev, next, k);
-      pinball_forces_.push_back(
-          {k, Eigen::Vector2d(pb.x[k], pb.y[k]) + pb.radius[k] * kin.normal, -force});
+      const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
+      ContactRecord& rec = records_.back();
+      rec.driven = true;
+      rec.surface_velocity = Eigen::Vector2d(pb.vx[k] - pb.omega[k] * arm.y(),
+                                             pb.vy[k] + pb.omega[k] * arm.x());
+      rec.surface_omega = pb.omega[k];
+      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, -force});
       next_pin_history_.push_back({key, next});
       if (cursor < pin_history_.size() && pin_history_[cursor].key == key) ++cursor;
     }
     while (cursor < pin_history_.size()) release(pin_history_[cursor++]);
   }
   std::swap(pin_history_, next_pin_history_);
+
+  // Disc-edge contacts (the smooth coupling mode): as a boundary, with the surface moving.
+  next_edge_history_.clear();
+  edge_forces_.clear();
+  if (edges_.size() > 0) {
+    std::size_t cursor = 0;
+    for (const auto& [i, l] : edge_candidates_) {
+      const RigidPolyline& line = edges_.lines[l];
+      const Eigen::Vector2d c(d.x[i], d.y[i]);
+      wall_contacts_.clear();
+      polyline_contacts(line, c, d.radius[i], wall_contacts_);
+      for (const auto& bc : wall_contacts_) {
+        const Eigen::Vector2d a = line.a(bc.segment), b = line.b(bc.segment);
+        const double s = std::clamp((bc.point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        const int n_pts = static_cast<int>(line.points.size());
+        const Eigen::Vector2d va = edges_.velocity[l][static_cast<std::size_t>(bc.segment)];
+        const Eigen::Vector2d vb =
+            edges_.velocity[l][static_cast<std::size_t>((bc.segment + 1) % n_pts)];
+        const Eigen::Vector2d v_surface = (1.0 - s) * va + s * vb;
+        const DiscPairKinematics kin = disc_pair_kinematics(
+            bc.point, v_surface, 0.0, 0.0, c, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+        if (kin.overlap <= 0.0) continue;
+        const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
+        while (cursor < edge_history_.size() && edge_history_[cursor].key < key)
+          release(edge_history_[cursor++]);
+        const Eigen::Vector2d prev =
+            cursor < edge_history_.size() && edge_history_[cursor].key == key
+                ? edge_history_[cursor].spring
+                : Eigen::Vector2d::Zero();
+        const PairLaw& law = surface_laws_[static_cast<std::size_t>(line.boundary)];
+        const double m = d.mass[i];
+        const double m_t =
+            tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+        Eigen::Vector2d next = Eigen::Vector2d::Zero();
+        const Eigen::Vector2d force = apply(i, true, i, law, kin, m, m_t, 0.0, d.radius[i],
+                                            d.inertia[i], d.omega[i], prev, next, kNoDisc);
+        ContactRecord& rec = records_.back();
+        rec.driven = true;
+        rec.surface_velocity = v_surface;
+        edge_forces_.push_back({l, bc.segment, s, bc.point, -force});
+        next_edge_history_.push_back({key, next});
+        if (cursor < edge_history_.size() && edge_history_[cursor].key == key) ++cursor;
+      }
+    }
+    while (cursor < edge_history_.size()) release(edge_history_[cursor++]);
+  }
+  std::swap(edge_history_, next_edge_history_);
 }
 
 void DemSystem::refresh_neighbours() {
@@ -417,6 +491,9 @@ void DemSystem::refresh_neighbours() {
       const double dx = pb.x[k] - px_ref_[k], dy = pb.y[k] - py_ref_[k];
       rebuild = dx * dx + dy * dy > limit;
     }
+    for (std::size_t l = 0; l < edges_.size() && !rebuild; ++l)
+      for (std::size_t v = 0; v < edges_.lines[l].points.size() && !rebuild; ++v)
+        rebuild = (edges_.lines[l].points[v] - edge_ref_[l][v]).squaredNorm() > limit;
   }
   if (!rebuild) return;
   if (np > 0 && n > 0) {
@@ -449,6 +526,15 @@ void DemSystem::refresh_neighbours() {
       polyline_contacts(lines_[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
       if (!wall_contacts_.empty()) wall_candidates_.emplace_back(i, l);
     }
+  edge_candidates_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t l = 0; l < edges_.size(); ++l) {
+      wall_contacts_.clear();
+      polyline_contacts(edges_.lines[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
+      if (!wall_contacts_.empty()) edge_candidates_.emplace_back(i, l);
+    }
+  edge_ref_.resize(edges_.size());
+  for (std::size_t l = 0; l < edges_.size(); ++l) edge_ref_[l] = edges_.lines[l].points;
   x_ref_ = d.x;
   y_ref_ = d.y;
   neighbours_stale_ = false;
@@ -496,6 +582,7 @@ void DemSystem::remove_escaped() {
     rename_pairs(pair_history_, false);
     rename_pairs(wall_history_, true);
     rename_pairs(pin_history_, true);
+    rename_pairs(edge_history_, true);
     auto move_last = [&](auto& v) {
       v[i] = v[last];
       v.pop_back();
@@ -550,17 +637,13 @@ void DemSystem::account_dissipation() {
     if (!wall) {
       v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
       omega_rel -= d.omega[rec.i];
-    } else if (rec.pinball != kNoDisc) {
-      // The pinball's contact point moves with the FE body; the work of the contact force on
-      // it leaves the DEM for the FE.
-      const Pinballs& pb = pinballs_;
-      const std::size_t k = rec.pinball;
-      const Eigen::Vector2d arm = rec.r1 * rec.normal;
-      const Eigen::Vector2d v_pin(pb.vx[k] - pb.omega[k] * arm.y(),
-                                  pb.vy[k] + pb.omega[k] * arm.x());
-      v_rel -= v_pin;
-      omega_rel -= pb.omega[k];
-      energy_.transferred -= rec.force.dot(v_pin) * dt + rec.rolling_torque * pb.omega[k] * dt;
+    } else if (rec.driven) {
+      // The body's contact point (pinball or edge) moves with the FE body; the work of the
+      // contact force on it leaves the DEM for the FE.
+      v_rel -= rec.surface_velocity;
+      omega_rel -= rec.surface_omega;
+      energy_.transferred -= rec.force.dot(rec.surface_velocity) * dt +
+                             rec.rolling_torque * rec.surface_omega * dt;
     }
     const double overlap_rate = -v_rel.dot(rec.normal);
     energy_.damping_normal += rec.damping_normal * overlap_rate * dt;
@@ -611,8 +694,10 @@ std::vector<std::string> DemSystem::effects() const {
   if (discs_.size() > 1) e.push_back("dem_contacts");
   if (!lines_.empty()) e.push_back("rigid_boundaries");
   if (pinballs_.size() > 0) e.push_back("fe_coupling_pinballs");
+  if (edges_.size() > 0) e.push_back("fe_coupling_edges");
   if (parameters_.gravity) e.push_back("gravity");
-  const bool contacts = discs_.size() > 1 || !lines_.empty() || pinballs_.size() > 0;
+  const bool contacts =
+      discs_.size() > 1 || !lines_.empty() || pinballs_.size() > 0 || edges_.size() > 0;
   if (contacts && friction_on_) e.push_back("friction");
   if (contacts && rolling_on_) e.push_back("rolling_resistance");
   if (parameters_.air_drag > 0.0) e.push_back("air_drag");

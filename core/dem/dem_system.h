@@ -39,6 +39,33 @@ struct Pinballs {
   [[nodiscard]] std::size_t size() const { return x.size(); }
 };
 
+/// The boundary of an FE body as moving polylines, for the smooth coupling mode: a disc meets
+/// the edges themselves (faces and vertices, as a rigid polyline), and the force goes to the
+/// edge's end vertices. The coupling sets the vertex positions and velocities before each step.
+struct DrivenEdges {
+  std::vector<RigidPolyline> lines;   ///< `boundary` = the FE body (indexes the surfaces)
+  std::vector<std::vector<Eigen::Vector2d>> velocity;   ///< per line, per vertex [m/s]
+  [[nodiscard]] std::size_t size() const { return lines.size(); }
+};
+
+/// The force a disc put on a driven edge: on the body, at `point`, which lies on segment
+/// `segment` of line `line` at parameter s in [0, 1] from its start vertex.
+struct EdgeForce {
+  std::size_t line;
+  int segment;
+  double s;
+  Eigen::Vector2d point;
+  Eigen::Vector2d force;
+};
+
+/// What an FE body shows the discs: pinballs, or driven edges, and the contact properties of
+/// each body's surface.
+struct FeContacts {
+  Pinballs pinballs;
+  DrivenEdges edges;
+  std::vector<ContactProperties> surfaces;   ///< per FE body
+};
+
 /// The force a disc put on a pinball in the last force evaluation.
 struct PinballForce {
   std::size_t pinball;
@@ -86,12 +113,13 @@ class DemSystem {
   DemSystem(Discs discs, std::vector<ContactProperties> materials,
             std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
             DemParameters parameters);
-  /// With pinballs of FE bodies: `surfaces[b]` are the contact properties of body b's surface
-  /// (they govern a disc-pinball contact, as a boundary's do). Pinballs of one body never touch
-  /// each other; the scene has one FE body, so pinball-pinball contact is not built.
+  /// With FE bodies (pinballs or driven edges): `fe.surfaces[b]` are the contact properties of
+  /// body b's surface (they govern a disc-pinball or disc-edge contact, as a boundary's do).
+  /// Pinballs of one body never touch each other; the scene has one FE body, so pinball-pinball
+  /// contact is not built.
   DemSystem(Discs discs, std::vector<ContactProperties> materials,
             std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
-            DemParameters parameters, Pinballs pinballs, std::vector<ContactProperties> surfaces);
+            DemParameters parameters, FeContacts fe);
 
   /// Critical step of the stiffest contact on the lightest disc, damping included (normal and
   /// tangential springs, disc-disc and disc-boundary): (2/w)(sqrt(1 + zeta^2) - zeta).
@@ -109,6 +137,10 @@ class DemSystem {
   const Pinballs& pinballs() const { return pinballs_; }
   /// Forces on the pinballs from the last force evaluation (at the end of the last step).
   const std::vector<PinballForce>& pinball_forces() const { return pinball_forces_; }
+  /// Driven edges, for the coupling to move before each step (sizes must not change).
+  DrivenEdges& driven_edges() { return edges_; }
+  /// Forces on the driven edges from the last force evaluation.
+  const std::vector<EdgeForce>& edge_forces() const { return edge_forces_; }
 
   const Discs& discs() const { return discs_; }
   const std::vector<int>& ids() const { return ids_; }   ///< original index of each disc
@@ -142,6 +174,9 @@ class DemSystem {
   struct ContactRecord {
     std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary or pinball contact
     std::size_t pinball = kNoDisc;   ///< the pinball (disc 1) of a pinball contact
+    bool driven = false;             ///< against a pinball or a driven edge (a moving body)
+    Eigen::Vector2d surface_velocity = Eigen::Vector2d::Zero();   ///< of the body's contact point
+    double surface_omega = 0.0;      ///< rotation rate of the body's surface there [rad/s]
     Eigen::Vector2d force = Eigen::Vector2d::Zero();   ///< total contact force on disc 2 [N]
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
     double r1 = 0.0, r2 = 0.0;       ///< contact arms along the normal [m]
@@ -188,6 +223,11 @@ class DemSystem {
   std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
   std::vector<History> pin_history_, next_pin_history_;
   std::vector<PinballForce> pinball_forces_;
+  DrivenEdges edges_;
+  std::vector<std::pair<std::size_t, std::size_t>> edge_candidates_;   ///< (disc, line)
+  std::vector<History> edge_history_, next_edge_history_;
+  std::vector<EdgeForce> edge_forces_;
+  std::vector<std::vector<Eigen::Vector2d>> edge_ref_;   ///< vertices at the last list build
   std::vector<double> px_ref_, py_ref_, cx_, cy_, cr_;
   std::vector<DiscPair> all_pairs_;
   std::vector<ContactRecord> records_;

@@ -314,7 +314,10 @@ void read_coupling(const Tbl& root, Scene& s) {
                           "([[dem.discs]] or [[dem.sources]])");
   c->only({"mode", "pinballs_per_edge", "substeps", "e_n", "e_t", "mu", "rolling_resistance",
            "critical_nodes"});
-  c->choice_or("mode", {"pinballs"}, 0);
+  cs.mode = c->choice_or("mode", {"pinballs", "edges"}, 0) == 0 ? CouplingMode::pinballs
+                                                                 : CouplingMode::edges;
+  if (cs.mode == CouplingMode::edges && c->has("pinballs_per_edge"))
+    c->fail("pinballs_per_edge", "only used with mode = \"pinballs\" (mode is \"edges\")");
   cs.pinballs_per_edge = static_cast<int>(c->integer_or("pinballs_per_edge", 1, 64, 2));
   if (const toml::node* n = c->get("substeps")) {
     const auto* w = n->as_string();

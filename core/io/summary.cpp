@@ -96,7 +96,7 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     j["discs"]["passed"] = c.passed;
     j["discs"]["highest_point_at_wall_m"] = c.highest_at_wall;
     j["dem"]["energy_J"]["transferred_to_fe"] = c.dem.final_energy.transferred;
-    j["coupling"] = {{"mode", "pinballs"},
+    j["coupling"] = {{"mode", c.mode},
                      {"pinballs", c.pinballs},
                      {"pinballs_per_edge", in.scene->coupling.pinballs_per_edge},
                      {"pinball_radius_m", {c.pinball_radius_min, c.pinball_radius_max}},

@@ -23,17 +23,24 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
                      ": a scene with FE bodies and discs needs [analysis.transient]");
   fe_ = std::make_unique<FeAnalysis>(scene, std::move(mesh));
   const FeModel& model = fe_->model();
-  layout_ = std::make_unique<PinballLayout>(model.mesh(), scene.coupling.pinballs_per_edge, 0);
+  // The pinball layout also gives the mass behind the surface in the edge mode.
+  const bool edges = scene.coupling.mode == CouplingMode::edges;
+  layout_ = std::make_unique<PinballLayout>(model.mesh(),
+                                            edges ? 1 : scene.coupling.pinballs_per_edge, 0);
+  if (edges) loops_ = std::make_unique<BoundaryLoops>(model.mesh(), 0);
 
   DemCouplingInputs in;
-  in.pinballs = layout_->initial();
+  if (edges) in.fe.edges = loops_->initial();
+  else in.fe.pinballs = layout_->initial();
   if (scene.transient.static_start) {
     // The discs meet the body where it rests under its own loads.
     const Eigen::VectorXd u0 = model.solve_static(fe_->load_at(0.0));
-    layout_->kinematics(u0, Eigen::VectorXd::Zero(model.n_dofs()), in.pinballs);
+    const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(model.n_dofs());
+    if (edges) loops_->kinematics(u0, v0, in.fe.edges);
+    else layout_->kinematics(u0, v0, in.fe.pinballs);
   }
   const CouplingSpec& c = scene.coupling;
-  in.surfaces.push_back(
+  in.fe.surfaces.push_back(
       {c.restitution_normal, c.restitution_tangential, c.friction, c.rolling_resistance});
   // Mass behind a pinball: its element's mass shared equally among the element's nodes.
   const Elastic2D& mat = model.material();
@@ -55,6 +62,9 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
   // gives 5 %, 1.5 gives 25 %.
   const double k_n = dem_->setup().normal_stiffness;
   staggered_limit_ = 2.0 * std::sqrt(node_mass_min_ / k_n);
+  // The edge mode can put a contact's whole force on one node: measured, it needs a step about
+  // four times shorter than the pinballs for the same contact (tests/dem/test_coupling.cpp).
+  if (edges) staggered_limit_ *= 0.25;
   const double allowed = scene.dem.safety * staggered_limit_;
   if (scene.transient.dt > allowed) {
     std::ostringstream msg;
@@ -82,10 +92,11 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   r.substeps = n_sub;
   r.fe_dt = big;
   r.dem_dt = dt;
-  r.pinballs = static_cast<int>(layout_->size());
+  r.pinballs = static_cast<int>(sim.pinballs().size());
+  r.mode = loops_ ? "edges" : "pinballs";
   r.node_mass_min = node_mass_min_;
-  r.pinball_radius_min = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < layout_->size(); ++k) {
+  r.pinball_radius_min = loops_ ? 0.0 : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; !loops_ && k < layout_->size(); ++k) {
     r.pinball_radius_min = std::min(r.pinball_radius_min, layout_->radius(k));
     r.pinball_radius_max = std::max(r.pinball_radius_max, layout_->radius(k));
   }
@@ -175,6 +186,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
 
   Pinballs& pins = sim.pinballs();
   Pinballs base = pins;   // kinematics at the start of the FE step
+  DrivenEdges& edges = sim.driven_edges();
+  DrivenEdges edge_base = edges, edge_start = edges, edge_rate = edges;
   Eigen::VectorXd impulse(model.n_dofs()), u_n, v_n;
   std::vector<double> start_x(pins.size()), start_y(pins.size()), rate_x(pins.size()),
       rate_y(pins.size());
@@ -184,7 +197,18 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   for (long step = 1; step <= n_steps; ++step) {
     u_n = fe_->displacement();
     v_n = fe_->velocity();
-    layout_->kinematics(u_n, v_n, base);
+    if (loops_) {
+      // Edge mode: the same straight path for every boundary vertex.
+      loops_->kinematics(u_n, v_n, edge_base);
+      for (std::size_t l = 0; l < edges.size(); ++l)
+        for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
+          edge_start.lines[l].points[q] = edges.lines[l].points[q];
+          edge_rate.velocity[l][q] = (edge_base.lines[l].points[q] +
+                                      big * edge_base.velocity[l][q] - edges.lines[l].points[q]) /
+                                     big;
+        }
+    }
+    if (!loops_) layout_->kinematics(u_n, v_n, base);
     // Each pinball moves on a straight path from where the DEM last had it to the FE
     // prediction for the end of the step, x_n + DT v_n: its path is continuous and its velocity
     // is its actual rate, so the DEM ledger sees no jumps; the prediction error of the previous
@@ -205,9 +229,16 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         pins.vy[q] = rate_y[q];
         pins.omega[q] = base.omega[q];
       }
+      for (std::size_t l = 0; l < edges.size(); ++l)
+        for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
+          edges.lines[l].points[q] = edge_start.lines[l].points[q] + s * edge_rate.velocity[l][q];
+          edges.velocity[l][q] = edge_rate.velocity[l][q];
+        }
       sim.step();
       for (const PinballForce& f : sim.pinball_forces())
         layout_->scatter_force(f.pinball, f.point, dt * f.force, u_n, impulse);
+      if (loops_)
+        for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
     }
     const Eigen::VectorXd load = impulse / big;
     fe_->step_transient(&load, r.fe, writer);

@@ -38,7 +38,8 @@ struct CoupledRunResult {
   std::vector<std::string> effects;   ///< FE, DEM and coupling contributors, each once
   int substeps = 1;                   ///< n
   double fe_dt = 0.0, dem_dt = 0.0;   ///< DT, dt [s]
-  int pinballs = 0;
+  std::string mode = "pinballs";     ///< "pinballs" | "edges"
+  int pinballs = 0;                   ///< 0 in the edge mode
   double pinball_radius_min = 0.0, pinball_radius_max = 0.0;   ///< [m]
   double node_mass_min = 0.0;         ///< lightest nodal mass behind a pinball [kg]
   double staggered_limit = 0.0;       ///< 2 sqrt(m_node / k_n) [s]
@@ -71,6 +72,7 @@ class CoupledAnalysis {
   const Scene& scene_;
   std::unique_ptr<FeAnalysis> fe_;
   std::unique_ptr<PinballLayout> layout_;
+  std::unique_ptr<BoundaryLoops> loops_;   ///< edge mode only
   std::unique_ptr<DemAnalysis> dem_;
   double node_mass_min_ = 0.0;
   double staggered_limit_ = 0.0;

@@ -97,10 +97,13 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
         }
         for (const auto& l : lines)
           for (const auto& q : l.points) lowest = std::min(lowest, height(q));
-        if (coupling)
-          for (std::size_t k = 0; k < coupling->pinballs.size(); ++k)
-            lowest = std::min(lowest, height({coupling->pinballs.x[k], coupling->pinballs.y[k]}) -
-                                          coupling->pinballs.radius[k]);
+        if (coupling) {
+          const Pinballs& pb = coupling->fe.pinballs;
+          for (std::size_t k = 0; k < pb.size(); ++k)
+            lowest = std::min(lowest, height({pb.x[k], pb.y[k]}) - pb.radius[k]);
+          for (const auto& l : coupling->fe.edges.lines)
+            for (const auto& q : l.points) lowest = std::min(lowest, height(q));
+        }
         drop = std::max(0.0, highest - lowest);
         v = v0 + std::sqrt(2.0 * scene.gravity->norm() * drop);
       } else {
@@ -122,12 +125,12 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
 
   r.dt_critical = DemSystem::critical_time_step(discs, materials, boundaries, !lines.empty(),
                                                 p.normal_stiffness, p.tangential_stiffness);
-  if (coupling && coupling->pinballs.size() > 0) {
-    // A pinball contact: the lightest rock against the lightest node behind a pinball.
+  if (coupling && (coupling->fe.pinballs.size() > 0 || coupling->fe.edges.size() > 0)) {
+    // A pinball or edge contact: the lightest rock against the lightest node behind it.
     const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
     const double m_node = coupling->node_mass;
     const double m_eff = m_node > 0.0 ? m_min * m_node / (m_min + m_node) : m_min;
-    for (const auto& s : coupling->surfaces) {
+    for (const auto& s : coupling->fe.surfaces) {
       const double zn = clipped_damping_ratio_for_restitution(s.restitution_normal);
       const double zt = damping_ratio_from_restitution(s.restitution_tangential);
       r.dt_critical =
@@ -185,9 +188,12 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     for (std::size_t i = 0; i < discs.size(); ++i) grow(discs.x[i], discs.y[i], discs.radius[i]);
     for (const auto& l : lines)
       for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
-    if (coupling)
-      for (std::size_t k = 0; k < coupling->pinballs.size(); ++k)
-        grow(coupling->pinballs.x[k], coupling->pinballs.y[k], coupling->pinballs.radius[k]);
+    if (coupling) {
+      const Pinballs& pb = coupling->fe.pinballs;
+      for (std::size_t k = 0; k < pb.size(); ++k) grow(pb.x[k], pb.y[k], pb.radius[k]);
+      for (const auto& l : coupling->fe.edges.lines)
+        for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
+    }
     const double m = dem.domain_margin;
     p.domain = {x0 - m, y0 - m, x1 + m, y1 + m};
   }
@@ -196,7 +202,7 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   try {
     if (coupling)
       system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p,
-                                            coupling->pinballs, coupling->surfaces);
+                                            coupling->fe);
     else
       system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
   } catch (const InputError& e) {

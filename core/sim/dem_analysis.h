@@ -32,12 +32,12 @@ struct DemRunResult {
   std::vector<std::string> warnings;
 };
 
-/// What the FE-DEM coupling adds to the DEM set-up: the pinballs of the FE body (at their
-/// initial position), the contact properties of its surface, the lightest nodal mass behind a
-/// pinball (it enters the critical step), and the FE step DT the DEM steps must divide.
+/// What the FE-DEM coupling adds to the DEM set-up: the pinballs or driven edges of the FE body
+/// (at their initial position) and the contact properties of its surface, the lightest nodal
+/// mass behind a contact (it enters the critical step), and the FE step DT the DEM steps must
+/// divide.
 struct DemCouplingInputs {
-  Pinballs pinballs;
-  std::vector<ContactProperties> surfaces;   ///< per FE body
+  FeContacts fe;
   double node_mass = 0.0;   ///< [kg]
   double fe_dt = 0.0;       ///< DT [s]
   int substeps = 0;         ///< n (dt = DT / n); 0 = the smallest n with dt <= safety dt_crit

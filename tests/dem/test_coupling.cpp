@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <string>
@@ -207,6 +208,60 @@ dt = 1e-4
   EXPECT_LT(r.dem.max_relative_energy_error, 0.05);
   // It bounced: the rock rose again after the impact.
   EXPECT_GT(r.dem.final_energy.damping_normal, 0.1 * drop_energy);
+}
+
+// A frictionless disc sliding at 1 m/s along the top of the block, 1 mm above it at the start:
+// the pinballs' bumps take speed from it (the known drawback of pinballs); the edge mode, whose
+// surface is the flat edge itself, takes none beyond round-off and the block's tilt.
+double sliding_speed_after(const std::string& coupling) {
+  std::string text = block_scene(R"(
+[analysis.transient]
+duration = 0.5
+dt = 2e-4
+)");
+  text.replace(text.find("[0.5, 0.601]"), 12, "[0.2, 0.601]\nvelocity = [1.0, 0.0]");
+  text.replace(text.find("[coupling]"), 10, "[coupling]\n" + coupling);
+  for (std::size_t at = text.find("mu = 0.5"); at != std::string::npos; at = text.find("mu = 0.5"))
+    text.replace(at, 8, "mu = 0.0");
+  const Scene scene = load_scene_text(text, "sliding.toml");
+  CoupledAnalysis analysis(scene, test::structured_rectangle(1.0, 0.5, 8, 4, 1),
+                           scene.dem.discs);
+  const CoupledRunResult r = analysis.run(nullptr);
+  EXPECT_LT(r.max_relative_energy_error, 0.05) << coupling;
+  return analysis.dem().system().discs().vx[0];
+}
+
+TEST(coupled_analysis, PinballsResistSlidingAndEdgesDoNot) {
+  const double v_pinballs = sliding_speed_after("mode = \"pinballs\"\npinballs_per_edge = 2");
+  const double v_edges = sliding_speed_after("mode = \"edges\"");
+  std::printf("frictionless slide over 0.5 s from 1 m/s: pinballs %.6f m/s, edges %.6f m/s\n",
+              v_pinballs, v_edges);
+  EXPECT_NEAR(v_edges, 1.0, 1e-3);
+  EXPECT_LT(v_pinballs, 1.0 - 1e-2) << "the pinballs' bumps should cost speed";
+}
+
+// The edge mode puts a resting disc's whole force on one node, so it needs a shorter FE step
+// than the pinballs (which spread it over an element): measured here, DT = 2e-4 and 1e-4 s
+// chatter (DT sqrt(k_n / m_node) = 0.25 and 0.13), 5e-5 s settles.
+TEST(coupled_analysis, EdgeModeDiscAtRestSendsItsWeightToTheSupports) {
+  std::string text = block_scene(R"(
+[damping]
+type = "rayleigh"
+targets = [[50.0, 0.9], [2000.0, 0.9]]
+[analysis.transient]
+duration = 1.5
+dt = 5e-5
+)");
+  text.replace(text.find("[coupling]"), 10, "[coupling]\nmode = \"edges\"");
+  const Scene scene = load_scene_text(text, "block_edges.toml");
+  CoupledAnalysis analysis(scene, test::structured_rectangle(1.0, 0.5, 8, 4, 1),
+                           scene.dem.discs);
+  const CoupledRunResult r = analysis.run(nullptr);
+  const double weight = 2600.0 * std::numbers::pi * 0.01 * 1.0 * 9.81;
+  EXPECT_NEAR(r.fe.sections[0].normal.back() / weight, 1.0, 1e-6);
+  EXPECT_NEAR(r.fe.sections[0].shear.back() / weight, 0.0, 1e-6);
+  EXPECT_EQ(r.mode, "edges");
+  EXPECT_EQ(r.pinballs, 0);
 }
 
 TEST(coupled_analysis, ADemStepAboveTheCriticalOneIsRefused) {
