@@ -1,5 +1,7 @@
 // Contact laws (ARCHITECTURE.md, contact/; seed eqs. 5 and 6). See contact_laws.h for the
-// conventions: n from disc 1 to disc 2, forces returned are those on disc 2.
+// conventions: n from disc 1 to disc 2, forces returned are those on disc 2. The per-contact laws
+// (normal and tangential force, kinematics, torques, effective masses, dashpot coefficient) are
+// inline in the header; this file holds the restitution inversions and the time-step helpers.
 #include "core/contact/contact_laws.h"
 
 #include <algorithm>
@@ -13,15 +15,6 @@ namespace iw {
 
 namespace {
 
-// omega x a for an out-of-plane angular velocity omega: (-omega a_y, omega a_x).
-Eigen::Vector2d spin_cross(double omega, const Eigen::Vector2d& a) {
-  return {-omega * a.y(), omega * a.x()};
-}
-
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
 void require_restitution(double e, const char* who) {
   if (!(e > 0.0 && e <= 1.0)) {
     throw std::invalid_argument(std::string(who) + ": restitution must be in (0, 1], got " +
@@ -30,14 +23,6 @@ void require_restitution(double e, const char* who) {
 }
 
 }  // namespace
-
-double normal_force(double k_n, double c_n, double delta, double delta_dot) {
-  if (delta <= 0.0) {
-    return 0.0;
-  }
-  // Clip: a dashpot on a separating pair would otherwise pull the discs together.
-  return std::max(0.0, k_n * delta + c_n * delta_dot);
-}
 
 double damping_ratio_from_restitution(double e) {
   require_restitution(e, "damping_ratio_from_restitution");
@@ -106,10 +91,6 @@ double clipped_damping_ratio_for_restitution(double e) {
   return 0.5 * (lo + hi);
 }
 
-double damping_coefficient(double zeta, double m, double k) {
-  return 2.0 * zeta * std::sqrt(m * k);
-}
-
 double unclipped_contact_duration(double k, double m_eff, double c) {
   const double omega2 = k / m_eff;
   const double beta = c / (2.0 * m_eff);
@@ -119,80 +100,9 @@ double unclipped_contact_duration(double k, double m_eff, double c) {
   return std::numbers::pi / std::sqrt(omega2 - beta * beta);
 }
 
-double effective_mass(double m1, double m2) {
-  if (std::isinf(m1)) {
-    return m2;
-  }
-  if (std::isinf(m2)) {
-    return m1;
-  }
-  return m1 * m2 / (m1 + m2);
-}
-
-double tangential_effective_mass(double m1, double m2, double r1, double r2, double i1,
-                                 double i2) {
-  // A tangential impulse J at the contact point changes the contact-point velocity of disc k by
-  // J / m_k (translation) plus r_k^2 J / I_k (rotation): the compliances add.
-  auto inv = [](double v) { return std::isinf(v) ? 0.0 : 1.0 / v; };
-  const double inv_mt = inv(m1) + inv(m2) + r1 * r1 * inv(i1) + r2 * r2 * inv(i2);
-  return 1.0 / inv_mt;
-}
-
 double critical_time_step(double k, double m, double zeta) {
   const double omega = std::sqrt(k / m);
   return (2.0 / omega) * (std::sqrt(1.0 + zeta * zeta) - zeta);
-}
-
-DiscPairKinematics disc_pair_kinematics(const Eigen::Vector2d& p1, const Eigen::Vector2d& v1,
-                                        double omega1, double r1, const Eigen::Vector2d& p2,
-                                        const Eigen::Vector2d& v2, double omega2, double r2) {
-  const Eigen::Vector2d d = p2 - p1;
-  const double dist = d.norm();
-  const Eigen::Vector2d n = dist > 0.0 ? Eigen::Vector2d(d / dist) : Eigen::Vector2d(1.0, 0.0);
-  const Eigen::Vector2d vc1 = v1 + spin_cross(omega1, r1 * n);
-  const Eigen::Vector2d vc2 = v2 + spin_cross(omega2, -r2 * n);
-  const Eigen::Vector2d vrel = vc2 - vc1;
-  DiscPairKinematics k;
-  k.overlap = r1 + r2 - dist;
-  k.normal = n;
-  // The spin terms are tangential, so the normal rate is that of the centres.
-  k.overlap_rate = -(v2 - v1).dot(n);
-  k.tangential_velocity = vrel - vrel.dot(n) * n;
-  return k;
-}
-
-PairTorques contact_torques(const Eigen::Vector2d& n, double r1, double r2,
-                            const Eigen::Vector2d& f_on_2) {
-  return {cross2(r1 * n, -f_on_2), cross2(-r2 * n, f_on_2)};
-}
-
-TangentialResult tangential_force(const Eigen::Vector2d& xi_prev, const Eigen::Vector2d& n,
-                                  const Eigen::Vector2d& v_t, double dt, double k_t, double c_t,
-                                  double mu, double f_n) {
-  // Rotate the spring with the pair: drop its normal part, keep its length.
-  Eigen::Vector2d xi = xi_prev - xi_prev.dot(n) * n;
-  const double len_prev = xi_prev.norm();
-  const double len_proj = xi.norm();
-  if (len_proj > 0.0) {
-    xi *= len_prev / len_proj;
-  }
-  xi += v_t * dt;
-
-  TangentialResult out;
-  out.force = -(k_t * xi + c_t * v_t);
-  out.spring = xi;
-  out.sliding = false;
-  out.friction_dissipation = 0.0;
-  const double cap = mu * std::max(f_n, 0.0);
-  const double f = out.force.norm();
-  if (f > cap) {
-    out.sliding = true;
-    out.force = f > 0.0 ? Eigen::Vector2d(out.force * (cap / f)) : Eigen::Vector2d::Zero();
-    // The spring carries exactly the Coulomb force; the rest of the trial elongation is slip.
-    out.spring = k_t > 0.0 ? Eigen::Vector2d(-out.force / k_t) : Eigen::Vector2d::Zero();
-    out.friction_dissipation = cap * (xi - out.spring).norm();
-  }
-  return out;
 }
 
 }  // namespace iw

@@ -7,9 +7,15 @@
 //  - disc-disc kinematics, effective masses, the critical time step.
 // Sign conventions: the normal n points from disc 1 to disc 2; every returned force is the force
 // ON DISC 2 (disc 1 receives its opposite); angles and torques are counter-clockwise positive.
+// The small laws called once per contact and per step (normal_force, damping_coefficient, the
+// effective masses, disc_pair_kinematics, contact_torques, tangential_force) are defined inline
+// below, so that the engine's contact loop (another translation unit) can inline them; the
+// restitution inversions and the time-step helpers live in contact_laws.cpp.
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 
 namespace iw {
 
@@ -18,7 +24,13 @@ namespace iw {
 /// Normal force magnitude [N], seed eq. 5: F_n = k_n delta + c_n d(delta)/dt, clipped at 0
 /// (a contact never pulls). 0 when delta <= 0 (no contact).
 /// k_n [N/m], c_n [N s/m], delta: overlap [m], delta_dot: its rate [m/s].
-[[nodiscard]] double normal_force(double k_n, double c_n, double delta, double delta_dot);
+[[nodiscard]] inline double normal_force(double k_n, double c_n, double delta, double delta_dot) {
+  if (delta <= 0.0) {
+    return 0.0;
+  }
+  // Clip: a dashpot on a separating pair would otherwise pull the discs together.
+  return std::max(0.0, k_n * delta + c_n * delta_dot);
+}
 
 /// Damping ratio of the linear dashpot that returns restitution e in (0, 1] IF the force may
 /// turn tensile (the contact ends when the overlap returns to 0):
@@ -35,7 +47,9 @@ namespace iw {
 [[nodiscard]] double clipped_damping_ratio_for_restitution(double e);
 
 /// Dashpot coefficient c = 2 zeta sqrt(m k) [N s/m] (m: the effective mass of the spring).
-[[nodiscard]] double damping_coefficient(double zeta, double m, double k);
+[[nodiscard]] inline double damping_coefficient(double zeta, double m, double k) {
+  return 2.0 * zeta * std::sqrt(m * k);
+}
 
 /// Duration [s] of a binary collision under the UNCLIPPED linear spring-dashpot:
 /// t_c = pi / sqrt(omega^2 - beta^2), omega^2 = k / m_eff, beta = c / (2 m_eff).
@@ -45,13 +59,38 @@ namespace iw {
 // ---------------------------------------------------------------------- masses and time step
 
 /// Effective (reduced) mass m1 m2 / (m1 + m2); an infinite mass (a rigid wall) gives the other.
-[[nodiscard]] double effective_mass(double m1, double m2);
+[[nodiscard]] inline double effective_mass(double m1, double m2) {
+  if (std::isinf(m1)) {
+    return m2;
+  }
+  if (std::isinf(m2)) {
+    return m1;
+  }
+  return m1 * m2 / (m1 + m2);
+}
 
 /// Effective mass of the tangential spring, with rotational inertia:
 /// 1/m_t = 1/m1 + 1/m2 + r1^2/I1 + r2^2/I2 (m_eff / 3 for two solid discs). Infinite masses or
 /// inertias (a wall) contribute 0.
-[[nodiscard]] double tangential_effective_mass(double m1, double m2, double r1, double r2,
-                                               double i1, double i2);
+[[nodiscard]] inline double tangential_effective_mass(double m1, double m2, double r1, double r2,
+                                                      double i1, double i2) {
+  // A tangential impulse J at the contact point changes the contact-point velocity of disc k by
+  // J / m_k (translation) plus r_k^2 J / I_k (rotation): the compliances add.
+  // Finite masses and inertias (two discs): the same sum over one common denominator,
+  //   m_t = m1 m2 I1 I2 / ((m1 + m2) I1 I2 + (r1^2 I2 + r2^2 I1) m1 m2),
+  // one division instead of five. Taken only when numerator and denominator are normal numbers
+  // (no overflow, underflow, zero or infinity); otherwise the term-by-term sum below.
+  const double mm = m1 * m2;
+  const double ii = i1 * i2;
+  const double num = mm * ii;
+  const double den = (m1 + m2) * ii + (r1 * r1 * i2 + r2 * r2 * i1) * mm;
+  if (std::isnormal(num) && std::isnormal(den)) {
+    return num / den;
+  }
+  auto inv = [](double v) { return std::isinf(v) ? 0.0 : 1.0 / v; };
+  const double inv_mt = inv(m1) + inv(m2) + r1 * r1 * inv(i1) + r2 * r2 * inv(i2);
+  return 1.0 / inv_mt;
+}
 
 /// Critical time step [s] of the central-difference (leapfrog / velocity Verlet) scheme for a
 /// damped 1-DOF oscillator with the damping force taken from the half-step velocity of the
@@ -73,11 +112,38 @@ struct DiscPairKinematics {
 /// Kinematics of discs 1 and 2 (centres p [m], velocities v [m/s], angular velocities omega
 /// [rad/s], radii r [m]). The contact points are p1 + r1 n and p2 - r2 n; their velocities are
 /// v + omega x arm. Coincident centres get n = (1, 0) (arbitrary but finite).
-[[nodiscard]] DiscPairKinematics disc_pair_kinematics(const Eigen::Vector2d& p1,
-                                                      const Eigen::Vector2d& v1, double omega1,
-                                                      double r1, const Eigen::Vector2d& p2,
-                                                      const Eigen::Vector2d& v2, double omega2,
-                                                      double r2);
+[[nodiscard]] inline DiscPairKinematics disc_pair_kinematics(
+    const Eigen::Vector2d& p1, const Eigen::Vector2d& v1, double omega1, double r1,
+    const Eigen::Vector2d& p2, const Eigen::Vector2d& v2, double omega2, double r2) {
+  // Written out in components (the same operations as the vector form d = p2 - p1,
+  // n = d / |d|, vc = v + omega x arm, vrel = vc2 - vc1, v_t = vrel - (vrel . n) n): the
+  // engine's contact loop runs this for every neighbour pair of every step.
+  const double dx = p2.x() - p1.x();
+  const double dy = p2.y() - p1.y();
+  const double dist = std::sqrt(dx * dx + dy * dy);
+  // Both components divided in one packed division (the same quotients as two scalar ones).
+  Eigen::Vector2d n(1.0, 0.0);
+  if (dist > 0.0) {
+    n = Eigen::Vector2d(dx, dy) / dist;
+  }
+  const double nx = n.x();
+  const double ny = n.y();
+  // omega x arm = (-omega arm_y, omega arm_x), arms r1 n (disc 1) and -r2 n (disc 2).
+  const double vc1x = v1.x() + -omega1 * (r1 * ny);
+  const double vc1y = v1.y() + omega1 * (r1 * nx);
+  const double vc2x = v2.x() + -omega2 * (-r2 * ny);
+  const double vc2y = v2.y() + omega2 * (-r2 * nx);
+  const double vrx = vc2x - vc1x;
+  const double vry = vc2y - vc1y;
+  const double vrn = vrx * nx + vry * ny;
+  DiscPairKinematics k;
+  k.overlap = r1 + r2 - dist;
+  k.normal = n;
+  // The spin terms are tangential, so the normal rate is that of the centres.
+  k.overlap_rate = -((v2.x() - v1.x()) * nx + (v2.y() - v1.y()) * ny);
+  k.tangential_velocity = {vrx - vrn * nx, vry - vrn * ny};
+  return k;
+}
 
 /// Torques [N m] on discs 1 and 2 from a contact force f_on_2 [N] acting on disc 2 (and -f_on_2
 /// on disc 1) at the contact points p1 + r1 n and p2 - r2 n.
@@ -85,8 +151,13 @@ struct PairTorques {
   double on_1;
   double on_2;
 };
-[[nodiscard]] PairTorques contact_torques(const Eigen::Vector2d& n, double r1, double r2,
-                                          const Eigen::Vector2d& f_on_2);
+[[nodiscard]] inline PairTorques contact_torques(const Eigen::Vector2d& n, double r1, double r2,
+                                                 const Eigen::Vector2d& f_on_2) {
+  // (r1 n) x (-f_on_2) and (-r2 n) x f_on_2, in components.
+  const double fx = f_on_2.x();
+  const double fy = f_on_2.y();
+  return {(r1 * n.x()) * -fy - (r1 * n.y()) * -fx, (-r2 * n.x()) * fy - (-r2 * n.y()) * fx};
+}
 
 // ------------------------------------------------------------------- tangential (eq. 6)
 
@@ -107,9 +178,50 @@ struct TangentialResult {
 /// the pair has rotated, not stretched); xi += v_t dt; F_t = -(k_t xi + c_t v_t); if
 /// |F_t| > mu F_n, F_t is scaled to mu F_n and xi is reset to -F_t / k_t, so that
 /// k_t |xi| = mu F_n: no spring energy is stored beyond the Coulomb limit.
-[[nodiscard]] TangentialResult tangential_force(const Eigen::Vector2d& xi_prev,
-                                                const Eigen::Vector2d& n,
-                                                const Eigen::Vector2d& v_t, double dt, double k_t,
-                                                double c_t, double mu, double f_n);
+[[nodiscard]] inline TangentialResult tangential_force(const Eigen::Vector2d& xi_prev,
+                                                       const Eigen::Vector2d& n,
+                                                       const Eigen::Vector2d& v_t, double dt,
+                                                       double k_t, double c_t, double mu,
+                                                       double f_n) {
+  // Rotate the spring with the pair: drop its normal part, keep its length. In 2D the tangent
+  // line of the unit normal n is spanned by t = (-n_y, n_x), so the projection of xi_prev is
+  // (xi_prev . t) t and, rescaled to the length of xi_prev, xi = sign(xi_prev . t) |xi_prev| t
+  // (a spring along n, with no tangential part, has no direction to keep: it is dropped).
+  // (Components written out: the engine runs this for every contact of every step.)
+  const double tx = -n.y();
+  const double ty = n.x();
+  const double prev_x = xi_prev.x();
+  const double prev_y = xi_prev.y();
+  const double along = prev_x * tx + prev_y * ty;
+  double xi_x = 0.0;
+  double xi_y = 0.0;
+  if (along != 0.0) {
+    const double len = std::copysign(std::sqrt(prev_x * prev_x + prev_y * prev_y), along);
+    xi_x = len * tx;
+    xi_y = len * ty;
+  }
+  xi_x += v_t.x() * dt;
+  xi_y += v_t.y() * dt;
+  const double fx = -(k_t * xi_x + c_t * v_t.x());
+  const double fy = -(k_t * xi_y + c_t * v_t.y());
+
+  TangentialResult out;
+  out.force = {fx, fy};
+  out.spring = {xi_x, xi_y};
+  out.sliding = false;
+  out.friction_dissipation = 0.0;
+  const double cap = mu * std::max(f_n, 0.0);
+  // |F_t| > cap, compared in squares: the square root is only needed when sliding.
+  if (fx * fx + fy * fy > cap * cap) {
+    const Eigen::Vector2d xi(xi_x, xi_y);
+    const double f = out.force.norm();
+    out.sliding = true;
+    out.force = f > 0.0 ? Eigen::Vector2d(out.force * (cap / f)) : Eigen::Vector2d::Zero();
+    // The spring carries exactly the Coulomb force; the rest of the trial elongation is slip.
+    out.spring = k_t > 0.0 ? Eigen::Vector2d(-out.force / k_t) : Eigen::Vector2d::Zero();
+    out.friction_dissipation = cap * (xi - out.spring).norm();
+  }
+  return out;
+}
 
 }  // namespace iw

@@ -61,7 +61,9 @@ void CellGrid::find_pairs(std::span<const double> x, std::span<const double> y,
   cell_ = cell;
   const std::size_t ncells = nx_ * ny_;
 
-  // Counting sort of discs by cell.
+  // Counting sort of discs by cell. The scatter is stable, so each cell lists its discs in
+  // increasing index; the centres and radii are copied in the same cell order, so that the scan
+  // below reads them contiguously.
   cell_of_.resize(n);
   cell_start_.assign(ncells + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -74,54 +76,74 @@ void CellGrid::find_pairs(std::span<const double> x, std::span<const double> y,
     cell_start_[c + 1] += cell_start_[c];
   }
   sorted_.resize(n);
+  sx_.resize(n);
+  sy_.resize(n);
+  sr_.resize(n);
   // Scatter: a copy of the offsets serves as the write cursor of each cell.
   cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    sorted_[cursor_[cell_of_[k]]++] = k;
+    const std::size_t q = cursor_[cell_of_[k]]++;
+    sorted_[q] = k;
+    sx_[q] = x[k];
+    sy_[q] = y[k];
+    sr_[q] = r[k];
   }
 
-  auto test = [&](std::size_t a, std::size_t b) {
-    const double dx = x[b] - x[a];
-    const double dy = y[b] - y[a];
-    const double reach = r[a] + r[b] + margin;
-    if (dx * dx + dy * dy < reach * reach) {
-      pairs.push_back(a < b ? DiscPair{a, b} : DiscPair{b, a});
+  // Pairs in (i, j) order without a sort: disc by disc in increasing index, each tests the discs
+  // of its own cell and of its 8 neighbours, keeps those with a larger index (so every pair is
+  // kept once, from its smaller index), and emits them sorted by j. The three cells of a row of
+  // the 3 x 3 block are consecutive in the cell order, so a row is one contiguous range. The test
+  // is branch-free (a candidate is always written to the buffer, and kept by advancing the count),
+  // since "larger index" and "close enough" are both unpredictable.
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t c = cell_of_[i];
+    const std::size_t iy = c / nx_;
+    const std::size_t ix = c - iy * nx_;
+    const std::size_t x0 = ix > 0 ? ix - 1 : 0;
+    const std::size_t x1 = std::min(ix + 1, nx_ - 1);
+    const std::size_t y0 = iy > 0 ? iy - 1 : 0;
+    const std::size_t y1 = std::min(iy + 1, ny_ - 1);
+    std::size_t candidates = 0;
+    for (std::size_t jy = y0; jy <= y1; ++jy) {
+      candidates += cell_start_[jy * nx_ + x1 + 1] - cell_start_[jy * nx_ + x0];
     }
-  };
-
-  // Half of the 8 neighbours: east, north-west, north, north-east. The other four are covered
-  // when the neighbour itself is the home cell.
-  constexpr int kOffsets[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (std::size_t iy = 0; iy < ny_; ++iy) {
-    for (std::size_t ix = 0; ix < nx_; ++ix) {
-      const std::size_t c = iy * nx_ + ix;
-      const std::size_t begin = cell_start_[c];
-      const std::size_t end = cell_start_[c + 1];
-      if (begin == end) {
-        continue;
+    if (buffer_.size() < candidates) {
+      buffer_.resize(candidates);
+    }
+    const double xi = x[i];
+    const double yi = y[i];
+    const double ri = r[i];
+    std::size_t* const buf = buffer_.data();
+    std::size_t kept = 0;
+    for (std::size_t jy = y0; jy <= y1; ++jy) {
+      const std::size_t end = cell_start_[jy * nx_ + x1 + 1];
+      for (std::size_t q = cell_start_[jy * nx_ + x0]; q < end; ++q) {
+        const std::size_t j = sorted_[q];
+        const double dx = sx_[q] - xi;
+        const double dy = sy_[q] - yi;
+        const double reach = ri + sr_[q] + margin;
+        buf[kept] = j;
+        kept += static_cast<std::size_t>((j > i) & (dx * dx + dy * dy < reach * reach));
       }
-      for (std::size_t p = begin; p < end; ++p) {
-        for (std::size_t q = p + 1; q < end; ++q) {
-          test(sorted_[p], sorted_[q]);
+    }
+    // This disc's partners by j: an insertion sort for the usual few, std::sort for many (a
+    // crowded cell, or cells enlarged in a huge sparse box).
+    if (kept > 32) {
+      std::sort(buf, buf + kept);
+    } else {
+      for (std::size_t p = 1; p < kept; ++p) {
+        const std::size_t v = buf[p];
+        std::size_t q = p;
+        for (; q > 0 && buf[q - 1] > v; --q) {
+          buf[q] = buf[q - 1];
         }
+        buf[q] = v;
       }
-      for (const auto& off : kOffsets) {
-        const auto jx = static_cast<long long>(ix) + off[0];
-        const auto jy = static_cast<long long>(iy) + off[1];
-        if (jx < 0 || jy < 0 || jx >= static_cast<long long>(nx_) ||
-            jy >= static_cast<long long>(ny_)) {
-          continue;
-        }
-        const std::size_t d = static_cast<std::size_t>(jy) * nx_ + static_cast<std::size_t>(jx);
-        for (std::size_t p = begin; p < end; ++p) {
-          for (std::size_t q = cell_start_[d]; q < cell_start_[d + 1]; ++q) {
-            test(sorted_[p], sorted_[q]);
-          }
-        }
-      }
+    }
+    for (std::size_t p = 0; p < kept; ++p) {
+      pairs.push_back({i, buf[p]});
     }
   }
-  std::sort(pairs.begin(), pairs.end());
 }
 
 }  // namespace iw

@@ -1,9 +1,10 @@
 // CellGrid: the contact search of the DEM, Munjiza's no-binary-search (NBS) cell grid (seed
 // section 3.1; Munjiza & Andrews 1998). Square cells of side at least the largest contact
 // distance (largest diameter plus the margin); a disc belongs to the cell holding its centre; each
-// cell tests its own discs and those of half of its 8 neighbours (E, NW, N, NE), so every pair is
-// tested once. Discs are bucketed by cell with a counting sort into flat arrays, so the cost and
-// the memory of a rebuild are linear in the number of discs.
+// disc tests the discs of its own cell and of its 8 neighbours and keeps those with a larger
+// index, so every pair is found once and the pairs come out in (i, j) order without sorting the
+// list. Discs are bucketed by cell with a counting sort into flat arrays, so the cost and the
+// memory of a rebuild are linear in the number of discs.
 #pragma once
 
 #include <cstddef>
@@ -49,6 +50,8 @@ class CellGrid {
   std::vector<std::size_t> cell_start_;  // counting-sort offsets, size cells + 1
   std::vector<std::size_t> cursor_;      // write cursor of each cell during the scatter
   std::vector<std::size_t> sorted_;      // disc indices grouped by cell
+  std::vector<double> sx_, sy_, sr_;     // centres and radii in the order of sorted_
+  std::vector<std::size_t> buffer_;      // candidate partners of one disc during the scan
 };
 
 }  // namespace iw

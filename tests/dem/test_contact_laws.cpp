@@ -106,6 +106,24 @@ TEST(contact_masses, EffectiveAndTangentialMass) {
               m1 / 3.0, 1e-15);
 }
 
+TEST(contact_masses, TangentialMassOverAnyRangeOfMagnitudes) {
+  // The one-division form for two discs agrees with the term-by-term sum of compliances, also
+  // where the products of the masses and inertias would underflow or overflow (the term-by-term
+  // sum is then used), and for inertias other than that of a solid disc.
+  auto reference = [](double m1, double m2, double r1, double r2, double i1, double i2) {
+    return 1.0 / (1.0 / m1 + 1.0 / m2 + r1 * r1 / i1 + r2 * r2 / i2);
+  };
+  for (double scale : {1e-120, 1e-30, 1.0, 1e30, 1e120}) {
+    const double m1 = 2.0 * scale, m2 = 5.0 * scale, r1 = 0.3, r2 = 0.7;
+    const double i1 = m1 * r1 * r1, i2 = 0.1 * m2 * r2 * r2;  // a ring and a small hub
+    const double mt = tangential_effective_mass(m1, m2, r1, r2, i1, i2);
+    EXPECT_NEAR(mt, reference(m1, m2, r1, r2, i1, i2), 1e-14 * mt) << "scale " << scale;
+  }
+  // A point contact (zero radii): the plain effective mass.
+  EXPECT_NEAR(tangential_effective_mass(2.0, 5.0, 0.0, 0.0, 1.0, 1.0), effective_mass(2.0, 5.0),
+              1e-15);
+}
+
 TEST(contact_time_step, Formula) {
   EXPECT_DOUBLE_EQ(critical_time_step(4.0, 1.0, 0.0), 1.0);  // 2 / omega, omega = 2
   EXPECT_DOUBLE_EQ(critical_time_step(4.0, 1.0, 0.75), (2.0 / 2.0) * (1.25 - 0.75));
@@ -160,6 +178,40 @@ TEST(contact_tangential, RotationKeepsLength) {
   EXPECT_NEAR(r.spring.norm(), xi.norm(), 1e-18);
   EXPECT_NEAR(r.spring.dot(n), 0.0, 1e-18);
   EXPECT_GT(r.spring.dot(xi), 0.0);  // same sense as before
+}
+
+TEST(contact_tangential, RotationOfASpringWithANormalPart) {
+  // A spring that has gained a normal part (the pair turned) is projected on the tangent line and
+  // rescaled to its old length, on the side of its tangential part.
+  const Vector2d n(0.6, 0.8), t(-0.8, 0.6);
+  for (double s : {1.0, -1.0}) {
+    const Vector2d xi = 3e-4 * n + s * 4e-4 * t;  // |xi| = 5e-4
+    const auto r = tangential_force(xi, n, Vector2d::Zero(), 1e-4, 1e5, 0.0, 10.0, 1e6);
+    EXPECT_FALSE(r.sliding);
+    EXPECT_NEAR((r.spring - s * 5e-4 * t).norm(), 0.0, 1e-18);
+    EXPECT_NEAR((r.force + 1e5 * r.spring).norm(), 0.0, 1e-13);
+  }
+  // A spring along the normal has no tangential direction to keep: it is dropped.
+  const auto r = tangential_force(2e-4 * Vector2d(1.0, 0.0), Vector2d(1.0, 0.0), Vector2d::Zero(),
+                                  1e-4, 1e5, 0.0, 10.0, 1e6);
+  EXPECT_EQ(r.spring.norm(), 0.0);
+  EXPECT_EQ(r.force.norm(), 0.0);
+}
+
+TEST(contact_tangential, CapIsTheNormOfTheTrialForce) {
+  // Just below and just above mu F_n the law sticks and slides: the test is on |F_t|.
+  const Vector2d n(0.6, 0.8), t(-0.8, 0.6);
+  const double kt = 1e5, mu = 0.5, fn = 100.0;
+  const double limit = mu * fn / kt;  // elongation at the cap
+  const auto below =
+      tangential_force((1.0 - 1e-9) * limit * t, n, Vector2d::Zero(), 1e-4, kt, 0.0, mu, fn);
+  EXPECT_FALSE(below.sliding);
+  EXPECT_EQ(below.friction_dissipation, 0.0);
+  const auto above =
+      tangential_force((1.0 + 1e-9) * limit * t, n, Vector2d::Zero(), 1e-4, kt, 0.0, mu, fn);
+  EXPECT_TRUE(above.sliding);
+  EXPECT_DOUBLE_EQ(above.force.norm(), mu * fn);
+  EXPECT_GT(above.friction_dissipation, 0.0);
 }
 
 TEST(contact_tangential, NewtonsThirdLawFromTheOtherSide) {

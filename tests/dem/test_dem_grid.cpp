@@ -103,6 +103,32 @@ TEST(dem_cell_grid, EqualsBruteForceOnRandomClouds) {
   }
 }
 
+TEST(dem_cell_grid, ReusedGridAndShuffledIndices) {
+  // One grid serves clouds of decreasing and increasing size (its work arrays are kept), and the
+  // pairs stay sorted by (i, j) whatever the relation between index and position: here the
+  // discs are numbered from the top of the cloud down, and at random.
+  CellGrid grid;
+  std::vector<DiscPair> pairs;
+  for (std::size_t n : {3000u, 200u, 5u, 2000u}) {
+    Cloud c = random_cloud(11 + static_cast<unsigned>(n), n, 3.0, 0.8);
+    std::vector<std::size_t> order(n);
+    for (std::size_t k = 0; k < n; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return c.y[a] > c.y[b]; });
+    for (int shuffled = 0; shuffled < 2; ++shuffled) {
+      if (shuffled) std::shuffle(order.begin(), order.end(), std::mt19937_64(n));
+      Cloud p;
+      for (std::size_t k : order) {
+        p.x.push_back(c.x[k]);
+        p.y.push_back(c.y[k]);
+        p.r.push_back(c.r[k]);
+      }
+      grid.find_pairs(p.x, p.y, p.r, 0.01, pairs);
+      EXPECT_EQ(pairs, brute_force(p, 0.01)) << "n " << n << " shuffled " << shuffled;
+    }
+  }
+}
+
 TEST(dem_cell_grid, HugeSparseBoxCapsTheCellCount) {
   // 1000 discs of radius ~0.1 m spread over 1e6 m, with 50 touching pairs planted: without the
   // cap the grid would need ~2.5e13 cells.
