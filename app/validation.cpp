@@ -7,6 +7,7 @@
 #include "app/validation_dem.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
+#include "core/sim/coupled_analysis.h"
 #include "core/sim/fe_analysis.h"
 
 #include <nlohmann/json.hpp>
@@ -272,7 +273,7 @@ ValidationReport run_validation(const ValidationOptions& options) {
         const Level& l = levels[s][i];
         ValidationRow row;
         row.case_name = face ? "beam_face" : "beam_point";
-        row.quantity = "f" + std::to_string(k + 1) + " modal";
+        row.quantity = std::string("f").append(std::to_string(k + 1)).append(" modal");
         row.element = is_t6 ? "T6" : "T3";
         row.mesh = "h=" + fmt(l.h, 4) + " m, " + std::to_string(l.dofs) + " DOF";
         row.value = l.f[k];
@@ -360,6 +361,54 @@ ValidationReport run_validation(const ValidationOptions& options) {
                  fmt(row.error_percent, 3) + " %";
       report.rows.push_back(row);
     }
+  }
+  // Beam struck by two discs (seed 5.1, figure 4): the FE-DEM coupled response. The blows are
+  // antisymmetric, so mode 2 rings and mode 1 stays quiet; the frequency read off the spectrum
+  // of the quarter-span deflection is compared with the modal f2 of the same mesh.
+  {
+    const std::string impact_path =
+        (std::filesystem::path(options.samples_dir) / "beam_impact.toml").string();
+    if (options.log) options.log("beam_impact: two discs strike the beam (coupled run)");
+    const Scene scene = load_scene_file(impact_path);
+    CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
+    const CoupledRunResult r = analysis.run(nullptr);
+    const ProbeHistory* probe = nullptr;
+    for (const auto& p : r.fe.probes)
+      if (p.name == "quarter_span") probe = &p;
+    if (!probe || !r.fe.modal)
+      throw InputError(impact_path + ": the validation needs [analysis.modal] and a probe "
+                                     "'quarter_span'");
+    const std::vector<int> bending = bending_modes(*r.fe.modal);
+    const double f1 = r.fe.modal->frequency_hz[bending.at(0)];
+    const double f2 = r.fe.modal->frequency_hz[bending.at(1)];
+    const std::vector<double> peaks = spectral_peaks(
+        probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
+    log("beam_impact: response spectrum peaks:" +
+        [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
+    ValidationRow row;
+    row.case_name = "beam_impact";
+    row.quantity = "f2 response";
+    row.element = body.order == 1 ? "T3" : "T6";
+    row.mesh = "sample mesh, " + std::to_string(analysis.fe().model().n_free()) + " DOF";
+    row.unit = "Hz";
+    row.euler_bernoulli = eb[1];
+    row.timoshenko = tim[1];
+    row.versus = "modal";
+    row.tolerance_percent = 0.5;
+    // The strongest peak near f2, and no peak near f1 (the symmetric mode is not excited).
+    double best = 0.0;
+    bool mode1 = false;
+    for (double p : peaks) {
+      if (std::abs(p - f2) < std::abs(best - f2)) best = p;
+      if (std::abs(p - f1) < 0.05 * f1) mode1 = true;
+    }
+    row.value = best;
+    row.error_percent = 100.0 * (best - f2) / f2;
+    row.pass = best > 0.0 && std::abs(row.error_percent) <= row.tolerance_percent && !mode1;
+    row.note = "vs modal " + fmt(f2, 3) + " Hz on the same mesh; mode 1 (" + fmt(f1, 3) +
+               " Hz) " + (mode1 ? "excited (should not be)" : "not excited") +
+               "; coupled energy error " + fmt(100.0 * r.max_relative_energy_error, 2) + " %";
+    report.rows.push_back(row);
   }
   if (options.log) options.log("dem: restitution, incline, rolling resistance");
   append_dem_validation(report);

@@ -101,6 +101,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     r.pinball_radius_max = std::max(r.pinball_radius_max, layout_->radius(k));
   }
 
+  fe_->run_static_and_modal(r.fe, writer);
   fe_->begin_transient(r.fe, writer);
   const long n_steps = fe_->transient_steps();
   r.dem.steps = n_steps * n_sub;

@@ -215,13 +215,10 @@ void FeAnalysis::record(double t, const Eigen::VectorXd& u, const Eigen::VectorX
   }
 }
 
-FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  FeRunResult result;
-  start_series(result, writer);
+void FeAnalysis::run_static_and_modal(FeRunResult& result, ResultsWriter* writer) {
+  if (!series_started_) start_series(result, writer);
   const FeMesh& mesh = model_->mesh();
   auto as_nodes = [&](const Eigen::VectorXd& full) { return nodal_pairs(mesh, full); };
-
   if (scene_.static_analysis.enabled) {
     // Static: every load at full magnitude (factor 1), time functions not applied.
     Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
@@ -251,6 +248,14 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     modes.shapes = std::move(full);
     result.modal = std::move(modes);
   }
+
+}
+
+FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  FeRunResult result;
+  start_series(result, writer);
+  run_static_and_modal(result, writer);
 
   if (scene_.transient.enabled) {
     begin_transient(result, writer);

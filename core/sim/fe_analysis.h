@@ -69,6 +69,9 @@ class FeAnalysis {
   const FeModel& model() const { return *model_; }
   const std::vector<std::string>& effects() const { return effects_; }
 
+  /// The static and modal analyses the scene asks for (run() calls it first).
+  void run_static_and_modal(FeRunResult& result, ResultsWriter* writer);
+
   // --- transient stepping, for drivers that add loads of their own (the FE-DEM coupling) ----
   /// Sets up SS22 with the scene's transient dt, the initial state (at rest, or in static
   /// equilibrium under the loads at t = 0 when transient.initial = "static"), the probe and
