@@ -32,6 +32,7 @@ test: build
 bench: build
 	$(BUILD)/bin/bench_beam_modes
 	$(BUILD)/bin/bench_dem_pile
+	$(BUILD)/bin/bench_coupling
 
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIW_SANITIZE=ON -DIW_BUILD_BENCH=OFF

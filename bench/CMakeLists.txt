@@ -7,3 +7,7 @@ iw_warnings(bench_beam_modes)
 add_executable(bench_dem_pile bench_dem_pile.cpp)
 target_link_libraries(bench_dem_pile PRIVATE iw_app)
 iw_warnings(bench_dem_pile)
+
+add_executable(bench_coupling bench_coupling.cpp)
+target_link_libraries(bench_coupling PRIVATE iw_app)
+iw_warnings(bench_coupling)

@@ -229,7 +229,9 @@ void DemSystem::compute_forces() {
   const double dt = parameters_.dt;
   const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
   d.clear_forces();
-  energy_.spring_normal = energy_.spring_tangential = 0.0;
+  // Spring energies summed in locals (kept in registers across the contact loops), stored at
+  // the end.
+  double spring_normal = 0.0, spring_tangential = 0.0;
   if (parameters_.gravity) {
     const Eigen::Vector2d g = *parameters_.gravity;
     for (std::size_t i = 0; i < n; ++i) {
@@ -259,7 +261,7 @@ void DemSystem::compute_forces() {
     const double c_n = damping_coefficient(law.zeta_n, m_eff, k_n);
     const double c_t = damping_coefficient(law.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
-    energy_.spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
+    spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
     ContactRecord rec;
     rec.i = i;
     rec.j = wall_contact ? kNoDisc : j;
@@ -276,7 +278,7 @@ void DemSystem::compute_forces() {
       rec.tangential_force = t.force;
       rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
       rec.friction = t.friction_dissipation;
-      energy_.spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
+      spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
       force += t.force;
     }
     const PairTorques tq = contact_torques(kin.normal, r1, r2, force);
@@ -314,6 +316,10 @@ void DemSystem::compute_forces() {
     std::size_t cursor = 0;
     for (const auto& p : pairs_) {
       const std::size_t i = p.i, j = p.j;
+      // Most listed pairs of a settled pile are in contact, but not all (the list has a
+      // skin): reject on the squared distance before any square root.
+      const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
+      if (dx * dx + dy * dy >= reach * reach) continue;
       const DiscPairKinematics kin = disc_pair_kinematics(
           {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
           {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
@@ -391,6 +397,8 @@ void DemSystem::compute_forces() {
     const std::size_t nb = surfaces_.size();
     std::size_t cursor = 0;
     for (const auto& [i, k] : pin_pairs_) {
+      const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k], reach = d.radius[i] + pb.radius[k];
+      if (dx * dx + dy * dy >= reach * reach) continue;
       const DiscPairKinematics kin = disc_pair_kinematics(
           {pb.x[k], pb.y[k]}, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k], {d.x[i], d.y[i]},
           {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
@@ -470,6 +478,8 @@ void DemSystem::compute_forces() {
     while (cursor < edge_history_.size()) release(edge_history_[cursor++]);
   }
   std::swap(edge_history_, next_edge_history_);
+  energy_.spring_normal = spring_normal;
+  energy_.spring_tangential = spring_tangential;
 }
 
 void DemSystem::refresh_neighbours() {
