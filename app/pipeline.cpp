@@ -77,10 +77,27 @@ std::unique_ptr<ResultsWriter> open_writer(const Scene& scene, const RunOptions&
   return std::make_unique<ResultsWriter>(out.results_path, meta, mesh);
 }
 
+/// Closes the results file and writes summary.json from what the run produced.
+void finish(const Scene& scene, const RunOptions& options, ResultsWriter* writer,
+            RunOutcome& out) {
+  if (!writer) return;
+  writer->close();
+  out.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
+  SummaryInputs in;
+  in.scene = &scene;
+  if (out.mesh.n_nodes() > 0) {
+    in.mesh = &out.mesh;
+    in.result = &out.result;
+  }
+  if (out.dem) in.dem = &*out.dem;
+  if (out.coupled) in.coupled = &*out.coupled;
+  in.results_file = "results.h5";
+  write_summary(out.summary_path, in);
+}
+
 }  // namespace
 
 RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
-  namespace fs = std::filesystem;
   RunOutcome out;
   if (scene.coupling.enabled) {
     out.mesh = mesh_scene_body(scene);
@@ -89,33 +106,14 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
     out.coupled = analysis.run(writer.get(), options.progress);
     out.result = out.coupled->fe;
     out.dem = out.coupled->dem;
-    if (writer) {
-      writer->close();
-      out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
-      SummaryInputs in;
-      in.scene = &scene;
-      in.mesh = &out.mesh;
-      in.result = &out.result;
-      in.dem = &*out.dem;
-      in.coupled = &*out.coupled;
-      in.results_file = "results.h5";
-      write_summary(out.summary_path, in);
-    }
+    finish(scene, options, writer.get(), out);
     return out;
   }
   if (scene.dem.enabled) {
     DemAnalysis analysis(scene, scene_discs(scene));
     std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
     out.dem = analysis.run(writer.get(), options.progress);
-    if (writer) {
-      writer->close();
-      out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
-      SummaryInputs in;
-      in.scene = &scene;
-      in.dem = &*out.dem;
-      in.results_file = "results.h5";
-      write_summary(out.summary_path, in);
-    }
+    finish(scene, options, writer.get(), out);
     return out;
   }
   out.mesh = mesh_scene_body(scene);
@@ -134,16 +132,7 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
           " elements (" + std::to_string(static_cast<int>(std::lround(100.0 * (ratio - 1.0)))) +
           " %); give element_size for exact control");
   }
-  if (writer) {
-    writer->close();
-    out.summary_path = (fs::path(options.out_dir) / "summary.json").string();
-    SummaryInputs in;
-    in.scene = &scene;
-    in.mesh = &out.mesh;
-    in.result = &out.result;
-    in.results_file = "results.h5";
-    write_summary(out.summary_path, in);
-  }
+  finish(scene, options, writer.get(), out);
   return out;
 }
 
