@@ -49,6 +49,7 @@ find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(meshing)
+add_subdirectory(standards)
 add_subdirectory(app)
 
 if(IW_BUILD_TESTS)

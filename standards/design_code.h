@@ -1,0 +1,110 @@
+// Design codes: a code takes the design inputs (from the scene and the user) and the figures a
+// run produced, and returns checks. Each check states its demand, capacity, utilization,
+// verdict, unit and the clause or source it comes from; values a code gives but the sources
+// could not confirm (shared/reference/standards-notes.md) are editable defaults, marked so.
+// Plain data and pure functions: no scene parsing, no FE types, so each check is testable by
+// hand.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace iw::standards {
+
+/// One design check. utilization = demand / capacity (pass when <= 1).
+struct Check {
+  std::string name;        ///< e.g. "overturning"
+  double demand = 0.0;
+  double capacity = 0.0;
+  double utilization = 0.0;
+  bool pass = false;
+  std::string unit;        ///< of demand and capacity
+  std::string clause;      ///< code and clause, or the source of the value
+  bool unconfirmed = false;   ///< a value in it is an unconfirmed default of the code
+  std::string note;
+};
+
+/// Makes a check from demand and capacity (utilization, pass).
+Check make_check(std::string name, double demand, double capacity, std::string unit,
+                 std::string clause, bool unconfirmed = false, std::string note = {});
+
+enum class Risk { high, medium, low };
+Risk risk_from_name(const std::string& name);   ///< "high" | "medium" | "low"; InputError else
+const char* risk_name(Risk r);
+/// NBR 11682 (1991) degree of safety, in words (secondary source, standards-notes.md).
+const char* nbr11682_degree_of_safety(Risk r);
+
+/// Concrete strength class after EN 1992-1-1 table 3.1.
+struct ConcreteClass {
+  std::string name;   ///< e.g. "C30/37"
+  double fck = 0.0;   ///< characteristic cylinder strength [Pa]
+  double fctm = 0.0;  ///< mean axial tensile strength [Pa]
+  double ecm = 0.0;   ///< secant modulus [Pa]
+};
+/// C20/25 .. C50/60; InputError listing the classes for another name.
+ConcreteClass concrete_class(const std::string& name);
+std::vector<std::string> concrete_class_names();
+
+/// What the designer states (inputs with their sources).
+struct DesignInputs {
+  std::string code = "nbr11682";   ///< "nbr11682" | "uni11211-4"
+  Risk risk_life = Risk::high, risk_property = Risk::high;
+  std::string concrete = "C30/37";
+  double gamma_c = 1.4;            ///< concrete partial factor (NBR 6118 normal combination)
+  double base_friction = 0.6;      ///< wall-foundation friction coefficient for sliding [-]
+  std::optional<double> factor_overturning;   ///< required FS; default from the code
+  std::optional<double> factor_sliding;
+  double freeboard = 0.5;          ///< [m] above the highest rock point at the wall
+  double design_volume = 0.0;      ///< rock volume the zone must hold [m^3 per m of wall]
+  double storage_factor = 1.0;     ///< NBR 11682 total storage factor (user input) [-]
+  double service_life_years = 50.0;
+  // UNI 11211-4 partial factors (standards-notes.md, UNCONFIRMED exact form)
+  double gamma_dp = 1.10, gamma_vol = 1.10, gamma_gamma = 1.0, gamma_tr = 1.10;
+  double design_block_volume = 0.0;   ///< [m^3]
+  double block_unit_weight = 26e3;     ///< [N/m^3]
+  double wall_energy_capacity = 0.0;   ///< [J] the wall's stated capacity (0 = not checked)
+};
+
+/// What the run produced (SI units; per metre of wall in 2D).
+struct DesignResults {
+  double max_principal_tension = 0.0;       ///< [Pa] largest sigma_1 seen (> 0 tension)
+  double max_principal_compression = 0.0;   ///< [Pa] largest -sigma_2 seen (> 0 compression)
+  bool tension_at_corner = false;   ///< the peak sits at a re-entrant or support corner
+  std::vector<double> base_normal, base_shear, base_moment;   ///< N [N], V [N], M [N m] over time
+  double base_width = 0.0;          ///< [m]
+  double wall_height = 0.0;         ///< [m] above its base
+  double wall_base_level = 0.0;     ///< [m] y of the base
+  double highest_rock_at_wall = 0.0;   ///< [m] y
+  int rocks_passed = 0;
+  double retained_volume = 0.0;     ///< [m^3 per m]
+  double speed_95 = 0.0;            ///< [m/s] 95th percentile rock speed at the wall line
+};
+
+class DesignCode {
+ public:
+  virtual ~DesignCode() = default;
+  virtual std::string name() const = 0;       ///< e.g. "ABNT NBR 11682"
+  virtual std::vector<Check> checks(const DesignInputs& in, const DesignResults& r) const = 0;
+};
+
+/// "nbr11682" or "uni11211-4"; InputError listing the codes otherwise.
+std::unique_ptr<DesignCode> make_design_code(const std::string& id);
+
+// Checks shared by the codes (hand-checkable alone).
+/// Peak principal tension against fctk,0.05 / gamma_c = 0.7 fctm / gamma_c and compression
+/// against fcd = fck / gamma_c (EN 1992-1-1 3.1.6, table 3.1).
+std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignResults& r);
+/// Overturning about the more loaded base edge: FS = N (B/2) / |M| at every instant (rigid
+/// wall on its base, M about the base centre), the smallest over time against `required`.
+/// Sliding: FS = mu N / |V|, the smallest over time. Demand = required factor, capacity = FS.
+Check overturning_check(const DesignResults& r, double required, const std::string& clause,
+                        bool unconfirmed);
+Check sliding_check(const DesignResults& r, double mu, double required, const std::string& clause,
+                    bool unconfirmed);
+/// Highest rock point + freeboard against the wall top; and rocks passed (must be 0).
+std::vector<Check> height_checks(const DesignInputs& in, const DesignResults& r,
+                                 const std::string& clause);
+
+}  // namespace iw::standards
