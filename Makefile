@@ -23,8 +23,8 @@ build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
 demo: build
-	$(BUILD)/bin/impactwall run $(DEMO_SCENE) -o $(DEMO_OUT)
-	@echo "demo: results in $(DEMO_OUT)/ (results.h5, results.xdmf for ParaView, summary.json)"
+	$(BUILD)/bin/impactwall design $(DEMO_SCENE) -o $(DEMO_OUT)
+	@echo "demo: results in $(DEMO_OUT)/ (results.h5, results.xdmf and results_discs.xdmf for ParaView, summary.json with the design checks, probes.csv)"
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(CTEST_ARGS)

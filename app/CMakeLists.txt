@@ -4,8 +4,9 @@ add_library(iw_app STATIC
   pipeline.cpp
   validation.cpp
   validation_dem.cpp
+  design.cpp
 )
-target_link_libraries(iw_app PUBLIC iw_core iw_meshing PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(iw_app PUBLIC iw_core iw_meshing iw_standards PRIVATE nlohmann_json::nlohmann_json)
 iw_warnings(iw_app)
 
 add_executable(impactwall main.cpp)

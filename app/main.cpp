@@ -1,6 +1,7 @@
 // impactwall: the headless command-line front end. Parses arguments, calls the libraries,
 // turns errors into one line and an exit code (0 ok, 1 program error, 2 bad input, 3 the
 // computation failed in a way the message explains).
+#include "app/design.h"
 #include "app/pipeline.h"
 #include "app/validation.h"
 #include "core/error.h"
@@ -58,9 +59,7 @@ std::string default_samples_dir() {
   return IW_SOURCE_SAMPLES;
 }
 
-int run_command(const std::string& scene_path, const std::vector<std::string>& overrides,
-                const std::string& out_dir, bool quiet) {
-  const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir, bool quiet) {
   ProgressBar bar(!quiet);
   iw::RunOptions options;
   options.out_dir = out_dir;
@@ -126,6 +125,12 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
     std::printf("results   %s, %s, %s (%.2f s)\n", out.results_path.c_str(),
                 (std::filesystem::path(out_dir) / xdmf).c_str(), out.summary_path.c_str(), wall);
   }
+  return out;
+}
+
+int run_command(const std::string& scene_path, const std::vector<std::string>& overrides,
+                const std::string& out_dir, bool quiet) {
+  run_and_report(iw::load_scene_file(scene_path, overrides), out_dir, quiet);
   return 0;
 }
 
@@ -157,6 +162,33 @@ int mesh_command(const std::string& scene_path, const std::vector<std::string>& 
   return 0;
 }
 
+int design_command(const std::string& scene_path, const std::vector<std::string>& overrides,
+                   const std::string& out_dir, bool quiet, bool fail_on_check) {
+  const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+  if (!scene.coupling.enabled)
+    throw iw::InputError(scene_path + ": design needs a scene with an FE wall ([[bodies]]) and "
+                         "rocks ([[dem.discs]] or [[dem.sources]]); use `impactwall run` for "
+                         "other scenes");
+  if (!scene.design.enabled && !quiet)
+    std::printf("design    no [design] table: NBR 11682 with its defaults (risk high/high, "
+                "C30/37, gamma_c 1.4)\n");
+  const iw::RunOutcome out = run_and_report(scene, out_dir, quiet);
+  const iw::DesignOutcome d = iw::evaluate_design(scene, out.mesh, *out.coupled);
+  iw::add_design_to_summary(out.summary_path, d);
+  const std::string csv = (std::filesystem::path(out_dir) / "probes.csv").string();
+  iw::write_probe_csv(csv, *out.coupled);
+  if (!quiet) {
+    std::printf("design    %s: %s (governing: %s, utilization %.3g)\n", d.code_name.c_str(),
+                d.pass ? "PASS" : "FAIL", d.governing.c_str(), d.governing_utilization);
+    for (const auto& c : d.checks)
+      std::printf("  %-22s %-4s  demand %-12.4g capacity %-12.4g %-6s u = %-8.3g %s%s\n",
+                  c.name.c_str(), c.pass ? "ok" : "FAIL", c.demand, c.capacity, c.unit.c_str(),
+                  c.utilization, c.clause.c_str(), c.unconfirmed ? " [UNCONFIRMED default]" : "");
+    std::printf("          probe histories: %s\n", csv.c_str());
+  }
+  return (fail_on_check && !d.pass) ? 3 : 0;
+}
+
 int validate_command(bool quick, bool json, const std::string& samples) {
   iw::ValidationOptions options;
   options.quick = quick;
@@ -180,6 +212,7 @@ int main(int argc, char** argv) {
   app.footer(
       "Examples:\n"
       "  impactwall run samples/beam_modes.toml -o out/beam\n"
+      "  impactwall design samples/impact_wall.toml -o out/wall\n"
       "  impactwall run samples/beam_modes.toml -o out/t3 --set bodies[0].order=1\n"
       "  impactwall modes samples/beam_modes.toml --count 6\n"
       "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
@@ -200,6 +233,17 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
   run->add_option("--set", overrides, set_help);
   run->add_flag("-q,--quiet", quiet, "print nothing but errors");
+
+  bool fail_on_check = false;
+  auto* design = app.add_subcommand(
+      "design", "run a coupled scene and check the wall against its design code ([design]:\n"
+                "NBR 11682 or UNI 11211-4); adds the checks and the verdict to summary.json and\n"
+                "writes probes.csv. A failing check is a verdict: exit 0 (3 with --fail-on-check)");
+  design->add_option("scene", scene_path, "scene file (.toml) with an FE wall and rocks")->required();
+  design->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
+  design->add_option("--set", overrides, set_help);
+  design->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  design->add_flag("--fail-on-check", fail_on_check, "exit 3 when a check fails (for pipelines)");
 
   auto* modes = app.add_subcommand("modes", "print the natural frequencies of the scene's body");
   modes->add_option("scene", scene_path, "scene file (.toml)")->required();
@@ -234,6 +278,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*run) return run_command(scene_path, overrides, out_dir, quiet);
+    if (*design) return design_command(scene_path, overrides, out_dir, quiet, fail_on_check);
     if (*modes) return modes_command(scene_path, overrides, count);
     if (*mesh) return mesh_command(scene_path, overrides, out_file);
     if (*validate) return validate_command(quick, json, samples);

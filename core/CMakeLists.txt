@@ -12,6 +12,7 @@ add_library(iw_core STATIC
   scene/scene.cpp
   io/scene_loader.cpp
   io/scene_loader_dem.cpp
+  io/scene_loader_design.cpp
   io/results_writer.cpp
   io/summary.cpp
   sim/fe_analysis.cpp

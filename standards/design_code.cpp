@@ -118,7 +118,8 @@ Check overturning_check(const DesignResults& r, double required, const std::stri
   double fs = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < r.base_normal.size() && k < r.base_moment.size(); ++k) {
     const double m = std::abs(r.base_moment[k]);
-    if (m > 0.0) fs = std::min(fs, r.base_normal[k] * 0.5 * r.base_width / m);
+    // A net pull on the base (N < 0) leaves nothing to resist: FS = 0.
+    if (m > 0.0) fs = std::min(fs, std::max(0.0, r.base_normal[k]) * 0.5 * r.base_width / m);
   }
   if (!std::isfinite(fs)) fs = 1e30;   // no moment at all
   return make_check("overturning", required, fs, "-", clause, unconfirmed,
@@ -130,7 +131,7 @@ Check sliding_check(const DesignResults& r, double mu, double required, const st
   double fs = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < r.base_normal.size() && k < r.base_shear.size(); ++k) {
     const double v = std::abs(r.base_shear[k]);
-    if (v > 0.0) fs = std::min(fs, mu * r.base_normal[k] / v);
+    if (v > 0.0) fs = std::min(fs, mu * std::max(0.0, r.base_normal[k]) / v);
   }
   if (!std::isfinite(fs)) fs = 1e30;
   return make_check("sliding", required, fs, "-", clause, unconfirmed,

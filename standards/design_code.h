@@ -99,6 +99,7 @@ std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignRe
 /// Overturning about the more loaded base edge: FS = N (B/2) / |M| at every instant (rigid
 /// wall on its base, M about the base centre), the smallest over time against `required`.
 /// Sliding: FS = mu N / |V|, the smallest over time. Demand = required factor, capacity = FS.
+/// An instant with N <= 0 (the base pulled) gives FS = 0.
 Check overturning_check(const DesignResults& r, double required, const std::string& clause,
                         bool unconfirmed);
 Check sliding_check(const DesignResults& r, double mu, double required, const std::string& clause,

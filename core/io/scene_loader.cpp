@@ -495,7 +495,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
                 Scene& s) {
   const Tbl root(c, root_table, "");
   root.only({"title", "materials", "bodies", "supports", "loads", "damping", "gravity", "dem",
-             "coupling", "analysis", "output"});
+             "coupling", "design", "analysis", "output"});
   if (root.has("title")) s.title = root.str("title", false);
   read_materials_and_bodies(root, base_dir, s);
   read_dem(root, s);
@@ -507,6 +507,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
   read_loads(root, s);
   read_analysis(root, s);
   read_coupling(root, s);
+  read_design(root, s);
   check_dem_against_analysis(root, s);
   read_damping(root, s, s.damping);
   read_output(root, s);

@@ -625,5 +625,6 @@ namespace scene_toml {
 void read_dem(const Tbl& root, Scene& s);
 void check_dem_against_analysis(const Tbl& root, const Scene& s);
 void read_coupling(const Tbl& root, Scene& s);
+void read_design(const Tbl& root, Scene& s);
 }  // namespace scene_toml
 }  // namespace iw

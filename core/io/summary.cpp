@@ -95,6 +95,10 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     j["discs"]["retained"] = c.retained;
     j["discs"]["passed"] = c.passed;
     j["discs"]["highest_point_at_wall_m"] = c.highest_at_wall;
+    j["discs"]["retained_volume_m3"] = c.retained_volume;
+    j["discs"]["at_wall"] = c.rocks_at_wall;
+    j["discs"]["speed_95_at_wall_mps"] = c.speed_95_at_wall;
+    j["discs"]["max_speed_at_wall_mps"] = c.max_speed_at_wall;
     j["dem"]["energy_J"]["transferred_to_fe"] = c.dem.final_energy.transferred;
     j["coupling"] = {{"mode", c.mode},
                      {"pinballs", c.pinballs},

@@ -228,6 +228,33 @@ struct CouplingSpec {
   int critical_nodes = 3;           ///< K nodes with the highest peak von Mises, reported
 };
 
+// ------------------------------------------------------------------------------ design
+
+/// The designer's inputs for the design checks (`[design]`; standards/ evaluates them). Names
+/// are checked by the loader; optional factors left unset take the code's defaults.
+struct DesignSpec {
+  bool enabled = false;
+  std::string code = "nbr11682";      ///< "nbr11682" | "uni11211-4"
+  std::string risk_life = "high";     ///< "high" | "medium" | "low"
+  std::string risk_property = "high";
+  std::string concrete = "C30/37";    ///< EN 1992-1-1 class
+  double gamma_c = 1.4;
+  double base_friction = 0.6;
+  std::optional<double> factor_overturning, factor_sliding;
+  double freeboard = 0.5;             ///< [m]
+  double design_volume = 0.0;         ///< [m3 per m of wall]
+  double storage_factor = 1.0;
+  double service_life_years = 50.0;
+  double block_volume = 0.0;          ///< [m3] UNI design block
+  double unit_weight = 26e3;          ///< [N/m3]
+  double gamma_dp = 1.10, gamma_vol = 1.10, gamma_gamma = 1.0, gamma_tr = 1.10;
+  double energy_capacity = 0.0;       ///< [J]
+};
+
+/// Concrete classes the loader accepts for design.concrete (EN 1992-1-1 table 3.1).
+inline constexpr const char* kConcreteClasses[] = {"C20/25", "C25/30", "C30/37", "C35/45",
+                                                   "C40/50", "C45/55", "C50/60"};
+
 struct Scene {
   std::string source_path;   ///< the file it came from ("<string>" when parsed from text)
   std::string source_text;   ///< the exact text read (stored in the results for provenance)
@@ -245,6 +272,7 @@ struct Scene {
   OutputSpec output;
   DemSpec dem;
   CouplingSpec coupling;
+  DesignSpec design;
   /// Gravity on the discs (the `[gravity]` table); FE bodies take gravity as a load.
   std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]
 

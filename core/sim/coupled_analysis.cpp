@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -117,12 +119,17 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   x_mean /= std::max<std::size_t>(1, sim.discs().size());
   const bool uphill_left = x_mean < 0.5 * (x_lo + x_hi);
   std::set<int> passed;
+  std::map<int, double> speed_at_wall;   // largest speed of each rock at the wall line
   r.highest_at_wall = -std::numeric_limits<double>::infinity();
   auto watch_rocks = [&]() {
     const Discs& d = sim.discs();
     for (std::size_t i = 0; i < d.size(); ++i) {
       const double x = d.x[i], rad = d.radius[i];
-      if (x >= x_lo - rad && x <= x_hi + rad) r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
+      if (x >= x_lo - rad && x <= x_hi + rad) {
+        r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
+        double& v = speed_at_wall[sim.ids()[i]];
+        v = std::max(v, std::hypot(d.vx[i], d.vy[i]));
+      }
       if (uphill_left ? x > x_hi : x < x_lo) passed.insert(sim.ids()[i]);
     }
   };
@@ -146,13 +153,27 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   std::vector<double> hist_t;
   std::vector<double> peak(static_cast<std::size_t>(n_nodes), 0.0);
   std::vector<double> peak_t(static_cast<std::size_t>(n_nodes), 0.0);
-  const bool want_critical = scene_.coupling.critical_nodes > 0;
+  // Nodal stresses are recovered when critical nodes are asked for or the design is checked.
+  const bool want_critical = scene_.coupling.critical_nodes > 0 || scene_.design.enabled;
   auto record_nodes = [&](double t, const Eigen::VectorXd& u) {
     if (!want_critical) return;
     const StressField s = recover_stress(model, u);
     hist_t.push_back(t);
     for (int i = 0; i < n_nodes; ++i) {
       const double vm = s.von_mises_nodal(i);
+      // Principal stresses of the nodal (averaged) state.
+      const double c = 0.5 * (s.nodal(i, 0) + s.nodal(i, 1));
+      const double rad = std::hypot(0.5 * (s.nodal(i, 0) - s.nodal(i, 1)), s.nodal(i, 2));
+      if (c + rad > r.max_tension) {
+        r.max_tension = c + rad;
+        r.max_tension_node = i;
+        r.max_tension_time = t;
+      }
+      if (rad - c > r.max_compression) {
+        r.max_compression = rad - c;
+        r.max_compression_node = i;
+        r.max_compression_time = t;
+      }
       hist.push_back(static_cast<float>(s.nodal(i, 0)));
       hist.push_back(static_cast<float>(s.nodal(i, 1)));
       hist.push_back(static_cast<float>(s.nodal(i, 2)));
@@ -305,8 +326,22 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   }
 
   r.passed = static_cast<int>(passed.size());
-  for (int id : sim.ids())
-    if (passed.count(id) == 0) ++r.retained;
+  const double thickness = scene_.dem.thickness;
+  for (std::size_t i = 0; i < sim.discs().size(); ++i)
+    if (passed.count(sim.ids()[i]) == 0) {
+      ++r.retained;
+      r.retained_volume += std::numbers::pi * sim.discs().radius[i] * sim.discs().radius[i] * thickness;
+    }
+  r.rocks_at_wall = static_cast<int>(speed_at_wall.size());
+  if (!speed_at_wall.empty()) {
+    std::vector<double> v;
+    for (const auto& [id, speed] : speed_at_wall) v.push_back(speed);
+    std::sort(v.begin(), v.end());
+    // Nearest-rank 95th percentile.
+    const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
+    r.speed_95_at_wall = v[std::max<std::size_t>(rank, 1) - 1];
+    r.max_speed_at_wall = v.back();
+  }
   r.dem.discs_removed = sim.removed_count();
   r.dem.final_energy = sim.energy();
   r.dem.initial_energy = sim.initial_energy();

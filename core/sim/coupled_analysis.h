@@ -47,11 +47,19 @@ struct CoupledRunResult {
   double transferred = 0.0;           ///< work of the discs on the body [J]
   double received = 0.0;              ///< work of the averaged coupling load on the body [J]
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
+  // Principal stresses over every node and record (nodal averaged stresses, at probe steps).
+  double max_tension = 0.0, max_tension_time = 0.0;           ///< largest sigma_1 [Pa], [s]
+  double max_compression = 0.0, max_compression_time = 0.0;   ///< largest -sigma_2 [Pa], [s]
+  int max_tension_node = -1, max_compression_node = -1;
   // Rocks against the wall: the wall line is the body's x-extent; the uphill side is where the
   // discs start.
   int retained = 0;             ///< in the domain at the end and never beyond the wall
   int passed = 0;               ///< centre went beyond the far side of the wall
   double highest_at_wall = 0.0; ///< highest rock point over the wall's x-extent [m] (y)
+  double retained_volume = 0.0; ///< of the retained rocks [m^3] (per thickness of the scene)
+  int rocks_at_wall = 0;        ///< rocks whose centre came within a radius of the wall's extent
+  double speed_95_at_wall = 0.0;   ///< 95th percentile (nearest rank) of their largest speed there
+  double max_speed_at_wall = 0.0;  ///< [m/s]
   double wall_time_s = 0.0;
   std::vector<std::string> warnings;
 };

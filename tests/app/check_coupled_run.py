@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""End-to-end check of `impactwall run` on the impact wall sample (paper 5.2), shortened to
-DURATION seconds: runs the CLI, then checks summary.json (coupling block, rocks against the
-wall, critical nodes, energy) and results.h5 (FE and disc snapshots, probes) with h5py.
+"""End-to-end check of `impactwall design` on the impact wall sample (paper 5.2), shortened to
+DURATION seconds: runs the CLI (design = run + checks), then checks summary.json (coupling
+block, rocks against the wall, critical nodes, energy, the design block), probes.csv, and
+results.h5 (FE and disc snapshots, probes) with h5py; then --fail-on-check exits 3 on a
+failing verdict.
 Usage: check_coupled_run.py IMPACTWALL SCENE OUTDIR DURATION"""
 import json
 import subprocess
@@ -17,7 +19,7 @@ def fail(msg):
 
 exe, scene, out, duration = sys.argv[1:5]
 half = float(duration) / 2
-cmd = [exe, "run", scene, "-o", out, "--quiet", "--set", "analysis.transient.duration=" + duration,
+cmd = [exe, "design", scene, "-o", out, "--quiet", "--set", "analysis.transient.duration=" + duration,
        "--set", "output.snapshots=[0.0, %g, %s]" % (half, duration)]
 proc = subprocess.run(cmd, capture_output=True, text=True)
 if proc.returncode != 0:
@@ -69,6 +71,35 @@ with h5py.File(out + "/results.h5", "r") as h:
             fail("probe %s has %d records" % (name, len(vm)))
     if "transferred_to_fe" not in h["dem_energy"]:
         fail("/dem_energy has no transferred_to_fe")
+des = s.get("design")
+if des is None:
+    fail("summary.json has no 'design'")
+names = [c["name"] for c in des["checks"]]
+for name in ("concrete tension", "concrete compression", "overturning", "sliding", "height",
+             "rocks passed", "accumulation"):
+    if name not in names:
+        fail("design check '%s' missing (%s)" % (name, names))
+if des["code"] != "nbr11682" or des["verdict"] not in ("pass", "fail"):
+    fail("design block %s" % {k: des[k] for k in ("code", "verdict")})
+verdict = all(chk["pass"] for chk in des["checks"])
+if (des["verdict"] == "pass") != verdict:
+    fail("verdict %s but checks say %s" % (des["verdict"], verdict))
+for chk in des["checks"]:
+    if chk["name"] in ("overturning", "sliding") and not chk["unconfirmed"]:
+        fail("the NBR 11682 default factor of '%s' is not marked unconfirmed" % chk["name"])
+    if not chk["clause"]:
+        fail("check '%s' names no clause" % chk["name"])
+with open(out + "/probes.csv") as f:
+    rows = f.read().splitlines()
+if not rows[0].startswith("probe,node,x_m,y_m,t_s,sigma_xx_Pa") or len(rows) < 40:
+    fail("probes.csv: header %r, %d rows" % (rows[0], len(rows)))
+if not any(r.startswith("critical_1,") for r in rows) or not any(r.startswith("bottom_right,") for r in rows):
+    fail("probes.csv lacks the critical or bottom-right histories")
+if des["verdict"] == "fail":
+    proc = subprocess.run(cmd + ["--fail-on-check"], capture_output=True, text=True)
+    if proc.returncode != 3:
+        fail("--fail-on-check on a failing verdict exited %d (want 3)" % proc.returncode)
+print("check_coupled_run: OK: verdict %s (governing %s);" % (des["verdict"], des["governing"]), end=" ")
 print("check_coupled_run: OK: %d pinballs, n = %d, %d retained, %d passed, peak %.3g MPa, "
       "coupled energy error %.2e" % (c["pinballs"], c["substeps"], d["retained"], d["passed"],
                                      crit[0]["max_von_mises_Pa"] / 1e6, err))

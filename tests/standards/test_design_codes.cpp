@@ -4,6 +4,7 @@
 // design energy; and the error messages for unknown codes and classes.
 #include "core/error.h"
 #include "core/fem/fe_model.h"
+#include "core/scene/scene.h"
 #include "standards/design_code.h"
 #include "tests/fem/test_meshes.h"
 
@@ -60,6 +61,13 @@ TEST(design_codes, WallUnderKnownStaticLoadsOverturningAndSlidingByHand) {
   r.base_moment = {0.0, 2.0 * p * h, p * h};
   EXPECT_NEAR(overturning_check(r, 2.0, "test", false).capacity, fs_ot / 2.0, 1e-12);
   EXPECT_NEAR(sliding_check(r, 0.6, 1.5, "test", false).capacity, fs_sl / 2.0, 1e-12);
+  // An instant that pulls the base up leaves nothing to resist.
+  r.base_normal = {w, -w};
+  r.base_shear = {p, p};
+  r.base_moment = {p * h, p * h};
+  EXPECT_EQ(overturning_check(r, 2.0, "test", false).capacity, 0.0);
+  EXPECT_EQ(sliding_check(r, 0.6, 1.5, "test", false).capacity, 0.0);
+  EXPECT_FALSE(sliding_check(r, 0.6, 1.5, "test", false).pass);
 }
 
 TEST(design_codes, StressStatesAgainstTheDesignStrengthsByHand) {
@@ -145,6 +153,12 @@ TEST(design_codes, Uni11211DesignEnergyByHand) {
   EXPECT_NEAR(find(c, "design energy").demand, e_d, 1e-9 * e_d);
   EXPECT_TRUE(find(c, "design energy").pass);
   EXPECT_NEAR(find(c, "height").demand, 1.5, 1e-12);
+}
+
+TEST(design_codes, TheSceneLoaderAcceptsExactlyTheTableClasses) {
+  const std::vector<std::string> names = concrete_class_names();
+  ASSERT_EQ(names.size(), std::size(kConcreteClasses));
+  for (std::size_t k = 0; k < names.size(); ++k) EXPECT_EQ(names[k], kConcreteClasses[k]);
 }
 
 TEST(design_codes, UnknownNamesListTheAllowedOnes) {
