@@ -51,6 +51,7 @@ add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(standards)
 add_subdirectory(app)
+add_subdirectory(reports)
 
 if(IW_BUILD_TESTS)
   enable_testing()

@@ -4,6 +4,9 @@
 #include "app/design.h"
 #include "app/pipeline.h"
 #include "app/validation.h"
+#ifdef IW_HAVE_REPORTS
+#include "reports/report.h"
+#endif
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/io/summary.h"
@@ -12,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -162,6 +166,13 @@ int mesh_command(const std::string& scene_path, const std::vector<std::string>& 
   return 0;
 }
 
+std::string today() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  return buf;
+}
+
 int design_command(const std::string& scene_path, const std::vector<std::string>& overrides,
                    const std::string& out_dir, bool quiet, bool fail_on_check) {
   const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
@@ -186,6 +197,28 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
                   c.utilization, c.clause.c_str(), c.unconfirmed ? " [UNCONFIRMED default]" : "");
     std::printf("          probe histories: %s\n", csv.c_str());
   }
+#ifdef IW_HAVE_REPORTS
+  {
+    iw::ValidationOptions vo;
+    vo.quick = true;
+    vo.samples_dir = default_samples_dir();
+    const iw::ValidationReport validation = iw::run_validation(vo);
+    iw::ReportInputs ri;
+    ri.scene = &scene;
+    ri.mesh = &out.mesh;
+    ri.run = &*out.coupled;
+    ri.design = &d;
+    ri.validation = &validation;
+    ri.program_version = iw::program_version();
+    ri.date = today();
+    ri.results_dir = out_dir;
+    const std::string pdf = (std::filesystem::path(out_dir) / "report.pdf").string();
+    iw::write_report_pdf(pdf, ri);
+    if (!quiet) std::printf("report    %s\n", pdf.c_str());
+  }
+#else
+  if (!quiet) std::printf("report    skipped: this build has no Qt 6 (the PDF report needs it)\n");
+#endif
   return (fail_on_check && !d.pass) ? 3 : 0;
 }
 

@@ -192,7 +192,20 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   auto maybe_disc_snapshot = [&](long step) {
     bool written = false;
     while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
-      if (!written && writer) dem_->write_snapshot(*writer);
+      if (!written) {
+        if (writer) dem_->write_snapshot(*writer);
+        // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
+        CoupledSnapshot snap;
+        snap.t = static_cast<double>(step) * big;
+        const Discs& d = sim.discs();
+        snap.x = d.x;
+        snap.y = d.y;
+        snap.radius = d.radius;
+        const Eigen::VectorXd u = fe_->displacement();
+        snap.displacement = u;
+        snap.von_mises = recover_stress(model, u).von_mises_nodal;
+        r.snapshots.push_back(std::move(snap));
+      }
       written = true;
       ++next_snapshot;
     }

@@ -32,6 +32,14 @@ struct NodeHistory {
   std::vector<double> t, sigma_xx, sigma_yy, sigma_xy, von_mises;   ///< [s], [Pa]
 };
 
+/// The state at a snapshot time, kept for reports (figures): rocks and the wall.
+struct CoupledSnapshot {
+  double t = 0.0;                          ///< [s]
+  std::vector<double> x, y, radius;        ///< rocks in the domain [m]
+  Eigen::VectorXd displacement;            ///< full nodal vector [m]
+  Eigen::VectorXd von_mises;               ///< nodal [Pa]
+};
+
 struct CoupledRunResult {
   FeRunResult fe;
   DemRunResult dem;
@@ -47,6 +55,7 @@ struct CoupledRunResult {
   double transferred = 0.0;           ///< work of the discs on the body [J]
   double received = 0.0;              ///< work of the averaged coupling load on the body [J]
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
+  std::vector<CoupledSnapshot> snapshots;   ///< at the scene's snapshot times
   // Principal stresses over every node and record (nodal averaged stresses, at probe steps).
   double max_tension = 0.0, max_tension_time = 0.0;           ///< largest sigma_1 [Pa], [s]
   double max_compression = 0.0, max_compression_time = 0.0;   ///< largest -sigma_2 [Pa], [s]

@@ -41,8 +41,10 @@ add_test(NAME cli_dem_dt_above_critical
           -o ${CMAKE_CURRENT_BINARY_DIR}/out_unstable --set dem.dt=0.01)
 set_tests_properties(cli_dem_dt_above_critical PROPERTIES LABELS regression
   PASS_REGULAR_EXPRESSION "above the critical step [0-9.e-]+ s")
-# The paper's impact wall (5.2), FE-DEM coupled, shortened to 0.8 s (the rocks reach the wall).
+# The paper's impact wall (5.2), FE-DEM coupled, shortened to 0.8 s (the rocks reach the wall),
+# through `impactwall design`: checks, probes.csv, and the PDF report where Qt is found.
 add_test(NAME cli_run_impact_wall
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_run.py $<TARGET_FILE:impactwall>
-          ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_impact_wall 0.8)
+          ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_impact_wall 0.8
+          $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
 set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression)

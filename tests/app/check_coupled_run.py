@@ -4,7 +4,9 @@ DURATION seconds: runs the CLI (design = run + checks), then checks summary.json
 block, rocks against the wall, critical nodes, energy, the design block), probes.csv, and
 results.h5 (FE and disc snapshots, probes) with h5py; then --fail-on-check exits 3 on a
 failing verdict.
-Usage: check_coupled_run.py IMPACTWALL SCENE OUTDIR DURATION"""
+Usage: check_coupled_run.py IMPACTWALL SCENE OUTDIR DURATION [--expect-report]
+With --expect-report (a build with Qt) report.pdf must exist, hold every section (pdftotext)
+and its snapshot and history pages must carry drawings (pdftoppm: non-white pixels)."""
 import json
 import subprocess
 import sys
@@ -18,6 +20,7 @@ def fail(msg):
 
 
 exe, scene, out, duration = sys.argv[1:5]
+expect_report = "--expect-report" in sys.argv[5:]
 half = float(duration) / 2
 cmd = [exe, "design", scene, "-o", out, "--quiet", "--set", "analysis.transient.duration=" + duration,
        "--set", "output.snapshots=[0.0, %g, %s]" % (half, duration)]
@@ -95,6 +98,33 @@ if not rows[0].startswith("probe,node,x_m,y_m,t_s,sigma_xx_Pa") or len(rows) < 4
     fail("probes.csv: header %r, %d rows" % (rows[0], len(rows)))
 if not any(r.startswith("critical_1,") for r in rows) or not any(r.startswith("bottom_right,") for r in rows):
     fail("probes.csv lacks the critical or bottom-right histories")
+import os
+pdf = out + "/report.pdf"
+if expect_report:
+    if not os.path.exists(pdf):
+        fail("no report.pdf (this build has Qt)")
+    text = subprocess.run(["pdftotext", pdf, "-"], capture_output=True, text=True).stdout
+    for section in ("Verdict", "Basis of design", "Inputs", "Checks", "Geometry, mesh and snapshots",
+                    "Histories", "Energy ledger", "Validation appendix", "Provenance"):
+        if section not in text:
+            fail("report.pdf has no section '%s'" % section)
+    for needle in ("ABNT NBR 11682", "Governing check", "UNCONFIRMED", des["governing"],
+                   s["scene"]["sha256"], "beam_impact"):
+        if needle not in text:
+            fail("report.pdf does not mention '%s'" % needle)
+    # The figure pages are drawn: count non-white pixels of pages 3 (snapshots) and 4 (plots).
+    for page in (3, 4):
+        png = subprocess.run(["pdftoppm", "-r", "30", "-gray", "-f", str(page), "-l", str(page),
+                              pdf], capture_output=True).stdout
+        # PGM (P5): header of three tokens then width height maxval, then bytes.
+        parts = png.split(b"\n", 3)
+        w, hgt = (int(v) for v in parts[1].split())
+        pixels = parts[3]
+        dark = sum(1 for b in pixels if b < 200)
+        if dark < 0.02 * w * hgt:
+            fail("report page %d is nearly blank (%d dark pixels of %d)" % (page, dark, w * hgt))
+elif os.path.exists(pdf):
+    fail("report.pdf written by a build said to have no Qt")
 if des["verdict"] == "fail":
     proc = subprocess.run(cmd + ["--fail-on-check"], capture_output=True, text=True)
     if proc.returncode != 3:

@@ -1,0 +1,492 @@
+// The design report (see report.h): pages painted with QPainter on a QPdfWriter.
+#include "reports/report.h"
+
+#include <QColor>
+#include <QFont>
+#include <QGuiApplication>
+#include <QPainter>
+#include <QPainterPath>
+#include <QPdfWriter>
+#include <QPen>
+#include <QPolygonF>
+#include <QString>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace iw {
+namespace {
+
+QString q(const std::string& s) { return QString::fromStdString(s); }
+
+std::string num(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+// A Qt application for painting: offscreen unless a platform was chosen.
+void ensure_gui() {
+  if (QGuiApplication::instance() != nullptr) return;
+  if (std::getenv("QT_QPA_PLATFORM") == nullptr) setenv("QT_QPA_PLATFORM", "offscreen", 1);
+  static int argc = 1;
+  static char name[] = "impactwall";
+  static char* argv[] = {name, nullptr};
+  static std::unique_ptr<QGuiApplication> app = std::make_unique<QGuiApplication>(argc, argv);
+}
+
+// Colour of a value in [0, 1]: blue - green - yellow - red.
+QColor ramp(double f) {
+  f = std::clamp(f, 0.0, 1.0);
+  const double r = std::clamp(1.5 - std::abs(4.0 * f - 3.0), 0.0, 1.0);
+  const double g = std::clamp(1.5 - std::abs(4.0 * f - 2.0), 0.0, 1.0);
+  const double b = std::clamp(1.5 - std::abs(4.0 * f - 1.0), 0.0, 1.0);
+  return QColor::fromRgbF(static_cast<float>(r), static_cast<float>(g), static_cast<float>(b));
+}
+
+struct Series {
+  std::string name;
+  const std::vector<double>* t;
+  std::vector<double> y;   // already scaled to the plot's unit
+  QColor colour;
+};
+
+class Document {
+ public:
+  explicit Document(const std::string& path) : writer_(q(path)) {
+    writer_.setPageSize(QPageSize(QPageSize::A4));
+    writer_.setResolution(150);
+    writer_.setPageMargins(QMarginsF(15, 15, 15, 15), QPageLayout::Millimeter);
+    writer_.setTitle("impactwall design report");
+    writer_.setCreator("impactwall");
+    if (!painter_.begin(&writer_)) throw std::runtime_error(path + ": cannot write the PDF");
+    width_ = writer_.width();
+    height_ = writer_.height();
+  }
+  ~Document() {
+    if (painter_.isActive()) painter_.end();
+  }
+  QPainter& p() { return painter_; }
+  double width() const { return width_; }
+  double y() const { return y_; }
+  void skip(double dy) { y_ += dy; }
+  void new_page() {
+    writer_.newPage();
+    y_ = 0.0;
+  }
+  void need(double dy) {
+    if (y_ + dy > height_) new_page();
+  }
+  void heading(const std::string& text) {
+    need(80);
+    QFont f("DejaVu Sans", 15, QFont::Bold);
+    painter_.setFont(f);
+    painter_.setPen(Qt::black);
+    y_ += 20;
+    painter_.drawText(QRectF(0, y_, width_, 40), Qt::AlignLeft | Qt::AlignVCenter, q(text));
+    y_ += 48;
+  }
+  void line(const std::string& text, bool bold = false, double size = 9.5) {
+    QFont f("DejaVu Sans", static_cast<int>(size), bold ? QFont::Bold : QFont::Normal);
+    painter_.setFont(f);
+    painter_.setPen(Qt::black);
+    const QRectF box(0, y_, width_, 1000);
+    const QRectF used = painter_.boundingRect(box, Qt::TextWordWrap | Qt::AlignLeft, q(text));
+    need(used.height() + 4);
+    painter_.drawText(QRectF(0, y_, width_, used.height() + 2), Qt::TextWordWrap | Qt::AlignLeft,
+                      q(text));
+    y_ += used.height() + 4;
+  }
+  /// A table: column widths as fractions of the page width.
+  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+             const std::vector<double>& widths, double size = 8.0) {
+    QFont f("DejaVu Sans", static_cast<int>(size));
+    QFont fb("DejaVu Sans", static_cast<int>(size), QFont::Bold);
+    auto draw_row = [&](const std::vector<std::string>& cells, bool bold) {
+      painter_.setFont(bold ? fb : f);
+      double h = 0.0;
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        const QRectF box(0, 0, widths[c] * width_ - 6, 1000);
+        h = std::max(h, painter_.boundingRect(box, Qt::TextWordWrap, q(cells[c])).height());
+      }
+      need(h + 6);
+      double x = 0.0;
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        painter_.drawText(QRectF(x, y_, widths[c] * width_ - 6, h + 2), Qt::TextWordWrap,
+                          q(cells[c]));
+        x += widths[c] * width_;
+      }
+      y_ += h + 6;
+      painter_.setPen(QPen(QColor(190, 190, 190), 1));
+      painter_.drawLine(QPointF(0, y_ - 3), QPointF(width_, y_ - 3));
+      painter_.setPen(Qt::black);
+    };
+    draw_row(header, true);
+    for (const auto& r : rows) draw_row(r, false);
+    y_ += 8;
+  }
+  /// A time-history plot of several series in one frame.
+  void plot(const std::string& title, const std::string& unit, const std::vector<Series>& series,
+            double height = 330) {
+    need(height + 40);
+    const QRectF frame(70, y_ + 26, width_ - 90, height - 60);
+    painter_.setFont(QFont("DejaVu Sans", 9, QFont::Bold));
+    painter_.setPen(Qt::black);
+    painter_.drawText(QRectF(0, y_, width_, 24), Qt::AlignLeft, q(title));
+    double t0 = std::numeric_limits<double>::infinity(), t1 = -t0, y0 = t0, y1 = -t0;
+    for (const auto& s : series)
+      for (std::size_t k = 0; k < s.y.size() && k < s.t->size(); ++k) {
+        t0 = std::min(t0, (*s.t)[k]);
+        t1 = std::max(t1, (*s.t)[k]);
+        y0 = std::min(y0, s.y[k]);
+        y1 = std::max(y1, s.y[k]);
+      }
+    if (!(t1 > t0)) t1 = t0 + 1.0;
+    if (!(y1 > y0)) {
+      y0 -= 1.0;
+      y1 += 1.0;
+    }
+    painter_.setPen(QPen(Qt::black, 1));
+    painter_.drawRect(frame);
+    painter_.setFont(QFont("DejaVu Sans", 7));
+    auto label_y = [&](double v, double at) {
+      painter_.drawText(QRectF(0, at - 10, 66, 20), Qt::AlignRight | Qt::AlignVCenter, q(num(v, 3)));
+    };
+    label_y(y1, frame.top());
+    label_y(y0, frame.bottom());
+    label_y(0.5 * (y0 + y1), frame.center().y());
+    painter_.drawText(QRectF(frame.left(), frame.bottom() + 2, 200, 18), Qt::AlignLeft,
+                      q(num(t0, 3) + " s"));
+    painter_.drawText(QRectF(frame.right() - 200, frame.bottom() + 2, 200, 18), Qt::AlignRight,
+                      q(num(t1, 3) + " s"));
+    painter_.drawText(QRectF(frame.left(), frame.bottom() + 2, frame.width(), 18), Qt::AlignHCenter,
+                      q("time [s]; values in " + unit));
+    double legend_x = frame.left() + 8;
+    for (const auto& s : series) {
+      QPainterPath path;
+      const std::size_t n = std::min(s.y.size(), s.t->size());
+      // At most ~2000 points per curve: keep the extremes of each bucket.
+      const std::size_t bucket = std::max<std::size_t>(1, n / 1000);
+      bool first = true;
+      for (std::size_t k = 0; k < n; k += bucket) {
+        std::size_t lo = k, hi = k;
+        for (std::size_t j = k; j < std::min(n, k + bucket); ++j) {
+          if (s.y[j] < s.y[lo]) lo = j;
+          if (s.y[j] > s.y[hi]) hi = j;
+        }
+        for (std::size_t j : {std::min(lo, hi), std::max(lo, hi)}) {
+          const QPointF pt(frame.left() + ((*s.t)[j] - t0) / (t1 - t0) * frame.width(),
+                           frame.bottom() - (s.y[j] - y0) / (y1 - y0) * frame.height());
+          if (first) path.moveTo(pt);
+          else path.lineTo(pt);
+          first = false;
+        }
+      }
+      painter_.setPen(QPen(s.colour, 1.2));
+      painter_.drawPath(path);
+      painter_.drawLine(QPointF(legend_x, frame.top() + 12), QPointF(legend_x + 20, frame.top() + 12));
+      painter_.setPen(Qt::black);
+      painter_.drawText(QRectF(legend_x + 24, frame.top() + 3, 260, 18), Qt::AlignLeft, q(s.name));
+      legend_x += 30 + 7.0 * static_cast<double>(s.name.size());
+    }
+    y_ += height;
+  }
+
+ private:
+  QPdfWriter writer_;
+  QPainter painter_;
+  double width_ = 0.0, height_ = 0.0, y_ = 0.0;
+};
+
+/// The wall coloured by nodal von Mises (per triangle, the mean of its corners), with the rocks,
+/// in `rect`, scaled to the scene's box; displacement magnified by `magnify`.
+void draw_scene(QPainter& p, const QRectF& rect, const FeMesh& mesh, const CoupledSnapshot& s,
+                double vm_max, double magnify, const std::array<double, 4>& box,
+                const std::vector<BoundarySpec>& boundaries) {
+  const double sx = rect.width() / (box[2] - box[0]), sy = rect.height() / (box[3] - box[1]);
+  const double scale = std::min(sx, sy);
+  auto map = [&](double x, double y) {
+    return QPointF(rect.left() + (x - box[0]) * scale, rect.bottom() - (y - box[1]) * scale);
+  };
+  p.setPen(QPen(QColor(120, 120, 120), 0.5));
+  p.drawRect(rect);
+  p.save();
+  p.setClipRect(rect);
+  p.setPen(QPen(QColor(40, 40, 40), 1.2));
+  for (const auto& b : boundaries) {
+    QPolygonF line;
+    for (const auto& pt : b.points) line << map(pt.x(), pt.y());
+    if (b.closed) p.drawPolygon(line);
+    else p.drawPolyline(line);
+  }
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    QPolygonF tri;
+    double vm = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const int n = mesh.elements(e, c);
+      const double ux = s.displacement.size() ? magnify * s.displacement(2 * n) : 0.0;
+      const double uy = s.displacement.size() ? magnify * s.displacement(2 * n + 1) : 0.0;
+      tri << map(mesh.nodes(n, 0) + ux, mesh.nodes(n, 1) + uy);
+      vm += s.von_mises.size() ? s.von_mises(n) / 3.0 : 0.0;
+    }
+    p.setBrush(ramp(vm_max > 0.0 ? vm / vm_max : 0.0));
+    p.setPen(QPen(QColor(60, 60, 60), 0.3));
+    p.drawPolygon(tri);
+  }
+  p.setBrush(QColor(150, 110, 80));
+  p.setPen(QPen(QColor(70, 50, 30), 0.5));
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const QPointF c = map(s.x[i], s.y[i]);
+    p.drawEllipse(c, s.radius[i] * scale, s.radius[i] * scale);
+  }
+  p.restore();
+  p.setBrush(Qt::NoBrush);
+  p.setPen(Qt::black);
+  p.setFont(QFont("DejaVu Sans", 8));
+  p.drawText(QRectF(rect.left() + 4, rect.top() + 2, rect.width(), 18), Qt::AlignLeft,
+             q("t = " + num(s.t, 3) + " s"));
+}
+
+}  // namespace
+
+void write_report_pdf(const std::string& path, const ReportInputs& in) {
+  ensure_gui();
+  const Scene& scene = *in.scene;
+  const FeMesh& mesh = *in.mesh;
+  const CoupledRunResult& run = *in.run;
+  const DesignOutcome& d = *in.design;
+  Document doc(path);
+
+  // ---- first page: verdict
+  doc.line("impactwall design report", true, 18);
+  doc.line(scene.title.empty() ? scene.source_path : scene.title, false, 12);
+  doc.skip(20);
+  doc.heading("Verdict");
+  doc.line(std::string("Verdict: ") + (d.pass ? "PASS" : "FAIL") + " under " + d.code_name, true,
+           16);
+  doc.line("Governing check: " + d.governing + " (utilization " + num(d.governing_utilization, 3) +
+           ")");
+  int failing = 0;
+  for (const auto& c : d.checks) failing += c.pass ? 0 : 1;
+  doc.line(std::to_string(d.checks.size()) + " checks, " + std::to_string(failing) + " failing.");
+  doc.line("Rocks: " + std::to_string(run.dem.discs_initial) + " released, " +
+           std::to_string(run.retained) + " retained, " + std::to_string(run.passed) +
+           " passed over the wall, " + std::to_string(run.dem.discs_removed) +
+           " left the domain; highest rock point at the wall " + num(run.highest_at_wall, 3) +
+           " m; 95th-percentile speed at the wall " + num(run.speed_95_at_wall, 3) + " m/s.");
+  doc.line("Peak principal tension " + num(run.max_tension / 1e6, 4) + " MPa at node " +
+           std::to_string(run.max_tension_node) + " (t = " + num(run.max_tension_time, 3) +
+           " s); peak principal compression " + num(run.max_compression / 1e6, 4) + " MPa.");
+  doc.line("Coupled energy balance error " + num(100.0 * run.max_relative_energy_error, 3) +
+           " % (FE-DEM ledger).");
+  bool unconfirmed = false;
+  for (const auto& c : d.checks) unconfirmed = unconfirmed || c.unconfirmed;
+  if (unconfirmed)
+    doc.line("Some required factors are code defaults the sources could not confirm; they are "
+             "marked UNCONFIRMED in the checks table and should be confirmed against the code "
+             "text before signing.");
+
+  // ---- basis of design and inputs
+  doc.new_page();
+  doc.heading("Basis of design");
+  const standards::DesignInputs& di = d.inputs;
+  doc.table({"item", "value", "source"},
+            {{"design code", d.code_name, "designer ([design].code)"},
+             {"risk to lives", std::string(standards::risk_name(di.risk_life)) + " - " +
+                                   standards::nbr11682_degree_of_safety(di.risk_life),
+              "NBR 11682:1991 degrees of safety (secondary source)"},
+             {"risk to property", std::string(standards::risk_name(di.risk_property)) + " - " +
+                                      standards::nbr11682_degree_of_safety(di.risk_property),
+              "NBR 11682:1991 degrees of safety (secondary source)"},
+             {"concrete", di.concrete + ", gamma_c = " + num(di.gamma_c, 3), "EN 1992-1-1 table 3.1"},
+             {"base friction", num(di.base_friction, 3), "designer"},
+             {"freeboard", num(di.freeboard, 3) + " m", "designer"},
+             {"design volume x storage factor",
+              num(di.design_volume, 3) + " m3/m x " + num(di.storage_factor, 3),
+              "designer (NBR 11682, impact walls)"},
+             {"service life", num(di.service_life_years, 3) + " years", "designer"}},
+            {0.25, 0.45, 0.30});
+  doc.heading("Inputs");
+  const BodySpec& body = scene.bodies.front();
+  const MaterialSpec& mat = scene.material(body.material);
+  std::vector<std::vector<std::string>> inputs = {
+      {"wall", "trapezoid, height " + num(body.geometry.height, 3) + " m, base " +
+                   num(body.geometry.base_width, 3) + " m, top " + num(body.geometry.top_width, 3) +
+                   " m; " + std::to_string(mesh.n_elements()) + (mesh.order == 1 ? " T3" : " T6") +
+                   " elements, " + std::to_string(mesh.n_nodes()) + " nodes"},
+      {"wall material", mat.name + ": E = " + num(mat.youngs_modulus / 1e9, 4) + " GPa, nu = " +
+                            num(mat.poisson_ratio, 3) + ", rho = " + num(mat.density, 4) + " kg/m3"},
+      {"rocks", std::to_string(run.dem.discs_initial) + " discs, k_n = " +
+                    num(run.dem.normal_stiffness, 4) + " N/m" +
+                    (run.dem.stiffness_auto ? " (auto)" : "")},
+      {"coupling", run.mode + ", " + std::to_string(run.pinballs) + " pinballs, " +
+                       std::to_string(run.substeps) + " DEM steps per FE step"},
+      {"time steps", "FE DT = " + num(run.fe_dt, 4) + " s, DEM dt = " + num(run.dem_dt, 4) +
+                         " s (critical " + num(run.dem.dt_critical, 4) + " s), " +
+                         num(run.dem.duration, 4) + " s simulated"}};
+  for (const auto& m : scene.dem.materials)
+    inputs.push_back({"rock material " + m.name,
+                      "rho = " + num(m.density, 4) + " kg/m3, e_n = " + num(m.restitution_normal, 3) +
+                          ", e_t = " + num(m.restitution_tangential, 3) + ", mu = " +
+                          num(m.friction, 3)});
+  doc.table({"input", "value"}, inputs, {0.25, 0.75});
+
+  // ---- checks
+  doc.heading("Checks");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& c : d.checks)
+    rows.push_back({c.name, num(c.demand, 4) + " " + c.unit, num(c.capacity, 4) + " " + c.unit,
+                    num(c.utilization, 3), c.pass ? "pass" : "FAIL",
+                    c.clause + (c.unconfirmed ? " [UNCONFIRMED default]" : "") +
+                        (c.note.empty() ? "" : "; " + c.note)});
+  doc.table({"check", "demand", "capacity", "util.", "", "clause / note"}, rows,
+            {0.15, 0.14, 0.14, 0.07, 0.06, 0.44});
+
+  // ---- geometry and snapshots
+  doc.new_page();
+  doc.heading("Geometry, mesh and snapshots");
+  double vm_max = 0.0, u_max = 0.0;
+  std::array<double, 4> box{1e300, 1e300, -1e300, -1e300};
+  for (int n = 0; n < mesh.n_nodes(); ++n) {
+    box[0] = std::min(box[0], mesh.nodes(n, 0));
+    box[1] = std::min(box[1], mesh.nodes(n, 1));
+    box[2] = std::max(box[2], mesh.nodes(n, 0));
+    box[3] = std::max(box[3], mesh.nodes(n, 1));
+  }
+  for (const auto& s : run.snapshots) {
+    if (s.von_mises.size()) vm_max = std::max(vm_max, s.von_mises.maxCoeff());
+    if (s.displacement.size()) u_max = std::max(u_max, s.displacement.cwiseAbs().maxCoeff());
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      box[0] = std::min(box[0], s.x[i] - s.radius[i]);
+      box[1] = std::min(box[1], s.y[i] - s.radius[i]);
+      box[2] = std::max(box[2], s.x[i] + s.radius[i]);
+      box[3] = std::max(box[3], s.y[i] + s.radius[i]);
+    }
+  }
+  const double wall_h = mesh.nodes.col(1).maxCoeff() - mesh.nodes.col(1).minCoeff();
+  const double magnify = u_max > 0.0 ? std::pow(10.0, std::floor(std::log10(0.02 * wall_h / u_max)))
+                                     : 1.0;
+  doc.line("Wall coloured by nodal von Mises stress, blue 0 to red " + num(vm_max / 1e6, 4) +
+           " MPa (the largest over the snapshots); slope and ground dark lines; displacements "
+           "magnified " +
+           num(std::max(1.0, magnify), 3) + " times; rocks brown. Mesh: " +
+           std::to_string(mesh.n_elements()) + " elements.");
+  const double panel_w = 0.5 * doc.width() - 10, panel_h = 0.6 * panel_w;
+  for (std::size_t k = 0; k < run.snapshots.size(); ++k) {
+    if (k % 2 == 0) doc.need(panel_h + 10);
+    const double x = (k % 2 == 0) ? 0.0 : panel_w + 20;
+    draw_scene(doc.p(), QRectF(x, doc.y(), panel_w, panel_h), mesh, run.snapshots[k], vm_max,
+               std::max(1.0, magnify), box, scene.dem.boundaries);
+    if (k % 2 == 1 || k + 1 == run.snapshots.size()) doc.skip(panel_h + 12);
+  }
+
+  // ---- histories
+  doc.new_page();
+  doc.heading("Histories");
+  const QColor colours[] = {QColor(200, 30, 30), QColor(30, 90, 200), QColor(20, 150, 60),
+                            QColor(150, 60, 170), QColor(230, 140, 0)};
+  std::vector<Series> vm;
+  std::size_t colour = 0;
+  for (std::size_t k = 0; k < run.critical.size(); ++k) {
+    Series s{"critical_" + std::to_string(k + 1) + " (node " + std::to_string(run.critical[k].node) + ")",
+             &run.critical[k].t, {}, colours[colour++ % 5]};
+    for (double v : run.critical[k].von_mises) s.y.push_back(v / 1e6);
+    vm.push_back(std::move(s));
+  }
+  const ProbeHistory* corner = nullptr;
+  for (const auto& p : run.fe.probes)
+    if (p.name == "bottom_right") corner = &p;
+  if (!corner && !run.fe.probes.empty()) corner = &run.fe.probes.front();
+  if (corner) {
+    Series s{corner->name, &corner->t, {}, colours[colour++ % 5]};
+    for (double v : corner->von_mises) s.y.push_back(v / 1e6);
+    vm.push_back(std::move(s));
+  }
+  doc.plot("von Mises stress at the critical nodes and at " +
+               std::string(corner ? corner->name : "the probe"),
+           "MPa", vm);
+  if (corner) {
+    std::vector<Series> comp;
+    Series a{"sigma_xx", &corner->t, {}, colours[0]}, b{"sigma_yy", &corner->t, {}, colours[1]},
+        c{"sigma_xy", &corner->t, {}, colours[2]};
+    for (std::size_t k = 0; k < corner->t.size(); ++k) {
+      a.y.push_back(corner->sigma_xx[k] / 1e6);
+      b.y.push_back(corner->sigma_yy[k] / 1e6);
+      c.y.push_back(corner->sigma_xy[k] / 1e6);
+    }
+    comp = {a, b, c};
+    doc.plot("Stress components at " + corner->name, "MPa", comp);
+  }
+  for (const auto& sec : run.fe.sections) {
+    Series n{"N [kN]", &sec.t, {}, colours[0]}, v{"V [kN]", &sec.t, {}, colours[1]},
+        m{"M [kN m]", &sec.t, {}, colours[2]};
+    for (std::size_t k = 0; k < sec.t.size(); ++k) {
+      n.y.push_back(sec.normal[k] / 1e3);
+      v.y.push_back(sec.shear[k] / 1e3);
+      m.y.push_back(sec.moment[k] / 1e3);
+    }
+    doc.plot("Base section resultants '" + sec.name + "' (per metre of wall)", "kN, kN m",
+             {n, v, m});
+  }
+
+  // ---- energy ledger
+  doc.heading("Energy ledger");
+  const DemEnergy& e = run.dem.final_energy;
+  doc.table({"term", "energy [J]"},
+            {{"rocks: kinetic at the end", num(e.kinetic, 5)},
+             {"rocks: potential (from t = 0)", num(e.potential, 5)},
+             {"contact springs (normal + tangential)", num(e.spring_normal + e.spring_tangential, 5)},
+             {"dissipated: normal dashpots", num(e.damping_normal, 5)},
+             {"dissipated: tangential dashpots", num(e.damping_tangential, 5)},
+             {"dissipated: friction", num(e.friction, 5)},
+             {"dissipated: rolling, drag", num(e.rolling + e.drag, 5)},
+             {"carried out of the domain", num(e.removed, 5)},
+             {"work of the rocks on the wall", num(run.transferred, 5)},
+             {"work received by the wall (FE)", num(run.received, 5)},
+             {"coupled balance error (largest, relative)", num(100.0 * run.max_relative_energy_error, 3) + " %"}},
+            {0.6, 0.4});
+
+  // ---- validation appendix
+  doc.new_page();
+  doc.heading("Validation appendix");
+  if (in.validation) {
+    std::vector<std::vector<std::string>> vrows;
+    for (const auto& r : in.validation->rows)
+      vrows.push_back({r.case_name, r.quantity, r.element + " " + r.mesh,
+                       num(r.value, 6) + " " + r.unit, num(r.error_percent, 3) + " % vs " + r.versus,
+                       r.pass ? "pass" : "FAIL"});
+    doc.line("The method against analytic answers (impactwall validate --quick; docs/validation.md "
+             "has the full tables).");
+    doc.table({"case", "quantity", "element, mesh", "value", "error", ""}, vrows,
+              {0.13, 0.17, 0.27, 0.15, 0.2, 0.08}, 7.0);
+  } else {
+    doc.line("Validation appendix skipped (not run for this report).");
+  }
+
+  // ---- provenance
+  doc.heading("Provenance");
+  doc.table({"item", "value"},
+            {{"program", in.program_version},
+             {"scene", scene.source_path},
+             {"scene SHA-256", scene.sha256},
+             {"overrides", [&] {
+                std::string s;
+                for (const auto& o : scene.overrides) s += (s.empty() ? "" : "; ") + o;
+                return s.empty() ? std::string("none") : s;
+              }()},
+             {"date", in.date},
+             {"results", in.results_dir + "/results.h5, summary.json, probes.csv"},
+             {"run", std::to_string(run.fe.steps) + " FE steps, " + std::to_string(run.dem.steps) +
+                         " DEM steps, wall time " + num(run.wall_time_s, 3) + " s"}},
+            {0.25, 0.75});
+}
+
+}  // namespace iw
