@@ -8,7 +8,7 @@ JOBS ?= 2
 BUILD ?= build
 ASAN_BUILD ?= build-asan
 DEMO_SCENE ?= samples/impact_wall.toml
-DEMO_OUT ?= out/demo
+DEMO_OUT ?= out/impact_wall
 CTEST_ARGS ?=
 
 .PHONY: deps build demo test bench asan clean
