@@ -118,7 +118,7 @@ void DemSystem::check_initial_overlaps() {
   // Initial overlaps are an input error: a spring loaded at t = 0 releases energy the scene
   // never meant to put in.
   const std::size_t n = discs_.size();
-  grid_.find_pairs(discs_.x, discs_.y, discs_.radius, 0.0, pairs_);
+  find_neighbours(0.0);
   std::ostringstream msg;
   int reported = 0, total = 0;
   for (const auto& p : pairs_) {
@@ -153,16 +153,15 @@ void DemSystem::check_initial_overlaps() {
         msg << " disc " << i << (inside ? " starts inside" : " overlaps") << " FE body "
             << edges_.lines[l].boundary << ";";
     }
-  for (std::size_t k = 0; k < pinballs_.size(); ++k)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double gap = std::hypot(discs_.x[i] - pinballs_.x[k], discs_.y[i] - pinballs_.y[k]) -
-                         discs_.radius[i] - pinballs_.radius[k];
-      if (gap >= -1e-9 * discs_.radius[i]) continue;
-      ++total;
-      if (reported++ < 5)
-        msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
-            << ") by " << -gap << " m;";
-    }
+  for (const auto& [i, k] : pin_pairs_) {
+    const double gap = std::hypot(discs_.x[i] - pinballs_.x[k], discs_.y[i] - pinballs_.y[k]) -
+                       discs_.radius[i] - pinballs_.radius[k];
+    if (gap >= -1e-9 * discs_.radius[i]) continue;
+    ++total;
+    if (reported++ < 5)
+      msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
+          << ") by " << -gap << " m;";
+  }
   if (total > 0)
     throw InputError("dem: " + std::to_string(total) +
                      " initial overlaps (discs must start apart and clear of the boundaries):" +
@@ -195,7 +194,9 @@ DemSystem::PairLaw DemSystem::law_of_surface(const ContactProperties& pb) {
 double DemSystem::critical_time_step(const Discs& discs,
                                      const std::vector<ContactProperties>& materials,
                                      const std::vector<ContactProperties>& boundaries,
-                                     bool has_boundaries, double k_n, double k_t) {
+                                     bool has_boundaries, double k_n, double k_t,
+                                     const std::vector<ContactProperties>& surfaces,
+                                     double node_mass) {
   if (discs.size() == 0) return kInf;
   const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
   double zn_pair = 0.0, zt_pair = 0.0, zn_wall = 0.0, zt_wall = 0.0;
@@ -219,6 +220,13 @@ double DemSystem::critical_time_step(const Discs& discs,
   if (has_boundaries) {
     dt = std::min(dt, iw::critical_time_step(k_n, m_min, zn_wall));
     dt = std::min(dt, iw::critical_time_step(k_t, m_min / 3.0, zt_wall));
+  }
+  const double m_surface = node_mass > 0.0 ? m_min * node_mass / (m_min + node_mass) : m_min;
+  for (const auto& s : surfaces) {
+    dt = std::min(dt, iw::critical_time_step(
+                          k_n, m_surface, clipped_damping_ratio_for_restitution(s.restitution_normal)));
+    dt = std::min(dt, iw::critical_time_step(k_t, m_surface / 3.0,
+                                             damping_ratio_from_restitution(s.restitution_tangential)));
   }
   return dt;
 }
@@ -257,7 +265,7 @@ void DemSystem::compute_forces() {
   auto apply = [&](std::size_t i, bool wall_contact, std::size_t j, const PairLaw& law,
                    const DiscPairKinematics& kin, double m_eff, double m_t, double r1, double r2,
                    double i_eff, double omega_rel, const Eigen::Vector2d& spring_prev,
-                   Eigen::Vector2d& spring_next, std::size_t pinball) -> Eigen::Vector2d {
+                   Eigen::Vector2d& spring_next) -> Eigen::Vector2d {
     const double c_n = damping_coefficient(law.zeta_n, m_eff, k_n);
     const double c_t = damping_coefficient(law.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
@@ -290,7 +298,6 @@ void DemSystem::compute_forces() {
       roll_on_2 = -std::copysign(m_r, omega_rel);
     }
     rec.rolling_torque = roll_on_2;
-    rec.pinball = pinball;
     rec.force = force;
     records_.push_back(rec);
     const std::size_t disc2 = wall_contact ? i : j;
@@ -307,12 +314,24 @@ void DemSystem::compute_forces() {
 
   refresh_neighbours();
 
-  // Disc-disc contacts from the NBS grid. The history of the previous step is sorted by key and
-  // this step's keys come in ascending order, so the lookup is a merge: linear, no hashing.
+  // Contact history: the previous step's list is sorted by key and each loop below meets its
+  // keys in ascending order, so the lookup is a merge (linear, no hashing). `spring_of` returns
+  // the spring of `key` (zero for a new contact), releasing the contacts skipped over: those
+  // ended.
+  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
+    while (cursor < h.size() && h[cursor].key < key) release(h[cursor++]);
+    if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
+    return Eigen::Vector2d(Eigen::Vector2d::Zero());
+  };
+  auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
+    while (cursor < h.size()) release(h[cursor++]);
+  };
+
+  // Disc-disc contacts from the NBS grid.
   next_pair_history_.clear();
   records_.clear();
   released_spring_energy_ = 0.0;
-  if (n > 1) {
+  {
     std::size_t cursor = 0;
     for (const auto& p : pairs_) {
       const std::size_t i = p.i, j = p.j;
@@ -325,11 +344,7 @@ void DemSystem::compute_forces() {
           {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, j);
-      while (cursor < pair_history_.size() && pair_history_[cursor].key < key)
-        release(pair_history_[cursor++]);
-      const Eigen::Vector2d prev = cursor < pair_history_.size() && pair_history_[cursor].key == key
-                                       ? pair_history_[cursor].spring
-                                       : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d prev = spring_of(pair_history_, cursor, key);
       const PairLaw& law = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
                                       static_cast<std::size_t>(d.material[j])];
       const double m_eff = effective_mass(d.mass[i], d.mass[j]);
@@ -338,63 +353,81 @@ void DemSystem::compute_forces() {
       const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       apply(i, false, j, law, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
-            d.omega[j] - d.omega[i], prev, next, kNoDisc);
+            d.omega[j] - d.omega[i], prev, next);
       next_pair_history_.push_back({key, next});
-      if (cursor < pair_history_.size() && pair_history_[cursor].key == key) ++cursor;
     }
-    while (cursor < pair_history_.size()) release(pair_history_[cursor++]);
-  } else {
-    for (const auto& h : pair_history_) release(h);
+    release_rest(pair_history_, cursor);
   }
   std::swap(pair_history_, next_pair_history_);
 
-  // Disc-boundary contacts.
-  next_wall_history_.clear();
-  if (!lines_.empty()) {
-    const std::size_t nb = boundaries_.size();
+  // Disc-polyline contacts: rigid boundaries (at rest) and, in the smooth coupling mode, the
+  // driven edges of an FE body (each vertex with its velocity, interpolated along a segment).
+  // The surface is far heavier than a rock, so the dashpots are sized on the rock's mass.
+  auto polyline_loop = [&](const std::vector<RigidPolyline>& lines,
+                           const std::vector<std::pair<std::size_t, std::size_t>>& candidates,
+                           const std::vector<std::vector<Eigen::Vector2d>>* velocity,
+                           std::vector<History>& history, std::vector<History>& next_history,
+                           auto&& law_of, std::vector<EdgeForce>* forces) {
+    next_history.clear();
     std::size_t cursor = 0;
-    for (const auto& [i, l] : wall_candidates_) {
+    for (const auto& [i, l] : candidates) {
+      const RigidPolyline& line = lines[l];
       const Eigen::Vector2d c(d.x[i], d.y[i]);
-      {
-        wall_contacts_.clear();
-        polyline_contacts(lines_[l], c, d.radius[i], wall_contacts_);
-        for (const auto& bc : wall_contacts_) {
-          const DiscPairKinematics kin =
-              disc_pair_kinematics(bc.point, Eigen::Vector2d::Zero(), 0.0, 0.0, c,
-                                   {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
-          if (kin.overlap <= 0.0) continue;
-          const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
-          while (cursor < wall_history_.size() && wall_history_[cursor].key < key)
-            release(wall_history_[cursor++]);
-          const Eigen::Vector2d prev =
-              cursor < wall_history_.size() && wall_history_[cursor].key == key
-                  ? wall_history_[cursor].spring
-                  : Eigen::Vector2d::Zero();
-          const PairLaw& law =
-              wall_laws_[static_cast<std::size_t>(d.material[i]) * nb +
-                         static_cast<std::size_t>(lines_[l].boundary)];
-          const double m = d.mass[i];
-          const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf,
-                                                       d.inertia[i]);
-          Eigen::Vector2d next = Eigen::Vector2d::Zero();
-          apply(i, true, i, law, kin, m, m_t, 0.0, d.radius[i], d.inertia[i], d.omega[i], prev,
-                next, kNoDisc);
-          next_wall_history_.push_back({key, next});
-          if (cursor < wall_history_.size() && wall_history_[cursor].key == key) ++cursor;
+      wall_contacts_.clear();
+      polyline_contacts(line, c, d.radius[i], wall_contacts_);
+      for (const auto& bc : wall_contacts_) {
+        double s = 0.0;
+        Eigen::Vector2d v_surface = Eigen::Vector2d::Zero();
+        if (velocity) {
+          const Eigen::Vector2d a = line.a(bc.segment), b = line.b(bc.segment);
+          s = std::clamp((bc.point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+          const std::size_t va = static_cast<std::size_t>(bc.segment);
+          const std::size_t vb = (va + 1) % line.points.size();
+          v_surface = (1.0 - s) * (*velocity)[l][va] + s * (*velocity)[l][vb];
         }
+        const DiscPairKinematics kin = disc_pair_kinematics(
+            bc.point, v_surface, 0.0, 0.0, c, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+        if (kin.overlap <= 0.0) continue;
+        const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
+        const Eigen::Vector2d prev = spring_of(history, cursor, key);
+        const double m = d.mass[i];
+        const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+        Eigen::Vector2d next = Eigen::Vector2d::Zero();
+        const Eigen::Vector2d force = apply(i, true, i, law_of(i, line), kin, m, m_t, 0.0,
+                                            d.radius[i], d.inertia[i], d.omega[i], prev, next);
+        if (forces) {
+          ContactRecord& rec = records_.back();
+          rec.driven = true;
+          rec.surface_velocity = v_surface;
+          forces->push_back({l, bc.segment, s, bc.point, -force});
+        }
+        next_history.push_back({key, next});
       }
     }
-    while (cursor < wall_history_.size()) release(wall_history_[cursor++]);
-  }
-  std::swap(wall_history_, next_wall_history_);
+    release_rest(history, cursor);
+    std::swap(history, next_history);
+  };
+  const std::size_t nb = boundaries_.size();
+  polyline_loop(lines_, wall_candidates_, nullptr, wall_history_, next_wall_history_,
+                [&](std::size_t i, const RigidPolyline& line) -> const PairLaw& {
+                  return wall_laws_[static_cast<std::size_t>(d.material[i]) * nb +
+                                    static_cast<std::size_t>(line.boundary)];
+                },
+                nullptr);
+  edge_forces_.clear();
+  polyline_loop(edges_.lines, edge_candidates_, &edges_.velocity, edge_history_,
+                next_edge_history_,
+                [&](std::size_t, const RigidPolyline& line) -> const PairLaw& {
+                  return surface_laws_[static_cast<std::size_t>(line.boundary)];
+                },
+                &edge_forces_);
 
-  // Disc-pinball contacts: the pinball is disc 1, moving with the FE body; the body is far
-  // heavier than a rock, so the dashpots are sized on the rock's mass, as against a boundary.
+  // Disc-pinball contacts: the pinball is disc 1, driven with the FE body; as against a
+  // boundary, the dashpots are sized on the rock's mass.
   next_pin_history_.clear();
   pinball_forces_.clear();
-  if (pinballs_.size() > 0) {
+  {
     const Pinballs& pb = pinballs_;
-    const std::size_t nb = surfaces_.size();
     std::size_t cursor = 0;
     for (const auto& [i, k] : pin_pairs_) {
       const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k], reach = d.radius[i] + pb.radius[k];
@@ -404,20 +437,15 @@ void DemSystem::compute_forces() {
           {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, k);
-      while (cursor < pin_history_.size() && pin_history_[cursor].key < key)
-        release(pin_history_[cursor++]);
-      const Eigen::Vector2d prev = cursor < pin_history_.size() && pin_history_[cursor].key == key
-                                       ? pin_history_[cursor].spring
-                                       : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d prev = spring_of(pin_history_, cursor, key);
       const PairLaw& law = surface_laws_[static_cast<std::size_t>(pb.body[k])];
-      (void)nb;
       const double m = d.mass[i];
       const double m_t =
           tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       const Eigen::Vector2d force =
           apply(i, true, i, law, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
-                d.omega[i] - pb.omega[k], prev, next, k);
+                d.omega[i] - pb.omega[k], prev, next);
       const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
       ContactRecord& rec = records_.back();
       rec.driven = true;
@@ -426,60 +454,39 @@ void DemSystem::compute_forces() {
       rec.surface_omega = pb.omega[k];
       pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, -force});
       next_pin_history_.push_back({key, next});
-      if (cursor < pin_history_.size() && pin_history_[cursor].key == key) ++cursor;
     }
-    while (cursor < pin_history_.size()) release(pin_history_[cursor++]);
+    release_rest(pin_history_, cursor);
   }
   std::swap(pin_history_, next_pin_history_);
-
-  // Disc-edge contacts (the smooth coupling mode): as a boundary, with the surface moving.
-  next_edge_history_.clear();
-  edge_forces_.clear();
-  if (edges_.size() > 0) {
-    std::size_t cursor = 0;
-    for (const auto& [i, l] : edge_candidates_) {
-      const RigidPolyline& line = edges_.lines[l];
-      const Eigen::Vector2d c(d.x[i], d.y[i]);
-      wall_contacts_.clear();
-      polyline_contacts(line, c, d.radius[i], wall_contacts_);
-      for (const auto& bc : wall_contacts_) {
-        const Eigen::Vector2d a = line.a(bc.segment), b = line.b(bc.segment);
-        const double s = std::clamp((bc.point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-        const int n_pts = static_cast<int>(line.points.size());
-        const Eigen::Vector2d va = edges_.velocity[l][static_cast<std::size_t>(bc.segment)];
-        const Eigen::Vector2d vb =
-            edges_.velocity[l][static_cast<std::size_t>((bc.segment + 1) % n_pts)];
-        const Eigen::Vector2d v_surface = (1.0 - s) * va + s * vb;
-        const DiscPairKinematics kin = disc_pair_kinematics(
-            bc.point, v_surface, 0.0, 0.0, c, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
-        if (kin.overlap <= 0.0) continue;
-        const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
-        while (cursor < edge_history_.size() && edge_history_[cursor].key < key)
-          release(edge_history_[cursor++]);
-        const Eigen::Vector2d prev =
-            cursor < edge_history_.size() && edge_history_[cursor].key == key
-                ? edge_history_[cursor].spring
-                : Eigen::Vector2d::Zero();
-        const PairLaw& law = surface_laws_[static_cast<std::size_t>(line.boundary)];
-        const double m = d.mass[i];
-        const double m_t =
-            tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
-        Eigen::Vector2d next = Eigen::Vector2d::Zero();
-        const Eigen::Vector2d force = apply(i, true, i, law, kin, m, m_t, 0.0, d.radius[i],
-                                            d.inertia[i], d.omega[i], prev, next, kNoDisc);
-        ContactRecord& rec = records_.back();
-        rec.driven = true;
-        rec.surface_velocity = v_surface;
-        edge_forces_.push_back({l, bc.segment, s, bc.point, -force});
-        next_edge_history_.push_back({key, next});
-        if (cursor < edge_history_.size() && edge_history_[cursor].key == key) ++cursor;
-      }
-    }
-    while (cursor < edge_history_.size()) release(edge_history_[cursor++]);
-  }
-  std::swap(edge_history_, next_edge_history_);
   energy_.spring_normal = spring_normal;
   energy_.spring_tangential = spring_tangential;
+}
+
+void DemSystem::find_neighbours(double margin) {
+  // Pinballs join the discs in the same grid (indices n.. are pinballs); pairs of two pinballs
+  // are dropped (one FE body: its pinballs never touch each other).
+  const Discs& d = discs_;
+  const Pinballs& pb = pinballs_;
+  const std::size_t n = d.size();
+  pin_pairs_.clear();
+  if (pb.size() > 0 && n > 0) {
+    cx_.assign(d.x.begin(), d.x.end());
+    cx_.insert(cx_.end(), pb.x.begin(), pb.x.end());
+    cy_.assign(d.y.begin(), d.y.end());
+    cy_.insert(cy_.end(), pb.y.begin(), pb.y.end());
+    cr_.assign(d.radius.begin(), d.radius.end());
+    cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
+    grid_.find_pairs(cx_, cy_, cr_, margin, all_pairs_);
+    pairs_.clear();
+    for (const auto& p : all_pairs_) {
+      if (p.j < n) pairs_.push_back(p);
+      else if (p.i < n) pin_pairs_.push_back({p.i, p.j - n});
+    }
+  } else if (n > 1) {
+    grid_.find_pairs(d.x, d.y, d.radius, margin, pairs_);
+  } else {
+    pairs_.clear();
+  }
 }
 
 void DemSystem::refresh_neighbours() {
@@ -506,43 +513,22 @@ void DemSystem::refresh_neighbours() {
         rebuild = (edges_.lines[l].points[v] - edge_ref_[l][v]).squaredNorm() > limit;
   }
   if (!rebuild) return;
-  if (np > 0 && n > 0) {
-    // Pinballs join the discs in the same grid (indices n.. are pinballs); pairs of two
-    // pinballs are dropped (one FE body: its pinballs never touch each other).
-    cx_.assign(d.x.begin(), d.x.end());
-    cx_.insert(cx_.end(), pb.x.begin(), pb.x.end());
-    cy_.assign(d.y.begin(), d.y.end());
-    cy_.insert(cy_.end(), pb.y.begin(), pb.y.end());
-    cr_.assign(d.radius.begin(), d.radius.end());
-    cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
-    grid_.find_pairs(cx_, cy_, cr_, skin_, all_pairs_);
-    pairs_.clear();
-    pin_pairs_.clear();
-    for (const auto& p : all_pairs_) {
-      if (p.j < n) pairs_.push_back(p);
-      else if (p.i < n) pin_pairs_.push_back({p.i, p.j - n});
-    }
-    px_ref_ = pb.x;
-    py_ref_ = pb.y;
-  } else if (n > 1) {
-    grid_.find_pairs(d.x, d.y, d.radius, skin_, pairs_);
-  } else {
-    pairs_.clear();
-  }
-  wall_candidates_.clear();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t l = 0; l < lines_.size(); ++l) {
-      wall_contacts_.clear();
-      polyline_contacts(lines_[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
-      if (!wall_contacts_.empty()) wall_candidates_.emplace_back(i, l);
-    }
-  edge_candidates_.clear();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t l = 0; l < edges_.size(); ++l) {
-      wall_contacts_.clear();
-      polyline_contacts(edges_.lines[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
-      if (!wall_contacts_.empty()) edge_candidates_.emplace_back(i, l);
-    }
+  find_neighbours(skin_);
+  px_ref_ = pb.x;
+  py_ref_ = pb.y;
+  // Disc-polyline couples within the skin, rigid boundaries and driven edges alike.
+  auto candidates = [&](const std::vector<RigidPolyline>& lines,
+                        std::vector<std::pair<std::size_t, std::size_t>>& out) {
+    out.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t l = 0; l < lines.size(); ++l) {
+        wall_contacts_.clear();
+        polyline_contacts(lines[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
+        if (!wall_contacts_.empty()) out.emplace_back(i, l);
+      }
+  };
+  candidates(lines_, wall_candidates_);
+  candidates(edges_.lines, edge_candidates_);
   edge_ref_.resize(edges_.size());
   for (std::size_t l = 0; l < edges_.size(); ++l) edge_ref_[l] = edges_.lines[l].points;
   x_ref_ = d.x;

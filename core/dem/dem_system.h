@@ -123,10 +123,14 @@ class DemSystem {
 
   /// Critical step of the stiffest contact on the lightest disc, damping included (normal and
   /// tangential springs, disc-disc and disc-boundary): (2/w)(sqrt(1 + zeta^2) - zeta).
+  /// With FE `surfaces` (pinballs or driven edges), also the lightest disc against a node of
+  /// mass `node_mass` behind the surface (effective mass m M / (m + M); 0 = rigid).
   static double critical_time_step(const Discs& discs,
                                    const std::vector<ContactProperties>& materials,
                                    const std::vector<ContactProperties>& boundaries,
-                                   bool has_boundaries, double k_n, double k_t);
+                                   bool has_boundaries, double k_n, double k_t,
+                                   const std::vector<ContactProperties>& surfaces = {},
+                                   double node_mass = 0.0);
 
   /// One step of dt: kick, drift, remove what left the domain, forces, kick. Pinballs must hold
   /// their kinematics at the end of the step (t + dt) when it is called.
@@ -173,7 +177,6 @@ class DemSystem {
   /// What a contact did in the last force evaluation, for the dissipation ledger.
   struct ContactRecord {
     std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary or pinball contact
-    std::size_t pinball = kNoDisc;   ///< the pinball (disc 1) of a pinball contact
     bool driven = false;             ///< against a pinball or a driven edge (a moving body)
     Eigen::Vector2d surface_velocity = Eigen::Vector2d::Zero();   ///< of the body's contact point
     double surface_omega = 0.0;      ///< rotation rate of the body's surface there [rad/s]
@@ -189,6 +192,8 @@ class DemSystem {
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   void compute_forces();
   void refresh_neighbours();
+  /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
+  void find_neighbours(double margin);
   void account_dissipation();
   void remove_escaped();
   void update_energy_after_step();

@@ -1,7 +1,6 @@
 // DEM scene driver (see dem_analysis.h).
 #include "core/sim/dem_analysis.h"
 
-#include "core/contact/contact_laws.h"
 #include "core/error.h"
 #include "core/io/results_writer.h"
 
@@ -123,21 +122,14 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   p.tangential_stiffness = dem.tangential_stiffness_ratio * p.normal_stiffness;
   r.normal_stiffness = p.normal_stiffness;
 
-  r.dt_critical = DemSystem::critical_time_step(discs, materials, boundaries, !lines.empty(),
-                                                p.normal_stiffness, p.tangential_stiffness);
-  if (coupling && (coupling->fe.pinballs.size() > 0 || coupling->fe.edges.size() > 0)) {
-    // A pinball or edge contact: the lightest rock against the lightest node behind it.
-    const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
-    const double m_node = coupling->node_mass;
-    const double m_eff = m_node > 0.0 ? m_min * m_node / (m_min + m_node) : m_min;
-    for (const auto& s : coupling->fe.surfaces) {
-      const double zn = clipped_damping_ratio_for_restitution(s.restitution_normal);
-      const double zt = damping_ratio_from_restitution(s.restitution_tangential);
-      r.dt_critical =
-          std::min({r.dt_critical, critical_time_step(p.normal_stiffness, m_eff, zn),
-                    critical_time_step(p.tangential_stiffness, m_eff / 3.0, zt)});
-    }
-  }
+  // With an FE body: its surface against the lightest node behind a pinball or edge.
+  const bool fe_surface =
+      coupling && (coupling->fe.pinballs.size() > 0 || coupling->fe.edges.size() > 0);
+  r.dt_critical = DemSystem::critical_time_step(
+      discs, materials, boundaries, !lines.empty(), p.normal_stiffness, p.tangential_stiffness,
+      fe_surface ? coupling->fe.surfaces : std::vector<ContactProperties>{},
+      fe_surface ? coupling->node_mass : 0.0);
+
   if (coupling) {
     // The DEM steps divide the FE step: dt = DT / n.
     const double big = coupling->fe_dt;
