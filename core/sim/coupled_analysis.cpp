@@ -140,10 +140,10 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     return sim.energy().total() - sim.energy().transferred + fe_->transient_energy_without_extra();
   };
   const double e0 = coupled_energy();
-  auto coupled_error = [&]() {
+  auto coupled_error = [&](double energy) {
     const double scale =
         std::max({sim.energy_scale(), fe_->kinetic_energy() + fe_->strain_energy(), 1e-300});
-    return std::abs(coupled_energy() - e0) / scale;
+    return std::abs(energy - e0) / scale;
   };
 
   // Nodal stress histories, to find the critical nodes at the end (float: 16 B per node and
@@ -279,12 +279,13 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     fe_->step_transient(&load, r.fe, writer);
     dem_->check(r.dem);
     watch_rocks();
-    const double error = coupled_error();
+    const double energy = coupled_energy();
+    const double error = coupled_error(energy);
     if (!std::isfinite(error))
       throw SolverError(scene_.source_path + ": the coupled state became NaN or infinite at t = " +
                         std::to_string(fe_->transient_time()) + " s");
     r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
-    if (coupled_energy() > e0 && error > scene_.dem.energy_tolerance) {
+    if (energy > e0 && error > scene_.dem.energy_tolerance) {
       std::ostringstream msg;
       msg.precision(3);
       msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error

@@ -55,6 +55,7 @@ struct FeAnalysis::Transient {
   double dt = 0.0;
   long n_steps = 0, step = 0;
   double work = 0.0, extra_work = 0.0, dissipated = 0.0, strain0 = 0.0;
+  double kinetic = 0.0, strain = 0.0;   // of the current state
   std::vector<long> snapshot_steps;
   std::size_t next_snapshot = 0;
   Eigen::VectorXd u_old, v_old, f_avg, v_mid, extra;
@@ -347,6 +348,7 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   if (spec.static_start) {
     s.u = model_->restrict_to_free(model_->solve_static(load_at(0.0)));
     s.strain0 = 0.5 * s.u.dot(s.k_ff * s.u);
+    s.strain = s.strain0;
   } else {
     s.u = Eigen::VectorXd::Zero(n_free);
   }
@@ -390,7 +392,10 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
   ++s.step;
   // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
   // it closes to round-off (the scheme conserves the discrete energy exactly).
-  const double kinetic = kinetic_energy(), strain = strain_energy();
+  // Kept for the accessors: the coupled driver reads them every step.
+  s.kinetic = 0.5 * s.v.dot(s.m_ff * s.v);
+  s.strain = 0.5 * s.u.dot(s.k_ff * s.u);
+  const double kinetic = s.kinetic, strain = s.strain;
   if (!std::isfinite(kinetic + strain))
     throw SolverError("transient: the solution became NaN or infinite at t = " +
                       std::to_string(t1) + " s; check loads and material values");
@@ -422,8 +427,8 @@ Eigen::VectorXd FeAnalysis::velocity() const { return model_->expand(tr_->v, tru
 Eigen::VectorXd FeAnalysis::acceleration() const { return model_->expand(tr_->a, true); }
 double FeAnalysis::transient_time() const { return static_cast<double>(tr_->step) * tr_->dt; }
 long FeAnalysis::transient_steps() const { return tr_->n_steps; }
-double FeAnalysis::kinetic_energy() const { return 0.5 * tr_->v.dot(tr_->m_ff * tr_->v); }
-double FeAnalysis::strain_energy() const { return 0.5 * tr_->u.dot(tr_->k_ff * tr_->u); }
+double FeAnalysis::kinetic_energy() const { return tr_->kinetic; }
+double FeAnalysis::strain_energy() const { return tr_->strain; }
 double FeAnalysis::extra_work() const { return tr_->extra_work; }
 double FeAnalysis::transient_energy_without_extra() const {
   return kinetic_energy() + strain_energy() - tr_->strain0 + tr_->dissipated - tr_->work;
