@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/fem/stress.h"
 #include "core/io/results_writer.h"
+#include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
 #include <chrono>
@@ -185,30 +186,20 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     }
   };
 
-  std::vector<long> snapshot_steps;
-  for (double ts : scene_.output.snapshots)
-    snapshot_steps.push_back(std::min(n_steps, std::lround(ts / big)));
-  std::size_t next_snapshot = 0;
+  SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);
   auto maybe_disc_snapshot = [&](long step) {
-    bool written = false;
-    while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
-      if (!written) {
-        if (writer) dem_->write_snapshot(*writer);
-        // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
-        CoupledSnapshot snap;
-        snap.t = static_cast<double>(step) * big;
-        const Discs& d = sim.discs();
-        snap.x = d.x;
-        snap.y = d.y;
-        snap.radius = d.radius;
-        const Eigen::VectorXd u = fe_->displacement();
-        snap.displacement = u;
-        snap.von_mises = recover_stress(model, u).von_mises_nodal;
-        r.snapshots.push_back(std::move(snap));
-      }
-      written = true;
-      ++next_snapshot;
-    }
+    if (!schedule.due(step)) return;
+    if (writer) dem_->write_snapshot(*writer);
+    // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
+    CoupledSnapshot snap;
+    snap.t = static_cast<double>(step) * big;
+    const Discs& d = sim.discs();
+    snap.x = d.x;
+    snap.y = d.y;
+    snap.radius = d.radius;
+    snap.displacement = fe_->displacement();
+    snap.von_mises = recover_stress(model, snap.displacement).von_mises_nodal;
+    r.snapshots.push_back(std::move(snap));
   };
   if (writer) {
     dem_->write_initial(*writer);

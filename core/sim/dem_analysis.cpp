@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/io/results_writer.h"
+#include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
 #include <chrono>
@@ -272,17 +273,9 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   r.steps = n_steps;
   r.duration = static_cast<double>(n_steps) * dt;
 
-  std::vector<long> snapshot_steps;
-  for (double ts : scene_.output.snapshots)
-    snapshot_steps.push_back(std::min(n_steps, std::lround(ts / dt)));
-  std::size_t next_snapshot = 0;
+  SnapshotSchedule schedule(scene_.output.snapshots, dt, n_steps);
   auto maybe_snapshot = [&](long step) {
-    bool written = false;
-    while (next_snapshot < snapshot_steps.size() && snapshot_steps[next_snapshot] <= step) {
-      if (!written && writer) write_snapshot(*writer);
-      written = true;
-      ++next_snapshot;
-    }
+    if (schedule.due(step) && writer) write_snapshot(*writer);
   };
   if (writer) {
     write_initial(*writer);

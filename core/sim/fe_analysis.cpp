@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/fem/elements.h"
 #include "core/io/results_writer.h"
+#include "core/sim/snapshot_schedule.h"
 #include "core/time/ss22.h"
 
 #include <Eigen/SparseCholesky>
@@ -56,8 +57,7 @@ struct FeAnalysis::Transient {
   long n_steps = 0, step = 0;
   double work = 0.0, extra_work = 0.0, dissipated = 0.0, strain0 = 0.0;
   double kinetic = 0.0, strain = 0.0;   // of the current state
-  std::vector<long> snapshot_steps;
-  std::size_t next_snapshot = 0;
+  SnapshotSchedule snapshots;
   Eigen::VectorXd u_old, v_old, f_avg, v_mid, extra;
   Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
 };
@@ -359,15 +359,10 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   // sign-alternating error forever after a sudden load).
   if (!sections_.empty()) s.mass_solver.compute(s.m_ff);
   s.a = Eigen::VectorXd::Zero(n_free);
-  for (double ts : scene_.output.snapshots)
-    s.snapshot_steps.push_back(std::min(s.n_steps, std::lround(ts / s.dt)));
+  s.snapshots = SnapshotSchedule(scene_.output.snapshots, s.dt, s.n_steps);
   record(0.0, model_->expand(s.u, true), transient_reactions(0.0), result, writer);
-  bool written = false;
-  while (s.next_snapshot < s.snapshot_steps.size() && s.snapshot_steps[s.next_snapshot] <= 0) {
-    if (!written) snapshot(0.0, model_->expand(s.u, true), model_->expand(s.v, true), writer);
-    written = true;
-    ++s.next_snapshot;
-  }
+  if (s.snapshots.due(0))
+    snapshot(0.0, model_->expand(s.u, true), model_->expand(s.v, true), writer);
 }
 
 void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResult& result,
@@ -408,13 +403,8 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
     record(t1, model_->expand(s.u, true), transient_reactions(t1), result, writer);
     if (writer) writer->append_energy(t1, kinetic, strain, work, s.dissipated);
   }
-  bool written = false;
-  while (s.next_snapshot < s.snapshot_steps.size() &&
-         s.snapshot_steps[s.next_snapshot] <= s.step) {
-    if (!written) snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
-    written = true;
-    ++s.next_snapshot;
-  }
+  if (s.snapshots.due(s.step))
+    snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
 }
 
 void FeAnalysis::record_now(FeRunResult& result, ResultsWriter* writer) {
