@@ -102,24 +102,30 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
   if (scene.coupling.enabled) {
     out.mesh = mesh_scene_body(scene);
     CoupledAnalysis analysis(scene, out.mesh, scene_discs(scene));
+    analysis.set_cancel_flag(options.cancel);
     std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
     out.coupled = analysis.run(writer.get(), options.progress);
     out.result = out.coupled->fe;
     out.dem = out.coupled->dem;
+    out.cancelled = out.coupled->cancelled;
     finish(scene, options, writer.get(), out);
     return out;
   }
   if (scene.dem.enabled) {
     DemAnalysis analysis(scene, scene_discs(scene));
+    analysis.set_cancel_flag(options.cancel);
     std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
     out.dem = analysis.run(writer.get(), options.progress);
+    out.cancelled = out.dem->cancelled;
     finish(scene, options, writer.get(), out);
     return out;
   }
   out.mesh = mesh_scene_body(scene);
   FeAnalysis analysis(scene, out.mesh);
+  analysis.set_cancel_flag(options.cancel);
   std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
   out.result = analysis.run(writer.get(), options.progress);
+  out.cancelled = out.result.cancelled;
   // Unstructured element counts move in steps (a thin body gains a whole row at once), so a
   // small target may be missed; say so instead of passing the nearest count off as the target.
   const GeometrySpec& geometry = scene.bodies.front().geometry;

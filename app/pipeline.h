@@ -20,6 +20,9 @@ FeMesh mesh_scene_body(const Scene& scene);
 struct RunOptions {
   std::string out_dir;           ///< created if missing; empty = write nothing
   ProgressCallback progress;     ///< may be empty
+  /// Read once per step (null: none). When set the run stops where it is, closes results.h5
+  /// (valid, ending at the state reached) and writes summary.json with run.cancelled = true.
+  const CancelFlag* cancel = nullptr;
 };
 
 struct RunOutcome {
@@ -29,6 +32,7 @@ struct RunOutcome {
   std::optional<CoupledRunResult> coupled;   ///< FE-DEM run (result and dem are copies of its parts)
   std::string results_path;      ///< results.h5 (empty when nothing was written)
   std::string summary_path;      ///< summary.json
+  bool cancelled = false;        ///< stopped by RunOptions::cancel before the scene's duration
 };
 
 RunOutcome run_scene(const Scene& scene, const RunOptions& options);

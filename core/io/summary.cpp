@@ -128,6 +128,23 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     // (theta > 1/2) as imbalance, so it is reported beside, not folded in.
     energy_error = std::max(c.max_relative_energy_error, c.dem.max_relative_energy_error);
   }
+  // A cancelled run: its figures cover [0, time_reached] only.
+  bool cancelled = r.cancelled;
+  double reached = r.time_reached;
+  if (in.dem && r.steps == 0) {
+    cancelled = in.dem->cancelled;
+    reached = in.dem->time_reached;
+  }
+  if (in.coupled) {
+    cancelled = in.coupled->cancelled;
+    reached = in.coupled->time_reached;
+  }
+  j["run"]["cancelled"] = cancelled;
+  j["run"]["time_reached_s"] = reached;
+  if (cancelled)
+    warnings.push_back(std::string("the run was cancelled at t = ")
+                           .append(std::to_string(reached))
+                           .append(" s: every figure covers the time up to there only"));
   j["energy"] = {{"max_relative_balance_error", energy_error}};
   if (in.coupled) {
     j["energy"]["fe_relative_balance_error"] = r.max_relative_energy_error;

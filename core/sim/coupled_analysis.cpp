@@ -187,8 +187,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   };
 
   SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);
-  auto maybe_disc_snapshot = [&](long step) {
-    if (!schedule.due(step)) return;
+  long last_snapshot = -1;
+  auto disc_snapshot = [&](long step) {
+    last_snapshot = step;
     if (writer) dem_->write_snapshot(*writer);
     // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
     CoupledSnapshot snap;
@@ -200,6 +201,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     snap.displacement = fe_->displacement();
     snap.von_mises = recover_stress(model, snap.displacement).von_mises_nodal;
     r.snapshots.push_back(std::move(snap));
+  };
+  auto maybe_disc_snapshot = [&](long step) {
+    if (schedule.due(step)) disc_snapshot(step);
   };
   if (writer) {
     dem_->write_initial(*writer);
@@ -221,6 +225,16 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   const long report_every = std::max<long>(1, n_steps / 200);
   const int probe_every = scene_.output.probe_every;
   for (long step = 1; step <= n_steps; ++step) {
+    if (cancel_requested(cancel_)) {
+      // Stopped: the state reached closes every series and is the last snapshot.
+      r.cancelled = true;
+      fe_->stop_transient(r.fe, writer);
+      dem_->check(r.dem);
+      if ((step - 1) % probe_every != 0) record_nodes(fe_->transient_time(), fe_->displacement());
+      if (writer) dem_->write_energy(*writer, r.max_relative_energy_error);
+      if (last_snapshot != step - 1) disc_snapshot(step - 1);
+      break;
+    }
     u_n = fe_->displacement();
     v_n = fe_->velocity();
     if (loops_) {
@@ -347,6 +361,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     r.speed_95_at_wall = v[std::max<std::size_t>(rank, 1) - 1];
     r.max_speed_at_wall = v.back();
   }
+  r.time_reached = r.fe.time_reached = r.dem.time_reached = fe_->transient_time();
+  r.dem.cancelled = r.cancelled;
   r.dem.discs_removed = sim.removed_count();
   r.dem.final_energy = sim.energy();
   r.dem.initial_energy = sim.initial_energy();

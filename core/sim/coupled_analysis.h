@@ -70,6 +70,8 @@ struct CoupledRunResult {
   double speed_95_at_wall = 0.0;   ///< 95th percentile (nearest rank) of their largest speed there
   double max_speed_at_wall = 0.0;  ///< [m/s]
   double wall_time_s = 0.0;
+  bool cancelled = false;       ///< stopped by the cancel flag before the scene's duration
+  double time_reached = 0.0;    ///< [s] (= the duration when complete)
   std::vector<std::string> warnings;
 };
 
@@ -80,6 +82,8 @@ class CoupledAnalysis {
   CoupledAnalysis(const Scene& scene, FeMesh mesh, const std::vector<DiscSpec>& discs);
   ~CoupledAnalysis();
   CoupledRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// A flag read once per FE step (null: none); see CancelFlag.
+  void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
 
   const FeAnalysis& fe() const { return *fe_; }
   const DemAnalysis& dem() const { return *dem_; }
@@ -87,6 +91,7 @@ class CoupledAnalysis {
 
  private:
   const Scene& scene_;
+  const CancelFlag* cancel_ = nullptr;
   std::unique_ptr<FeAnalysis> fe_;
   std::unique_ptr<PinballLayout> layout_;
   std::unique_ptr<BoundaryLoops> loops_;   ///< edge mode only

@@ -274,8 +274,12 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   r.duration = static_cast<double>(n_steps) * dt;
 
   SnapshotSchedule schedule(scene_.output.snapshots, dt, n_steps);
+  long last_snapshot = -1;
   auto maybe_snapshot = [&](long step) {
-    if (schedule.due(step) && writer) write_snapshot(*writer);
+    if (schedule.due(step) && writer) {
+      write_snapshot(*writer);
+      last_snapshot = step;
+    }
   };
   if (writer) {
     write_initial(*writer);
@@ -289,6 +293,13 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   const long report_every = std::max<long>(1, n_steps / 200);
   r.max_speed = sim.max_speed();
   for (long step = 1; step <= n_steps; ++step) {
+    if (cancel_requested(cancel_)) {
+      // Stopped: the state reached is the last snapshot, so the results show where it ended.
+      r.cancelled = true;
+      check(r);
+      if (writer && last_snapshot != step - 1) write_snapshot(*writer);
+      break;
+    }
     sim.step();
     if (step % check_every == 0 || step == n_steps) check(r);
     if (writer && (step % energy_every == 0 || step == n_steps)) write_energy(*writer);
@@ -296,6 +307,7 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
     if (progress && (step % report_every == 0 || step == n_steps))
       progress(static_cast<double>(step) / static_cast<double>(n_steps));
   }
+  r.time_reached = sim.time();
   r.discs_removed = sim.removed_count();
   r.final_energy = sim.energy();
   r.initial_energy = sim.initial_energy();

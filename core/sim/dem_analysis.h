@@ -29,6 +29,8 @@ struct DemRunResult {
   DemEnergy final_energy;
   double initial_energy = 0.0;
   double wall_time_s = 0.0;
+  bool cancelled = false;         ///< stopped by the cancel flag before `duration`
+  double time_reached = 0.0;      ///< [s] (= duration when complete)
   std::vector<std::string> warnings;
 };
 
@@ -56,6 +58,8 @@ class DemAnalysis {
   ~DemAnalysis();
 
   DemRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// A flag read once per step (null: none); see CancelFlag.
+  void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
   const DemSystem& system() const { return *system_; }
   DemSystem& system() { return *system_; }
   const std::vector<std::string>& material_names() const { return material_names_; }
@@ -73,6 +77,7 @@ class DemAnalysis {
 
  private:
   const Scene& scene_;
+  const CancelFlag* cancel_ = nullptr;
   std::unique_ptr<DemSystem> system_;
   std::vector<std::string> material_names_;
   DemRunResult setup_;

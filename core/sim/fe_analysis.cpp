@@ -263,11 +263,16 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     const long n_steps = tr_->n_steps;
     const int report_every = std::max<long>(1, n_steps / 200);
     for (long n = 0; n < n_steps; ++n) {
+      if (cancel_requested(cancel_)) {
+        stop_transient(result, writer);
+        break;
+      }
       step_transient(nullptr, result, writer);
       const long step = n + 1;
       if (progress && (step % report_every == 0 || step == n_steps))
         progress(static_cast<double>(step) / static_cast<double>(n_steps));
     }
+    result.time_reached = transient_time();
   }
   if (writer) writer->flush();
   result.wall_time_s =
@@ -407,9 +412,17 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
     snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
 }
 
-void FeAnalysis::record_now(FeRunResult& result, ResultsWriter* writer) {
+void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
+  Transient& s = *tr_;
   const double t = transient_time();
-  record(t, model_->expand(tr_->u, true), transient_reactions(t), result, writer);
+  result.cancelled = true;
+  result.time_reached = t;
+  if (s.step % scene_.output.probe_every != 0) {
+    record(t, model_->expand(s.u, true), transient_reactions(t), result, writer);
+    if (writer) writer->append_energy(t, s.kinetic, s.strain, s.work + s.extra_work, s.dissipated);
+  }
+  if (!s.snapshots.due(s.step))
+    snapshot(t, model_->expand(s.u, true), model_->expand(s.v, true), writer);
 }
 
 Eigen::VectorXd FeAnalysis::displacement() const { return model_->expand(tr_->u, true); }

@@ -9,6 +9,7 @@
 #include "core/scene/scene.h"
 #include "core/time/time_function.h"
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,6 +45,8 @@ struct FeRunResult {
   double dt = 0.0;         ///< [s]
   long steps = 0;
   double wall_time_s = 0.0;
+  bool cancelled = false;  ///< stopped by the cancel flag before `duration`
+  double time_reached = 0.0;   ///< [s] last transient time computed (= duration when complete)
   double max_relative_energy_error = 0.0;   ///< transient energy balance, 0 when none ran
   std::vector<std::string> warnings;
 };
@@ -55,6 +58,14 @@ const BodySpec& single_fe_body(const Scene& scene);
 /// Progress callback: fraction of the transient done, in [0, 1].
 using ProgressCallback = std::function<void(double)>;
 
+/// Cancel flag, set by another thread (the GUI) or a signal handler (the CLI). The analyses read
+/// it once per step; when set they stop, flush what they have written and return normally with
+/// `cancelled` and `time_reached` set in their result.
+using CancelFlag = std::atomic<bool>;
+inline bool cancel_requested(const CancelFlag* flag) {
+  return flag != nullptr && flag->load(std::memory_order_relaxed);
+}
+
 class FeAnalysis {
  public:
   /// Builds the model of the scene's (single) body on `mesh`, its supports, loads and probes.
@@ -65,6 +76,8 @@ class FeAnalysis {
   /// Runs static, modal and transient analyses in that order, as enabled in the scene.
   /// `writer` may be null (nothing written).
   FeRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// A flag read once per transient step (null: none); see CancelFlag.
+  void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
 
   const FeModel& model() const { return *model_; }
   const std::vector<std::string>& effects() const { return effects_; }
@@ -96,14 +109,17 @@ class FeAnalysis {
   [[nodiscard]] double extra_work() const;
   [[nodiscard]] double kinetic_energy() const;
   [[nodiscard]] double strain_energy() const;
-  /// Records the state at the current time even off the probe_every grid (end of a run).
-  void record_now(FeRunResult& result, ResultsWriter* writer);
+  /// Ends a transient stopped before its duration (cancelled): records the state reached when
+  /// the last step was off the probe_every grid, and writes it as a snapshot unless the step
+  /// had one, so the results end where the run stopped.
+  void stop_transient(FeRunResult& result, ResultsWriter* writer);
 
   /// Full nodal force vector of all loads at time t, or averaged over [a, b].
   Eigen::VectorXd load_at(double t) const;
   Eigen::VectorXd load_average(double a, double b) const;
 
  private:
+  const CancelFlag* cancel_ = nullptr;
   struct Load {
     Eigen::VectorXd force;   ///< full-size nodal vector at factor 1 [N]
     TimeFunction time;
