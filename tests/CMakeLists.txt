@@ -1,5 +1,5 @@
 # Tests, GoogleTest, one executable per area, labelled so that a subset runs alone:
-#   ctest -L unit | ctest -L validation | ctest -L regression
+#   ctest -L unit | ctest -L validation | ctest -L regression | ctest -L hard
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -24,3 +24,4 @@ add_subdirectory(app)
 add_subdirectory(dem)
 add_subdirectory(standards)
 add_subdirectory(sim)
+add_subdirectory(hard)

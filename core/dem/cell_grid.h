@@ -5,9 +5,17 @@
 // index, so every pair is found once and the pairs come out in (i, j) order without sorting the
 // list. Discs are bucketed by cell with a counting sort into flat arrays, so the cost and the
 // memory of a rebuild are linear in the number of discs.
+//
+// Size contrast: NBS sizes the cells on the largest disc, so a few boulders among fine gravel
+// would put thousands of small discs in a cell and make the scan quadratic. When the largest
+// radius exceeds kContrast times the mean, the grid has two levels: the cells are sized on the
+// small discs (radius up to kSmall times the mean) and hold only them; each large disc queries
+// the block of cells its reach covers; the large discs find each other with a grid of their
+// own. The pairs are then sorted once, so the output is the same as the one-level search.
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -41,8 +49,23 @@ class CellGrid {
   [[nodiscard]] double cell_size() const { return cell_; }
   [[nodiscard]] std::size_t cells_x() const { return nx_; }
   [[nodiscard]] std::size_t cells_y() const { return ny_; }
+  /// Discs the last call treated as large (0: one level).
+  [[nodiscard]] std::size_t large_count() const { return large_.size(); }
+
+  /// Two levels when r_max > kContrast r_mean; then large means r > kSmall r_mean.
+  static constexpr double kContrast = 4.0;
+  static constexpr double kSmall = 2.0;
 
  private:
+  void bucket(std::span<const double> x, std::span<const double> y, std::span<const double> r,
+              double xmin, double ymin, double width, double height, double cell,
+              std::size_t n_binned);
+  void scan_small(std::span<const double> x, std::span<const double> y,
+                  std::span<const double> r, double margin, std::vector<DiscPair>& pairs);
+  void find_pairs_two_level(std::span<const double> x, std::span<const double> y,
+                            std::span<const double> r, double margin, double r_cut,
+                            std::vector<DiscPair>& pairs);
+
   double cell_ = 0.0;
   std::size_t nx_ = 0;
   std::size_t ny_ = 0;
@@ -52,6 +75,13 @@ class CellGrid {
   std::vector<std::size_t> sorted_;      // disc indices grouped by cell
   std::vector<double> sx_, sy_, sr_;     // centres and radii in the order of sorted_
   std::vector<std::size_t> buffer_;      // candidate partners of one disc during the scan
+  double xmin_ = 0.0, ymin_ = 0.0;
+  // Two levels: which discs are binned (small), the large ones, and the grid among the large.
+  std::vector<char> binned_;
+  std::vector<std::size_t> large_;
+  std::vector<double> lx_, ly_, lr_;
+  std::vector<DiscPair> large_pairs_;
+  std::unique_ptr<CellGrid> large_grid_;
 };
 
 }  // namespace iw

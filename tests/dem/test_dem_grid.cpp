@@ -103,6 +103,47 @@ TEST(dem_cell_grid, EqualsBruteForceOnRandomClouds) {
   }
 }
 
+// Size contrast 1:50 (boulders among gravel): the two-level grid (cells sized on the small discs,
+// large discs querying the cells they cover, large-large through a grid of their own) finds
+// exactly the brute-force set, with cells sized on the small discs, for one boulder, for a
+// few, and for boulders crowded together, placed inside the gravel and at its edge.
+TEST(dem_cell_grid, SizeContrastTwoLevelsEqualsBruteForce) {
+  CellGrid grid;
+  std::vector<DiscPair> pairs;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    for (std::size_t boulders : {1u, 7u, 40u}) {
+      for (double spread : {1.0, 0.3}) {
+        Cloud c = random_cloud(seed, 3000, 1.5, 0.7);   // gravel, r in [0.05, 0.075] m
+        std::mt19937_64 gen(100 + seed);
+        const double side = *std::max_element(c.x.begin(), c.x.end()) -
+                            *std::min_element(c.x.begin(), c.x.end());
+        std::uniform_real_distribution<double> pos(-0.3 * side, (-0.3 + spread) * side);
+        std::uniform_real_distribution<double> rad(1.5, 2.5);   // 30-50 times the gravel
+        for (std::size_t b = 0; b < boulders; ++b) {
+          // Inserted among the gravel's indices, so that index order and size do not agree.
+          const std::size_t at = (b * 977) % c.x.size();
+          c.x.insert(c.x.begin() + static_cast<std::ptrdiff_t>(at), pos(gen));
+          c.y.insert(c.y.begin() + static_cast<std::ptrdiff_t>(at), pos(gen));
+          c.r.insert(c.r.begin() + static_cast<std::ptrdiff_t>(at), rad(gen));
+        }
+        for (double margin : {0.0, 0.01}) {
+          grid.find_pairs(c.x, c.y, c.r, margin, pairs);
+          const auto expected = brute_force(c, margin);
+          EXPECT_EQ(grid.large_count(), boulders);
+          EXPECT_LT(grid.cell_size(), 0.5) << "the cells should be sized on the gravel";
+          EXPECT_EQ(pairs, expected) << "seed " << seed << " boulders " << boulders
+                                     << " spread " << spread << " margin " << margin;
+        }
+      }
+    }
+  }
+  // No contrast: one level.
+  const Cloud even = random_cloud(9, 500, 3.0, 0.5);
+  grid.find_pairs(even.x, even.y, even.r, 0.0, pairs);
+  EXPECT_EQ(grid.large_count(), 0u);
+  EXPECT_EQ(pairs, brute_force(even, 0.0));
+}
+
 TEST(dem_cell_grid, ReusedGridAndShuffledIndices) {
   // One grid serves clouds of decreasing and increasing size (its work arrays are kept), and the
   // pairs stay sorted by (i, j) whatever the relation between index and position: here the
