@@ -6,6 +6,7 @@ add_library(iw_meshing STATIC
   wall_mesher.cpp
   gmsh_session.cpp
   gmsh_extract.cpp
+  msh_reader.cpp
   packing.cpp
 )
 target_link_libraries(iw_meshing PUBLIC iw_core PRIVATE iw_gmsh CGAL::CGAL)

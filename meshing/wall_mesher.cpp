@@ -5,12 +5,14 @@
 #include "core/error.h"
 #include "meshing/gmsh_extract.h"
 #include "meshing/gmsh_session.h"
+#include "meshing/msh_reader.h"
 
 #include <gmsh.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -287,28 +289,19 @@ std::filesystem::path resolve(const std::string& file, const std::string& base_d
   return p.lexically_normal();
 }
 
-// Gmsh picks a reader by extension and content and would even run a .geo script found in a
-// ".msh" file, so look at the header ourselves first.
-void check_msh_header(const std::string& path) {
+// The whole file, for parse_msh; a mesh beyond this size is not a 2D wall.
+constexpr std::uintmax_t kMaxMshBytes = std::uintmax_t{1} << 30;
+
+std::string read_msh_bytes(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxMshBytes) throw InputError(path + ": the mesh file is larger than 1 GiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the mesh file for reading");
-  std::string line;
-  while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) {
-      line.pop_back();
-    }
-    if (!line.empty()) break;
-  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the mesh file");
-  if (line != "$MeshFormat") {
-    if (line.size() > 40) line = line.substr(0, 40) + "...";
-    // A binary or otherwise odd file must not put control bytes into a one-line message.
-    for (char& c : line) {
-      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
-    }
-    throw InputError(path + ": not a Gmsh .msh file (first line '" + line +
-                     "', expected '$MeshFormat')");
-  }
+  return bytes.str();
 }
 
 FeMesh mesh_file(const GeometrySpec& g, int order, const std::string& base_dir) {
@@ -322,18 +315,13 @@ FeMesh mesh_file(const GeometrySpec& g, int order, const std::string& base_dir) 
   if (!std::filesystem::is_regular_file(status)) {
     throw InputError(path + ": not a regular file (geometry.file = '" + g.file + "')");
   }
-  check_msh_header(path);
+  // Parsed here, not by gmsh::open: Gmsh's reader crashes on malformed files, and it would even
+  // run a .geo script found in a ".msh" file.
+  const MshData data = parse_msh(read_msh_bytes(path), path);
   FeMesh mesh = with_gmsh(path, [&] {
     gmsh::option::setNumber("Mesh.SecondOrderLinear", 1);
-    try {
-      gmsh::open(path);
-    } catch (...) {
-      // Gmsh's own text is terse ("Could not read nodes"): say what it means for the user.
-      throw InputError(path +
-                       ": cannot read the mesh (corrupt, truncated or not a Gmsh .msh "
-                       "file): " +
-                       current_gmsh_error_text());
-    }
+    gmsh::model::add("iw_file");
+    add_to_gmsh_model(data);
     return extract_fe_mesh(order, path);
   });
   check_mesh(mesh, path);

@@ -27,8 +27,9 @@ namespace iw {
 ///    function of the size, so a small target or a thin body (a whole row of elements appears at
 ///    once) may get the closest achievable count instead. A structured rectangle has 2 nx ny
 ///    elements with nx, ny even. More than 2e6 elements (estimated) is an InputError;
-///  - a .msh file must hold 3- or 6-node triangles in the plane z = 0; its order is converted
-///    to `order` when it differs; physical surfaces are ignored.
+///  - a .msh file (MSH 4.1 ASCII or binary, or MSH 2.2 ASCII; parsed by meshing/msh_reader.h,
+///    never by Gmsh's own reader) must hold 3- or 6-node triangles in the plane z = 0; its order
+///    is converted to `order` when it differs; physical surfaces are ignored.
 FeMesh mesh_body(const GeometrySpec& geometry, int order, const std::string& base_dir);
 
 /// Writes `mesh` as a Gmsh .msh v4.1 ASCII file with its named sets as physical groups, so that

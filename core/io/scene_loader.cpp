@@ -542,6 +542,11 @@ std::string syntax_message(const toml::parse_error& e, const std::string& text) 
 Scene load_scene_text(const std::string& text, const std::string& name,
                       const std::vector<std::string>& overrides, const std::string& base_dir) {
   Checker c(name);
+  if (const std::optional<TomlTextProblem> p = find_toml_text_problem(text)) {
+    toml::source_region at{};
+    at.begin = {p->line, p->column};
+    throw InputError(c.where(nullptr, &at) + p->message);
+  }
   toml::table root;
   try {
     root = toml::parse(std::string_view(text), std::string_view(name));

@@ -496,6 +496,155 @@ class UniqueNames {
   std::map<std::string, std::string> first_;
 };
 
+// --------------------------------------------------------------- text kept away from toml++
+
+// toml++ 3.3 asks "is this whitespace?" of any code point it meets where TOML expects a
+// separator, and its lookup answers some non-ASCII code points (U+00A1..U+0499, U+2FA6..U+339F,
+// U+FC56..U+FEFE, among them common ones such as 'e acute', the degree sign and superscript
+// digits) with __builtin_unreachable: undefined behaviour, found by tests/fuzz (toml++ issue
+// 190, fixed upstream after 3.3). It asks only outside strings and comments, right after a
+// backslash in a multi-line basic string, and at the first character after a line-ending
+// backslash. TOML allows no non-ASCII character in the first two places, so refusing them first
+// loses no valid scene; the third is valid TOML and gets a message with the \u escape to use.
+struct TomlTextProblem {
+  std::uint32_t line = 1, column = 1;  // 1-based; the column counts code points, as toml++'s
+  std::string message;
+};
+
+// "U+00E9" for the UTF-8 sequence at text[i], or "byte 0xC3" when it is not valid UTF-8.
+inline std::string code_point_text(std::string_view text, std::size_t i) {
+  static constexpr char hex[] = "0123456789ABCDEF";
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char b0 = byte(i);
+  const std::size_t n = b0 >= 0xF0 ? 4 : b0 >= 0xE0 ? 3 : b0 >= 0xC0 ? 2 : 0;
+  std::uint32_t cp = n == 4 ? b0 & 0x07U : n == 3 ? b0 & 0x0FU : b0 & 0x1FU;
+  bool valid = n != 0 && b0 < 0xF8 && i + n <= text.size();
+  for (std::size_t k = 1; valid && k < n; ++k) {
+    valid = (byte(i + k) & 0xC0U) == 0x80U;
+    cp = (cp << 6) | (byte(i + k) & 0x3FU);
+  }
+  std::string out;
+  if (!valid) {
+    out = "byte 0x";
+    out += hex[b0 >> 4];
+    out += hex[b0 & 15];
+    return out;
+  }
+  out = "U+";
+  for (int shift = cp > 0xFFFF ? 20 : 12; shift >= 0; shift -= 4) out += hex[(cp >> shift) & 15U];
+  return out;
+}
+
+// The first place in `text` where toml++ 3.3 would run into the defect above, if any.
+inline std::optional<TomlTextProblem> find_toml_text_problem(std::string_view text) {
+  enum class State { normal, comment, basic, literal, ml_basic, ml_literal };
+  State state = State::normal;
+  TomlTextProblem at;
+  std::size_t i = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a byte order mark, skipped by toml++ too
+  const auto non_ascii = [&](std::size_t k) {
+    return k < text.size() && static_cast<unsigned char>(text[k]) >= 0x80;
+  };
+  const auto count = [&](std::size_t k, char ch) {
+    std::size_t n = 0;
+    while (k + n < text.size() && text[k + n] == ch) ++n;
+    return n;
+  };
+  // Moves to text[to], keeping line and column.
+  const auto advance_to = [&](std::size_t to) {
+    for (; i < to && i < text.size(); ++i) {
+      const auto b = static_cast<unsigned char>(text[i]);
+      if (b == '\n') {
+        ++at.line;
+        at.column = 1;
+      } else if ((b & 0xC0U) != 0x80U) {
+        ++at.column;
+      }
+    }
+  };
+  const auto problem = [&](std::size_t k, std::string message) {
+    advance_to(k);
+    at.message = std::move(message);
+    return std::optional<TomlTextProblem>(at);
+  };
+  while (i < text.size()) {
+    const char ch = text[i];
+    switch (state) {
+      case State::normal:
+        if (non_ascii(i))
+          return problem(i, code_point_text(text, i) +
+                                " outside a quoted string or a comment (TOML allows non-ASCII "
+                                "characters only there; quote the value, e.g. \"...\")");
+        if (ch == '#') {
+          state = State::comment;
+        } else if (ch == '"' || ch == '\'') {
+          const bool ml = count(i, ch) >= 3;
+          state = ch == '"' ? (ml ? State::ml_basic : State::basic)
+                            : (ml ? State::ml_literal : State::literal);
+          if (ml) {
+            advance_to(i + 3);
+            continue;
+          }
+        }
+        break;
+      case State::comment:
+        if (ch == '\n') state = State::normal;
+        break;
+      case State::basic:
+      case State::literal:
+        // A single-line string ends at its quote, or (an error toml++ reports) at the line end.
+        if (ch == '\n' || (ch == '"' && state == State::basic) ||
+            (ch == '\'' && state == State::literal)) {
+          state = State::normal;
+        } else if (ch == '\\' && state == State::basic && i + 1 < text.size() &&
+                   text[i + 1] != '\n') {
+          advance_to(i + 2);  // the escaped character cannot end the string
+          continue;
+        }
+        break;
+      case State::ml_basic:
+      case State::ml_literal: {
+        const char quote = state == State::ml_basic ? '"' : '\'';
+        if (ch == quote) {
+          // Three to five quotes end the string (up to two belong to its text); fewer are text.
+          const std::size_t n = count(i, quote);
+          if (n >= 3) state = State::normal;
+          advance_to(i + std::min<std::size_t>(n, 5));
+          continue;
+        }
+        if (ch != '\\' || state == State::ml_literal) break;
+        if (non_ascii(i + 1))
+          return problem(i + 1,
+                         "unknown escape sequence: a backslash followed by " +
+                             code_point_text(text, i + 1) +
+                             " in a multi-line string (escapes: \\b \\t \\n \\f \\r "
+                             "\\\" \\\\ \\uXXXX \\UXXXXXXXX, or a backslash ending the line)");
+        std::size_t k = i + 1;
+        bool line_break = false;
+        while (k < text.size() &&
+               (text[k] == ' ' || text[k] == '\t' || text[k] == '\r' || text[k] == '\n')) {
+          line_break = line_break || text[k] == '\n';
+          ++k;
+        }
+        if (k > i + 1 && non_ascii(k))
+          return problem(k, line_break
+                                ? code_point_text(text, k) +
+                                      " right after a line-ending backslash in a multi-line "
+                                      "string is not supported by the TOML reader (toml++ 3.3); "
+                                      "write it as a \\u escape or start the line with an ASCII "
+                                      "character"
+                                : "a backslash followed by spaces must end the line in a "
+                                  "multi-line string (got " +
+                                      code_point_text(text, k) + ")");
+        advance_to(k > i + 1 ? k : i + 2);
+        continue;
+      }
+    }
+    advance_to(i + 1);
+  }
+  return std::nullopt;
+}
+
 // ------------------------------------------------------------------------------ --set overrides
 
 // Marks (or unmarks) a node and everything under it as produced by a --set.
@@ -560,10 +709,13 @@ inline void apply_override(toml::table& root, const std::string& spec, Checker& 
   // The value in TOML syntax; anything that is not one (a bare word, "5 cm") is a string.
   toml::table parsed;
   toml::node* value = nullptr;
-  try {
-    parsed = toml::parse(std::string_view("v = " + raw), std::string_view("--set"));
-    if (parsed.size() == 1) value = parsed.get("v");
-  } catch (const toml::parse_error&) {
+  const std::string assignment = "v = " + raw;
+  if (!find_toml_text_problem(assignment)) {
+    try {
+      parsed = toml::parse(std::string_view(assignment), std::string_view("--set"));
+      if (parsed.size() == 1) value = parsed.get("v");
+    } catch (const toml::parse_error&) {
+    }
   }
   if (value == nullptr) {
     parsed = toml::table{};

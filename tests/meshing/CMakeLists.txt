@@ -3,3 +3,5 @@
 iw_add_test(test_wall_mesher LABEL unit SOURCES test_wall_mesher.cpp LIBS iw_meshing iw_gmsh)
 # test_packing: pack_discs (no overlaps, inside, fractions, grading, reproducibility, errors).
 iw_add_test(test_packing LABEL unit SOURCES test_packing.cpp LIBS iw_meshing)
+# test_msh_reader: malformed .msh files (fuzz findings, docs/fuzzing.md) give a clear InputError.
+iw_add_test(test_msh_reader LABEL unit SOURCES test_msh_reader.cpp LIBS iw_meshing)
