@@ -2,16 +2,100 @@
 #include "app/design.h"
 
 #include "core/error.h"
+#include "core/io/results_reader.h"
+#include "core/io/scene_loader.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 
 namespace iw {
+
+std::vector<SingularCorner> singular_corners(const Scene& scene, const FeMesh& mesh) {
+  const auto n = static_cast<std::size_t>(mesh.n_nodes());
+  std::vector<std::string> support_of(n);   // the first support holding each node
+  for (const SupportSpec& s : scene.supports) {
+    if (!s.fix_x && !s.fix_y) continue;
+    std::vector<int> nodes;
+    if (const auto it = mesh.node_sets.find(s.set); it != mesh.node_sets.end()) {
+      nodes = it->second;
+    } else if (const auto e = mesh.edge_sets.find(s.set); e != mesh.edge_sets.end()) {
+      for (Eigen::Index i = 0; i < e->second.size(); ++i) nodes.push_back(e->second.data()[i]);
+    }
+    for (int v : nodes)
+      if (v >= 0 && static_cast<std::size_t>(v) < n &&
+          support_of[static_cast<std::size_t>(v)].empty())
+        support_of[static_cast<std::size_t>(v)] = s.set;
+  }
+  const Eigen::MatrixXi edges = boundary_edges(mesh);
+  std::vector<int> in(n, -1), out(n, -1);   // the boundary edge ending / starting at a node
+  for (Eigen::Index r = 0; r < edges.rows(); ++r) {
+    out[static_cast<std::size_t>(edges(r, 0))] = static_cast<int>(r);
+    in[static_cast<std::size_t>(edges(r, 1))] = static_cast<int>(r);
+  }
+  auto supported = [&](int r) {
+    for (Eigen::Index c = 0; c < edges.cols(); ++c)
+      if (support_of[static_cast<std::size_t>(edges(r, c))].empty()) return false;
+    return true;
+  };
+  std::vector<SingularCorner> corners;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (in[v] < 0 || out[v] < 0) continue;
+    const bool a = supported(in[v]), b = supported(out[v]);
+    std::string where;
+    if (a != b) {
+      where = "an end of the support on '" + support_of[v] + "'";
+    } else if (!a && !support_of[v].empty()) {
+      where = "a point support on '" + support_of[v] + "'";
+    } else if (!a) {
+      const Eigen::Vector2d p = mesh.nodes.row(static_cast<Eigen::Index>(v)).transpose();
+      const Eigen::Vector2d d1 = p - mesh.nodes.row(edges(in[v], 0)).transpose();
+      const Eigen::Vector2d d2 = mesh.nodes.row(edges(out[v], 1)).transpose() - p;
+      // The body lies on the left of the boundary: a right turn is a re-entrant corner.
+      const double cross = d1.x() * d2.y() - d1.y() * d2.x();
+      if (cross < -std::sin(std::numbers::pi / 180.0) * d1.norm() * d2.norm())
+        where = "a re-entrant corner";
+    }
+    if (where.empty()) continue;
+    for (const auto& [name, set] : mesh.node_sets)
+      if (set.size() == 1 && set.front() == static_cast<int>(v)) {
+        where.append(" (").append(name).append(")");
+        break;
+      }
+    corners.push_back({static_cast<int>(v), where});
+  }
+  return corners;
+}
+
+std::vector<int> nodes_one_element_away(const Scene& scene, const FeMesh& mesh, int node) {
+  const std::vector<SingularCorner> corners = singular_corners(scene, mesh);
+  std::vector<int> near;
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    bool touches = false;
+    for (int c = 0; c < mesh.nodes_per_element(); ++c)
+      touches = touches || mesh.elements(e, c) == node;
+    if (!touches) continue;
+    for (int c = 0; c < 3; ++c) {
+      const int v = mesh.elements(e, c);
+      const bool corner = std::any_of(corners.begin(), corners.end(),
+                                      [v](const SingularCorner& k) { return k.node == v; });
+      if (v != node && !corner && std::find(near.begin(), near.end(), v) == near.end())
+        near.push_back(v);
+    }
+  }
+  const Eigen::Vector2d p = mesh.nodes.row(node).transpose();
+  auto distance = [&](int v) { return (mesh.nodes.row(v).transpose() - p).norm(); };
+  std::sort(near.begin(), near.end(), [&](int a, int b) {
+    return distance(a) < distance(b) || (distance(a) == distance(b) && a < b);
+  });
+  return near;
+}
 
 standards::DesignInputs design_inputs(const Scene& scene) {
   const DesignSpec& d = scene.design;
@@ -43,13 +127,8 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
   standards::DesignResults r;
   r.max_principal_tension = std::max(0.0, run.max_tension);
   r.max_principal_compression = std::max(0.0, run.max_compression);
-  // A corner of the wall's outline: the elastic stress there is singular.
-  for (const char* corner : {"bottom_left", "bottom_right", "top_left", "top_right"}) {
-    const auto it = mesh.node_sets.find(corner);
-    if (it != mesh.node_sets.end() &&
-        std::find(it->second.begin(), it->second.end(), run.max_tension_node) != it->second.end())
-      r.tension_at_corner = true;
-  }
+  for (const SingularCorner& c : singular_corners(scene, mesh))
+    r.tension_at_corner = r.tension_at_corner || c.node == run.max_tension_node;
   const SectionHistory* base = nullptr;
   std::string base_set;
   for (std::size_t k = 0; k < run.fe.sections.size(); ++k)
@@ -90,6 +169,12 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
   const auto code = standards::make_design_code(d.inputs.code);
   d.code_id = d.inputs.code;
   d.code_name = code->name();
+  d.max_tension = run.max_tension;
+  d.max_tension_time = run.max_tension_time;
+  d.max_tension_node = run.max_tension_node;
+  d.max_compression = run.max_compression;
+  d.max_compression_time = run.max_compression_time;
+  d.max_compression_node = run.max_compression_node;
   d.checks = code->checks(d.inputs, d.results);
   d.pass = true;
   for (const auto& c : d.checks) {
@@ -132,6 +217,13 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                  {"concrete", d.inputs.concrete},
                  {"gamma_c", d.inputs.gamma_c},
                  {"service_life_years", d.inputs.service_life_years},
+                 {"peak_stress",
+                  {{"tension_Pa", d.max_tension},
+                   {"tension_time_s", d.max_tension_time},
+                   {"tension_node", d.max_tension_node},
+                   {"compression_Pa", d.max_compression},
+                   {"compression_time_s", d.max_compression_time},
+                   {"compression_node", d.max_compression_node}}},
                  {"checks", checks}};
   const std::string tmp = summary_path + ".tmp";
   {
@@ -161,6 +253,236 @@ void write_probe_csv(const std::string& path, const CoupledRunResult& run) {
           << ',' << h.sigma_xy[k] << ',' << h.von_mises[k] << '\n';
   }
   if (!out) throw InputError(path + ": write failed");
+}
+
+namespace {
+
+/// summary.json, read by dotted key paths; a missing key is an InputError naming it.
+class SummaryJson {
+ public:
+  explicit SummaryJson(const std::string& path) : path_(path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path + ": not found (the folder holds no finished run)");
+    try {
+      in >> root_;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path + ": not valid JSON (damaged?): " + e.what());
+    }
+  }
+  bool has(const std::string& key) const { return find(key) != nullptr; }
+  const nlohmann::json& at(const std::string& key) const {
+    const nlohmann::json* j = find(key);
+    if (!j)
+      throw InputError(path_ + ": `" + key + "` is missing (written by an older impactwall, or "
+                       "not by `impactwall design`: rerun `impactwall design`)");
+    return *j;
+  }
+  double number(const std::string& key) const {
+    const nlohmann::json& j = at(key);
+    // Non-finite values are stored as null (JSON has no infinity): the writers use -inf for
+    // "never happened" (e.g. no rock at the wall).
+    if (j.is_null()) return -std::numeric_limits<double>::infinity();
+    if (!j.is_number()) throw InputError(path_ + ": `" + key + "` is not a number");
+    return j.get<double>();
+  }
+  long integer(const std::string& key) const {
+    const nlohmann::json& j = at(key);
+    if (!j.is_number_integer()) throw InputError(path_ + ": `" + key + "` is not an integer");
+    return j.get<long>();
+  }
+  std::string text(const std::string& key) const {
+    const nlohmann::json& j = at(key);
+    if (!j.is_string()) throw InputError(path_ + ": `" + key + "` is not a string");
+    return j.get<std::string>();
+  }
+  std::vector<std::string> texts(const std::string& key) const {
+    const nlohmann::json& j = at(key);
+    std::vector<std::string> out;
+    if (!j.is_array()) throw InputError(path_ + ": `" + key + "` is not a list");
+    for (const auto& v : j) {
+      if (!v.is_string()) throw InputError(path_ + ": `" + key + "` holds a non-string");
+      out.push_back(v.get<std::string>());
+    }
+    return out;
+  }
+
+ private:
+  const nlohmann::json* find(const std::string& key) const {
+    const nlohmann::json* j = &root_;
+    std::size_t start = 0;
+    while (start <= key.size()) {
+      const std::size_t end = std::min(key.find('.', start), key.size());
+      const std::string part = key.substr(start, end - start);
+      if (!j->is_object() || !j->contains(part)) return nullptr;
+      j = &(*j)[part];
+      start = end + 1;
+    }
+    return j;
+  }
+  std::string path_;
+  nlohmann::json root_;
+};
+
+}  // namespace
+
+namespace {
+
+StoredDesignRun load_design_run_checked(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir + ": no such folder (give the output folder of `impactwall design`)");
+  StoredDesignRun out;
+  out.results_path = (fs::path(dir) / "results.h5").string();
+  out.summary_path = (fs::path(dir) / "summary.json").string();
+  const StoredResults h5 = read_results(out.results_path);
+  const SummaryJson sum(out.summary_path);
+  if (h5.mesh.n_nodes() == 0 || !h5.has_discs)
+    throw InputError(
+        out.results_path + ": not a coupled run (FE wall and rocks): it has no " +
+        (h5.mesh.n_nodes() == 0 ? "FE mesh (/mesh/nodes is empty)" : "discs (/discs)") +
+        "; `impactwall report` rebuilds the report of `impactwall design`");
+  if (!sum.has("coupling"))
+    throw InputError(out.summary_path + ": no `coupling` block: not a coupled run");
+  if (!sum.has("design"))
+    throw InputError(out.summary_path + ": no `design` block: written by `impactwall run`, not "
+                     "`impactwall design`");
+  if (sum.text("scene.sha256") != h5.meta.scene_sha256)
+    throw InputError(out.summary_path + ": scene.sha256 differs from /meta@scene_sha256 of " +
+                     out.results_path + ": the two files come from different runs");
+
+  // The scene as the run had it: the stored text with the stored overrides.
+  const std::string base = fs::path(h5.meta.scene_path).parent_path().string();
+  out.scene = load_scene_text(h5.meta.scene_text, h5.meta.scene_path, sum.texts("scene.overrides"),
+                              base.empty() ? "." : base);
+  if (out.scene.sha256 != h5.meta.scene_sha256)
+    throw InputError(out.results_path + ": /meta/scene_text with summary.json's overrides does "
+                     "not hash to /meta@scene_sha256 (the file was altered)");
+  out.mesh = h5.mesh;
+  out.program_version = h5.meta.program_version;
+  out.created = h5.created;
+  out.stored_verdict = sum.text("design.verdict");
+  out.stored_governing = sum.text("design.governing");
+
+  CoupledRunResult& r = out.run;
+  FeRunResult& fe = r.fe;
+  DemRunResult& dem = r.dem;
+  r.effects = fe.effects = sum.texts("effects");
+  r.warnings = sum.texts("warnings");
+  fe.duration = sum.number("run.duration_s");
+  fe.dt = sum.number("run.dt_s");
+  fe.steps = sum.integer("run.steps");
+  r.wall_time_s = fe.wall_time_s = dem.wall_time_s = sum.number("run.wall_time_s");
+  fe.max_relative_energy_error = sum.number("energy.fe_relative_balance_error");
+
+  dem.discs_initial = static_cast<int>(sum.integer("discs.count"));
+  dem.discs_removed = static_cast<int>(sum.integer("discs.removed"));
+  dem.max_speed = sum.number("discs.max_speed_mps");
+  dem.dt = sum.number("dem.dt_s");
+  dem.dt_critical = sum.number("dem.dt_critical_s");
+  dem.steps = sum.integer("dem.steps");
+  dem.normal_stiffness = sum.number("dem.normal_stiffness_N_per_m");
+  dem.stiffness_auto = sum.at("dem.stiffness_auto").get<bool>();
+  dem.max_relative_energy_error = sum.number("energy.dem_relative_balance_error");
+  dem.initial_energy = sum.number("dem.energy_J.initial");
+  DemEnergy& e = dem.final_energy;
+  e.kinetic = sum.number("dem.energy_J.kinetic");
+  e.potential = sum.number("dem.energy_J.potential");
+  e.spring_normal = sum.number("dem.energy_J.spring_normal");
+  e.spring_tangential = sum.number("dem.energy_J.spring_tangential");
+  e.damping_normal = sum.number("dem.energy_J.damping_normal");
+  e.damping_tangential = sum.number("dem.energy_J.damping_tangential");
+  e.friction = sum.number("dem.energy_J.friction");
+  e.rolling = sum.number("dem.energy_J.rolling");
+  e.drag = sum.number("dem.energy_J.drag");
+  e.removed = sum.number("dem.energy_J.removed");
+  e.transferred = sum.number("dem.energy_J.transferred_to_fe");
+
+  r.mode = sum.text("coupling.mode");
+  r.pinballs = static_cast<int>(sum.integer("coupling.pinballs"));
+  r.substeps = static_cast<int>(sum.integer("coupling.substeps"));
+  r.fe_dt = sum.number("coupling.fe_dt_s");
+  r.dem_dt = sum.number("coupling.dem_dt_s");
+  const auto& radius = sum.at("coupling.pinball_radius_m");
+  if (!radius.is_array() || radius.size() != 2)
+    throw InputError(out.summary_path + ": `coupling.pinball_radius_m` is not [min, max]");
+  r.pinball_radius_min =
+      radius[0].is_null() ? std::numeric_limits<double>::infinity() : radius[0].get<double>();
+  r.pinball_radius_max = radius[1].get<double>();
+  r.node_mass_min = sum.number("coupling.node_mass_min_kg");
+  r.staggered_limit = sum.number("coupling.staggered_limit_s");
+  r.max_relative_energy_error = sum.number("coupling.max_relative_balance_error");
+  r.transferred = sum.number("coupling.work_on_fe_J");
+  r.received = sum.number("coupling.work_received_by_fe_J");
+  // The coupled driver's DEM duration: its FE steps times DT.
+  dem.duration = static_cast<double>(fe.steps) * r.fe_dt;
+
+  r.retained = static_cast<int>(sum.integer("discs.retained"));
+  r.passed = static_cast<int>(sum.integer("discs.passed"));
+  r.highest_at_wall = sum.number("discs.highest_point_at_wall_m");
+  r.retained_volume = sum.number("discs.retained_volume_m3");
+  r.rocks_at_wall = static_cast<int>(sum.integer("discs.at_wall"));
+  r.speed_95_at_wall = sum.number("discs.speed_95_at_wall_mps");
+  r.max_speed_at_wall = sum.number("discs.max_speed_at_wall_mps");
+  r.max_tension = sum.number("design.peak_stress.tension_Pa");
+  r.max_tension_time = sum.number("design.peak_stress.tension_time_s");
+  r.max_tension_node = static_cast<int>(sum.integer("design.peak_stress.tension_node"));
+  r.max_compression = sum.number("design.peak_stress.compression_Pa");
+  r.max_compression_time = sum.number("design.peak_stress.compression_time_s");
+  r.max_compression_node = static_cast<int>(sum.integer("design.peak_stress.compression_node"));
+
+  // Probes and sections in the scene's order (the file lists them by name).
+  for (const ProbeSpec& spec : out.scene.output.probes) {
+    const ProbeHistory* p = h5.probe(spec.name);
+    if (!p) throw InputError(out.results_path + ": /probes/" + spec.name + " is missing");
+    fe.probes.push_back(*p);
+    const std::string key = "probes." + spec.name;
+    if (sum.has(key)) {
+      fe.probes.back().max_von_mises = sum.number(key + ".max_von_mises_Pa");
+      fe.probes.back().time_of_max = sum.number(key + ".time_of_max_s");
+    }
+  }
+  for (const SectionSpec& spec : out.scene.output.sections) {
+    const SectionHistory* s = h5.section(spec.name);
+    if (!s) throw InputError(out.results_path + ": /sections/" + spec.name + " is missing");
+    fe.sections.push_back(*s);
+  }
+  const nlohmann::json& critical = sum.at("critical_nodes");
+  if (!critical.is_array())
+    throw InputError(out.summary_path + ": `critical_nodes` is not a list");
+  for (std::size_t q = 0; q < critical.size(); ++q) {
+    const std::string key = "critical_nodes[" + std::to_string(q) + "]";
+    if (!critical[q].contains("name") || !critical[q]["name"].is_string())
+      throw InputError(out.summary_path + ": `" + key + ".name` is missing");
+    const std::string name = critical[q]["name"].get<std::string>();
+    const ProbeHistory* p = h5.probe(name);
+    if (!p) throw InputError(out.results_path + ": /probes/" + name + " is missing");
+    NodeHistory h;
+    h.node = p->node;
+    h.position = p->position;
+    h.max_von_mises = critical[q].value("max_von_mises_Pa", p->max_von_mises);
+    h.time_of_max = critical[q].value("time_of_max_s", p->time_of_max);
+    h.t = p->t;
+    h.sigma_xx = p->sigma_xx;
+    h.sigma_yy = p->sigma_yy;
+    h.sigma_xy = p->sigma_xy;
+    h.von_mises = p->von_mises;
+    r.critical.push_back(std::move(h));
+  }
+  r.snapshots = coupled_snapshots(h5);
+  return out;
+}
+
+}  // namespace
+
+StoredDesignRun load_design_run(const std::string& dir) {
+  try {
+    return load_design_run_checked(dir);
+  } catch (const nlohmann::json::exception& e) {
+    // A value of the wrong kind somewhere in summary.json.
+    throw InputError((std::filesystem::path(dir) / "summary.json").string() +
+                     ": unexpected content: " + e.what());
+  }
 }
 
 }  // namespace iw

@@ -1,5 +1,6 @@
 // The design step: a coupled run's figures turned into the design code's checks (standards/),
-// the verdict, summary.json's `design` block and probes.csv beside the results.
+// the verdict, summary.json's `design` block and probes.csv beside the results; and the run
+// read back from results.h5 and summary.json, for rebuilding the report without rerunning.
 #pragma once
 
 #include "core/fem/mesh.h"
@@ -20,7 +21,26 @@ struct DesignOutcome {
   bool pass = false;             ///< every check passes
   std::string governing;         ///< the check with the highest utilization
   double governing_utilization = 0.0;
+  /// The run's peak principal stresses (CoupledRunResult::max_tension ...), kept in
+  /// summary.json (`design.peak_stress`) because results.h5 does not hold them.
+  double max_tension = 0.0, max_tension_time = 0.0;           ///< [Pa], [s]
+  double max_compression = 0.0, max_compression_time = 0.0;   ///< [Pa], [s]
+  int max_tension_node = -1, max_compression_node = -1;
 };
+
+/// A node where the elastic stress is singular, so that its peak grows without bound as the
+/// mesh is refined: an end of a supported stretch of the boundary (a fixed edge meeting a free
+/// one, e.g. the corners of the wall's base) or a re-entrant corner (interior angle above 180
+/// degrees) between free edges.
+struct SingularCorner {
+  int node = -1;
+  std::string where;   ///< e.g. "an end of the support on 'base' (bottom_left)"
+};
+/// The singular corners of the scene's FE body, by node index.
+std::vector<SingularCorner> singular_corners(const Scene& scene, const FeMesh& mesh);
+/// The corner nodes of the elements around `node` (itself and singular corners excluded),
+/// nearest first: the nodes one element away.
+std::vector<int> nodes_one_element_away(const Scene& scene, const FeMesh& mesh, int node);
 
 /// The scene's design inputs (its [design] table, or the NBR 11682 defaults).
 standards::DesignInputs design_inputs(const Scene& scene);
@@ -35,5 +55,22 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
 /// Every probe history (scene probes and critical nodes) as CSV: probe, node, x, y, t,
 /// sigma_xx, sigma_yy, sigma_xy, von_mises (SI units).
 void write_probe_csv(const std::string& path, const CoupledRunResult& run);
+
+/// A finished `impactwall design` run read back from its output folder.
+struct StoredDesignRun {
+  Scene scene;              ///< from /meta/scene_text and summary.json's overrides
+  FeMesh mesh;              ///< /mesh
+  CoupledRunResult run;     ///< the fields the design step and the report read
+  std::string program_version;   ///< the program that ran it (/meta)
+  std::string created;           ///< when it ran, ISO 8601 UTC (/meta@created)
+  std::string results_path, summary_path;
+  /// summary.json's verdict and governing check, to compare with evaluate_design's.
+  std::string stored_verdict, stored_governing;
+};
+
+/// Reads DIR/results.h5 and DIR/summary.json. Throws InputError naming the file and what is
+/// missing when DIR does not exist, a file is missing or damaged, the run was not a coupled one,
+/// or summary.json has no `design` block with `peak_stress` (an older `impactwall design`).
+StoredDesignRun load_design_run(const std::string& dir);
 
 }  // namespace iw

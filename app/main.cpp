@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <unistd.h>
 
 namespace {
@@ -166,12 +167,28 @@ int mesh_command(const std::string& scene_path, const std::vector<std::string>& 
   return 0;
 }
 
+#ifdef IW_HAVE_REPORTS
 std::string today() {
   const std::time_t now = std::time(nullptr);
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
   return buf;
 }
+
+/// "2024-05-01T12:34:56Z" (results.h5's /meta@created) as the report writes dates.
+std::string report_date(const std::string& iso) {
+  if (iso.size() < 16 || iso[10] != 'T') return iso;
+  return iso.substr(0, 10) + " " + iso.substr(11, 5) + " UTC";
+}
+
+/// The quick validation table the report carries as its appendix.
+iw::ValidationReport report_validation() {
+  iw::ValidationOptions vo;
+  vo.quick = true;
+  vo.samples_dir = default_samples_dir();
+  return iw::run_validation(vo);
+}
+#endif
 
 int design_command(const std::string& scene_path, const std::vector<std::string>& overrides,
                    const std::string& out_dir, bool quiet, bool fail_on_check) {
@@ -199,10 +216,7 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
   }
 #ifdef IW_HAVE_REPORTS
   {
-    iw::ValidationOptions vo;
-    vo.quick = true;
-    vo.samples_dir = default_samples_dir();
-    const iw::ValidationReport validation = iw::run_validation(vo);
+    const iw::ValidationReport validation = report_validation();
     iw::ReportInputs ri;
     ri.scene = &scene;
     ri.mesh = &out.mesh;
@@ -220,6 +234,62 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
   if (!quiet) std::printf("report    skipped: this build has no Qt 6 (the PDF report needs it)\n");
 #endif
   return (fail_on_check && !d.pass) ? 3 : 0;
+}
+
+int report_command(const std::string& dir, bool quiet, bool validation) {
+#ifndef IW_HAVE_REPORTS
+  (void)dir, (void)quiet, (void)validation;
+  throw iw::InputError("this build has no PDF report (it was built without Qt 6, which the "
+                       "report needs): install qt6-base-dev and rebuild");
+#else
+  namespace fs = std::filesystem;
+  const iw::StoredDesignRun stored = iw::load_design_run(dir);
+  const iw::DesignOutcome d = iw::evaluate_design(stored.scene, stored.mesh, stored.run);
+  if ((d.pass ? "pass" : "fail") != stored.stored_verdict || d.governing != stored.stored_governing)
+    std::fprintf(stderr,
+                 "warning: the checks recomputed by %s give %s (governing %s) where %s has %s "
+                 "(governing %s); the report shows the recomputed checks\n",
+                 iw::program_version().c_str(), d.pass ? "pass" : "fail", d.governing.c_str(),
+                 stored.summary_path.c_str(), stored.stored_verdict.c_str(),
+                 stored.stored_governing.c_str());
+  // Both files are written beside their targets and renamed only once both are complete, so a
+  // failure leaves the earlier ones untouched.
+  const std::string pdf = (fs::path(dir) / "report.pdf").string();
+  const std::string csv = (fs::path(dir) / "probes.csv").string();
+  const std::string pdf_tmp = pdf + ".tmp", csv_tmp = csv + ".tmp";
+  try {
+    iw::write_probe_csv(csv_tmp, stored.run);
+    const std::optional<iw::ValidationReport> table =
+        validation ? std::optional<iw::ValidationReport>(report_validation()) : std::nullopt;
+    iw::ReportInputs ri;
+    ri.scene = &stored.scene;
+    ri.mesh = &stored.mesh;
+    ri.run = &stored.run;
+    ri.design = &d;
+    ri.validation = table ? &*table : nullptr;
+    ri.program_version = stored.program_version;
+    ri.date = report_date(stored.created);
+    ri.results_dir = dir;
+    ri.rebuilt = "by " + iw::program_version() + " (impactwall report) on " + today() +
+                 " from results.h5 and summary.json, without rerunning";
+    iw::write_report_pdf(pdf_tmp, ri);
+    fs::rename(csv_tmp, csv);
+    fs::rename(pdf_tmp, pdf);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(csv_tmp, ec);
+    fs::remove(pdf_tmp, ec);
+    throw;
+  }
+  if (!quiet) {
+    std::printf("design    %s: %s (governing: %s, utilization %.3g)\n", d.code_name.c_str(),
+                d.pass ? "PASS" : "FAIL", d.governing.c_str(), d.governing_utilization);
+    std::printf("report    %s (rebuilt from %s and %s)\n", pdf.c_str(),
+                stored.results_path.c_str(), stored.summary_path.c_str());
+    std::printf("          probe histories: %s\n", csv.c_str());
+  }
+  return 0;
+#endif
 }
 
 int validate_command(bool quick, bool json, const std::string& samples) {
@@ -246,6 +316,7 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  impactwall run samples/beam_modes.toml -o out/beam\n"
       "  impactwall design samples/impact_wall.toml -o out/wall\n"
+      "  impactwall report out/wall\n"
       "  impactwall run samples/beam_modes.toml -o out/t3 --set bodies[0].order=1\n"
       "  impactwall modes samples/beam_modes.toml --count 6\n"
       "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
@@ -277,6 +348,28 @@ int main(int argc, char** argv) {
   design->add_option("--set", overrides, set_help);
   design->add_flag("-q,--quiet", quiet, "print nothing but errors");
   design->add_flag("--fail-on-check", fail_on_check, "exit 3 when a check fails (for pipelines)");
+
+  std::string report_dir;
+  bool no_validation = false;
+  auto* report = app.add_subcommand(
+      "report", "rebuild DIR/report.pdf and DIR/probes.csv from DIR/results.h5 and\n"
+                "DIR/summary.json of an earlier `impactwall design` run, without rerunning it");
+  report->add_option("dir", report_dir, "output folder of `impactwall design`")->required();
+  report->add_flag("--no-validation", no_validation,
+                   "leave out the validation appendix (otherwise `validate --quick` runs again, "
+                   "a few seconds)");
+  report->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  report->footer(
+      "The scene comes from results.h5 (/meta/scene_text with the overrides in summary.json),\n"
+      "the mesh, snapshots and histories from results.h5, the run's figures from summary.json;\n"
+      "the design checks are evaluated again from them (summary.json is not changed). The\n"
+      "report is the one `impactwall design` wrote, save the provenance table, which adds when\n"
+      "it was rebuilt. Exit 2 when DIR, results.h5 or summary.json is missing or damaged or the\n"
+      "run was not a design run (the message names the file and what is missing); the\n"
+      "earlier report.pdf and probes.csv are then left as they were.\n"
+      "Example:\n"
+      "  impactwall design samples/impact_wall.toml -o out/wall\n"
+      "  impactwall report out/wall");
 
   auto* modes = app.add_subcommand("modes", "print the natural frequencies of the scene's body");
   modes->add_option("scene", scene_path, "scene file (.toml)")->required();
@@ -312,6 +405,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(scene_path, overrides, out_dir, quiet);
     if (*design) return design_command(scene_path, overrides, out_dir, quiet, fail_on_check);
+    if (*report) return report_command(report_dir, quiet, !no_validation);
     if (*modes) return modes_command(scene_path, overrides, count);
     if (*mesh) return mesh_command(scene_path, overrides, out_file);
     if (*validate) return validate_command(quick, json, samples);

@@ -1,5 +1,5 @@
 # iw_core: FEM, time integration, modal analysis, scenes, results. Links Eigen (and Spectra,
-# header-only); HDF5 is used by core/io/results_writer.cpp alone.
+# header-only); HDF5 is used by core/io/results_writer.cpp and results_reader.cpp alone.
 add_library(iw_core STATIC
   fem/mesh.cpp
   fem/material.cpp
@@ -14,6 +14,7 @@ add_library(iw_core STATIC
   io/scene_loader_dem.cpp
   io/scene_loader_design.cpp
   io/results_writer.cpp
+  io/results_reader.cpp
   io/summary.cpp
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp

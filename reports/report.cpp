@@ -255,6 +255,111 @@ void draw_scene(QPainter& p, const QRectF& rect, const FeMesh& mesh, const Coupl
              q("t = " + num(s.t, 3) + " s"));
 }
 
+double principal_tension(double sxx, double syy, double sxy) {
+  return 0.5 * (sxx + syy) + std::hypot(0.5 * (sxx - syy), sxy);
+}
+double principal_compression(double sxx, double syy, double sxy) {
+  return std::hypot(0.5 * (sxx - syy), sxy) - 0.5 * (sxx + syy);
+}
+
+std::string mpa(double pa) { return num(pa / 1e6, 4) + " MPa"; }
+
+std::string at_node(const FeMesh& mesh, int node) {
+  return std::to_string(node) + " at (" + num(mesh.nodes(node, 0)) + ", " +
+         num(mesh.nodes(node, 1)) + ") m";
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t k = 0; k < items.size(); ++k)
+    s += (k == 0 ? "" : k + 1 == items.size() ? " and " : ", ") + items[k];
+  return s;
+}
+
+/// The stress history recorded at a node (a critical node or a node probe), if any.
+struct History {
+  const std::vector<double>*t = nullptr, *sxx = nullptr, *syy = nullptr, *sxy = nullptr,
+  *vm = nullptr;
+};
+History recorded_history(const CoupledRunResult& run, int node) {
+  for (const auto& h : run.critical)
+    if (h.node == node) return {&h.t, &h.sigma_xx, &h.sigma_yy, &h.sigma_xy, &h.von_mises};
+  for (const auto& h : run.fe.probes)
+    if (h.node == node) return {&h.t, &h.sigma_xx, &h.sigma_yy, &h.sigma_xy, &h.von_mises};
+  return {};
+}
+
+/// One paragraph per singular corner that carries a peak of the report: what peaks there, and
+/// the value at the nearest node one element away (from its recorded history when it has one,
+/// else at the snapshot where the corner is highest).
+std::vector<std::string> corner_notes(const Scene& scene, const FeMesh& mesh,
+                                      const CoupledRunResult& run) {
+  std::vector<std::string> notes;
+  for (const SingularCorner& c : singular_corners(scene, mesh)) {
+    std::vector<std::string> peaks;
+    bool tension = false, compression = false, von_mises = false;
+    if (run.max_tension_node == c.node) {
+      peaks.push_back("the peak principal tension (" + mpa(run.max_tension) + ")");
+      tension = true;
+    }
+    if (run.max_compression_node == c.node) {
+      peaks.push_back("the peak principal compression (" + mpa(run.max_compression) + ")");
+      compression = true;
+    }
+    for (std::size_t k = 0; k < run.critical.size(); ++k)
+      if (run.critical[k].node == c.node) {
+        peaks.push_back("critical_" + std::to_string(k + 1) + " (peak von Mises " +
+                        mpa(run.critical[k].max_von_mises) + ")");
+        von_mises = true;
+      }
+    for (const auto& p : run.fe.probes)
+      if (p.node == c.node) {
+        peaks.push_back("the probe " + p.name + " (peak von Mises " + mpa(p.max_von_mises) + ")");
+        von_mises = true;
+      }
+    if (peaks.empty()) continue;
+    std::string note =
+        "Node " + at_node(mesh, c.node) + ", " + c.where + ", carries " + joined(peaks) + ".";
+    const std::vector<int> near = nodes_one_element_away(scene, mesh, c.node);
+    if (!near.empty()) {
+      const int v = near.front();
+      const History h = recorded_history(run, v);
+      if (h.t) {
+        double pt = 0.0, pc = 0.0, pv = 0.0;
+        for (std::size_t k = 0; k < h.t->size(); ++k) {
+          pt = std::max(pt, principal_tension((*h.sxx)[k], (*h.syy)[k], (*h.sxy)[k]));
+          pc = std::max(pc, principal_compression((*h.sxx)[k], (*h.syy)[k], (*h.sxy)[k]));
+          pv = std::max(pv, (*h.vm)[k]);
+        }
+        std::vector<std::string> values;
+        if (tension) values.push_back(mpa(pt) + " principal tension");
+        if (compression) values.push_back(mpa(pc) + " principal compression");
+        if (von_mises) values.push_back(mpa(pv) + " von Mises");
+        note += " One element away, node " + at_node(mesh, v) + " peaks at " + joined(values) +
+                " (its recorded history).";
+      } else {
+        const CoupledSnapshot* top = nullptr;
+        for (const auto& s : run.snapshots)
+          if (s.von_mises.size() > c.node && (!top || s.von_mises(c.node) > top->von_mises(c.node)))
+            top = &s;
+        note += " One element away, node " + at_node(mesh, v) + " has no recorded history";
+        if (top)
+          note += "; at t = " + num(top->t, 3) + " s, the snapshot where the corner is highest, " +
+                  "its von Mises stress is " + mpa(top->von_mises(v)) + " against " +
+                  mpa(top->von_mises(c.node)) + " at the corner";
+        note += ".";
+      }
+    }
+    notes.push_back(note);
+  }
+  return notes;
+}
+
+bool at_singular_corner(const std::vector<SingularCorner>& corners, int node) {
+  return std::any_of(corners.begin(), corners.end(),
+                     [node](const SingularCorner& c) { return c.node == node; });
+}
+
 }  // namespace
 
 void write_report_pdf(const std::string& path, const ReportInputs& in) {
@@ -263,6 +368,7 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
   const FeMesh& mesh = *in.mesh;
   const CoupledRunResult& run = *in.run;
   const DesignOutcome& d = *in.design;
+  const std::vector<SingularCorner> corners = singular_corners(scene, mesh);
   Document doc(path);
 
   // ---- first page: verdict
@@ -282,9 +388,24 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
            " passed over the wall, " + std::to_string(run.dem.discs_removed) +
            " left the domain; highest rock point at the wall " + num(run.highest_at_wall, 3) +
            " m; 95th-percentile speed at the wall " + num(run.speed_95_at_wall, 3) + " m/s.");
+  const bool tension_corner = at_singular_corner(corners, run.max_tension_node);
+  const bool compression_corner = at_singular_corner(corners, run.max_compression_node);
+  std::string corner_remark;
+  if (tension_corner && compression_corner)
+    corner_remark = run.max_tension_node == run.max_compression_node
+                        ? " Both sit at a singular corner"
+                        : " Both sit at singular corners";
+  else if (tension_corner)
+    corner_remark = " The tension sits at a singular corner";
+  else if (compression_corner)
+    corner_remark = " The compression sits at a singular corner";
+  if (!corner_remark.empty())
+    corner_remark += ", where the peak grows with mesh refinement (see the note under Checks).";
   doc.line("Peak principal tension " + num(run.max_tension / 1e6, 4) + " MPa at node " +
            std::to_string(run.max_tension_node) + " (t = " + num(run.max_tension_time, 3) +
-           " s); peak principal compression " + num(run.max_compression / 1e6, 4) + " MPa.");
+           " s); peak principal compression " + num(run.max_compression / 1e6, 4) +
+           " MPa at node " + std::to_string(run.max_compression_node) + " (t = " +
+           num(run.max_compression_time, 3) + " s)." + corner_remark);
   doc.line("Coupled energy balance error " + num(100.0 * run.max_relative_energy_error, 3) +
            " % (FE-DEM ledger).");
   bool unconfirmed = false;
@@ -349,6 +470,15 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
                         (c.note.empty() ? "" : "; " + c.note)});
   doc.table({"check", "demand", "capacity", "util.", "", "clause / note"}, rows,
             {0.15, 0.14, 0.14, 0.07, 0.06, 0.44});
+  const std::vector<std::string> notes = corner_notes(scene, mesh, run);
+  if (!notes.empty()) {
+    doc.line("Peaks at singular corners", true);
+    doc.line("Where a fixed edge meets a free face (or the outline turns inward) the elastic "
+             "stress is singular: the peak there grows without bound as the mesh is refined, so "
+             "it measures the mesh as much as the concrete. Compare it with the value one element "
+             "away.");
+    for (const auto& n : notes) doc.line(n);
+  }
 
   // ---- geometry and snapshots
   doc.new_page();
@@ -413,6 +543,18 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
   doc.plot("von Mises stress at the critical nodes and at " +
                std::string(corner ? corner->name : "the probe"),
            "MPa", vm);
+  {
+    std::vector<std::string> at_corners;
+    for (std::size_t k = 0; k < run.critical.size(); ++k)
+      if (at_singular_corner(corners, run.critical[k].node))
+        at_corners.push_back("critical_" + std::to_string(k + 1));
+    if (corner && at_singular_corner(corners, corner->node)) at_corners.push_back(corner->name);
+    if (!at_corners.empty())
+      doc.line(
+          joined(at_corners) +
+          (at_corners.size() == 1 ? " sits at a singular corner" : " sit at singular corners") +
+          ": the peak there grows with mesh refinement (see the note under Checks).");
+  }
   if (corner) {
     std::vector<Series> comp;
     Series a{"sigma_xx", &corner->t, {}, colours[0]}, b{"sigma_yy", &corner->t, {}, colours[1]},
@@ -473,20 +615,21 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
 
   // ---- provenance
   doc.heading("Provenance");
-  doc.table({"item", "value"},
-            {{"program", in.program_version},
-             {"scene", scene.source_path},
-             {"scene SHA-256", scene.sha256},
-             {"overrides", [&] {
-                std::string s;
-                for (const auto& o : scene.overrides) s += (s.empty() ? "" : "; ") + o;
-                return s.empty() ? std::string("none") : s;
-              }()},
-             {"date", in.date},
-             {"results", in.results_dir + "/results.h5, summary.json, probes.csv"},
-             {"run", std::to_string(run.fe.steps) + " FE steps, " + std::to_string(run.dem.steps) +
-                         " DEM steps, wall time " + num(run.wall_time_s, 3) + " s"}},
-            {0.25, 0.75});
+  std::vector<std::vector<std::string>> provenance = {
+      {"program", in.program_version},
+      {"scene", scene.source_path},
+      {"scene SHA-256", scene.sha256},
+      {"overrides", [&] {
+         std::string s;
+         for (const auto& o : scene.overrides) s += (s.empty() ? "" : "; ") + o;
+         return s.empty() ? std::string("none") : s;
+       }()},
+      {"date", in.date},
+      {"results", in.results_dir + "/results.h5, summary.json, probes.csv"},
+      {"run", std::to_string(run.fe.steps) + " FE steps, " + std::to_string(run.dem.steps) +
+                  " DEM steps, wall time " + num(run.wall_time_s, 3) + " s"}};
+  if (!in.rebuilt.empty()) provenance.push_back({"report rebuilt", in.rebuilt});
+  doc.table({"item", "value"}, provenance, {0.25, 0.75});
 }
 
 }  // namespace iw

@@ -22,10 +22,12 @@ struct ReportInputs {
   std::string program_version;
   std::string date;          ///< ISO date of the run
   std::string results_dir;   ///< where results.h5 and summary.json are
+  std::string rebuilt;       ///< set when rebuilt from stored results: by what and when
 };
 
-/// Writes the report to `path` (A4, several pages). Throws std::runtime_error when the file
-/// cannot be written.
+/// Writes the report to `path` (A4, several pages). Peaks that sit at a singular corner of the
+/// wall (singular_corners, app/design.h) get a note on the checks page with the value one
+/// element away. Throws std::runtime_error when the file cannot be written.
 void write_report_pdf(const std::string& path, const ReportInputs& in);
 
 }  // namespace iw

@@ -1,5 +1,7 @@
 # The pipeline and the command-line tool end to end, and the validation suite.
 iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw_app)
+iw_add_test(test_design_corners LABEL unit SOURCES test_design_corners.cpp
+  LIBS iw_app iw_test_meshes)
 
 add_test(NAME cli_run_beam_sample
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_run.py $<TARGET_FILE:impactwall>
@@ -47,4 +49,16 @@ add_test(NAME cli_run_impact_wall
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_coupled_run.py $<TARGET_FILE:impactwall>
           ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_impact_wall 0.8
           $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
-set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression)
+set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
+  FIXTURES_SETUP impact_wall_design)
+
+# `impactwall report` on that output: the same report text without rerunning, and bad folders
+# (missing, damaged results.h5, no summary.json, an older summary.json, the FE-only beam run)
+# refused with exit 2 and nothing overwritten.
+add_test(NAME cli_report_rebuild
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_report_rebuild.py $<TARGET_FILE:impactwall>
+          ${CMAKE_CURRENT_BINARY_DIR}/out_impact_wall ${CMAKE_CURRENT_BINARY_DIR}/out_beam
+          ${CMAKE_CURRENT_BINARY_DIR}/out_report_rebuild
+          $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
+set_tests_properties(cli_report_rebuild PROPERTIES LABELS regression
+  FIXTURES_REQUIRED "impact_wall_design;beam_results")

@@ -1,5 +1,7 @@
-# tests/io: the results writer (HDF5 + XDMF).
+# tests/io: the results writer (HDF5 + XDMF) and reader.
 #   test_results_writer            unit: writes files and re-reads them with the HDF5 C API.
+#   test_results_reader            unit: read_results on files the writer wrote, and on
+#                                  missing, foreign, damaged and incomplete ones.
 #   results_readers_h5py_meshio*   regression: a sample file written by write_sample_results is
 #                                  opened by h5py and meshio (the readers users have) through
 #                                  check_results.py, run with the system python (FE samples,
@@ -9,6 +11,11 @@
 iw_add_test(test_results_writer LABEL unit SOURCES test_results_writer.cpp
   LIBS iw_test_meshes ${HDF5_C_LIBRARIES})
 target_include_directories(test_results_writer SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+
+# The HDF5 C API here only removes objects, to make incomplete files.
+iw_add_test(test_results_reader LABEL unit SOURCES test_results_reader.cpp
+  LIBS iw_test_meshes ${HDF5_C_LIBRARIES})
+target_include_directories(test_results_reader SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
 add_executable(write_sample_results write_sample_results.cpp)
 target_link_libraries(write_sample_results PRIVATE iw_core iw_test_meshes)

@@ -1,0 +1,355 @@
+// Scene -> TOML (see scene_writer.h). The tables follow docs/scene-format.md; keys whose value is
+// the loader's default are still written, so the file says what the run uses.
+#include "app/gui/scene_writer.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace iw::gui {
+
+std::string toml_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char esc[8];
+          std::snprintf(esc, sizeof esc, "\\u%04X", static_cast<unsigned>(c));
+          out += esc;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+namespace {
+
+std::string vec2(const Eigen::Vector2d& v) {
+  return std::string("[").append(toml_number(v.x())).append(", ").append(toml_number(v.y())).append("]");
+}
+
+std::string points(const std::vector<Eigen::Vector2d>& pts) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < pts.size(); ++i) out.append(i ? ", " : "").append(vec2(pts[i]));
+  return out + "]";
+}
+
+std::string numbers(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out.append(i ? ", " : "").append(toml_number(v[i]));
+  return out + "]";
+}
+
+class Writer {
+ public:
+  void header(const std::string& h) { out_ << "\n" << h << "\n"; }
+  void key(const std::string& k, const std::string& raw) { out_ << k << " = " << raw << "\n"; }
+  void num(const std::string& k, double v) { key(k, toml_number(v)); }
+  void integer(const std::string& k, long long v) { key(k, std::to_string(v)); }
+  void str(const std::string& k, const std::string& v) { key(k, toml_string(v)); }
+  void boolean(const std::string& k, bool v) { key(k, v ? "true" : "false"); }
+  void comment(const std::string& c) {
+    std::istringstream in(c);
+    for (std::string line; std::getline(in, line);) out_ << "# " << line << "\n";
+  }
+  std::string text() const { return out_.str(); }
+
+ private:
+  std::ostringstream out_;
+};
+
+std::string time_function(const TimeFunctionSpec& t) {
+  switch (t.type) {
+    case TimeFunctionType::constant: return "{ type = \"constant\" }";
+    case TimeFunctionType::step:
+      return std::string("{ type = \"step\", t0 = ").append(toml_number(t.t0)).append(" }");
+    case TimeFunctionType::ramp:
+    case TimeFunctionType::pulse:
+      return std::string("{ type = ")
+          .append(t.type == TimeFunctionType::ramp ? "\"ramp\"" : "\"pulse\"")
+          .append(", t0 = ").append(toml_number(t.t0))
+          .append(", duration = ").append(toml_number(t.duration)).append(" }");
+    case TimeFunctionType::table:
+      return std::string("{ type = \"table\", times = ").append(numbers(t.times))
+          .append(", factors = ").append(numbers(t.factors)).append(" }");
+  }
+  return "{ type = \"constant\" }";
+}
+
+void write_fe(Writer& w, const Scene& s) {
+  for (const MaterialSpec& m : s.materials) {
+    w.header("[[materials]]");
+    w.str("name", m.name);
+    w.num("E", m.youngs_modulus);
+    w.num("nu", m.poisson_ratio);
+    w.num("rho", m.density);
+  }
+  for (const BodySpec& b : s.bodies) {
+    w.header("[[bodies]]");
+    w.str("name", b.name);
+    w.str("material", b.material);
+    w.num("thickness", b.thickness);
+    w.str("plane", b.plane == PlaneModel::stress ? "stress" : "strain");
+    w.integer("order", b.order);
+    w.str("mass", b.mass == MassModel::consistent ? "consistent" : "lumped");
+    w.header("[bodies.geometry]");
+    const GeometrySpec& g = b.geometry;
+    switch (g.type) {
+      case GeometryType::rectangle:
+        w.str("type", "rectangle");
+        w.key("origin", vec2(g.origin));
+        w.num("width", g.width);
+        w.num("height", g.height);
+        w.boolean("structured", g.structured);
+        break;
+      case GeometryType::trapezoid:
+        w.str("type", "trapezoid");
+        w.key("origin", vec2(g.origin));
+        w.num("height", g.height);
+        w.num("base_width", g.base_width);
+        w.num("top_width", g.top_width);
+        w.str("vertical", g.vertical == VerticalFace::back     ? "back"
+                          : g.vertical == VerticalFace::impact ? "impact"
+                                                               : "none");
+        break;
+      case GeometryType::msh_file:
+        w.str("type", "msh");
+        w.key("origin", vec2(g.origin));
+        w.str("file", g.file);
+        break;
+    }
+    if (g.type != GeometryType::msh_file) {
+      if (g.element_count > 0)
+        w.integer("element_count", g.element_count);
+      else
+        w.num("element_size", g.element_size);
+    }
+  }
+  for (const SupportSpec& sp : s.supports) {
+    w.header("[[supports]]");
+    if (!sp.body.empty()) w.str("body", sp.body);
+    w.str("set", sp.set);
+    std::string fix = "[";
+    if (sp.fix_x) fix += "\"x\"";
+    if (sp.fix_y) fix.append(sp.fix_x ? ", " : "").append("\"y\"");
+    w.key("fix", fix + "]");
+  }
+  for (const LoadSpec& l : s.loads) {
+    w.header("[[loads]]");
+    switch (l.type) {
+      case LoadType::point:
+        w.str("type", "point");
+        if (!l.body.empty()) w.str("body", l.body);
+        if (l.at) w.key("at", vec2(*l.at));
+        else w.str("set", l.set);
+        w.key("force", vec2(l.force));
+        break;
+      case LoadType::edge_pressure:
+        w.str("type", "edge_pressure");
+        if (!l.body.empty()) w.str("body", l.body);
+        w.str("set", l.set);
+        w.num("pressure", l.pressure);
+        break;
+      case LoadType::gravity:
+        w.str("type", "gravity");
+        if (!l.body.empty()) w.str("body", l.body);
+        w.key("acceleration", vec2(l.acceleration));
+        break;
+    }
+    w.key("time", time_function(l.time));
+  }
+  if (s.damping.enabled) {
+    const DampingSpec& d = s.damping;
+    w.header("[damping]");
+    w.str("type", "rayleigh");
+    if (d.from_targets) {
+      w.key("targets", std::string("[[").append(toml_number(d.f1)).append(", ")
+                           .append(toml_number(d.zeta1)).append("], [").append(toml_number(d.f2))
+                           .append(", ").append(toml_number(d.zeta2)).append("]]"));
+    } else {
+      w.num("a0", d.a0);
+      w.num("a1", d.a1);
+    }
+  }
+}
+
+void write_dem(Writer& w, const Scene& s) {
+  const DemSpec& d = s.dem;
+  if (s.gravity) {
+    w.header("[gravity]");
+    w.key("acceleration", vec2(*s.gravity));
+  }
+  const bool any = d.enabled || !d.materials.empty() || !d.boundaries.empty();
+  if (!any) return;
+  w.header("[dem]");
+  w.num("thickness", d.thickness);
+  if (d.stiffness_auto) {
+    w.str("stiffness", "auto");
+    w.num("max_overlap", d.max_overlap);
+    w.num("impact_speed", d.impact_speed);
+  } else {
+    w.num("stiffness", d.stiffness);
+  }
+  w.num("tangential_stiffness_ratio", d.tangential_stiffness_ratio);
+  w.num("air_drag", d.air_drag);
+  if (d.dt_auto) {
+    w.str("dt", "auto");
+    w.num("safety", d.safety);
+  } else {
+    w.num("dt", d.dt);
+  }
+  w.boolean("allow_unstable", d.allow_unstable);
+  if (d.domain) {
+    const auto& b = *d.domain;
+    w.key("domain", numbers({b[0], b[1], b[2], b[3]}));
+  }
+  w.num("domain_margin", d.domain_margin);
+  w.num("energy_tolerance", d.energy_tolerance);
+  for (const RockMaterialSpec& m : d.materials) {
+    w.header("[[dem.materials]]");
+    w.str("name", m.name);
+    w.num("rho", m.density);
+    w.num("e_n", m.restitution_normal);
+    w.num("e_t", m.restitution_tangential);
+    w.num("mu", m.friction);
+    w.num("rolling_resistance", m.rolling_resistance);
+  }
+  for (const DiscSpec& disc : d.discs) {
+    w.header("[[dem.discs]]");
+    w.key("position", vec2(disc.position));
+    w.key("velocity", vec2(disc.velocity));
+    w.num("omega", disc.angular_velocity);
+    w.num("radius", disc.radius);
+    if (!disc.material.empty()) w.str("material", disc.material);
+  }
+  for (const RockSourceSpec& src : d.sources) {
+    w.header("[[dem.sources]]");
+    w.key("polygon", points(src.polygon));
+    if (src.count > 0) w.integer("count", src.count);
+    else w.num("target_fraction", src.target_fraction);
+    if (!src.grading_radius.empty())
+      w.key("grading", std::string("{ radius = ").append(numbers(src.grading_radius))
+                           .append(", passing = ").append(numbers(src.grading_passing)).append(" }"));
+    else
+      w.key("radius", numbers({src.r_min, src.r_max}));
+    w.integer("seed", src.seed);
+    if (!src.material.empty()) w.str("material", src.material);
+    w.key("velocity", vec2(src.velocity));
+  }
+  for (const BoundarySpec& b : d.boundaries) {
+    w.header("[[dem.boundaries]]");
+    w.str("name", b.name);
+    w.key("points", points(b.points));
+    w.boolean("closed", b.closed);
+    w.num("e_n", b.restitution_normal);
+    w.num("e_t", b.restitution_tangential);
+    w.num("mu", b.friction);
+    w.num("rolling_resistance", b.rolling_resistance);
+  }
+  if (s.coupling.enabled) {
+    const CouplingSpec& c = s.coupling;
+    w.header("[coupling]");
+    w.str("mode", c.mode == CouplingMode::pinballs ? "pinballs" : "edges");
+    if (c.mode == CouplingMode::pinballs) w.integer("pinballs_per_edge", c.pinballs_per_edge);
+    if (c.substeps > 0) w.integer("substeps", c.substeps);
+    else w.str("substeps", "auto");
+    w.num("e_n", c.restitution_normal);
+    w.num("e_t", c.restitution_tangential);
+    w.num("mu", c.friction);
+    w.num("rolling_resistance", c.rolling_resistance);
+    w.integer("critical_nodes", c.critical_nodes);
+  }
+}
+
+void write_design(Writer& w, const DesignSpec& g) {
+  if (!g.enabled) return;
+  w.header("[design]");
+  w.str("code", g.code);
+  w.str("risk_life", g.risk_life);
+  w.str("risk_property", g.risk_property);
+  w.str("concrete", g.concrete);
+  w.num("gamma_c", g.gamma_c);
+  w.num("base_friction", g.base_friction);
+  if (g.factor_overturning) w.num("factor_overturning", *g.factor_overturning);
+  if (g.factor_sliding) w.num("factor_sliding", *g.factor_sliding);
+  w.num("freeboard", g.freeboard);
+  w.num("design_volume", g.design_volume);
+  w.num("storage_factor", g.storage_factor);
+  w.num("service_life", g.service_life_years);
+  w.num("block_volume", g.block_volume);
+  w.num("unit_weight", g.unit_weight);
+  w.num("gamma_dp", g.gamma_dp);
+  w.num("gamma_vol", g.gamma_vol);
+  w.num("gamma_gamma", g.gamma_gamma);
+  w.num("gamma_tr", g.gamma_tr);
+  w.num("energy_capacity", g.energy_capacity);
+}
+
+void write_analysis_output(Writer& w, const Scene& s) {
+  if (s.static_analysis.enabled) w.header("[analysis.static]");
+  if (s.modal.enabled) {
+    w.header("[analysis.modal]");
+    w.integer("modes", s.modal.n_modes);
+  }
+  if (s.transient.enabled) {
+    const TransientAnalysisSpec& t = s.transient;
+    w.header("[analysis.transient]");
+    w.num("duration", t.duration);
+    if (t.dt > 0.0) w.num("dt", t.dt);
+    w.num("theta1", t.theta1);
+    w.num("theta2", t.theta2);
+    w.str("initial", t.static_start ? "static" : "rest");
+  }
+  const OutputSpec& o = s.output;
+  w.header("[output]");
+  if (s.transient.enabled) w.key("snapshots", numbers(o.snapshots));
+  w.integer("probe_every", o.probe_every);
+  for (const ProbeSpec& p : o.probes) {
+    w.header("[[output.probes]]");
+    w.str("name", p.name);
+    if (!p.body.empty()) w.str("body", p.body);
+    if (p.at) w.key("at", vec2(*p.at));
+    else w.str("set", p.set);
+  }
+  for (const SectionSpec& sec : o.sections) {
+    w.header("[[output.sections]]");
+    w.str("name", sec.name);
+    if (!sec.body.empty()) w.str("body", sec.body);
+    w.str("set", sec.set);
+  }
+}
+
+}  // namespace
+
+std::string write_scene_toml(const Scene& scene, const std::string& header) {
+  Writer w;
+  if (!header.empty()) w.comment(header);
+  w.str("title", scene.title);
+  write_fe(w, scene);
+  write_dem(w, scene);
+  write_design(w, scene.design);
+  write_analysis_output(w, scene);
+  return w.text();
+}
+
+}  // namespace iw::gui

@@ -1,0 +1,371 @@
+// The wizard window and the form-page machinery (see wizard.h).
+#include "app/gui/wizard.h"
+
+#include "app/gui/scene_writer.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+
+#include <QBoxLayout>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMenu>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QTableWidget>
+#include <QToolButton>
+
+#include <filesystem>
+#include <fstream>
+
+namespace iw::gui {
+
+namespace {
+
+const char* kErrorStyle = "border: 1px solid #c62828; background: #fff3f3;";
+
+std::string cell_text(QTableWidget* t, int r, int c) {
+  const QTableWidgetItem* it = t->item(r, c);
+  return it ? it->text().toStdString() : std::string();
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------- FormPage
+
+FormPage::FormPage(DesignWizard* wizard, int id, const QString& title, const QString& subtitle)
+    : wizard_(wizard), id_(id) {
+  setTitle(title);
+  setSubTitle(subtitle);
+  connect(&form(), &SceneForm::validated, this, &FormPage::on_validated);
+  connect(&form(), &SceneForm::base_changed, this, &FormPage::reload);
+}
+
+SceneForm& FormPage::form() const { return wizard_->form(); }
+
+bool FormPage::isComplete() const { return true; }
+
+void FormPage::add_error_label(QBoxLayout* layout) {
+  error_ = new QLabel(this);
+  error_->setObjectName(QStringLiteral("error"));
+  error_->setWordWrap(true);
+  error_->setStyleSheet(QStringLiteral("color: #b71c1c;"));
+  error_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  layout->addWidget(error_);
+}
+
+QLineEdit* FormPage::line(const std::string& key, Reader read, const QString& unit_hint) {
+  auto* e = new QLineEdit(this);
+  e->setObjectName(QString::fromStdString(key));
+  e->setToolTip(QString::fromStdString(key) +
+                (unit_hint.isEmpty() ? QString() : QStringLiteral(" [") + unit_hint + "]") +
+                tr("\nA number in SI units, or a value with a unit such as \"15 cm\"."));
+  if (!unit_hint.isEmpty()) e->setPlaceholderText(unit_hint);
+  form().own(key, id_);
+  const bool quoted = key == "title";
+  connect(e, &QLineEdit::textEdited, this, [this, key, e, quoted]() {
+    if (loading_) return;
+    const std::string text = e->text().toStdString();
+    form().set_field(key, quoted ? toml_string(text) : toml_value_text(text));
+  });
+  bindings_.push_back({key, {e}, [this, e, read]() {
+                         e->setText(QString::fromStdString(read(form().scene())));
+                       }});
+  bindings_.back().reload();
+  return e;
+}
+
+std::pair<QLineEdit*, QLineEdit*> FormPage::pair(
+    const std::string& key, std::function<Eigen::Vector2d(const Scene&)> read) {
+  auto* a = new QLineEdit(this);
+  auto* b = new QLineEdit(this);
+  a->setObjectName(QString::fromStdString(key + "[0]"));
+  b->setObjectName(QString::fromStdString(key + "[1]"));
+  form().own(key, id_);
+  auto send = [this, key, a, b]() {
+    if (loading_) return;
+    form().set_field(key, std::string("[")
+                              .append(toml_value_text(a->text().toStdString()))
+                              .append(", ")
+                              .append(toml_value_text(b->text().toStdString()))
+                              .append("]"));
+  };
+  connect(a, &QLineEdit::textEdited, this, send);
+  connect(b, &QLineEdit::textEdited, this, send);
+  bindings_.push_back({key, {a, b}, [this, a, b, read]() {
+                         const Eigen::Vector2d v = read(form().scene());
+                         a->setText(QString::fromStdString(display_number(v.x())));
+                         b->setText(QString::fromStdString(display_number(v.y())));
+                       }});
+  bindings_.back().reload();
+  return {a, b};
+}
+
+QComboBox* FormPage::choice(const std::string& key,
+                            const std::vector<std::pair<QString, std::string>>& items, Reader read) {
+  auto* c = new QComboBox(this);
+  c->setObjectName(QString::fromStdString(key));
+  for (const auto& [label, value] : items) c->addItem(label, QString::fromStdString(value));
+  form().own(key, id_);
+  connect(c, &QComboBox::currentIndexChanged, this, [this, key, c](int index) {
+    if (loading_ || index < 0) return;
+    form().set_field(key, c->itemData(index).toString().toStdString());
+  });
+  bindings_.push_back({key, {c}, [this, c, read]() {
+                         const int i = c->findData(QString::fromStdString(read(form().scene())));
+                         if (i >= 0) c->setCurrentIndex(i);
+                       }});
+  loading_ = true;
+  bindings_.back().reload();
+  loading_ = false;
+  return c;
+}
+
+QWidget* FormPage::points(const std::string& key,
+                          std::function<std::vector<Eigen::Vector2d>(const Scene&)> read,
+                          QTableWidget** table_out) {
+  auto* box = new QWidget(this);
+  auto* layout = new QVBoxLayout(box);
+  layout->setContentsMargins(0, 0, 0, 0);
+  auto* t = new QTableWidget(0, 2, box);
+  t->setObjectName(QString::fromStdString(key));
+  t->setHorizontalHeaderLabels({tr("x [m]"), tr("y [m]")});
+  t->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+  t->verticalHeader()->setDefaultSectionSize(22);
+  layout->addWidget(t);
+  auto* buttons = new QHBoxLayout;
+  auto* add = new QPushButton(tr("Add point"), box);
+  auto* remove = new QPushButton(tr("Remove point"), box);
+  add->setObjectName(QString::fromStdString(key + ".add"));
+  remove->setObjectName(QString::fromStdString(key + ".remove"));
+  buttons->addWidget(add);
+  buttons->addWidget(remove);
+  buttons->addStretch();
+  layout->addLayout(buttons);
+  form().own(key, id_);
+  auto send = [this, key, t]() {
+    if (loading_) return;
+    std::string v = "[";
+    for (int r = 0; r < t->rowCount(); ++r)
+      v.append(r ? ", " : "").append("[").append(toml_value_text(cell_text(t, r, 0))).append(", ")
+          .append(toml_value_text(cell_text(t, r, 1))).append("]");
+    form().set_field(key, v + "]");
+  };
+  connect(t, &QTableWidget::cellChanged, this, send);
+  connect(add, &QPushButton::clicked, this, [this, t, send]() {
+    const int at = t->currentRow() >= 0 ? t->currentRow() + 1 : t->rowCount();
+    loading_ = true;
+    t->insertRow(at);
+    // A new point halfway to the next one (or a step beyond the last).
+    auto num = [&](int r, int c) { return QString::fromStdString(cell_text(t, r, c)).toDouble(); };
+    for (int c = 0; c < 2; ++c) {
+      double v = 0.0;
+      if (at > 0 && at + 1 < t->rowCount()) v = 0.5 * (num(at - 1, c) + num(at + 1, c));
+      else if (at > 0) v = num(at - 1, c) + (c == 0 ? 1.0 : 0.0);
+      t->setItem(at, c, new QTableWidgetItem(QString::fromStdString(display_number(v))));
+    }
+    loading_ = false;
+    send();
+  });
+  connect(remove, &QPushButton::clicked, this, [this, t, send]() {
+    if (t->rowCount() == 0) return;
+    t->removeRow(t->currentRow() >= 0 ? t->currentRow() : t->rowCount() - 1);
+    send();
+  });
+  bindings_.push_back({key, {t}, [this, t, read]() {
+                         const auto pts = read(form().scene());
+                         const bool was = loading_;
+                         loading_ = true;
+                         t->setRowCount(static_cast<int>(pts.size()));
+                         for (int r = 0; r < t->rowCount(); ++r) {
+                           const auto& p = pts[static_cast<std::size_t>(r)];
+                           t->setItem(r, 0, new QTableWidgetItem(QString::fromStdString(display_number(p.x()))));
+                           t->setItem(r, 1, new QTableWidgetItem(QString::fromStdString(display_number(p.y()))));
+                         }
+                         loading_ = was;
+                       }});
+  bindings_.back().reload();
+  if (table_out) *table_out = t;
+  return box;
+}
+
+QWidget* FormPage::with_typical(QLineEdit* edit, const std::vector<std::pair<QString, QString>>& values) {
+  auto* box = new QWidget(this);
+  auto* layout = new QHBoxLayout(box);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(edit, 1);
+  auto* button = new QToolButton(box);
+  button->setText(tr("typical"));
+  button->setPopupMode(QToolButton::InstantPopup);
+  button->setObjectName(edit->objectName() + ".typical");
+  auto* menu = new QMenu(button);
+  for (const auto& [value, why] : values) {
+    QAction* a = menu->addAction(value + QStringLiteral("  ") + why);
+    connect(a, &QAction::triggered, edit, [edit, value]() {
+      edit->setText(value);
+      emit edit->textEdited(value);
+    });
+  }
+  button->setMenu(menu);
+  layout->addWidget(button);
+  return box;
+}
+
+void FormPage::on_validated() {
+  for (const Binding& b : bindings_)
+    for (QWidget* w : b.widgets) w->setStyleSheet(form().error_on(b.key) ? kErrorStyle : "");
+  if (error_) {
+    const int owner = form().error_page();
+    const bool show = !form().valid() && (owner == id_ || owner < 0 || owner < id_);
+    QString text;
+    if (show) {
+      text = QString::fromStdString(form().error());
+      if (owner >= 0 && owner < id_) text = tr("On an earlier page: ") + text;
+    }
+    error_->setText(text);
+  }
+  refresh();
+  emit completeChanged();
+}
+
+void FormPage::reload() {
+  loading_ = true;
+  for (const Binding& b : bindings_) b.reload();
+  loading_ = false;
+  on_validated();
+}
+
+// ---------------------------------------------------------------------------- DesignWizard
+
+DesignWizard::DesignWizard(QWidget* parent)
+    : QWizard(parent), form_(new SceneForm(this)), runner_(new RunController(this)) {
+  setWindowTitle(tr("impactwall: rockfall impact wall design"));
+  setWizardStyle(QWizard::ModernStyle);
+  setOption(QWizard::HaveCustomButton1);
+  setOption(QWizard::HaveCustomButton2);
+  setOption(QWizard::NoBackButtonOnStartPage);
+  setOption(QWizard::NoCancelButtonOnLastPage);
+  setButtonText(QWizard::CustomButton1, tr("Open scene..."));
+  setButtonText(QWizard::CustomButton2, tr("Save scene..."));
+  setButtonText(QWizard::CancelButton, tr("Close"));
+  setButtonText(QWizard::FinishButton, tr("Finish"));
+  confirm = [this](const QString& question) {
+    return QMessageBox::question(this, tr("impactwall"), question) == QMessageBox::Yes;
+  };
+  setPage(kProjectPage, new ProjectPage(this));
+  setPage(kSitePage, new SitePage(this));
+  setPage(kRocksPage, new RocksPage(this));
+  setPage(kWallPage, new WallPage(this));
+  setPage(kAccuracyPage, new AccuracyPage(this));
+  setPage(kRunPage, new RunPage(this));
+  setPage(kResultsPage, new ResultsPage(this));
+  setPage(kReportPage, new ReportPage(this));
+  connect(this, &QWizard::customButtonClicked, this, [this](int which) {
+    if (which == QWizard::CustomButton1) open_dialog();
+    if (which == QWizard::CustomButton2) save_dialog();
+  });
+  connect(form_, &SceneForm::validated, this,
+          [this]() { button(QWizard::CustomButton2)->setEnabled(form_->valid()); });
+  resize(1040, 760);
+}
+
+DesignWizard::~DesignWizard() {
+  runner_->cancel();
+  runner_->wait();
+}
+
+bool DesignWizard::open_scene(const QString& path, QString* error) {
+  try {
+    const Scene loaded = load_scene_file(path.toStdString());
+    const std::string why = wizard_limits(loaded);
+    if (!why.empty()) throw InputError(path.toStdString() + ": " + why);
+    const std::string dir = std::filesystem::path(path.toStdString()).parent_path().string();
+    form_->set_base(prepare_for_wizard(loaded), dir);
+    scene_path_ = path;
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromStdString(e.what());
+    return false;
+  }
+}
+
+bool DesignWizard::save_scene(const QString& path, QString* error) {
+  auto fail = [error](const QString& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!form_->valid()) return fail(tr("the scene is not valid: ") + QString::fromStdString(form_->error()));
+  const std::string text = form_->toml();
+  const std::string p = path.toStdString(), tmp = p + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out) return fail(path + tr(": cannot write the file"));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, p, ec);
+  if (ec) return fail(path + ": " + QString::fromStdString(ec.message()));
+  // The file must read back as the scene on screen.
+  try {
+    const std::vector<std::string> diff = scene_differences(load_scene_file(p), form_->scene());
+    if (!diff.empty())
+      return fail(path + tr(": the saved file reads back differently: ") + QString::fromStdString(diff.front()));
+  } catch (const std::exception& e) {
+    return fail(QString::fromStdString(e.what()));
+  }
+  form_->mark_saved();
+  scene_path_ = path;
+  return true;
+}
+
+void DesignWizard::open_dialog() {
+  if (runner_->running()) return;
+  const QString path = QFileDialog::getOpenFileName(this, tr("Open a scene"), scene_path_,
+                                                    tr("Scenes (*.toml);;All files (*)"));
+  if (path.isEmpty()) return;
+  QString error;
+  if (!open_scene(path, &error)) QMessageBox::warning(this, tr("Open scene"), error);
+  else restart();
+}
+
+void DesignWizard::save_dialog() {
+  const QString path = QFileDialog::getSaveFileName(
+      this, tr("Save the scene"), scene_path_.isEmpty() ? QStringLiteral("scene.toml") : scene_path_,
+      tr("Scenes (*.toml)"));
+  if (path.isEmpty()) return;
+  QString error;
+  if (!save_scene(path, &error)) QMessageBox::warning(this, tr("Save scene"), error);
+}
+
+bool DesignWizard::may_close() {
+  if (runner_->running()) {
+    if (!confirm(tr("A design run is going. Stop it and close? What it has computed so far is "
+                    "kept in its results folder.")))
+      return false;
+    runner_->cancel();
+    runner_->wait();
+  }
+  if (form_->modified() &&
+      !confirm(tr("The scene has changes that are not saved. Close without saving?")))
+    return false;
+  return true;
+}
+
+void DesignWizard::closeEvent(QCloseEvent* event) {
+  if (may_close()) event->accept();
+  else event->ignore();
+}
+
+void DesignWizard::reject() {
+  if (may_close()) QWizard::reject();
+}
+
+void DesignWizard::accept() {
+  if (may_close()) QWizard::accept();
+}
+
+}  // namespace iw::gui

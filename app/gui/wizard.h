@@ -1,0 +1,296 @@
+// The design wizard: project and code, site, rocks, wall, accuracy, run, results, report. The
+// input pages edit a SceneForm (every field is checked by the scene loader as it is typed);
+// the run page runs the saved scene in a worker thread; the results and report pages show and
+// export what the run produced.
+#pragma once
+
+#include "app/gui/run_worker.h"
+#include "app/gui/scene_form.h"
+#include "app/gui/views.h"
+
+#include <QWizard>
+#include <QWizardPage>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+class QBoxLayout;
+class QCheckBox;
+class QCloseEvent;
+class QComboBox;
+class QLabel;
+class QLineEdit;
+class QPlainTextEdit;
+class QProgressBar;
+class QPushButton;
+class QRadioButton;
+class QSlider;
+class QTableWidget;
+class QTimer;
+
+namespace iw::gui {
+
+class DesignWizard;
+
+enum PageId { kProjectPage, kSitePage, kRocksPage, kWallPage, kAccuracyPage, kRunPage,
+              kResultsPage, kReportPage };
+
+/// A wizard page whose fields are form keys: each widget is named after its key path
+/// (objectName), shows the scene's value, and sends what is typed to the form. The page shows
+/// the loader's message when it names one of its keys, and Next stays disabled while it does.
+class FormPage : public QWizardPage {
+  Q_OBJECT
+
+ public:
+  FormPage(DesignWizard* wizard, int id, const QString& title, const QString& subtitle);
+  bool isComplete() const override;
+
+ protected:
+  using Reader = std::function<std::string(const Scene&)>;
+  QLineEdit* line(const std::string& key, Reader read, const QString& unit_hint = {});
+  /// Two line edits written as one `[a, b]` value.
+  std::pair<QLineEdit*, QLineEdit*> pair(const std::string& key,
+                                         std::function<Eigen::Vector2d(const Scene&)> read);
+  QComboBox* choice(const std::string& key, const std::vector<std::pair<QString, std::string>>& items,
+                    Reader read);
+  /// A table of (x, y) points written as `[[x, y], ...]`, with add and remove buttons.
+  QWidget* points(const std::string& key,
+                  std::function<std::vector<Eigen::Vector2d>(const Scene&)> read,
+                  QTableWidget** table_out = nullptr);
+  /// A "typical values" menu button beside a line edit.
+  QWidget* with_typical(QLineEdit* edit, const std::vector<std::pair<QString, QString>>& values);
+  /// The page's message line (the loader's error when it concerns this page).
+  QLabel* error_label() const { return error_; }
+  /// Extra condition for Next besides the form (e.g. a packing that fails).
+  virtual bool extra_complete() const { return true; }
+  /// Called after every validation and after a new base scene.
+  virtual void refresh() {}
+
+  SceneForm& form() const;
+  DesignWizard* wizard_;
+  int id_;
+
+ private:
+  void on_validated();
+  void reload();
+  struct Binding {
+    std::string key;
+    std::vector<QWidget*> widgets;
+    std::function<void()> reload;
+  };
+  std::vector<Binding> bindings_;
+  QLabel* error_ = nullptr;
+  bool loading_ = false;
+
+ protected:
+  bool loading() const { return loading_; }
+  void add_error_label(QBoxLayout* layout);
+};
+
+class ProjectPage : public FormPage {
+  Q_OBJECT
+ public:
+  explicit ProjectPage(DesignWizard* w);
+
+ protected:
+  void refresh() override;
+
+ private:
+  QWidget* uni_ = nullptr;
+  QComboBox* code_ = nullptr;
+};
+
+class SitePage : public FormPage {
+  Q_OBJECT
+ public:
+  explicit SitePage(DesignWizard* w);
+
+ protected:
+  void refresh() override;
+
+ private:
+  SceneView* view_ = nullptr;
+  QLabel* zone_ = nullptr;
+};
+
+class RocksPage : public FormPage {
+  Q_OBJECT
+ public:
+  explicit RocksPage(DesignWizard* w);
+  /// Packs the source now (normally on a short timer after a change).
+  void pack_now();
+  int packed_count() const { return packed_; }
+
+ protected:
+  void refresh() override;
+  bool extra_complete() const override { return pack_error_.empty(); }
+
+ private:
+  SceneView* view_ = nullptr;
+  QLabel* info_ = nullptr;
+  QTimer* timer_ = nullptr;
+  std::string pack_error_;
+  int packed_ = 0;
+};
+
+class WallPage : public FormPage {
+  Q_OBJECT
+ public:
+  explicit WallPage(DesignWizard* w);
+  void mesh_now();
+  int meshed_elements() const { return elements_; }
+
+ protected:
+  void refresh() override;
+  bool extra_complete() const override { return mesh_error_.empty(); }
+
+ private:
+  SceneView* view_ = nullptr;
+  QLabel* info_ = nullptr;
+  QTimer* timer_ = nullptr;
+  std::string mesh_error_;
+  int elements_ = 0;
+};
+
+/// A preset of the accuracy page: the FE step and the DEM safety factor, with the figures
+/// measured for it on the paper's wall.
+struct AccuracyPreset {
+  QString name;
+  double fe_dt;            ///< analysis.transient.dt [s]
+  double dem_safety;       ///< dem.safety
+  double seconds_per_simulated_second;   ///< measured on the paper's wall, 1 s
+  double ledger_error;     ///< coupled energy ledger error over that second
+  double peak_von_mises;   ///< [Pa] highest nodal von Mises over that second
+};
+const std::vector<AccuracyPreset>& accuracy_presets();
+
+class AccuracyPage : public FormPage {
+  Q_OBJECT
+ public:
+  explicit AccuracyPage(DesignWizard* w);
+  void initializePage() override;
+  void cleanupPage() override;
+  /// Starts the calibration runs (one short run per preset, in the background).
+  void calibrate();
+  bool calibrating() const;
+  void select_preset(int index);
+
+ protected:
+  void refresh() override;
+
+ private:
+  void fill_table();
+  std::vector<QRadioButton*> radios_;
+  QRadioButton* custom_ = nullptr;
+  QTableWidget* table_ = nullptr;
+  QLabel* calib_info_ = nullptr;
+  QPushButton* calib_button_ = nullptr;
+  std::vector<Calibration> measured_;
+  std::unique_ptr<CalibrationController> calibration_;
+};
+
+class RunPage : public QWizardPage {
+  Q_OBJECT
+ public:
+  explicit RunPage(DesignWizard* w);
+  void initializePage() override;
+  bool isComplete() const override;
+  void start();
+  void cancel();
+  QLineEdit* out_dir() const { return out_; }
+
+ private:
+  void on_finished();
+  DesignWizard* wizard_;
+  QLineEdit* out_ = nullptr;
+  QPushButton *start_ = nullptr, *cancel_ = nullptr;
+  QProgressBar* bar_ = nullptr;
+  QLabel* status_ = nullptr;
+  SceneView* view_ = nullptr;
+  SceneView* closeup_ = nullptr;   ///< the wall and the rocks near it
+  QPlainTextEdit* log_ = nullptr;
+};
+
+class ResultsPage : public QWizardPage {
+  Q_OBJECT
+ public:
+  explicit ResultsPage(DesignWizard* w);
+  void initializePage() override;
+  void show_snapshot(int index);
+
+ private:
+  DesignWizard* wizard_;
+  QSlider* slider_ = nullptr;
+  QLabel* time_ = nullptr;
+  QLabel* verdict_ = nullptr;
+  SceneView* view_ = nullptr;
+  SceneView* closeup_ = nullptr;
+  PlotWidget* plot_ = nullptr;
+  QTableWidget* checks_ = nullptr;
+  double vm_max_ = 0.0;
+};
+
+class ReportPage : public QWizardPage {
+  Q_OBJECT
+ public:
+  explicit ReportPage(DesignWizard* w);
+  ~ReportPage() override;
+  void initializePage() override;
+  void export_pdf();
+  bool exporting() const { return exporting_; }
+
+ signals:
+  void exported(bool ok, QString message);
+
+ private:
+  DesignWizard* wizard_;
+  QLineEdit* path_ = nullptr;
+  QCheckBox* validation_ = nullptr;
+  QPushButton *export_ = nullptr, *open_ = nullptr;
+  QLabel* status_ = nullptr;
+  QLabel* files_ = nullptr;   ///< what the results folder holds
+  void list_files();
+  std::thread thread_;
+  bool exporting_ = false;
+};
+
+class DesignWizard : public QWizard {
+  Q_OBJECT
+
+ public:
+  explicit DesignWizard(QWidget* parent = nullptr);
+  ~DesignWizard() override;
+
+  SceneForm& form() { return *form_; }
+  RunController& runner() { return *runner_; }
+  /// Loads a scene file into the form (false with the message when it cannot).
+  bool open_scene(const QString& path, QString* error);
+  /// Writes the current scene to `path` (false while the form is invalid, or on a write error).
+  bool save_scene(const QString& path, QString* error);
+  /// The file the scene was last opened from or saved to (empty for a new one).
+  const QString& scene_path() const { return scene_path_; }
+
+  /// Asks a yes/no question (a message box; tests replace it).
+  std::function<bool(const QString&)> confirm;
+
+  template <typename Page>
+  Page* page_as(int id) const { return qobject_cast<Page*>(page(id)); }
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+  void reject() override;
+  void accept() override;
+
+ private:
+  bool may_close();
+  void open_dialog();
+  void save_dialog();
+  SceneForm* form_;
+  RunController* runner_;
+  QString scene_path_;
+};
+
+}  // namespace iw::gui

@@ -1,0 +1,381 @@
+// The design wizard driven as a user would (QTest, offscreen): the scene writer reads back
+// every sample, the loader's messages stop Next, a walk-through with the paper's impact-wall
+// values saves a scene equal to samples/impact_wall.toml, and a run stopped midway leaves a
+// valid partial results.h5 that the results and report pages show.
+#include "app/gui/scene_writer.h"
+#include "app/gui/wizard.h"
+#include "core/io/scene_loader.h"
+
+#include <hdf5.h>
+
+#include <QAbstractButton>
+#include <QComboBox>
+#include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QLabel>
+#include <QLineEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <filesystem>
+
+using iw::gui::DesignWizard;
+
+namespace {
+
+const std::string kSamples = std::string(IW_SOURCE_DIR) + "/samples";
+
+/// Replaces the text of the line edit named `name` on `page` by typing `text`.
+bool type(QWidget* page, const QString& name, const QString& text) {
+  auto* e = page->findChild<QLineEdit*>(name);
+  if (!e) {
+    qWarning() << "no field" << name;
+    return false;
+  }
+  e->setFocus();
+  e->selectAll();
+  QTest::keyClick(e, Qt::Key_Backspace);
+  QTest::keyClicks(e, text);
+  if (e->text() != text) {
+    qWarning() << name << "reads" << e->text() << "after typing" << text;
+    return false;
+  }
+  return true;
+}
+
+bool pick(QWidget* page, const QString& name, const QString& toml_value) {
+  auto* c = page->findChild<QComboBox*>(name);
+  if (!c) return false;
+  const int i = c->findData(toml_value);
+  if (i < 0) return false;
+  c->setCurrentIndex(i);
+  return true;
+}
+
+/// Sets the points table `name` to `pts`, adding and removing rows with its buttons.
+bool set_points(QWidget* page, const QString& name, const std::vector<std::pair<double, double>>& pts) {
+  auto* t = page->findChild<QTableWidget*>(name);
+  auto* add = page->findChild<QPushButton*>(name + ".add");
+  auto* remove = page->findChild<QPushButton*>(name + ".remove");
+  if (!t || !add || !remove) return false;
+  t->setCurrentCell(-1, -1);
+  while (t->rowCount() > static_cast<int>(pts.size())) QTest::mouseClick(remove, Qt::LeftButton);
+  while (t->rowCount() < static_cast<int>(pts.size())) QTest::mouseClick(add, Qt::LeftButton);
+  for (int r = 0; r < t->rowCount(); ++r) {
+    t->item(r, 0)->setText(QString::number(pts[static_cast<std::size_t>(r)].first));
+    t->item(r, 1)->setText(QString::number(pts[static_cast<std::size_t>(r)].second));
+  }
+  return true;
+}
+
+QString page_error(DesignWizard& w) {
+  auto* l = w.currentPage()->findChild<QLabel*>(QStringLiteral("error"));
+  return l ? l->text() : QString();
+}
+
+bool next(DesignWizard& w) {
+  QAbstractButton* b = w.button(QWizard::NextButton);
+  if (!b->isEnabled()) {
+    qWarning() << "Next is disabled on page" << w.currentId() << ":" << page_error(w);
+    return false;
+  }
+  const int before = w.currentId();
+  QTest::mouseClick(b, Qt::LeftButton);
+  return w.currentId() == before + 1;
+}
+
+/// Reads a 1D or 2D float64 dataset; false when it is missing or unreadable.
+bool read_h5(hid_t file, const std::string& path, std::vector<double>& out, hsize_t& rows) {
+  if (H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) return false;
+  const hid_t ds = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  if (ds < 0) return false;
+  const hid_t space = H5Dget_space(ds);
+  hsize_t dims[2] = {0, 1};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  rows = dims[0];
+  out.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  const herr_t st = out.empty() ? 0 : H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  return st >= 0;
+}
+
+}  // namespace
+
+class WizardTest : public QObject {
+  Q_OBJECT
+
+ private slots:
+  void writer_reads_back_every_sample();
+  void loader_messages_stop_next();
+  void walk_through_with_the_paper_values();
+  void stop_midway_keeps_valid_partial_results();
+  void closing_during_a_run_asks_then_stops();
+};
+
+void WizardTest::writer_reads_back_every_sample() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSamples)) {
+    if (entry.path().extension() != ".toml") continue;
+    const iw::Scene a = iw::load_scene_file(entry.path().string());
+    const std::string text = iw::gui::write_scene_toml(a, "round trip");
+    const iw::Scene b = iw::load_scene_text(text, entry.path().string(), {}, kSamples);
+    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    QVERIFY2(diff.empty(), (entry.path().filename().string() + ": " + (diff.empty() ? "" : diff[0])).c_str());
+    ++n;
+  }
+  QVERIFY(n >= 4);
+  // The comparison itself sees a change.
+  iw::Scene a = iw::load_scene_file(kSamples + "/impact_wall.toml"), b = a;
+  b.dem.sources[0].polygon[2].y() += 1e-9;
+  QCOMPARE(iw::gui::scene_differences(a, b).size(), std::size_t(1));
+}
+
+void WizardTest::loader_messages_stop_next() {
+  DesignWizard w;
+  w.confirm = [](const QString&) { return true; };
+  w.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w));
+  QVERIFY(next(w));
+  QVERIFY(next(w));
+  QCOMPARE(w.currentId(), int(iw::gui::kRocksPage));
+  QWidget* page = w.currentPage();
+  QVERIFY(type(page, "dem.sources[0].count", "12.5"));
+  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY2(page_error(w).startsWith("dem.sources[0].count: "), qPrintable(page_error(w)));
+  QVERIFY(type(page, "dem.sources[0].count", "40"));
+  QVERIFY(page_error(w).isEmpty());
+  // Cross-field rule from the loader: r_min <= r_max.
+  QVERIFY(type(page, "dem.sources[0].radius[0]", "0.5"));
+  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY2(page_error(w).contains("dem.sources[0].radius"), qPrintable(page_error(w)));
+  QVERIFY(type(page, "dem.sources[0].radius[0]", "5 cm"));   // a unit string, as in the file
+  QVERIFY2(w.button(QWizard::NextButton)->isEnabled(), qPrintable(page_error(w)));
+  QCOMPARE(w.form().scene().dem.sources[0].r_min, 0.05);
+}
+
+void WizardTest::walk_through_with_the_paper_values() {
+  QTemporaryDir tmp;
+  DesignWizard w;
+  w.confirm = [](const QString&) { return true; };
+  w.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w));
+
+  // Project and code.
+  QWidget* p = w.currentPage();
+  QVERIFY(type(p, "title", "Impact wall, paper section 5.2"));
+  QVERIFY(pick(p, "design.code", "\"uni11211-4\""));
+  QVERIFY(pick(p, "design.code", "\"nbr11682\""));
+  QVERIFY(pick(p, "design.risk_life", "\"high\""));
+  QVERIFY(pick(p, "design.risk_property", "\"high\""));
+  QVERIFY(type(p, "design.service_life", "50"));
+  QVERIFY(next(w));
+
+  // Site: the slope, the ground and the accumulation zone.
+  p = w.currentPage();
+  QVERIFY(set_points(p, "dem.boundaries[0].points", {{1.0, 8.0}, {1.0, 5.0}, {3.0, 2.5}, {5.0, 0.0}, {14.0, 0.0}}));
+  QVERIFY(set_points(p, "dem.boundaries[0].points", {{1.0, 8.0}, {1.0, 5.0}, {5.0, 0.0}, {14.0, 0.0}}));
+  QVERIFY(type(p, "dem.boundaries[0].e_n", "0.5"));
+  QVERIFY(type(p, "dem.boundaries[0].e_t", "0.9"));
+  QVERIFY(type(p, "dem.boundaries[0].mu", "0.8"));
+  QVERIFY(type(p, "design.design_volume", "3.0"));
+  QVERIFY(type(p, "design.storage_factor", "1.2"));
+  QVERIFY(next(w));
+
+  // Rocks.
+  p = w.currentPage();
+  QVERIFY(type(p, "dem.sources[0].count", "138"));
+  QVERIFY(type(p, "dem.sources[0].radius[0]", "0.05"));
+  QVERIFY(type(p, "dem.sources[0].radius[1]", "0.15"));
+  QVERIFY(type(p, "dem.sources[0].seed", "3"));
+  QVERIFY(type(p, "dem.materials[0].rho", "2600"));
+  QVERIFY(type(p, "dem.materials[0].e_n", "0.5"));
+  QVERIFY(type(p, "dem.materials[0].e_t", "0.9"));
+  QVERIFY(type(p, "dem.materials[0].mu", "0.8"));
+  QVERIFY(type(p, "coupling.e_n", "0.5"));
+  QVERIFY(type(p, "coupling.e_t", "0.9"));
+  QVERIFY(type(p, "coupling.mu", "0.8"));
+  QVERIFY(set_points(p, "dem.sources[0].polygon",
+                     {{2.0, 4.1}, {4.7, 0.75}, {5.8, 0.75}, {5.8, 5.5}, {2.0, 5.5}}));
+  auto* rocks = w.page_as<iw::gui::RocksPage>(iw::gui::kRocksPage);
+  rocks->pack_now();
+  QCOMPARE(rocks->packed_count(), 138);
+  QVERIFY(next(w));
+
+  // Wall.
+  p = w.currentPage();
+  QVERIFY(type(p, "bodies[0].geometry.origin[0]", "7.0"));
+  QVERIFY(type(p, "bodies[0].geometry.origin[1]", "0"));
+  QVERIFY(type(p, "bodies[0].geometry.height", "1.0"));
+  QVERIFY(type(p, "bodies[0].geometry.top_width", "0.3"));
+  QVERIFY(type(p, "bodies[0].geometry.base_width", "0.5"));
+  QVERIFY(pick(p, "bodies[0].geometry.vertical", "\"back\""));
+  QVERIFY(pick(p, "design.concrete", "\"C30/37\""));
+  QVERIFY(type(p, "materials[0].E", "30 GPa"));
+  QVERIFY(type(p, "materials[0].nu", "0.2"));
+  QVERIFY(type(p, "materials[0].rho", "2400"));
+  QVERIFY(type(p, "design.gamma_c", "1.4"));
+  QVERIFY(type(p, "design.base_friction", "0.6"));
+  QVERIFY(type(p, "design.freeboard", "0.5"));
+  QVERIFY(type(p, "bodies[0].geometry.element_count", "240"));
+  QVERIFY(pick(p, "bodies[0].order", "1"));
+  auto* wall = w.page_as<iw::gui::WallPage>(iw::gui::kWallPage);
+  wall->mesh_now();
+  QVERIFY2(std::abs(wall->meshed_elements() - 240) <= 24, qPrintable(QString::number(wall->meshed_elements())));
+  QVERIFY(next(w));
+
+  // Accuracy: the standard preset is the paper sample's step.
+  p = w.currentPage();
+  QVERIFY(type(p, "analysis.transient.duration", "3.0"));
+  QVERIFY(type(p, "output.snapshots", "[0.0, 0.25, 0.5, 1.0, 1.5, 3.0]"));
+  auto* fine = p->findChild<QRadioButton*>("preset.fine");
+  auto* standard = p->findChild<QRadioButton*>("preset.standard");
+  QVERIFY(fine && standard);
+  QTest::mouseClick(fine, Qt::LeftButton);
+  QCOMPARE(w.form().scene().transient.dt, 2e-6);
+  QTest::mouseClick(standard, Qt::LeftButton);
+  QCOMPARE(w.form().scene().transient.dt, 4e-6);
+  QVERIFY(standard->isChecked());
+  // The calibration fills the estimated run time of each preset.
+  auto* table = p->findChild<QTableWidget*>("accuracy.table");
+  QTRY_VERIFY_WITH_TIMEOUT(table->item(1, 5) && table->item(1, 5)->text().contains("us"), 60000);
+  QVERIFY(table->item(1, 1)->text().endsWith(" s") || table->item(1, 1)->text().endsWith(" min"));
+  QVERIFY(next(w));
+  QCOMPARE(w.currentId(), int(iw::gui::kRunPage));
+
+  // The saved scene is the paper's.
+  const QString saved = tmp.filePath("wall.toml");
+  QString error;
+  QVERIFY2(w.save_scene(saved, &error), qPrintable(error));
+  const iw::Scene mine = iw::load_scene_file(saved.toStdString());
+  const iw::Scene paper = iw::load_scene_file(kSamples + "/impact_wall.toml");
+  const std::vector<std::string> diff = iw::gui::scene_differences(mine, paper);
+  std::string all;
+  for (const auto& d : diff) all += d + "\n";
+  QVERIFY2(diff.empty(), all.c_str());
+  QVERIFY(!w.form().modified());
+}
+
+void WizardTest::stop_midway_keeps_valid_partial_results() {
+  QTemporaryDir tmp;
+  DesignWizard w;
+  w.confirm = [](const QString&) { return true; };
+  QString error;
+  QVERIFY2(w.open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error), qPrintable(error));
+  w.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w));
+  for (int k = 0; k < 4; ++k) QVERIFY(next(w));
+  // A shorter run, with snapshots early enough to be written before the stop.
+  QWidget* p = w.currentPage();
+  QVERIFY(type(p, "analysis.transient.duration", "0.4"));
+  QVERIFY(type(p, "output.snapshots", "[0, 0.004, 0.008, 0.02, 0.4]"));
+  QVERIFY(next(w));
+  auto* run = w.page_as<iw::gui::RunPage>(iw::gui::kRunPage);
+  const QString out = tmp.filePath("out");
+  run->out_dir()->setText(out);
+  QSignalSpy frames(&w.runner(), &iw::gui::RunController::frame);
+  QTest::mouseClick(run->findChild<QPushButton*>("run.start"), Qt::LeftButton);
+  QVERIFY(w.runner().running());
+  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  auto* bar = run->findChild<QProgressBar*>("run.progress");
+  QTRY_VERIFY_WITH_TIMEOUT(bar->value() >= 80, 60000);   // 8 %: past the 0.02 s snapshot
+  QTest::mouseClick(run->findChild<QPushButton*>("run.stop"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(!w.runner().running(), 30000);
+  QVERIFY(frames.count() >= 1);   // the live view had something to show
+  QVERIFY(!w.runner().live_frame().discs.x.empty());
+
+  const auto products = w.runner().products();
+  QVERIFY(products);
+  QVERIFY2(products->error.empty(), products->error.c_str());
+  QVERIFY(products->outcome.cancelled);
+  const double reached = products->outcome.coupled->time_reached;
+  QVERIFY2(reached > 0.02 && reached < 0.4, qPrintable(QString::number(reached)));
+
+  // results.h5: valid, every snapshot readable, the last at the time reached.
+  const std::string h5 = (out + "/results.h5").toStdString();
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  QVERIFY(f >= 0);
+  std::vector<double> disc_time, times, v;
+  hsize_t rows = 0, nodes = 0;
+  QVERIFY(read_h5(f, "/disc_time", disc_time, rows));
+  QVERIFY(read_h5(f, "/time", times, rows));
+  QVERIFY(read_h5(f, "/mesh/nodes", v, nodes));
+  QVERIFY(disc_time.size() >= 5);   // 0, 4 ms, 8 ms, 20 ms and the stop
+  QVERIFY(times.size() == disc_time.size());
+  QVERIFY(std::abs(disc_time.back() - reached) < 1e-9);
+  for (std::size_t k = 0; k < disc_time.size(); ++k) {
+    const std::string g = "/disc_snapshots/" + std::to_string(k);
+    hsize_t m = 0, m2 = 0;
+    QVERIFY(read_h5(f, g + "/position", v, m));
+    QVERIFY(read_h5(f, g + "/radius", v, m2));
+    QCOMPARE(m, m2);
+    QVERIFY(m > 100);
+    QVERIFY(read_h5(f, "/snapshots/" + std::to_string(k) + "/von_mises_nodal", v, m));
+    QCOMPARE(m, nodes);
+  }
+  QVERIFY(read_h5(f, "/probes/bottom_right/t", v, rows));
+  QVERIFY(!v.empty() && v.back() <= reached + 1e-12);
+  H5Fclose(f);
+  QFile summary(out + "/summary.json");
+  QVERIFY(summary.open(QIODevice::ReadOnly));
+  const QJsonObject j = QJsonDocument::fromJson(summary.readAll()).object();
+  QVERIFY(j["run"].toObject()["cancelled"].toBool());
+  QVERIFY(j.contains("design"));
+
+  // Results page: the slider runs over the snapshots, the checks are listed.
+  QVERIFY(w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY(next(w));
+  auto* slider = w.currentPage()->findChild<QSlider*>("results.time");
+  QCOMPARE(slider->maximum(), static_cast<int>(disc_time.size()) - 1);
+  slider->setValue(0);
+  auto* checks = w.currentPage()->findChild<QTableWidget*>("results.checks");
+  QVERIFY(checks->rowCount() >= 3);
+  QVERIFY(w.currentPage()->findChild<QLabel*>("results.verdict")->text().contains("Partial run"));
+
+  // Report page: the PDF of the partial run.
+  QVERIFY(next(w));
+  auto* report = w.page_as<iw::gui::ReportPage>(iw::gui::kReportPage);
+  QTest::mouseClick(report->findChild<QPushButton*>("report.export"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(!report->exporting(), 60000);
+  QVERIFY2(QFile(out + "/report.pdf").size() > 10000,
+           qPrintable(report->findChild<QLabel*>("report.status")->text()));
+}
+
+void WizardTest::closing_during_a_run_asks_then_stops() {
+  QTemporaryDir tmp;
+  auto w = std::make_unique<DesignWizard>();
+  QString error;
+  QVERIFY(w->open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error));
+  w->show();
+  QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+  for (int k = 0; k < 5; ++k) QVERIFY(next(*w));
+  auto* run = w->page_as<iw::gui::RunPage>(iw::gui::kRunPage);
+  run->out_dir()->setText(tmp.filePath("out"));
+  run->start();
+  QVERIFY(w->runner().running());
+  QStringList asked;
+  w->confirm = [&asked](const QString& q) {
+    asked << q;
+    return false;
+  };
+  QVERIFY(!w->close());   // the user said no: still open, still running
+  QCOMPARE(asked.size(), 1);
+  QVERIFY(w->runner().running());
+  w->confirm = [&asked](const QString& q) {
+    asked << q;
+    return true;
+  };
+  QVERIFY(w->close());
+  QVERIFY(!w->runner().running());
+  QVERIFY(std::filesystem::exists((tmp.filePath("out") + "/summary.json").toStdString()));
+}
+
+QTEST_MAIN(WizardTest)
+#include "test_wizard.moc"
