@@ -1,6 +1,7 @@
 // impactwall: the headless command-line front end. Parses arguments, calls the libraries,
 // turns errors into one line and an exit code (0 ok, 1 program error, 2 bad input, 3 the
-// computation failed in a way the message explains).
+// computation failed in a way the message explains, 128 + signal when stopped by SIGINT or
+// SIGTERM, the results then ending where the run stopped).
 #include "app/design.h"
 #include "app/pipeline.h"
 #include "app/validation.h"
@@ -14,7 +15,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <ctime>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +26,27 @@
 #include <unistd.h>
 
 namespace {
+
+// SIGINT / SIGTERM: the first asks the run to stop at its next step (results.h5 and summary.json
+// then end at the time reached); the handler also restores the default action, so a second
+// signal ends the program at once.
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int sig) {
+  g_stop.store(true);
+  g_signal.store(sig);
+  std::signal(sig, SIG_DFL);
+}
+
+void install_stop_handlers() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
+
+/// Exit status of a run stopped by a signal: 128 + the signal, as a shell reports it.
+int stopped_status() { return 128 + g_signal.load(); }
 
 /// A one-line progress bar on stdout, only when stdout is a terminal and only once the run has
 /// taken more than a second (short runs stay quiet).
@@ -69,6 +93,8 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
   iw::RunOptions options;
   options.out_dir = out_dir;
   options.progress = [&bar](double f) { bar(f); };
+  options.cancel = &g_stop;
+  install_stop_handlers();
   const iw::RunOutcome out = iw::run_scene(scene, options);
   bar.finish();
   if (!quiet) {
@@ -130,13 +156,21 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
     std::printf("results   %s, %s, %s (%.2f s)\n", out.results_path.c_str(),
                 (std::filesystem::path(out_dir) / xdmf).c_str(), out.summary_path.c_str(), wall);
   }
+  if (out.cancelled)
+    std::fprintf(stderr,
+                 "impactwall: stopped by signal %d at t = %.6g s; the results end there "
+                 "(summary.json run.cancelled = true)\n",
+                 g_signal.load(), out.coupled ? out.coupled->time_reached
+                                  : out.dem   ? out.dem->time_reached
+                                              : out.result.time_reached);
   return out;
 }
 
 int run_command(const std::string& scene_path, const std::vector<std::string>& overrides,
                 const std::string& out_dir, bool quiet) {
-  run_and_report(iw::load_scene_file(scene_path, overrides), out_dir, quiet);
-  return 0;
+  const iw::RunOutcome out = run_and_report(iw::load_scene_file(scene_path, overrides), out_dir,
+                                            quiet);
+  return out.cancelled ? stopped_status() : 0;
 }
 
 int modes_command(const std::string& scene_path, std::vector<std::string> overrides, int count) {
@@ -201,6 +235,11 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
     std::printf("design    no [design] table: NBR 11682 with its defaults (risk high/high, "
                 "C30/37, gamma_c 1.4)\n");
   const iw::RunOutcome out = run_and_report(scene, out_dir, quiet);
+  if (out.cancelled) {
+    // Checks on part of the run would pass off a partial history as the design's.
+    std::fprintf(stderr, "impactwall: design checks and report skipped (the run was stopped)\n");
+    return stopped_status();
+  }
   const iw::DesignOutcome d = iw::evaluate_design(scene, out.mesh, *out.coupled);
   iw::add_design_to_summary(out.summary_path, d);
   const std::string csv = (std::filesystem::path(out_dir) / "probes.csv").string();
@@ -322,7 +361,10 @@ int main(int argc, char** argv) {
       "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
       "  impactwall validate --quick\n"
       "Exit codes: 0 ok, 1 program error or failed validation, 2 bad input (the message names\n"
-      "file:line:col and the key), 3 the computation failed (the message says why).");
+      "file:line:col and the key), 3 the computation failed (the message says why),\n"
+      "130 / 143 stopped by Ctrl-C (SIGINT) / SIGTERM: run and design stop at the next step and\n"
+      "leave results.h5 and summary.json valid up to the time reached (run.cancelled = true);\n"
+      "a second Ctrl-C ends the program at once.");
 
   std::string scene_path, out_dir, out_file, samples;
   std::vector<std::string> overrides;

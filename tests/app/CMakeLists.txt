@@ -62,3 +62,10 @@ add_test(NAME cli_report_rebuild
           $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
 set_tests_properties(cli_report_rebuild PROPERTIES LABELS regression
   FIXTURES_REQUIRED "impact_wall_design;beam_results")
+
+# Ctrl-C (SIGINT) and SIGTERM during a run: exit 128 + signal, valid results up to the time
+# reached (issue 7).
+add_test(NAME cli_interrupt_keeps_valid_results
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_interrupt.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/pile.toml ${CMAKE_CURRENT_BINARY_DIR}/out_interrupt)
+set_tests_properties(cli_interrupt_keeps_valid_results PROPERTIES LABELS regression TIMEOUT 900)
