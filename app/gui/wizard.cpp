@@ -47,7 +47,7 @@ FormPage::FormPage(DesignWizard* wizard, int id, const QString& title, const QSt
 
 SceneForm& FormPage::form() const { return wizard_->form(); }
 
-bool FormPage::isComplete() const { return true; }
+bool FormPage::isComplete() const { return !form().blocks(id_) && extra_complete(); }
 
 void FormPage::add_error_label(QBoxLayout* layout) {
   error_ = new QLabel(this);

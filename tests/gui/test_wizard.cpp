@@ -148,7 +148,7 @@ void WizardTest::loader_messages_stop_next() {
   QCOMPARE(w.currentId(), int(iw::gui::kRocksPage));
   QWidget* page = w.currentPage();
   QVERIFY(type(page, "dem.sources[0].count", "12.5"));
-  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY2(!w.button(QWizard::NextButton)->isEnabled(), qPrintable(page_error(w)));
   QVERIFY2(page_error(w).startsWith("dem.sources[0].count: "), qPrintable(page_error(w)));
   QVERIFY(type(page, "dem.sources[0].count", "40"));
   QVERIFY(page_error(w).isEmpty());
