@@ -73,7 +73,8 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   // v sqrt(m / k) (undamped), and m = rho pi r^2 t, so a target overlap f r for every radius
   // needs k = rho pi t v^2 / f^2 (the disc-disc case, m_eff = m / 2, is then milder).
   DemParameters p;
-  p.gravity = scene.gravity;
+  // A zero [gravity] vector is no gravity: nothing is computed for it and it is not an effect.
+  if (scene.gravity && scene.gravity->squaredNorm() > 0.0) p.gravity = scene.gravity;
   p.air_drag = dem.air_drag;
   DemRunResult& r = setup_;
   r.stiffness_auto = dem.stiffness_auto;
