@@ -37,11 +37,14 @@ class PinballLayout {
   /// Sets positions, velocities and rotation rates of `out` from the full nodal displacement and
   /// velocity vectors u, v [2 #nodes] (DOF 2i = x of node i).
   void kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Pinballs& out) const;
-  /// Adds to the full nodal force vector f [2 #nodes] the nodal forces equivalent to `force` [N]
-  /// acting on pinball k at `point` [m] (deformed position; the shape functions are evaluated at
-  /// the matching point of the undeformed element, p - u(centre)).
-  void scatter_force(std::size_t k, const Eigen::Vector2d& point, const Eigen::Vector2d& force,
-                     const Eigen::VectorXd& u, Eigen::VectorXd& f) const;
+  /// Adds to the full nodal force vector f [2 #nodes] the nodal forces of a force [N] and a
+  /// moment about the centre [N m] on pinball k, by the transpose of kinematics(): f_i =
+  /// N_i(c) force + moment d(omega)/d(v_i), omega = 1/2 curl v at the centre. So the nodal
+  /// forces do, in any nodal velocity field, exactly the work the DEM books on the pinball
+  /// (force . v_centre + moment omega), sum to the force, and have its moment plus `moment`
+  /// about any point (for a force through the contact point p: moment = (p - c) x force).
+  void scatter_force(std::size_t k, const Eigen::Vector2d& force, double moment,
+                     Eigen::VectorXd& f) const;
   /// Nodal forces of one pinball force into `f` (the element's nodes and the weights used), for
   /// tests: returns the shape functions at the point.
   [[nodiscard]] Eigen::VectorXd weights_at(std::size_t k, const Eigen::Vector2d& point) const;

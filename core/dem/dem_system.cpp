@@ -452,7 +452,10 @@ void DemSystem::compute_forces() {
       rec.surface_velocity = Eigen::Vector2d(pb.vx[k] - pb.omega[k] * arm.y(),
                                              pb.vy[k] + pb.omega[k] * arm.x());
       rec.surface_omega = pb.omega[k];
-      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, -force});
+      const Eigen::Vector2d on_body = -force;
+      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, on_body,
+                                 arm.x() * on_body.y() - arm.y() * on_body.x() -
+                                     rec.rolling_torque});
       next_pin_history_.push_back({key, next});
     }
     release_rest(pin_history_, cursor);

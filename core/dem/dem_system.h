@@ -71,6 +71,9 @@ struct PinballForce {
   std::size_t pinball;
   Eigen::Vector2d point;   ///< contact point, on the pinball's surface [m]
   Eigen::Vector2d force;   ///< on the pinball, i.e. on the FE body [N]
+  /// Moment on the pinball about its centre [N m]: arm x force plus the rolling torque. With
+  /// `force` it is what the DEM books as work on the body, force . v_centre + moment omega.
+  double moment = 0.0;
 };
 
 struct DemParameters {

@@ -276,7 +276,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         }
       sim.step();
       for (const PinballForce& f : sim.pinball_forces())
-        layout_->scatter_force(f.pinball, f.point, dt * f.force, u_n, impulse);
+        layout_->scatter_force(f.pinball, dt * f.force, dt * f.moment, impulse);
       if (loops_)
         for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
     }

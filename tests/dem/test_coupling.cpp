@@ -77,38 +77,42 @@ TEST_P(pinballs_order, FollowARigidMotionExactly) {
   }
 }
 
-TEST_P(pinballs_order, ForceTransferKeepsForceMomentAndVirtualWork) {
+TEST_P(pinballs_order, ForceTransferKeepsForceMomentAndTheWorkTheDemBooks) {
   const FeMesh mesh = test::structured_rectangle(1.0, 0.5, 4, 2, GetParam(), 0.2);
   const PinballLayout layout(mesh, 2);
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(2 * mesh.n_nodes());
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   for (std::size_t k = 0; k < layout.size(); ++k) {
-    // Contact point on the pinball's surface, in a random direction; a random force.
+    // Contact point on the pinball's surface, in a random direction; a random force, and a
+    // random rolling torque on top of the force's own moment about the centre.
     const double angle = std::numbers::pi * uni(rng);
-    const Eigen::Vector2d point = layout.reference_centre(k) +
-                                  layout.radius(k) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    const Eigen::Vector2d centre = layout.reference_centre(k);
+    const Eigen::Vector2d arm = layout.radius(k) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    const Eigen::Vector2d point = centre + arm;
     const Eigen::Vector2d force(1e3 * uni(rng), 1e3 * uni(rng));
+    const double rolling = 50.0 * uni(rng);
+    const double moment = arm.x() * force.y() - arm.y() * force.x() + rolling;
     Eigen::VectorXd f = Eigen::VectorXd::Zero(2 * mesh.n_nodes());
-    layout.scatter_force(k, point, force, u, f);
+    layout.scatter_force(k, force, moment, f);
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    double moment = 0.0;
+    double about_origin = 0.0;
     for (int i = 0; i < mesh.n_nodes(); ++i) {
       sum += Eigen::Vector2d(f(2 * i), f(2 * i + 1));
-      moment += mesh.nodes(i, 0) * f(2 * i + 1) - mesh.nodes(i, 1) * f(2 * i);
+      about_origin += mesh.nodes(i, 0) * f(2 * i + 1) - mesh.nodes(i, 1) * f(2 * i);
     }
     EXPECT_NEAR((sum - force).norm(), 0.0, 1e-9 * force.norm());
-    EXPECT_NEAR(moment, point.x() * force.y() - point.y() * force.x(), 1e-9 * force.norm());
-    // Virtual work in a linear displacement field du(x) = A x + b: the nodal forces do the
-    // work the force does at the contact point.
-    Eigen::Matrix2d a;
-    a << uni(rng), uni(rng), uni(rng), uni(rng);
-    const Eigen::Vector2d b(uni(rng), uni(rng));
-    double nodal_work = 0.0;
-    for (int i = 0; i < mesh.n_nodes(); ++i)
-      nodal_work += Eigen::Vector2d(f(2 * i), f(2 * i + 1))
-                        .dot(a * mesh.nodes.row(i).transpose() + b);
-    EXPECT_NEAR(nodal_work, force.dot(a * point + b), 1e-9 * force.norm());
+    EXPECT_NEAR(about_origin, point.x() * force.y() - point.y() * force.x() + rolling,
+                1e-9 * force.norm());
+    // In any nodal velocity field (not only a linear one) the nodal forces do the work the DEM
+    // books on the pinball it moves by kinematics(): force . v_centre + moment omega. This is
+    // what keeps the coupled ledger closed.
+    Eigen::VectorXd v(2 * mesh.n_nodes());
+    for (Eigen::Index q = 0; q < v.size(); ++q) v(q) = uni(rng);
+    Pinballs p = layout.initial();
+    layout.kinematics(u, v, p);
+    const double dem_power = force.x() * p.vx[k] + force.y() * p.vy[k] + moment * p.omega[k];
+    EXPECT_NEAR(f.dot(v), dem_power, 1e-9 * (force.norm() + std::abs(moment)));
   }
 }
 

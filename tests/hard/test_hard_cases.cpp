@@ -109,6 +109,11 @@ CoupledCase run_coupled(const std::string& text, const std::string& name,
     if (bad == 0) bad += check_state(sim, initial, inside_wall, sim.time());
   });
   if (bad == 0) check_state(sim, initial, inside_wall, sim.time());
+  std::printf("%s: coupled ledger %.3g %%, DEM ledger %.3g %%, work on the wall %.4g J, "
+              "received %.4g J\n",
+              name.c_str(), 100.0 * c.result.max_relative_energy_error,
+              100.0 * c.result.dem.max_relative_energy_error, c.result.transferred,
+              c.result.received);
   EXPECT_FALSE(c.result.cancelled);
   EXPECT_GE(c.result.time_reached, scene.transient.duration * (1.0 - 1e-9));
   return c;
@@ -461,41 +466,40 @@ dt = )" + fmt(dt) + "\n";
 
 TEST(hard_coupled, VeryStiffContactOnTheWall) {
   // k_n = 1e11 N/m, stiffer than the wall itself (E t = 3e10 N/m), against nodes of about 4 kg:
-  // staggered limit 2 sqrt(m / k_n) = 9e-6 s. Measured: the coupled ledger gains 5.3 %, 5.4 %
-  // and 8.0 % of the rock's energy at DT = 2e-6, 1e-6 and 2.5e-7 s, i.e. not a step-size error
-  // (an open limitation of the staggered coupling at contacts stiffer than the body; the DEM
-  // alone at this stiffness closes within 1 %). The case's tolerance is therefore 12 %; it still
-  // guards against growth, NaN and tunnelling.
+  // staggered limit 2 sqrt(m / k_n) = 9e-6 s, DT = 1e-6 s. The wall receives the work the rock
+  // did on it within 1 %. (Before the pinball force went back through the transpose of the
+  // pinball kinematics, the wall received 4-7 % more, whatever the step.)
   CoupledCase c = run_coupled(
-      wall_scene(0.5, 0.1, 0.1, "[-0.1011, 0.5]", "[5.0, 0.0]", "1e11", 1e-6, 0.005, 0.12),
+      wall_scene(0.5, 0.1, 0.1, "[-0.1011, 0.5]", "[5.0, 0.0]", "1e11", 1e-6, 0.005),
       "stiff.toml");
   const Discs& d = c.analysis->dem().system().discs();
   EXPECT_LT(d.vx[0], 0.0) << "the rock did not bounce back";
-  EXPECT_LT(c.result.max_relative_energy_error, 0.12);
+  EXPECT_LT(c.result.max_relative_energy_error, 0.05);
   EXPECT_GT(c.result.transferred, 0.0);
+  EXPECT_NEAR(c.result.received / c.result.transferred, 1.0, 0.01);
 }
 
 TEST(hard_coupled, FastRockIntoAThinWall) {
   // 50 m/s into a 0.1 m thick wall; the automatic stiffness keeps the overlap at 1 % of the
   // rock's radius at that speed (k_n about 2e11 N/m), so the rock cannot tunnel.
   CoupledCase c = run_coupled(
-      wall_scene(0.1, 0.05, 0.1, "[-0.1011, 0.5]", "[50.0, 0.0]", "\"auto\"", 2e-7, 0.003, 0.08),
+      wall_scene(0.1, 0.05, 0.1, "[-0.1011, 0.5]", "[50.0, 0.0]", "\"auto\"", 2e-7, 0.003),
       "fast.toml");
   const Discs& d = c.analysis->dem().system().discs();
   EXPECT_LT(d.vx[0], 0.0) << "the rock did not bounce back";
   EXPECT_LT(d.x[0], 0.0) << "the rock went through the wall";
-  EXPECT_LT(c.result.max_relative_energy_error, 0.08);
+  EXPECT_LT(c.result.max_relative_energy_error, 0.05);
 }
 
 TEST(hard_coupled, RockOnTheWallsTopCorner) {
   // Aimed at the top-left corner (0, 1) along the diagonal: the contact is on the corner's
   // pinballs and the vertex of two edges.
   CoupledCase c = run_coupled(
-      wall_scene(0.5, 0.05, 0.1, "[-0.0715, 1.0715]", "[7.0, -7.0]", "\"auto\"", 1e-6, 0.01, 0.08),
+      wall_scene(0.5, 0.05, 0.1, "[-0.0715, 1.0715]", "[7.0, -7.0]", "\"auto\"", 1e-6, 0.01),
       "corner.toml");
   const Discs& d = c.analysis->dem().system().discs();
   EXPECT_LT(d.vx[0] + d.vy[0], 5.0) << "it met no corner";
-  EXPECT_LT(c.result.max_relative_energy_error, 0.08);
+  EXPECT_LT(c.result.max_relative_energy_error, 0.05);
 }
 
 TEST(hard_coupled, GrazingImpactAt89Degrees) {
@@ -511,15 +515,14 @@ TEST(hard_coupled, GrazingImpactAt89Degrees) {
 }
 
 TEST(hard_coupled, VeryFineWallMesh) {
-  // About 2500 T3 in a 0.5 m x 1 m wall (nodes of 0.16 kg), a rock at 5 m/s. The rock touches
-  // several pinballs at once (its contact chord spans about three), so the contact on a node is
-  // stiffer than one k_n: measured, DT = 2e-6 s (0.15 x the one-contact staggered limit) gains
-  // 13-28 % and grows; 5e-7 s stays within the tolerance of 20 % stated here.
+  // About 2500 T3 in a 0.5 m x 1 m wall (nodes of 0.16 kg), a rock at 5 m/s: it touches about
+  // three pinballs at once, so the contact on a node is stiffer than one k_n: DT = 2e-6 s (0.15 x
+  // the one-contact staggered limit) gains 6.8 % and is stopped; 1e-6 s holds.
   CoupledCase c = run_coupled(
-      wall_scene(0.5, 0.02, 0.1, "[-0.1011, 0.5]", "[5.0, 0.0]", "\"auto\"", 5e-7, 0.004 * kLong, 0.2),
+      wall_scene(0.5, 0.02, 0.1, "[-0.1011, 0.5]", "[5.0, 0.0]", "\"auto\"", 1e-6, 0.004 * kLong),
       "fine.toml");
   EXPECT_GT(c.analysis->fe().model().mesh().n_elements(), 2000);
-  EXPECT_LT(c.result.max_relative_energy_error, 0.2);
+  EXPECT_LT(c.result.max_relative_energy_error, 0.05);
 }
 
 TEST(hard_coupled, FeStepFarAboveTheStaggeredLimitIsStoppedNotSilent) {
