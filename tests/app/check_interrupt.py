@@ -8,6 +8,7 @@ usage: check_interrupt.py IMPACTWALL SCENE OUT_DIR
 """
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -21,6 +22,7 @@ def main():
     failures = []
     for sig, status in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
         d = f"{out}_{sig.name}"
+        shutil.rmtree(d, ignore_errors=True)   # a stale results.h5 would look like progress
         # 60 s of the settling pile: about 15 s of wall time in Release, minutes under ASan.
         p = subprocess.Popen([exe, "run", scene, "-o", d, "-q", "--set",
                               "analysis.transient.duration=60", "--set",
