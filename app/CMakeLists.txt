@@ -2,6 +2,7 @@
 # impactwall: the command-line tool. The Qt wizard comes later and is built only where Qt is found.
 add_library(iw_app STATIC
   pipeline.cpp
+  study.cpp
   validation.cpp
   validation_dem.cpp
   design.cpp

@@ -4,9 +4,11 @@
 // SIGTERM, the results then ending where the run stopped).
 #include "app/design.h"
 #include "app/pipeline.h"
+#include "app/study.h"
 #include "app/validation.h"
 #ifdef IW_HAVE_REPORTS
 #include "reports/report.h"
+#include "reports/study_plot.h"
 #endif
 #include "core/error.h"
 #include "core/io/scene_loader.h"
@@ -331,6 +333,65 @@ int report_command(const std::string& dir, bool quiet, bool validation) {
 #endif
 }
 
+int study_command(const std::string& scene_path, const std::vector<std::string>& vary,
+                  const std::vector<std::string>& overrides, const std::string& reference,
+                  const std::string& out_dir, bool quiet) {
+  namespace fs = std::filesystem;
+  iw::StudyOptions o;
+  o.scene_path = scene_path;
+  for (const auto& v : vary) o.axes.push_back(iw::parse_study_axis(v));
+  o.overrides = overrides;
+  o.out_dir = out_dir;
+  o.reference = reference == "analytic" ? iw::StudyReference::analytic : iw::StudyReference::finest;
+  o.cancel = &g_stop;
+  if (!quiet) o.log = [](const std::string& s) { std::printf("%s\n", s.c_str()); std::fflush(stdout); };
+  install_stop_handlers();
+  const iw::StudyResult r = iw::run_study(o);
+  fs::create_directories(out_dir);
+  const std::string csv = (fs::path(out_dir) / "study.csv").string();
+  r.write_csv(csv);
+  [[maybe_unused]] const std::string png = (fs::path(out_dir) / "study.png").string();
+#ifdef IW_HAVE_REPORTS
+  {
+    std::vector<iw::StudyPlotSeries> series;
+    for (std::size_t q = 0; q < r.quantity_names.size(); ++q) {
+      iw::StudyPlotSeries s;
+      s.name = r.quantity_names[q];
+      for (const auto& v : r.variants)
+        for (std::size_t k = 0; k < v.quantities.size(); ++k)
+          if (v.quantities[k].name == s.name && k < v.errors.size() && v.errors[k]) {
+            s.x.push_back(v.wall_time_s);
+            s.y.push_back(*v.errors[k]);
+            s.labels.push_back(std::to_string(v.index));
+          }
+      if (!s.x.empty()) series.push_back(std::move(s));
+    }
+    iw::write_study_plot(png, std::string("impactwall study: ").append(
+                                  fs::path(scene_path).filename().string()).append(
+                                  ", error against ").append(
+                                  reference == "analytic" ? "the analytic reference"
+                                                          : "the finest variant"),
+                         series);
+  }
+#endif
+  if (!quiet) {
+    std::printf("\n%s", r.table().c_str());
+    std::printf("table     %s\n", csv.c_str());
+#ifdef IW_HAVE_REPORTS
+    std::printf("plot      %s\n", png.c_str());
+#else
+    std::printf("plot      skipped: this build has no Qt 6 (study.png needs it)\n");
+#endif
+  }
+  if (r.cancelled) {
+    std::fprintf(stderr, "impactwall: stopped by signal %d after %zu of %d variants; %s has the "
+                         "rows done\n", g_signal.load(), r.variants.size(), r.total_variants,
+                 csv.c_str());
+    return stopped_status();
+  }
+  return 0;
+}
+
 int validate_command(bool quick, bool json, const std::string& samples) {
   iw::ValidationOptions options;
   options.quick = quick;
@@ -360,6 +421,8 @@ int main(int argc, char** argv) {
       "  impactwall modes samples/beam_modes.toml --count 6\n"
       "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
       "  impactwall validate --quick\n"
+      "  impactwall study samples/beam_modes.toml -o out/study --vary bodies[0].order=1,2\n"
+      "      --vary bodies[0].geometry.element_size=0.5,0.25,0.125\n"
       "Exit codes: 0 ok, 1 program error or failed validation, 2 bad input (the message names\n"
       "file:line:col and the key), 3 the computation failed (the message says why),\n"
       "130 / 143 stopped by Ctrl-C (SIGINT) / SIGTERM: run and design stop at the next step and\n"
@@ -431,6 +494,51 @@ int main(int argc, char** argv) {
   validate->add_flag("--json", json, "print the table as JSON");
   validate->add_option("--samples", samples, "folder with the sample scenes (default: found)");
 
+  std::vector<std::string> vary;
+  std::string reference = "finest";
+  auto* study = app.add_subcommand(
+      "study", "what accuracy costs in time: run every combination of the --vary values,\n"
+               "measure each quantity of interest against a reference and its wall time;\n"
+               "writes DIR/study.csv, DIR/study.png and DIR/variant_NN/ (each a `run` output)");
+  study->add_option("scene", scene_path, "scene file (.toml)")->required();
+  study->add_option("--vary", vary,
+                    "KEY=v1,v2,...: a scene key as --set takes it and its values, each applied "
+                    "as --set KEY=value (repeatable: the variants are the cartesian product, "
+                    "the first --vary outermost, numbered variant_01, variant_02, ... in that order)")
+      ->required();
+  study->add_option("--set", overrides, std::string(set_help).append(", applied to every variant "
+                                                                     "before the --vary values"));
+  study->add_option("--reference", reference,
+                    "finest (default): the last combination, every --vary key at its last "
+                    "value, so list values coarse to fine; analytic: Timoshenko f1, f2 of the "
+                    "simply supported beam (samples/beam_modes.toml), as `validate` computes them")
+      ->check(CLI::IsMember({"finest", "analytic"}));
+  study->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
+  study->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  study->footer(
+      "Quantities, those the scene has: f1, f2 [Hz] (modal); the peak von Mises of each probe\n"
+      "(vm_NAME) and of critical node 1 (vm_critical1, coupled), the max |M| of each section\n"
+      "(M_NAME) [Pa, N m] (transient); rocks_passed (coupled). Each row also has the run's\n"
+      "energy balance error, its steps and wall time (meshing + analyses + writing) and the\n"
+      "ratio of that to the reference run's. Error = |q - q_ref| / |q_ref| (empty when the\n"
+      "reference is 0 or missing). The coupled peaks follow the rock paths, which are chaotic:\n"
+      "their 'error' between variants is partly the scatter of the paths, not convergence.\n"
+      "Values: split at commas outside [ ] { } and quotes, so arrays work:\n"
+      "  --vary \"loads[0].at=[2.5, 1.0],[5.0, 1.0]\"\n"
+      "A bad key or value is reported before anything runs, naming the variant (exit 2). A\n"
+      "variant that cannot be computed is a row with status failed and its message; the\n"
+      "study goes on. Ctrl-C stops the running variant and the study; study.csv keeps the\n"
+      "rows done (exit 130; 143 for SIGTERM). study.png (error against wall time, log-log, one series per\n"
+      "quantity) needs Qt 6; without it it is skipped with a message.\n"
+      "Examples:\n"
+      "  impactwall study samples/beam_modes.toml -o out/mesh --vary bodies[0].order=1,2\n"
+      "      --vary bodies[0].geometry.element_size=0.5,0.25,0.125\n"
+      "  impactwall study samples/beam_modes.toml -o out/ana --reference analytic\n"
+      "      --vary bodies[0].geometry.element_size=0.5,0.25,0.125\n"
+      "      --set analysis.transient.duration=0.002 --set \"output.snapshots=[0.0]\"\n"
+      "  impactwall study samples/impact_wall.toml -o out/dt --set analysis.transient.duration=1.2\n"
+      "      --set \"output.snapshots=[0.0, 1.2]\" --vary analysis.transient.dt=1.6e-5,8e-6,4e-6");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -451,6 +559,7 @@ int main(int argc, char** argv) {
     if (*modes) return modes_command(scene_path, overrides, count);
     if (*mesh) return mesh_command(scene_path, overrides, out_file);
     if (*validate) return validate_command(quick, json, samples);
+    if (*study) return study_command(scene_path, vary, overrides, reference, out_dir, quiet);
   } catch (const iw::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

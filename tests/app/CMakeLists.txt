@@ -69,3 +69,11 @@ add_test(NAME cli_interrupt_keeps_valid_results
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_interrupt.py $<TARGET_FILE:impactwall>
           ${PROJECT_SOURCE_DIR}/samples/pile.toml ${CMAKE_CURRENT_BINARY_DIR}/out_interrupt)
 set_tests_properties(cli_interrupt_keeps_valid_results PROPERTIES LABELS regression TIMEOUT 900)
+
+# `impactwall study` (issue 7, what accuracy costs in time): a 2 x 2 study on the beam, the
+# reference, the T3/T6 ordering, study.png where Qt is found, and bad keys (exit 2).
+add_test(NAME cli_study_beam
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_study.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/beam_modes.toml ${CMAKE_CURRENT_BINARY_DIR}/out_study
+          $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-png>)
+set_tests_properties(cli_study_beam PROPERTIES LABELS regression)
