@@ -119,7 +119,11 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
       for (double f : r.modes_hz) std::printf(" %.3f", f);
       std::printf(" Hz\n");
     }
-    if (r.steps > 0)
+    // In a coupled run the FE ledger alone counts the rocks' work as imbalance; the coupled
+    // ledger (printed with the coupling) is the one that closes.
+    if (r.steps > 0 && out.coupled)
+      std::printf("transient %ld steps of %.3g s (%.4g s simulated)\n", r.steps, r.dt, r.duration);
+    else if (r.steps > 0)
       std::printf("transient %ld steps of %.3g s (%.4g s simulated), energy balance error %.2e\n",
                   r.steps, r.dt, r.duration, r.max_relative_energy_error);
     if (out.dem) {
