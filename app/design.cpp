@@ -374,6 +374,14 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
   fe.steps = sum.integer("run.steps");
   r.wall_time_s = fe.wall_time_s = dem.wall_time_s = sum.number("run.wall_time_s");
   fe.max_relative_energy_error = sum.number("energy.fe_relative_balance_error");
+  // A run stopped early (run.cancelled = true) covers [0, run.time_reached_s] only; older
+  // summaries without these keys are complete runs.
+  if (sum.has("run.cancelled")) {
+    const nlohmann::json& c = sum.at("run.cancelled");
+    if (!c.is_boolean()) throw InputError(out.summary_path + ": `run.cancelled` is not true/false");
+    r.cancelled = c.get<bool>();
+  }
+  r.time_reached = sum.has("run.time_reached_s") ? sum.number("run.time_reached_s") : fe.duration;
 
   dem.discs_initial = static_cast<int>(sum.integer("discs.count"));
   dem.discs_removed = static_cast<int>(sum.integer("discs.removed"));

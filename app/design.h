@@ -60,7 +60,8 @@ void write_probe_csv(const std::string& path, const CoupledRunResult& run);
 struct StoredDesignRun {
   Scene scene;              ///< from /meta/scene_text and summary.json's overrides
   FeMesh mesh;              ///< /mesh
-  CoupledRunResult run;     ///< the fields the design step and the report read
+  CoupledRunResult run;     ///< the fields the design step and the report read, with
+                            ///< cancelled and time_reached (summary.json's run block)
   std::string program_version;   ///< the program that ran it (/meta)
   std::string created;           ///< when it ran, ISO 8601 UTC (/meta@created)
   std::string results_path, summary_path;
@@ -71,6 +72,7 @@ struct StoredDesignRun {
 /// Reads DIR/results.h5 and DIR/summary.json. Throws InputError naming the file and what is
 /// missing when DIR does not exist, a file is missing or damaged, the run was not a coupled one,
 /// or summary.json has no `design` block with `peak_stress` (an older `impactwall design`).
+/// A run that was stopped early (run.cancelled) loads, with run.cancelled set.
 StoredDesignRun load_design_run(const std::string& dir);
 
 }  // namespace iw

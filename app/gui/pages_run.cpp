@@ -101,6 +101,30 @@ RunPage::RunPage(DesignWizard* w) : wizard_(w) {
     closeup_->set_caption(tr("the wall, t = %1 s").arg(t, 0, 'f', 3));
   });
   connect(runner, &RunController::finished, this, &RunPage::on_finished);
+  connect(runner, &RunController::opened, this, [this]() {
+    const auto p = wizard_->runner().products();
+    if (!p) return;
+    const double reached = p->outcome.coupled ? p->outcome.coupled->time_reached : 0.0;
+    status_->setText(tr("Opened %1: a run of %2 (%3)%4; Start runs the scene again into this "
+                        "folder.")
+                         .arg(QString::fromStdString(p->out_dir),
+                              QString::fromStdString(p->created),
+                              QString::fromStdString(p->program_version),
+                              p->outcome.cancelled
+                                  ? tr(", stopped at t = %1 s").arg(reached, 0, 'f', 4)
+                                  : QString()));
+    bar_->setValue(p->outcome.cancelled && p->scene.transient.duration > 0.0
+                       ? static_cast<int>(std::lround(1000.0 * reached / p->scene.transient.duration))
+                       : 1000);
+    for (SceneView* v : {view_, closeup_}) {
+      v->set_field(Eigen::VectorXd(), QString());
+      v->set_discs({});
+    }
+    log_->appendPlainText(tr("%1  opened %2 (results.h5 and summary.json, not rerun)")
+                              .arg(QDateTime::currentDateTime().toString(Qt::ISODate),
+                                   QString::fromStdString(p->out_dir)));
+    emit completeChanged();
+  });
 }
 
 void RunPage::initializePage() {
@@ -328,6 +352,18 @@ void ResultsPage::initializePage() {
   } else {
     verdict = tr("No design checks: ") + QString::fromStdString(p->design_error);
   }
+  if (p->opened) {
+    verdict += tr("<br>Opened from %1 (run on %2 by %3; the checks recomputed from its files).")
+                   .arg(QString::fromStdString(p->out_dir).toHtmlEscaped(),
+                        QString::fromStdString(p->created),
+                        QString::fromStdString(p->program_version).toHtmlEscaped());
+    if (p->design && ((p->design->pass ? "pass" : "fail") != p->stored_verdict ||
+                      p->design->governing != p->stored_governing))
+      verdict += tr("<br>summary.json has %1 (governing %2): this program's checks differ from "
+                    "those of the run's.")
+                     .arg(QString::fromStdString(p->stored_verdict).toUpper(),
+                          QString::fromStdString(p->stored_governing));
+  }
   if (p->outcome.cancelled)
     verdict += tr("<br>Partial run: stopped at t = %1 s of %2 s; every figure covers that time only.")
                    .arg(c.time_reached, 0, 'f', 4)
@@ -437,8 +473,11 @@ void ReportPage::initializePage() {
   const bool ok = p && p->outcome.coupled && p->design;
   export_->setEnabled(ok && !exporting_);
   open_->setEnabled(p != nullptr);
-  if (p && path_->text().isEmpty())
+  // The PDF goes into the results folder shown, unless the user chose another path for it.
+  if (p && (path_->text().isEmpty() || path_dir_ != QString::fromStdString(p->out_dir))) {
+    path_dir_ = QString::fromStdString(p->out_dir);
     path_->setText(QString::fromStdString((std::filesystem::path(p->out_dir) / "report.pdf").string()));
+  }
   list_files();
   status_->setText(ok ? (p->outcome.cancelled ? tr("The run was stopped early: the report covers "
                                                    "the time it reached.")
@@ -473,9 +512,21 @@ void ReportPage::export_pdf() {
       ri.run = &*p->outcome.coupled;
       ri.design = &*p->design;
       ri.validation = validation ? &*validation : nullptr;
+      const QString now =
+          QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyy-MM-dd HH:mm 'UTC'"));
       ri.program_version = program_version();
-      ri.date = QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyy-MM-dd HH:mm 'UTC'")).toStdString();
+      ri.date = now.toStdString();
       ri.results_dir = p->out_dir;
+      if (p->opened) {
+        // As `impactwall report` does: the run's program and date, and how it was rebuilt.
+        ri.program_version = p->program_version;
+        const QDateTime created = QDateTime::fromString(QString::fromStdString(p->created), Qt::ISODate);
+        ri.date = created.isValid()
+                      ? created.toUTC().toString(QStringLiteral("yyyy-MM-dd HH:mm 'UTC'")).toStdString()
+                      : p->created;
+        ri.rebuilt = "by " + program_version() + " (impactwall-gui) on " + now.toStdString() +
+                     " from results.h5 and summary.json, without rerunning";
+      }
       write_report_pdf(path, ri);
       message = tr("Written: %1").arg(QString::fromStdString(path));
     } catch (const std::exception& e) {

@@ -179,6 +179,57 @@ bool RunController::start(const std::string& scene_path, const std::string& out_
   return true;
 }
 
+std::shared_ptr<RunProducts> load_run_products(const std::string& dir) {
+  StoredDesignRun stored = load_design_run(dir);
+  auto p = std::make_shared<RunProducts>();
+  p->opened = true;
+  p->out_dir = dir;
+  const std::string scene_toml = (std::filesystem::path(dir) / "scene.toml").string();
+  std::error_code ec;
+  p->scene_path = std::filesystem::exists(scene_toml, ec) ? scene_toml : stored.scene.source_path;
+  p->scene = std::move(stored.scene);
+  p->outcome.mesh = std::move(stored.mesh);
+  p->outcome.results_path = stored.results_path;
+  p->outcome.summary_path = stored.summary_path;
+  p->outcome.cancelled = stored.run.cancelled;
+  p->wall_time_s = stored.run.wall_time_s;
+  p->outcome.coupled = std::move(stored.run);
+  p->program_version = stored.program_version;
+  p->created = stored.created;
+  p->stored_verdict = stored.stored_verdict;
+  p->stored_governing = stored.stored_governing;
+  try {
+    p->design = evaluate_design(p->scene, p->outcome.mesh, *p->outcome.coupled);
+  } catch (const std::exception& e) {
+    p->design_error = e.what();
+  }
+  return p;
+}
+
+bool RunController::open(const std::string& dir) {
+  if (running_) return false;
+  wait();
+  running_ = true;
+  opening_ = true;
+  thread_ = std::thread([this, dir]() {
+    std::shared_ptr<RunProducts> products;
+    try {
+      products = load_run_products(dir);
+    } catch (const std::exception& e) {
+      products = std::make_shared<RunProducts>();
+      products->opened = true;
+      products->out_dir = dir;
+      products->error = e.what();
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = std::move(products);
+    }
+    QMetaObject::invokeMethod(this, [this]() { deliver(); }, Qt::QueuedConnection);
+  });
+  return true;
+}
+
 void RunController::deliver() {
   std::shared_ptr<const RunProducts> done;
   {
@@ -187,8 +238,19 @@ void RunController::deliver() {
     pending_.reset();
   }
   if (!done) return;
-  products_ = std::move(done);
   running_ = false;
+  if (opening_) {
+    opening_ = false;
+    // A folder that cannot be read leaves what was shown before.
+    if (!done->error.empty()) {
+      emit open_failed(QString::fromStdString(done->error));
+      return;
+    }
+    products_ = std::move(done);
+    emit opened();
+    return;
+  }
+  products_ = std::move(done);
   emit finished();
 }
 

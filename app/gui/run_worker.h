@@ -40,7 +40,16 @@ struct RunProducts {
   std::string error;                ///< the run failed with this message (nothing else is set)
   std::string design_error;         ///< the run finished but the checks could not be made
   double wall_time_s = 0.0;
+  /// Opened from an existing results folder (load_design_run) rather than run here: the
+  /// program that ran it, when (ISO 8601 UTC), and the verdict summary.json stored.
+  bool opened = false;
+  std::string program_version, created, stored_verdict, stored_governing;
 };
+
+/// Reads a results folder written by `impactwall design` (or by the wizard) into the products
+/// a run gives: load_design_run, then the design checks recomputed from it (as `impactwall
+/// report` does). Throws InputError with the loader's message when the folder cannot be read.
+std::shared_ptr<RunProducts> load_run_products(const std::string& dir);
 
 class RunController : public QObject {
   Q_OBJECT
@@ -52,6 +61,11 @@ class RunController : public QObject {
   /// Runs the scene file `scene_path` into `out_dir` (loaded with load_scene_file, exactly as
   /// `impactwall design` would). False when a run is already going.
   bool start(const std::string& scene_path, const std::string& out_dir);
+  /// Reads the results folder `dir` on the worker thread (load_run_products); then emits
+  /// opened() with products() replaced, or open_failed() with the loader's message and
+  /// products() unchanged. False when a run or a load is already going.
+  bool open(const std::string& dir);
+  bool opening() const { return opening_; }
   /// Asks the run to stop at its next step; it then writes its partial results and finishes.
   void cancel();
   bool running() const { return running_; }
@@ -63,6 +77,8 @@ class RunController : public QObject {
   void progress(double fraction);
   void frame(double t);             ///< a new live frame (live_frame())
   void finished();                  ///< products() holds the outcome
+  void opened();                    ///< products() holds the folder open() read
+  void open_failed(QString message);
 
  public:
   const LiveFrame& live_frame() const { return frame_; }
@@ -74,6 +90,7 @@ class RunController : public QObject {
   std::thread thread_;
   CancelFlag cancel_{false};
   bool running_ = false;
+  bool opening_ = false;
   std::mutex mutex_;
   std::shared_ptr<const RunProducts> pending_;   ///< set by the worker, under mutex_
   std::shared_ptr<const RunProducts> products_;

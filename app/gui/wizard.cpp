@@ -247,14 +247,22 @@ DesignWizard::DesignWizard(QWidget* parent)
   setWizardStyle(QWizard::ModernStyle);
   setOption(QWizard::HaveCustomButton1);
   setOption(QWizard::HaveCustomButton2);
+  setOption(QWizard::HaveCustomButton3);
   setOption(QWizard::NoBackButtonOnStartPage);
   setOption(QWizard::NoCancelButtonOnLastPage);
   setButtonText(QWizard::CustomButton1, tr("Open scene..."));
   setButtonText(QWizard::CustomButton2, tr("Save scene..."));
+  setButtonText(QWizard::CustomButton3, tr("Open results..."));
+  button(QWizard::CustomButton3)->setToolTip(
+      tr("Open a results folder written by impactwall design (or by a run here): its scene, "
+         "results and report, without rerunning."));
   setButtonText(QWizard::CancelButton, tr("Close"));
   setButtonText(QWizard::FinishButton, tr("Finish"));
   confirm = [this](const QString& question) {
     return QMessageBox::question(this, tr("impactwall"), question) == QMessageBox::Yes;
+  };
+  warn = [this](const QString& title, const QString& text) {
+    QMessageBox::warning(this, title, text);
   };
   setPage(kProjectPage, new ProjectPage(this));
   setPage(kSitePage, new SitePage(this));
@@ -267,6 +275,13 @@ DesignWizard::DesignWizard(QWidget* parent)
   connect(this, &QWizard::customButtonClicked, this, [this](int which) {
     if (which == QWizard::CustomButton1) open_dialog();
     if (which == QWizard::CustomButton2) save_dialog();
+    if (which == QWizard::CustomButton3) open_results_dialog();
+  });
+  connect(runner_, &RunController::opened, this, &DesignWizard::on_results_opened);
+  connect(runner_, &RunController::open_failed, this, [this](const QString& message) {
+    for (auto b : {QWizard::CustomButton1, QWizard::CustomButton3}) button(b)->setEnabled(true);
+    warn(tr("Open results"), message);
+    emit results_opened(false, message);
   });
   connect(form_, &SceneForm::validated, this,
           [this]() { button(QWizard::CustomButton2)->setEnabled(form_->valid()); });
@@ -332,6 +347,56 @@ void DesignWizard::open_dialog() {
   else restart();
 }
 
+bool DesignWizard::open_results(const QString& dir, QString* error) {
+  if (runner_->running()) {
+    if (error)
+      *error = runner_->opening() ? tr("a results folder is being opened")
+                                  : tr("a design run is going: stop it first");
+    return false;
+  }
+  results_dir_ = dir;
+  for (auto b : {QWizard::CustomButton1, QWizard::CustomButton3}) button(b)->setEnabled(false);
+  runner_->open(dir.toStdString());
+  return true;
+}
+
+void DesignWizard::on_results_opened() {
+  for (auto b : {QWizard::CustomButton1, QWizard::CustomButton3}) button(b)->setEnabled(true);
+  const auto p = runner_->products();
+  if (!p) return;
+  // The form takes the run's scene when the wizard can edit it; the results are shown anyway.
+  QString note;
+  const std::string why = wizard_limits(p->scene);
+  if (why.empty()) {
+    const std::string base = std::filesystem::path(p->scene.source_path).parent_path().string();
+    form_->set_base(prepare_for_wizard(p->scene), base.empty() ? p->out_dir : base);
+    scene_path_ = QString::fromStdString(p->scene_path);
+  } else {
+    note = tr("The results are shown, but the input pages keep their scene: the run's scene "
+              "cannot be edited here (%1).")
+               .arg(QString::fromStdString(why));
+  }
+  if (auto* run = page_as<RunPage>(kRunPage)) run->out_dir()->setText(QString::fromStdString(p->out_dir));
+  restart();
+  setCurrentId(kResultsPage);
+  if (!note.isEmpty()) warn(tr("Open results"), note);
+  emit results_opened(true, note);
+}
+
+void DesignWizard::open_results_dialog() {
+  if (runner_->running()) return;
+  if (form_->modified() &&
+      !confirm(tr("The scene has changes that are not saved. Replace it by the scene of a "
+                  "results folder?")))
+    return;
+  const QString dir = QFileDialog::getExistingDirectory(
+      this, tr("Open a results folder (results.h5 and summary.json)"),
+      results_dir_.isEmpty() ? QFileInfo(scene_path_).absolutePath() : results_dir_);
+  if (dir.isEmpty()) return;
+  QString error;
+  if (!open_results(dir, &error)) warn(tr("Open results"), error);
+}
+
 void DesignWizard::save_dialog() {
   const QString path = QFileDialog::getSaveFileName(
       this, tr("Save the scene"), scene_path_.isEmpty() ? QStringLiteral("scene.toml") : scene_path_,
@@ -342,7 +407,9 @@ void DesignWizard::save_dialog() {
 }
 
 bool DesignWizard::may_close() {
-  if (runner_->running()) {
+  if (runner_->opening()) {
+    runner_->wait();   // reading a folder: short, nothing to stop
+  } else if (runner_->running()) {
     if (!confirm(tr("A design run is going. Stop it and close? What it has computed so far is "
                     "kept in its results folder.")))
       return false;

@@ -252,6 +252,7 @@ class ReportPage : public QWizardPage {
   QPushButton *export_ = nullptr, *open_ = nullptr;
   QLabel* status_ = nullptr;
   QLabel* files_ = nullptr;   ///< what the results folder holds
+  QString path_dir_;          ///< the results folder path_ was set for
   void list_files();
   std::thread thread_;
   bool exporting_ = false;
@@ -272,9 +273,22 @@ class DesignWizard : public QWizard {
   bool save_scene(const QString& path, QString* error);
   /// The file the scene was last opened from or saved to (empty for a new one).
   const QString& scene_path() const { return scene_path_; }
+  /// Opens a results folder written by `impactwall design` or by a run of the wizard: reads it
+  /// on the worker thread (load_design_run), then fills the form from the run's scene and shows
+  /// the results page. Returns false at once (with the reason) while a run or a load is going;
+  /// otherwise the outcome comes later: results_opened(true, ""), or results_opened(false,
+  /// the loader's message) after warn() showed it, with the wizard left as it was.
+  bool open_results(const QString& dir, QString* error = nullptr);
 
   /// Asks a yes/no question (a message box; tests replace it).
   std::function<bool(const QString&)> confirm;
+  /// Shows an error (a warning message box; tests replace it).
+  std::function<void(const QString& title, const QString& text)> warn;
+
+ signals:
+  void results_opened(bool ok, QString message);
+
+ public:
 
   template <typename Page>
   Page* page_as(int id) const { return qobject_cast<Page*>(page(id)); }
@@ -287,10 +301,13 @@ class DesignWizard : public QWizard {
  private:
   bool may_close();
   void open_dialog();
+  void open_results_dialog();
+  void on_results_opened();
   void save_dialog();
   SceneForm* form_;
   RunController* runner_;
   QString scene_path_;
+  QString results_dir_;   ///< the folder last opened (for the folder dialog)
 };
 
 }  // namespace iw::gui

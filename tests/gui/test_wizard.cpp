@@ -2,8 +2,10 @@
 // every sample, the loader's messages stop Next, a walk-through with the paper's impact-wall
 // values saves a scene equal to samples/impact_wall.toml, and a run stopped midway leaves a
 // valid partial results.h5 that the results and report pages show.
+#include "app/design.h"
 #include "app/gui/scene_writer.h"
 #include "app/gui/wizard.h"
+#include "app/pipeline.h"
 #include "core/io/scene_loader.h"
 
 #include <hdf5.h>
@@ -11,6 +13,7 @@
 #include <QAbstractButton>
 #include <QComboBox>
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QLabel>
@@ -107,6 +110,26 @@ bool read_h5(hid_t file, const std::string& path, std::vector<double>& out, hsiz
   return st >= 0;
 }
 
+QJsonObject read_json(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QJsonDocument::fromJson(f.readAll()).object();
+}
+
+/// Opens `dir` through the wizard's Open results action and waits for the outcome; the
+/// message boxes go to `warnings`.
+bool open_results(DesignWizard& w, const QString& dir, QStringList& warnings) {
+  w.warn = [&warnings](const QString&, const QString& text) { warnings << text; };
+  QSignalSpy done(&w, &DesignWizard::results_opened);
+  QString error;
+  if (!w.open_results(dir, &error)) {
+    qWarning() << "open_results refused:" << error;
+    return false;
+  }
+  if (!done.wait(60000)) return false;
+  return done.at(0).at(0).toBool();
+}
+
 }  // namespace
 
 class WizardTest : public QObject {
@@ -118,6 +141,7 @@ class WizardTest : public QObject {
   void walk_through_with_the_paper_values();
   void stop_midway_keeps_valid_partial_results();
   void closing_during_a_run_asks_then_stops();
+  void open_results_folder_shows_the_run();
 };
 
 void WizardTest::writer_reads_back_every_sample() {
@@ -346,6 +370,19 @@ void WizardTest::stop_midway_keeps_valid_partial_results() {
   QTRY_VERIFY_WITH_TIMEOUT(!report->exporting(), 60000);
   QVERIFY2(QFile(out + "/report.pdf").size() > 10000,
            qPrintable(report->findChild<QLabel*>("report.status")->text()));
+
+  // The stopped run's folder opens in another wizard, marked partial.
+  DesignWizard w2;
+  w2.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w2));
+  QStringList warnings;
+  QVERIFY2(open_results(w2, out, warnings), qPrintable(warnings.join("; ")));
+  QCOMPARE(w2.currentId(), int(iw::gui::kResultsPage));
+  QVERIFY(w2.runner().products()->outcome.cancelled);
+  QVERIFY(std::abs(w2.runner().products()->outcome.coupled->time_reached - reached) < 1e-9);
+  QCOMPARE(w2.currentPage()->findChild<QSlider*>("results.time")->maximum(),
+           static_cast<int>(disc_time.size()) - 1);
+  QVERIFY(w2.currentPage()->findChild<QLabel*>("results.verdict")->text().contains("Partial run"));
 }
 
 void WizardTest::closing_during_a_run_asks_then_stops() {
@@ -375,6 +412,95 @@ void WizardTest::closing_during_a_run_asks_then_stops() {
   QVERIFY(w->close());
   QVERIFY(!w->runner().running());
   QVERIFY(std::filesystem::exists((tmp.filePath("out") + "/summary.json").toStdString()));
+}
+
+void WizardTest::open_results_folder_shows_the_run() {
+  // A results folder as `impactwall design` writes it: the sample's first 50 ms.
+  QTemporaryDir tmp;
+  const QString out = tmp.filePath("design");
+  const std::string sample = kSamples + "/impact_wall.toml";
+  const std::vector<std::string> overrides = {"analysis.transient.duration=0.05",
+                                              "output.snapshots=[0, 0.01, 0.02, 0.05]"};
+  const iw::Scene scene = iw::load_scene_file(sample, overrides);
+  iw::RunOptions options;
+  options.out_dir = out.toStdString();
+  const iw::RunOutcome run = iw::run_scene(scene, options);
+  QVERIFY(run.coupled);
+  const iw::DesignOutcome d = iw::evaluate_design(scene, run.mesh, *run.coupled);
+  iw::add_design_to_summary(run.summary_path, d);
+  const QJsonObject summary = read_json(out + "/summary.json");
+  const QString stored_verdict = summary["design"].toObject()["verdict"].toString();
+  QVERIFY2(stored_verdict == "pass" || stored_verdict == "fail", qPrintable(stored_verdict));
+  hsize_t snapshots = 0;
+  {
+    const hid_t f = H5Fopen((out + "/results.h5").toStdString().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    QVERIFY(f >= 0);
+    std::vector<double> t;
+    QVERIFY(read_h5(f, "/disc_time", t, snapshots));
+    H5Fclose(f);
+  }
+  QVERIFY(snapshots >= 4);
+
+  DesignWizard w;
+  w.confirm = [](const QString&) { return true; };
+  w.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w));
+  QStringList warnings;
+  QVERIFY2(open_results(w, out, warnings), qPrintable(warnings.join("; ")));
+  QVERIFY2(warnings.isEmpty(), qPrintable(warnings.join("; ")));
+
+  // The form holds the run's scene; the results page shows the run.
+  QCOMPARE(w.form().scene().transient.duration, 0.05);
+  QCOMPARE(w.form().scene().title, scene.title);
+  QCOMPARE(w.currentId(), int(iw::gui::kResultsPage));
+  QWidget* page = w.currentPage();
+  auto* slider = page->findChild<QSlider*>("results.time");
+  QCOMPARE(slider->maximum() + 1, static_cast<int>(snapshots));
+  slider->setValue(1);
+  const QString verdict = page->findChild<QLabel*>("results.verdict")->text();
+  QVERIFY2(verdict.contains(stored_verdict == "pass" ? "PASS" : "FAIL"), qPrintable(verdict));
+  QVERIFY2(!verdict.contains("differ") && !verdict.contains("Partial"), qPrintable(verdict));
+  QCOMPARE(page->findChild<QTableWidget*>("results.checks")->rowCount(), static_cast<int>(d.checks.size()));
+
+  // The report page exports the PDF again, into the folder.
+  QVERIFY(next(w));
+  auto* report = w.page_as<iw::gui::ReportPage>(iw::gui::kReportPage);
+  auto* path = report->findChild<QLineEdit*>("report.path");
+  QCOMPARE(QFileInfo(path->text()).absoluteFilePath(), QFileInfo(out + "/report.pdf").absoluteFilePath());
+  QTest::mouseClick(report->findChild<QPushButton*>("report.export"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(!report->exporting(), 60000);
+  QVERIFY2(QFile(out + "/report.pdf").size() > 10000,
+           qPrintable(report->findChild<QLabel*>("report.status")->text()));
+
+  // A damaged folder: results.h5 cut short. The loader's message, nothing else changes.
+  const QString bad = tmp.filePath("damaged");
+  std::filesystem::create_directories(bad.toStdString());
+  for (const char* name : {"results.h5", "summary.json"})
+    std::filesystem::copy_file((out + "/" + name).toStdString(), (bad + "/" + name).toStdString());
+  std::filesystem::resize_file((bad + "/results.h5").toStdString(),
+                               std::filesystem::file_size((bad + "/results.h5").toStdString()) / 3);
+  const auto before = w.runner().products();
+  w.back();
+  const int page_before = w.currentId();
+  warnings.clear();
+  QVERIFY(!open_results(w, bad, warnings));
+  QCOMPARE(warnings.size(), 1);
+  QVERIFY2(warnings[0].contains("results.h5"), qPrintable(warnings[0]));
+  QCOMPARE(w.runner().products(), before);
+  QCOMPARE(w.currentId(), page_before);
+  QVERIFY(w.button(QWizard::CustomButton3)->isEnabled());
+  // summary.json missing: the reader's message too.
+  std::filesystem::remove((bad + "/summary.json").toStdString());
+  std::filesystem::copy_file((out + "/results.h5").toStdString(), (bad + "/results.h5").toStdString(),
+                             std::filesystem::copy_options::overwrite_existing);
+  warnings.clear();
+  QVERIFY(!open_results(w, bad, warnings));
+  QCOMPARE(warnings.size(), 1);
+  QVERIFY2(warnings[0].contains("summary.json"), qPrintable(warnings[0]));
+  // Still usable: the good folder opens again.
+  warnings.clear();
+  QVERIFY2(open_results(w, out, warnings), qPrintable(warnings.join("; ")));
+  QCOMPARE(w.currentId(), int(iw::gui::kResultsPage));
 }
 
 QTEST_MAIN(WizardTest)
