@@ -1,6 +1,11 @@
 // The design step (see design.h).
 #include "app/design.h"
 
+#include "app/pipeline.h"
+#include "core/fem/elements.h"
+#include "core/fem/stress.h"
+#include "core/sim/fe_analysis.h"
+
 #include "core/error.h"
 #include "core/io/results_reader.h"
 #include "core/io/scene_loader.h"
@@ -8,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -162,6 +168,89 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
   return r;
 }
 
+std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh& mesh,
+                                                const std::vector<int>& nodes,
+                                                std::string* why_not) {
+  std::vector<CornerMeshCheck> out;
+  std::vector<SingularCorner> corners;
+  for (const SingularCorner& c : singular_corners(scene, mesh))
+    if (std::find(nodes.begin(), nodes.end(), c.node) != nodes.end()) corners.push_back(c);
+  if (corners.empty()) return out;
+  auto refuse = [&](const std::string& why) {
+    if (why_not) *why_not = why;
+    return std::vector<CornerMeshCheck>{};
+  };
+  const GeometrySpec& g = single_fe_body(scene).geometry;
+  if (g.type == GeometryType::msh_file) return refuse("the wall's mesh is read from a file");
+  if (mesh.edge_sets.count("impact_face") == 0) return refuse("the wall has no impact face");
+
+  // The static companion scene: supports kept, 1 MPa on the impact face, nothing else.
+  Scene s = scene;
+  s.static_analysis.enabled = true;
+  s.transient.enabled = false;
+  s.modal.enabled = false;
+  s.damping.enabled = false;
+  s.output = OutputSpec{};
+  s.loads.clear();
+  LoadSpec face;
+  face.type = LoadType::edge_pressure;
+  face.set = "impact_face";
+  face.pressure = 1e6;
+  s.loads.push_back(face);
+  auto nodal_von_mises = [&](const FeMesh& m) {
+    const FeAnalysis a(s, m);
+    const Eigen::VectorXd u = a.model().solve_static(a.load_at(0.0));
+    return Eigen::VectorXd(recover_stress(a.model(), u).von_mises_nodal);
+  };
+  Scene fine_scene = s;
+  GeometrySpec& fg = fine_scene.bodies.front().geometry;
+  if (fg.element_size > 0.0) fg.element_size *= 0.5;
+  else fg.element_count *= 4;
+  const FeMesh fine = mesh_scene_body(fine_scene);
+  const Eigen::VectorXd vm_coarse = nodal_von_mises(mesh);
+  FeAnalysis fine_analysis(s, fine);
+  const Eigen::VectorXd u_fine =
+      fine_analysis.model().solve_static(fine_analysis.load_at(0.0));
+  const Eigen::VectorXd vm_fine = recover_stress(fine_analysis.model(), u_fine).von_mises_nodal;
+  auto nearest = [](const FeMesh& m, const Eigen::Vector2d& p) {
+    int best = 0;
+    for (int i = 1; i < m.n_nodes(); ++i)
+      if ((m.nodes.row(i).transpose() - p).squaredNorm() <
+          (m.nodes.row(best).transpose() - p).squaredNorm())
+        best = i;
+    return best;
+  };
+  auto at_point = [&](const Eigen::Vector2d& p) {
+    std::array<double, 2> r{};
+    const int e = fine_analysis.model().locate(p, &r);
+    if (e < 0) return vm_fine(nearest(fine, p));
+    Eigen::VectorXd n;
+    Eigen::MatrixXd dn;
+    shape_functions(fine.order, r[0], r[1], n, dn);
+    double v = 0.0;
+    for (Eigen::Index k = 0; k < n.size(); ++k) v += n(k) * vm_fine(fine.elements(e, k));
+    return v;
+  };
+  for (const SingularCorner& c : corners) {
+    CornerMeshCheck m;
+    m.node = c.node;
+    m.where = c.where;
+    m.elements_coarse = mesh.n_elements();
+    m.elements_fine = fine.n_elements();
+    const Eigen::Vector2d at = mesh.nodes.row(c.node).transpose();
+    m.corner_coarse = vm_coarse(c.node);
+    m.corner_fine = vm_fine(nearest(fine, at));
+    const std::vector<int> near = nodes_one_element_away(scene, mesh, c.node);
+    if (!near.empty()) {
+      m.inside = mesh.nodes.row(near.front()).transpose();
+      m.inside_coarse = vm_coarse(near.front());
+      m.inside_fine = at_point(m.inside);
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run) {
   DesignOutcome d;
   d.inputs = design_inputs(scene);
@@ -175,6 +264,8 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
   d.max_compression = run.max_compression;
   d.max_compression_time = run.max_compression_time;
   d.max_compression_node = run.max_compression_node;
+  d.corner_mesh = corner_mesh_checks(scene, mesh, {run.max_tension_node, run.max_compression_node},
+                                     &d.corner_mesh_not_measured);
   d.checks = code->checks(d.inputs, d.results);
   d.pass = true;
   for (const auto& c : d.checks) {
@@ -225,6 +316,16 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                    {"compression_time_s", d.max_compression_time},
                    {"compression_node", d.max_compression_node}}},
                  {"checks", checks}};
+  json corners = json::array();
+  for (const CornerMeshCheck& c : d.corner_mesh)
+    corners.push_back({{"node", c.node},
+                       {"where", c.where},
+                       {"elements", {c.elements_coarse, c.elements_fine}},
+                       {"corner_von_mises_Pa", {c.corner_coarse, c.corner_fine}},
+                       {"inside_x_m", c.inside.x()},
+                       {"inside_y_m", c.inside.y()},
+                       {"inside_von_mises_Pa", {c.inside_coarse, c.inside_fine}}});
+  j["design"]["corner_mesh_check"] = corners;
   const std::string tmp = summary_path + ".tmp";
   {
     std::ofstream out(tmp);

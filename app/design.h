@@ -13,6 +13,27 @@
 
 namespace iw {
 
+/// How the stress at a singular corner changes with the mesh, measured on the design's own wall:
+/// two static solves with the scene's supports and 1 MPa on the impact face, one on the run's
+/// mesh and one at half its element size. Nodal von Mises at the corner, and at the point of the
+/// node one element away (interpolated on the finer mesh). Linear: the ratios do not depend on
+/// the 1 MPa.
+struct CornerMeshCheck {
+  int node = -1;                        ///< the corner node of the run's mesh
+  std::string where;                    ///< as SingularCorner::where
+  Eigen::Vector2d inside = Eigen::Vector2d::Zero();   ///< the point one element away [m]
+  int elements_coarse = 0, elements_fine = 0;
+  double corner_coarse = 0.0, corner_fine = 0.0;   ///< [Pa]
+  double inside_coarse = 0.0, inside_fine = 0.0;   ///< [Pa]
+};
+
+/// The checks for the singular corners among `nodes` (others are skipped). Empty, with the
+/// reason in `why_not`, for a wall read from a .msh file (no element size to halve) or without
+/// an `impact_face` edge set.
+std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh& mesh,
+                                                const std::vector<int>& nodes,
+                                                std::string* why_not = nullptr);
+
 struct DesignOutcome {
   std::string code_id, code_name;
   standards::DesignInputs inputs;
@@ -26,6 +47,9 @@ struct DesignOutcome {
   double max_tension = 0.0, max_tension_time = 0.0;           ///< [Pa], [s]
   double max_compression = 0.0, max_compression_time = 0.0;   ///< [Pa], [s]
   int max_tension_node = -1, max_compression_node = -1;
+  /// The peak nodes that sit at singular corners, measured against the mesh.
+  std::vector<CornerMeshCheck> corner_mesh;
+  std::string corner_mesh_not_measured;   ///< why, when a peak is at a corner but not measured
 };
 
 /// A node where the elastic stress is singular, so that its peak grows without bound as the

@@ -478,6 +478,23 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
              "it measures the mesh as much as the concrete. Compare it with the value one element "
              "away.");
     for (const auto& n : notes) doc.line(n);
+    // Measured on this wall: the same corner under a static load on two meshes.
+    for (const CornerMeshCheck& c : d.corner_mesh) {
+      std::string line = "Measured on this wall (static, 1 MPa on the impact face, the run's "
+                         "supports): at node " + std::to_string(c.node) + " von Mises goes from " +
+                         mpa(c.corner_coarse) + " on the run's mesh (" +
+                         std::to_string(c.elements_coarse) + " elements) to " +
+                         mpa(c.corner_fine) + " at half the element size (" +
+                         std::to_string(c.elements_fine) + " elements), " +
+                         num(100.0 * (c.corner_fine / c.corner_coarse - 1.0), 3) + " %";
+      if (c.inside_coarse > 0.0)
+        line += "; one element away, at (" + num(c.inside.x(), 4) + ", " + num(c.inside.y(), 4) +
+                ") m, it goes from " + mpa(c.inside_coarse) + " to " + mpa(c.inside_fine) + " (" +
+                num(100.0 * (c.inside_fine / c.inside_coarse - 1.0), 3) + " %)";
+      doc.line(line + ".");
+    }
+    if (!d.corner_mesh_not_measured.empty())
+      doc.line("Not measured against the mesh on this wall: " + d.corner_mesh_not_measured + ".");
   }
 
   // ---- geometry and snapshots

@@ -92,6 +92,24 @@ for chk in des["checks"]:
         fail("the NBR 11682 default factor of '%s' is not marked unconfirmed" % chk["name"])
     if not chk["clause"]:
         fail("check '%s' names no clause" % chk["name"])
+# The sample's peaks sit at the base corners: each is measured on the wall against the mesh.
+# Physics: at a singular corner the stress grows under refinement, one element away it changes
+# far less.
+corners = des.get("corner_mesh_check")
+if not corners:
+    fail("design.corner_mesh_check is empty, but the sample's peaks sit at base corners")
+for cm in corners:
+    coarse, fine = cm["corner_von_mises_Pa"]
+    inside_coarse, inside_fine = cm["inside_von_mises_Pa"]
+    growth = fine / coarse - 1.0
+    change = abs(inside_fine / inside_coarse - 1.0)
+    if growth < 0.05:
+        fail("corner node %d: von Mises %g -> %g Pa under refinement, expected growth" % (cm["node"], coarse, fine))
+    if change > growth:
+        fail("node %d: one element away it changed %.3g, the corner %.3g" % (cm["node"], change, growth))
+    ec, ef = cm["elements"]
+    if not (3 * ec < ef < 6 * ec):
+        fail("corner check meshes %d and %d elements (want about 4x)" % (ec, ef))
 with open(out + "/probes.csv") as f:
     rows = f.read().splitlines()
 if not rows[0].startswith("probe,node,x_m,y_m,t_s,sigma_xx_Pa") or len(rows) < 40:
@@ -109,11 +127,22 @@ if expect_report:
         if section not in text:
             fail("report.pdf has no section '%s'" % section)
     for needle in ("ABNT NBR 11682", "Governing check", "UNCONFIRMED", des["governing"],
+                   "Measured on this wall",
                    s["scene"]["sha256"], "beam_impact"):
         if needle not in text:
             fail("report.pdf does not mention '%s'" % needle)
-    # The figure pages are drawn: count non-white pixels of pages 3 (snapshots) and 4 (plots).
-    for page in (3, 4):
+    # The figure pages are drawn: count non-white pixels of the snapshot and the history pages
+    # (found by their headings: the text pages before them may run onto a second page).
+    def page_of(heading):
+        for page in range(1, 20):
+            t = subprocess.run(["pdftotext", "-f", str(page), "-l", str(page), pdf, "-"],
+                               capture_output=True, text=True)
+            if t.returncode != 0:
+                break
+            if heading in t.stdout:
+                return page
+        fail("no page holds the heading '%s'" % heading)
+    for page in (page_of("Geometry, mesh and snapshots"), page_of("Histories")):
         png = subprocess.run(["pdftoppm", "-r", "30", "-gray", "-f", str(page), "-l", str(page),
                               pdf], capture_output=True).stdout
         # PGM (P5): header of three tokens then width height maxval, then bytes.
