@@ -12,10 +12,13 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMenu>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QSignalBlocker>
 #include <QTableWidget>
 #include <QTimer>
+#include <QToolButton>
 
 #include <chrono>
 #include <cmath>
@@ -53,6 +56,44 @@ const std::vector<std::pair<QString, QString>> kDensity = {
     {"2700", "limestone, basalt"},
     {"2400", "sandstone"},
 };
+
+const std::vector<std::pair<QString, QString>> kTargetFraction = {
+    {"0.5", "loose deposit"},
+    {"0.6", "typical talus deposit"},
+    {"0.3", "sparse (a few scattered blocks)"},
+};
+
+/// Grading curves to start from (cumulative fraction of the rocks, by count, at most each radius).
+struct TypicalGrading {
+  QString name;
+  std::vector<double> radius, passing;
+};
+const std::vector<TypicalGrading> kGradings = {
+    {QStringLiteral("the paper's range, uniform (0.05 to 0.15 m)"), {0.05, 0.15}, {0.0, 1.0}},
+    {QStringLiteral("well graded, mostly small (0.05 to 0.3 m)"), {0.05, 0.1, 0.2, 0.3}, {0.0, 0.6, 0.9, 1.0}},
+    {QStringLiteral("narrow around 0.15 m (0.1 to 0.2 m)"), {0.1, 0.13, 0.17, 0.2}, {0.0, 0.2, 0.8, 1.0}},
+    {QStringLiteral("coarse blocks (0.2 to 0.5 m)"), {0.2, 0.3, 0.5}, {0.0, 0.5, 1.0}},
+};
+
+/// Area of a simple polygon (shoelace).
+double polygon_area(const std::vector<Eigen::Vector2d>& p) {
+  double a = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& q = p[(i + 1) % p.size()];
+    a += p[i].x() * q.y() - q.x() * p[i].y();
+  }
+  return 0.5 * std::abs(a);
+}
+
+/// Mean r^2 of the source's distribution (radius uniform between the grading's points).
+double mean_r2(const RockSourceSpec& s) {
+  auto seg = [](double a, double b) { return (a * a + a * b + b * b) / 3.0; };
+  if (s.grading_radius.empty()) return seg(s.r_min, s.r_max);
+  double m = s.grading_passing[0] * s.grading_radius[0] * s.grading_radius[0];
+  for (std::size_t i = 1; i < s.grading_radius.size(); ++i)
+    m += (s.grading_passing[i] - s.grading_passing[i - 1]) * seg(s.grading_radius[i - 1], s.grading_radius[i]);
+  return m;
+}
 
 }  // namespace
 
@@ -169,13 +210,35 @@ void SitePage::refresh() {
 RocksPage::RocksPage(DesignWizard* w)
     : FormPage(w, kRocksPage, tr("Rocks"),
                tr("The blocks that fall: packed in the source zone before the run (gravity "
-                  "deposit, exactly the given count), their material and their contacts.")) {
+                  "deposit: exactly the given count, or up to the given solid fraction of the zone), "
+                  "their sizes, their material and their contacts.")) {
   auto* layout = new QHBoxLayout(this);
   auto* left = new QVBoxLayout;
   QFormLayout* f = nullptr;
   auto* rocks = group(tr("Blocks"), this, &f);
-  f->addRow(tr("Count"), line("dem.sources[0].count",
-                              [](const Scene& s) { return std::to_string(s.dem.sources[0].count); }));
+  blocks_ = f;
+  amount_ = new QComboBox(this);
+  amount_->setObjectName(QStringLiteral("rocks.amount"));
+  amount_->addItem(tr("a rock count"), QStringLiteral("count"));
+  amount_->addItem(tr("a volume (packed fraction of the zone)"), QStringLiteral("volume"));
+  f->addRow(tr("Give"), amount_);
+  count_row_ = line("dem.sources[0].count",
+                    [](const Scene& s) { return std::to_string(s.dem.sources[0].count); });
+  f->addRow(tr("Count"), count_row_);
+  fraction_row_ = with_typical(
+      line("dem.sources[0].target_fraction",
+           [](const Scene& s) { return num(s.dem.sources[0].target_fraction); }),
+      kTargetFraction);
+  f->addRow(tr("Solid fraction of the zone"), fraction_row_);
+  volume_ = new QLabel(this);
+  volume_->setObjectName(QStringLiteral("rocks.volume"));
+  volume_->setWordWrap(true);
+  f->addRow(volume_);
+  sizes_ = new QComboBox(this);
+  sizes_->setObjectName(QStringLiteral("rocks.sizes"));
+  sizes_->addItem(tr("a uniform radius range"), QStringLiteral("uniform"));
+  sizes_->addItem(tr("a grading curve"), QStringLiteral("grading"));
+  f->addRow(tr("Sizes by"), sizes_);
   auto [rmin, rmax] = pair("dem.sources[0].radius", [](const Scene& s) {
     return Eigen::Vector2d(s.dem.sources[0].r_min, s.dem.sources[0].r_max);
   });
@@ -185,9 +248,62 @@ RocksPage::RocksPage(DesignWizard* w)
   rl->addWidget(rmin);
   rl->addWidget(new QLabel(tr("to"), radii));
   rl->addWidget(rmax);
+  radius_row_ = radii;
   f->addRow(tr("Radius range [m]"), radii);
+  // The grading: radius [m] against the cumulative fraction of rocks at most that radius.
+  grading_row_ = new QWidget(this);
+  auto* gl = new QHBoxLayout(grading_row_);
+  gl->setContentsMargins(0, 0, 0, 0);
+  auto* gtable = new QVBoxLayout;
+  gtable->addWidget(points(
+      "dem.sources[0].grading",
+      [](const Scene& s) {
+        std::vector<Eigen::Vector2d> rows;
+        const RockSourceSpec& src = s.dem.sources[0];
+        for (std::size_t i = 0; i < src.grading_radius.size() && i < src.grading_passing.size(); ++i)
+          rows.emplace_back(src.grading_radius[i], src.grading_passing[i]);
+        return rows;
+      },
+      &grading_, {tr("radius [m]"), tr("passing")},
+      [](const std::vector<std::pair<std::string, std::string>>& rows) {
+        std::string r = "{ radius = [", p = "], passing = [";
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+          r.append(i ? ", " : "").append(toml_value_text(rows[i].first));
+          p.append(i ? ", " : "").append(toml_value_text(rows[i].second));
+        }
+        return r + p + "] }";
+      }));
+  auto* typical = new QToolButton(grading_row_);
+  typical->setText(tr("typical curves"));
+  typical->setObjectName(QStringLiteral("dem.sources[0].grading.typical"));
+  typical->setPopupMode(QToolButton::InstantPopup);
+  auto* menu = new QMenu(typical);
+  for (const TypicalGrading& g : kGradings) {
+    QAction* a = menu->addAction(g.name);
+    connect(a, &QAction::triggered, this, [this, g]() {
+      std::string r = "{ radius = [", p = "], passing = [";
+      for (std::size_t i = 0; i < g.radius.size(); ++i) {
+        r.append(i ? ", " : "").append(num(g.radius[i]));
+        p.append(i ? ", " : "").append(num(g.passing[i]));
+      }
+      form().set_field("dem.sources[0].grading", r + p + "] }");
+      reload_key("dem.sources[0].grading");
+    });
+  }
+  typical->setMenu(menu);
+  gtable->addWidget(typical);
+  gl->addLayout(gtable, 1);
+  curve_ = new PlotWidget(grading_row_);
+  curve_->setObjectName(QStringLiteral("rocks.grading_curve"));
+  curve_->set_labels(tr("radius [m]"), tr("passing"));
+  curve_->setMinimumSize(220, 150);
+  gl->addWidget(curve_, 1);
+  grading_row_->setMinimumHeight(190);
+  f->addRow(grading_row_);
   f->addRow(tr("Packing seed"), line("dem.sources[0].seed",
                                      [](const Scene& s) { return std::to_string(s.dem.sources[0].seed); }));
+  connect(amount_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
+  connect(sizes_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
   left->addWidget(rocks);
   auto* mat = group(tr("Rock material"), this, &f);
   f->addRow(tr("Density [kg/m3]"),
@@ -241,11 +357,45 @@ RocksPage::RocksPage(DesignWizard* w)
   timer_->setSingleShot(true);
   timer_->setInterval(300);
   connect(timer_, &QTimer::timeout, this, &RocksPage::pack_now);
+  show_kind();
   pack_now();
+}
+
+void RocksPage::kind_changed() {
+  if (loading()) return;
+  const bool volume = amount_->currentData().toString() == QStringLiteral("volume");
+  const bool grading = sizes_->currentData().toString() == QStringLiteral("grading");
+  form().set_source_kind(volume, grading, packed_);
+  for (const char* k : {"dem.sources[0].count", "dem.sources[0].target_fraction",
+                        "dem.sources[0].radius", "dem.sources[0].grading"})
+    reload_key(k);
+  show_kind();
+}
+
+void RocksPage::show_kind() {
+  const bool volume = form().source_volume(), grading = form().source_grading();
+  const QSignalBlocker b1(amount_), b2(sizes_);
+  amount_->setCurrentIndex(volume ? 1 : 0);
+  sizes_->setCurrentIndex(grading ? 1 : 0);
+  blocks_->setRowVisible(count_row_, !volume);
+  blocks_->setRowVisible(fraction_row_, volume);
+  blocks_->setRowVisible(volume_, volume);
+  blocks_->setRowVisible(radius_row_, !grading);
+  blocks_->setRowVisible(grading_row_, grading);
+  const RockSourceSpec& src = form().scene().dem.sources[0];
+  curve_->clear();
+  if (grading && !src.grading_radius.empty())
+    curve_->add_series(tr("passing"), src.grading_radius, src.grading_passing);
+  const double area = polygon_area(src.polygon);
+  volume_->setText(tr("Target volume: %1 of the zone's %2 m2 = %3 m3 per m of wall.")
+                       .arg(src.target_fraction, 0, 'g', 3)
+                       .arg(area, 0, 'g', 4)
+                       .arg(src.target_fraction * area, 0, 'g', 4));
 }
 
 void RocksPage::refresh() {
   view_->set_scene(form().scene());
+  show_kind();
   if (!loading()) timer_->start();
 }
 
@@ -256,7 +406,11 @@ void RocksPage::pack_now() {
   DiscCloud cloud;
   // The packing runs on this thread (about 20 us per block); large counts are left to the run.
   constexpr int kPreviewLimit = 20000;
-  if (s.dem.sources[0].count > kPreviewLimit) {
+  const RockSourceSpec& src = s.dem.sources[0];
+  const double zone = polygon_area(src.polygon);
+  const double expected = src.count > 0 ? src.count
+                                        : src.target_fraction * zone / (std::numbers::pi * mean_r2(src));
+  if (expected > kPreviewLimit) {
     pack_error_.clear();
     packed_ = 0;
     info_->setText(tr("No preview for more than %1 blocks; the run packs them.").arg(kPreviewLimit));
@@ -277,11 +431,16 @@ void RocksPage::pack_now() {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     double area = 0.0;
     for (double r : cloud.radius) area += std::numbers::pi * r * r;
-    info_->setText(tr("Packed %1 blocks in %2 ms; solid area %3 m2, mass %4 t per metre of wall.")
+    QString text = tr("Packed %1 blocks in %2 ms; solid volume %3 m3, mass %4 t per metre of wall.")
                        .arg(packed_)
                        .arg(ms, 0, 'f', 0)
                        .arg(area, 0, 'g', 3)
-                       .arg(area * s.dem.thickness * s.dem.materials[0].density / 1000.0, 0, 'g', 3));
+                       .arg(area * s.dem.thickness * s.dem.materials[0].density / 1000.0, 0, 'g', 3);
+    if (src.count <= 0 && zone > 0.0)
+      text += tr(" Packed fraction %1 of the zone (target %2).")
+                  .arg(area / zone, 0, 'g', 3)
+                  .arg(src.target_fraction, 0, 'g', 3);
+    info_->setText(text);
     info_->setStyleSheet(QString());
   } catch (const std::exception& e) {
     pack_error_ = e.what();

@@ -182,10 +182,6 @@ std::string wizard_limits(const Scene& s) {
   if (s.materials.empty()) return "the scene has no wall material";
   if (s.dem.materials.empty()) return "the scene has no rock material ([[dem.materials]])";
   if (s.dem.sources.empty()) return "the wizard edits rocks packed in a source zone ([[dem.sources]])";
-  const RockSourceSpec& src = s.dem.sources[0];
-  if (src.count <= 0 || !src.grading_radius.empty())
-    return "the wizard edits a source with a rock count and a uniform radius range "
-           "(count and radius, not target_fraction or grading)";
   if (s.dem.boundaries.empty() || s.dem.boundaries[0].closed)
     return "the wizard edits an open ground polyline as the first [[dem.boundaries]] entry";
   if (!s.transient.enabled) return "the scene has no transient analysis";
@@ -239,6 +235,44 @@ std::vector<std::string> SceneForm::overrides() const {
   std::vector<std::string> out;
   for (const auto& [k, v] : fields_) out.push_back(k + "=" + v);
   return out;
+}
+
+void SceneForm::set_source_kind(bool volume, bool grading, int count_hint) {
+  const RockSourceSpec cur = scene_.dem.sources[0];   // the last valid values
+  RockSourceSpec& b = base_.dem.sources[0];
+  const std::string k = "dem.sources[0].";
+  bool changed = false;
+  if (volume != source_volume()) {
+    if (volume) {
+      b.count = 0;
+      b.target_fraction = cur.target_fraction > 0.0 ? cur.target_fraction : 0.5;
+    } else {
+      b.count = count_hint > 0 ? count_hint : (cur.count > 0 ? cur.count : 80);
+      b.target_fraction = 0.0;
+    }
+    fields_.erase(k + "count");
+    fields_.erase(k + "target_fraction");
+    changed = true;
+  }
+  if (grading != source_grading()) {
+    if (grading) {
+      const double lo = cur.r_min, hi = cur.r_max > cur.r_min ? cur.r_max : 2.0 * cur.r_min;
+      b.grading_radius = {lo, 0.5 * (lo + hi), hi};
+      b.grading_passing = {0.0, 0.5, 1.0};
+    } else {
+      const bool g = !cur.grading_radius.empty();
+      b.r_min = g ? cur.grading_radius.front() : cur.r_min;
+      b.r_max = g ? cur.grading_radius.back() : cur.r_max;
+      b.grading_radius.clear();
+      b.grading_passing.clear();
+    }
+    fields_.erase(k + "radius");
+    fields_.erase(k + "grading");
+    changed = true;
+  }
+  if (!changed) return;
+  base_text_ = write_scene_toml(base_);
+  validate();
 }
 
 void SceneForm::validate() {

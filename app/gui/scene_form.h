@@ -25,8 +25,8 @@ std::string display_number(double v);
 std::string default_scene_toml();
 
 /// Why the wizard cannot edit `scene` (empty when it can): it edits coupled scenes with one
-/// trapezoid wall, a rock material, a packed source with a uniform radius range and a count,
-/// and a ground polyline. Element sizes are turned into element counts (see prepare_for_wizard).
+/// trapezoid wall, a rock material, a packed source (a count or a target fraction, a uniform
+/// radius range or a grading curve), and a ground polyline. Element sizes are turned into element counts (see prepare_for_wizard).
 std::string wizard_limits(const Scene& scene);
 /// The scene as the wizard edits it: element_size replaced by the equivalent element count,
 /// the design table enabled with its defaults when absent.
@@ -50,6 +50,17 @@ class SceneForm : public QObject {
   /// Sets several fields and revalidates once.
   void set_fields(const std::vector<std::pair<std::string, std::string>>& values);
   std::vector<std::string> overrides() const;
+
+  /// Switches the first rock source between a count and a target fraction (`volume`) and
+  /// between a uniform radius range and a grading curve (`grading`). Overrides cannot remove a
+  /// key, so the base scene changes: the key given up leaves the base and its field, the new
+  /// one enters the base with a value taken from the current scene (`count_hint` for a count,
+  /// e.g. what the packer produced; a grading through the radius range, and back). Keeps the
+  /// other fields; revalidates.
+  void set_source_kind(bool volume, bool grading, int count_hint);
+  /// The kind the base has (what the page shows even while the form is invalid).
+  bool source_volume() const { return base_.dem.sources[0].count <= 0; }
+  bool source_grading() const { return !base_.dem.sources[0].grading_radius.empty(); }
 
   bool valid() const { return valid_; }
   /// The last valid scene (the base until a field changes).

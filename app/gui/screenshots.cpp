@@ -6,7 +6,10 @@
 
 #include <QAbstractButton>
 #include <QCoreApplication>
+#include <QComboBox>
 #include <QDir>
+#include <QMenu>
+#include <QToolButton>
 #include <QElapsedTimer>
 #include <QLineEdit>
 #include <QPushButton>
@@ -68,8 +71,21 @@ int write_screenshots(const QString& dir, const QString& scene_path) {
   next();
   shot("site");
   next();
-  w.page_as<RocksPage>(kRocksPage)->pack_now();
-  shot("rocks");
+  {
+    // The rocks page with a volume and a grading curve (the sample has a count and a range),
+    // then the sample's source again for the rest of the session.
+    const Scene base = w.form().base();
+    const std::string base_dir = w.form().base_dir();
+    QWidget* rocks = w.currentPage();
+    rocks->findChild<QComboBox*>(QStringLiteral("rocks.amount"))->setCurrentIndex(1);
+    rocks->findChild<QComboBox*>(QStringLiteral("rocks.sizes"))->setCurrentIndex(1);
+    if (auto* typical = rocks->findChild<QToolButton*>(QStringLiteral("dem.sources[0].grading.typical")))
+      typical->menu()->actions().at(1)->trigger();
+    w.page_as<RocksPage>(kRocksPage)->pack_now();
+    shot("rocks");
+    w.form().set_base(base, base_dir);
+    w.page_as<RocksPage>(kRocksPage)->pack_now();
+  }
   next();
   w.page_as<WallPage>(kWallPage)->mesh_now();
   shot("wall");

@@ -127,13 +127,14 @@ QComboBox* FormPage::choice(const std::string& key,
 
 QWidget* FormPage::points(const std::string& key,
                           std::function<std::vector<Eigen::Vector2d>(const Scene&)> read,
-                          QTableWidget** table_out) {
+                          QTableWidget** table_out, const QStringList& headers,
+                          CellFormat format) {
   auto* box = new QWidget(this);
   auto* layout = new QVBoxLayout(box);
   layout->setContentsMargins(0, 0, 0, 0);
   auto* t = new QTableWidget(0, 2, box);
   t->setObjectName(QString::fromStdString(key));
-  t->setHorizontalHeaderLabels({tr("x [m]"), tr("y [m]")});
+  t->setHorizontalHeaderLabels(headers.size() == 2 ? headers : QStringList{tr("x [m]"), tr("y [m]")});
   t->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
   t->verticalHeader()->setDefaultSectionSize(22);
   layout->addWidget(t);
@@ -147,8 +148,14 @@ QWidget* FormPage::points(const std::string& key,
   buttons->addStretch();
   layout->addLayout(buttons);
   form().own(key, id_);
-  auto send = [this, key, t]() {
+  auto send = [this, key, t, format]() {
     if (loading_) return;
+    if (format) {
+      std::vector<std::pair<std::string, std::string>> rows;
+      for (int r = 0; r < t->rowCount(); ++r) rows.emplace_back(cell_text(t, r, 0), cell_text(t, r, 1));
+      form().set_field(key, format(rows));
+      return;
+    }
     std::string v = "[";
     for (int r = 0; r < t->rowCount(); ++r)
       v.append(r ? ", " : "").append("[").append(toml_value_text(cell_text(t, r, 0))).append(", ")
@@ -213,6 +220,14 @@ QWidget* FormPage::with_typical(QLineEdit* edit, const std::vector<std::pair<QSt
   button->setMenu(menu);
   layout->addWidget(button);
   return box;
+}
+
+void FormPage::reload_key(const std::string& key) {
+  const bool was = loading_;
+  loading_ = true;
+  for (const Binding& b : bindings_)
+    if (b.key == key) b.reload();
+  loading_ = was;
 }
 
 void FormPage::on_validated() {

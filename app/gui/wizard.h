@@ -9,6 +9,7 @@
 #include "app/gui/views.h"
 
 #include <QWizard>
+#include <QStringList>
 #include <QWizardPage>
 
 #include <functional>
@@ -21,6 +22,7 @@ class QBoxLayout;
 class QCheckBox;
 class QCloseEvent;
 class QComboBox;
+class QFormLayout;
 class QLabel;
 class QLineEdit;
 class QPlainTextEdit;
@@ -57,9 +59,15 @@ class FormPage : public QWizardPage {
   QComboBox* choice(const std::string& key, const std::vector<std::pair<QString, std::string>>& items,
                     Reader read);
   /// A table of (x, y) points written as `[[x, y], ...]`, with add and remove buttons.
+  /// `headers` names the two columns; `format` writes the cells (row by row, as typed) as the
+  /// field's TOML value instead of the list of points.
+  using CellFormat = std::function<std::string(const std::vector<std::pair<std::string, std::string>>&)>;
   QWidget* points(const std::string& key,
                   std::function<std::vector<Eigen::Vector2d>(const Scene&)> read,
-                  QTableWidget** table_out = nullptr);
+                  QTableWidget** table_out = nullptr, const QStringList& headers = {},
+                  CellFormat format = {});
+  /// Re-reads the widgets of the field `key` from the scene.
+  void reload_key(const std::string& key);
   /// A "typical values" menu button beside a line edit.
   QWidget* with_typical(QLineEdit* edit, const std::vector<std::pair<QString, QString>>& values);
   /// The page's message line (the loader's error when it concerns this page).
@@ -129,6 +137,18 @@ class RocksPage : public FormPage {
   bool extra_complete() const override { return pack_error_.empty(); }
 
  private:
+  /// Sends the choice of the two combo boxes (count or volume, radius range or grading).
+  void kind_changed();
+  /// Shows the rows of the chosen kinds and the grading curve.
+  void show_kind();
+  QFormLayout* blocks_ = nullptr;
+  QComboBox* amount_ = nullptr;    ///< "rocks.amount": count, volume
+  QComboBox* sizes_ = nullptr;     ///< "rocks.sizes": uniform, grading
+  QWidget *count_row_ = nullptr, *fraction_row_ = nullptr, *radius_row_ = nullptr,
+          *grading_row_ = nullptr;
+  QLabel* volume_ = nullptr;       ///< "rocks.volume": the target volume in m3 per m
+  QTableWidget* grading_ = nullptr;
+  PlotWidget* curve_ = nullptr;    ///< "rocks.grading_curve"
   SceneView* view_ = nullptr;
   QLabel* info_ = nullptr;
   QTimer* timer_ = nullptr;

@@ -1,7 +1,8 @@
 // The design wizard driven as a user would (QTest, offscreen): the scene writer reads back
 // every sample, the loader's messages stop Next, a walk-through with the paper's impact-wall
 // values saves a scene equal to samples/impact_wall.toml, and a run stopped midway leaves a
-// valid partial results.h5 that the results and report pages show.
+// valid partial results.h5 that the results and report pages show; the rocks page takes a
+// volume and a grading curve, opens and saves them, and stops on a grading the loader refuses.
 #include "app/design.h"
 #include "app/gui/scene_writer.h"
 #include "app/gui/wizard.h"
@@ -83,6 +84,33 @@ QString page_error(DesignWizard& w) {
   return l ? l->text() : QString();
 }
 
+/// Goes from the first page to the rocks page.
+bool to_rocks(DesignWizard& w) {
+  w.confirm = [](const QString&) { return true; };
+  w.show();
+  if (!QTest::qWaitForWindowExposed(&w)) return false;
+  while (w.currentId() < int(iw::gui::kRocksPage))
+    if (!w.button(QWizard::NextButton)->isEnabled()) return false;
+    else QTest::mouseClick(w.button(QWizard::NextButton), Qt::LeftButton);
+  return w.currentId() == int(iw::gui::kRocksPage);
+}
+
+/// The sample with `target_fraction = 0.3` and a three-point grading in place of its count
+/// and radius range, written to `dir`.
+QString volume_grading_scene(const QString& dir) {
+  QFile in(QString::fromStdString(kSamples + "/impact_wall.toml"));
+  if (!in.open(QIODevice::ReadOnly)) return {};
+  QString text = QString::fromUtf8(in.readAll());
+  text.replace("count = 138", "target_fraction = 0.3");
+  text.replace("radius = [0.05, 0.15]",
+               "grading = { radius = [0.06, 0.1, 0.15], passing = [0.0, 0.4, 1.0] }");
+  const QString path = dir + "/volume_grading.toml";
+  QFile out(path);
+  if (!out.open(QIODevice::WriteOnly)) return {};
+  out.write(text.toUtf8());
+  return path;
+}
+
 bool next(DesignWizard& w) {
   QAbstractButton* b = w.button(QWizard::NextButton);
   if (!b->isEnabled()) {
@@ -142,6 +170,9 @@ class WizardTest : public QObject {
   void stop_midway_keeps_valid_partial_results();
   void closing_during_a_run_asks_then_stops();
   void open_results_folder_shows_the_run();
+  void volume_and_grading_walk_through();
+  void open_scene_with_volume_and_grading();
+  void bad_grading_shows_the_loader_message();
 };
 
 void WizardTest::writer_reads_back_every_sample() {
@@ -501,6 +532,134 @@ void WizardTest::open_results_folder_shows_the_run() {
   warnings.clear();
   QVERIFY2(open_results(w, out, warnings), qPrintable(warnings.join("; ")));
   QCOMPARE(w.currentId(), int(iw::gui::kResultsPage));
+}
+
+
+void WizardTest::volume_and_grading_walk_through() {
+  QTemporaryDir tmp;
+  DesignWizard w;
+  QVERIFY(to_rocks(w));
+  QWidget* p = w.currentPage();
+  auto* rocks = w.page_as<iw::gui::RocksPage>(iw::gui::kRocksPage);
+  auto* count = p->findChild<QLineEdit*>("dem.sources[0].count");
+  auto* fraction = p->findChild<QLineEdit*>("dem.sources[0].target_fraction");
+  auto* grading = p->findChild<QTableWidget*>("dem.sources[0].grading");
+  QVERIFY(count && fraction && grading);
+  QVERIFY(count->isVisibleTo(p) && !fraction->isVisibleTo(p) && !grading->isVisibleTo(p));
+
+  // A volume: the packed fraction of the zone.
+  QVERIFY(pick(p, "rocks.amount", "volume"));
+  QVERIFY(!count->isVisibleTo(p) && fraction->isVisibleTo(p));
+  QVERIFY(type(p, "dem.sources[0].target_fraction", "0.4"));
+  QCOMPARE(w.form().scene().dem.sources[0].target_fraction, 0.4);
+  QCOMPARE(w.form().scene().dem.sources[0].count, 0);
+  QVERIFY2(p->findChild<QLabel*>("rocks.volume")->text().contains("m3 per m"),
+           qPrintable(p->findChild<QLabel*>("rocks.volume")->text()));
+
+  // A grading curve, typed into its table.
+  QVERIFY(pick(p, "rocks.sizes", "grading"));
+  QVERIFY(grading->isVisibleTo(p));
+  QVERIFY(set_points(p, "dem.sources[0].grading", {{0.06, 0.0}, {0.09, 0.3}, {0.12, 0.8}, {0.14, 1.0}}));
+  QVERIFY2(w.form().valid(), w.form().error().c_str());
+  const iw::RockSourceSpec& src = w.form().scene().dem.sources[0];
+  QCOMPARE(src.grading_radius, (std::vector<double>{0.06, 0.09, 0.12, 0.14}));
+  QCOMPARE(src.grading_passing, (std::vector<double>{0.0, 0.3, 0.8, 1.0}));
+  QCOMPARE(p->findChild<iw::gui::PlotWidget*>("rocks.grading_curve")->series_count(), 1);
+  rocks->pack_now();
+  QVERIFY(rocks->packed_count() > 0);
+  const QString info = p->findChild<QLabel*>("rocks.info")->text();
+  QVERIFY2(info.contains(QString("Packed %1 blocks").arg(rocks->packed_count())) &&
+               info.contains("Packed fraction"),
+           qPrintable(info));
+  QVERIFY2(w.button(QWizard::NextButton)->isEnabled(), qPrintable(page_error(w)));
+
+  // Saved, read back with the loader, equal field by field.
+  const QString path = tmp.path() + "/volume.toml";
+  QString error;
+  QVERIFY2(w.save_scene(path, &error), qPrintable(error));
+  const iw::Scene back = iw::load_scene_file(path.toStdString());
+  const std::vector<std::string> diff = iw::gui::scene_differences(back, w.form().scene());
+  QVERIFY2(diff.empty(), diff.empty() ? "" : diff.front().c_str());
+  QCOMPARE(back.dem.sources[0].target_fraction, 0.4);
+  QCOMPARE(back.dem.sources[0].count, 0);
+  QCOMPARE(back.dem.sources[0].grading_radius, src.grading_radius);
+  QCOMPARE(back.dem.sources[0].grading_passing, src.grading_passing);
+
+  // Back to a count (what the packer produced) and the grading's range.
+  const int packed = rocks->packed_count();
+  QVERIFY(pick(p, "rocks.amount", "count"));
+  QVERIFY(pick(p, "rocks.sizes", "uniform"));
+  QVERIFY2(w.form().valid(), w.form().error().c_str());
+  QCOMPARE(w.form().scene().dem.sources[0].count, packed);
+  QCOMPARE(count->text(), QString::number(packed));
+  QCOMPARE(w.form().scene().dem.sources[0].r_min, 0.06);
+  QCOMPARE(w.form().scene().dem.sources[0].r_max, 0.14);
+  QVERIFY(w.form().scene().dem.sources[0].grading_radius.empty());
+}
+
+void WizardTest::open_scene_with_volume_and_grading() {
+  QTemporaryDir tmp;
+  const QString path = volume_grading_scene(tmp.path());
+  QVERIFY(!path.isEmpty());
+  DesignWizard w;
+  QString error;
+  QVERIFY2(w.open_scene(path, &error), qPrintable(error));
+  QVERIFY(to_rocks(w));
+  QWidget* p = w.currentPage();
+  QCOMPARE(p->findChild<QComboBox*>("rocks.amount")->currentData().toString(), QString("volume"));
+  QCOMPARE(p->findChild<QComboBox*>("rocks.sizes")->currentData().toString(), QString("grading"));
+  QCOMPARE(p->findChild<QLineEdit*>("dem.sources[0].target_fraction")->text(), QString("0.3"));
+  QVERIFY(!p->findChild<QLineEdit*>("dem.sources[0].count")->isVisibleTo(p));
+  auto* t = p->findChild<QTableWidget*>("dem.sources[0].grading");
+  QVERIFY(t->isVisibleTo(p));
+  QVERIFY(!p->findChild<QLineEdit*>("dem.sources[0].radius[0]")->isVisibleTo(p));
+  QCOMPARE(t->rowCount(), 3);
+  const QStringList radius = {"0.06", "0.1", "0.15"}, passing = {"0", "0.4", "1"};
+  for (int r = 0; r < 3; ++r) {
+    QCOMPARE(t->item(r, 0)->text(), radius[r]);
+    QCOMPARE(t->item(r, 1)->text(), passing[r]);
+  }
+  QCOMPARE(p->findChild<iw::gui::PlotWidget*>("rocks.grading_curve")->series_count(), 1);
+  auto* rocks = w.page_as<iw::gui::RocksPage>(iw::gui::kRocksPage);
+  rocks->pack_now();
+  QVERIFY(rocks->packed_count() > 0);
+  QVERIFY(p->findChild<QLabel*>("rocks.volume")->text().contains("m3 per m"));
+  // Saved unchanged: the file reads back as the scene it was opened from.
+  QVERIFY2(w.save_scene(tmp.path() + "/again.toml", &error), qPrintable(error));
+  const std::vector<std::string> diff = iw::gui::scene_differences(
+      iw::load_scene_file((tmp.path() + "/again.toml").toStdString()), iw::load_scene_file(path.toStdString()));
+  QVERIFY2(diff.empty(), diff.empty() ? "" : diff.front().c_str());
+}
+
+void WizardTest::bad_grading_shows_the_loader_message() {
+  QTemporaryDir tmp;
+  const QString path = volume_grading_scene(tmp.path());
+  DesignWizard w;
+  QString error;
+  QVERIFY2(w.open_scene(path, &error), qPrintable(error));
+  QVERIFY(to_rocks(w));
+  QWidget* p = w.currentPage();
+  QVERIFY(w.button(QWizard::NextButton)->isEnabled());
+  // Passing fractions that decrease: the loader's message, Next disabled.
+  QVERIFY(set_points(p, "dem.sources[0].grading", {{0.06, 0.0}, {0.1, 0.6}, {0.15, 0.4}, {0.2, 1.0}}));
+  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY2(page_error(w).startsWith("dem.sources[0].grading.passing[2]: passing fractions must not decrease"),
+           qPrintable(page_error(w)));
+  QString expected;
+  try {
+    iw::load_scene_file(path.toStdString(), {"dem.sources[0].grading={ radius = [0.06, 0.1, 0.15, 0.2], "
+                                             "passing = [0, 0.6, 0.4, 1] }"});
+  } catch (const std::exception& e) {
+    expected = QString::fromStdString(e.what());
+  }
+  QVERIFY2(expected.endsWith(page_error(w)), qPrintable(expected));
+  // The last fraction not 1.
+  QVERIFY(set_points(p, "dem.sources[0].grading", {{0.06, 0.0}, {0.1, 0.6}, {0.15, 0.9}}));
+  QVERIFY(!w.button(QWizard::NextButton)->isEnabled());
+  QVERIFY2(page_error(w).contains("the last passing fraction must be 1"), qPrintable(page_error(w)));
+  QVERIFY(set_points(p, "dem.sources[0].grading", {{0.06, 0.0}, {0.1, 0.6}, {0.15, 1.0}}));
+  QVERIFY2(w.button(QWizard::NextButton)->isEnabled(), qPrintable(page_error(w)));
+  QVERIFY(page_error(w).isEmpty());
 }
 
 QTEST_MAIN(WizardTest)
