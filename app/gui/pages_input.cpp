@@ -580,11 +580,13 @@ void WallPage::mesh_now() {
 
 const std::vector<AccuracyPreset>& accuracy_presets() {
   // Measured with impactwall run on samples/impact_wall.toml, first second of the fall, with
-  // analysis.transient.dt and dem.safety as below (docs/gui.md gives the commands).
+  // analysis.transient.dt and dem.safety as below (docs/gui.md gives the commands): the run
+  // times on an idle machine, the ledger errors and peaks after the pinball transfer became the
+  // transpose of the pinball kinematics.
   static const std::vector<AccuracyPreset> presets = {
-      {QObject::tr("fast"), 5e-6, 0.25, 5.45, 3.11e-3, 21.66e6},
-      {QObject::tr("standard"), 4e-6, 0.2, 7.63, 3.47e-3, 24.21e6},
-      {QObject::tr("fine"), 2e-6, 0.2, 12.66, 2.75e-3, 28.43e6},
+      {QObject::tr("fast"), 5e-6, 0.25, 5.45, 4.09e-3, 25.56e6},
+      {QObject::tr("standard"), 4e-6, 0.2, 7.63, 2.13e-3, 22.86e6},
+      {QObject::tr("fine"), 2e-6, 0.2, 12.66, 3.63e-3, 21.06e6},
   };
   return presets;
 }
