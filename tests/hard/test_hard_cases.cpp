@@ -322,7 +322,8 @@ e_n = 0.5
 e_t = 0.9
 mu = 0.8
 [analysis.transient]
-duration = )") + fmt(30.0 * kLong) + "\n";
+duration = 30.0
+)");   // not shortened under the sanitizers: the pile must have come to rest (about 25 s there)
   const Forbidden outside_box = [](double x, double y, double r) {
     return y < 0.5 * r || x < 0.5 * r || x > 4.0 - 0.5 * r;
   };
@@ -338,7 +339,7 @@ duration = )") + fmt(30.0 * kLong) + "\n";
     }
     return my / m;
   };
-  const double settle = 10.0 * kLong;
+  const double settle = 10.0;
   double y_settled = std::nan("");
   int bad = 0;
   const DemRunResult r = analysis.run(nullptr, [&](double) {
