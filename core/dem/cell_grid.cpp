@@ -42,7 +42,7 @@ void CellGrid::find_pairs(std::span<const double> x, std::span<const double> y,
   // Any pair in contact is closer than 2 rmax + margin, so with cells at least that large the two
   // centres lie in the same or in adjacent cells. The factor 1 + 1e-9 keeps that true after the
   // rounding of (x - xmin) / cell.
-  binned_.assign(n, 1);
+  all_binned_ = true;   // one level: no per-disc flag to write or read
   bucket(x, y, r, xmin, ymin, xmax - xmin, ymax - ymin, (2.0 * rmax + margin) * (1.0 + 1e-9), n);
   scan_small(x, y, r, margin, pairs);
 }
@@ -81,7 +81,7 @@ void CellGrid::bucket(std::span<const double> x, std::span<const double> y,
   cell_of_.resize(n);
   cell_start_.assign(ncells + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
-    if (!binned_[k]) continue;
+    if (!all_binned_ && !binned_[k]) continue;
     const auto ix = std::min(static_cast<std::size_t>((x[k] - xmin) / cell), nx_ - 1);
     const auto iy = std::min(static_cast<std::size_t>((y[k] - ymin) / cell), ny_ - 1);
     cell_of_[k] = iy * nx_ + ix;
@@ -97,7 +97,7 @@ void CellGrid::bucket(std::span<const double> x, std::span<const double> y,
   // Scatter: a copy of the offsets serves as the write cursor of each cell.
   cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t k = 0; k < n; ++k) {
-    if (!binned_[k]) continue;
+    if (!all_binned_ && !binned_[k]) continue;
     const std::size_t q = cursor_[cell_of_[k]]++;
     sorted_[q] = k;
     sx_[q] = x[k];
@@ -117,7 +117,7 @@ void CellGrid::scan_small(std::span<const double> x, std::span<const double> y,
   // is branch-free (a candidate is always written to the buffer, and kept by advancing the count),
   // since "larger index" and "close enough" are both unpredictable.
   for (std::size_t i = 0; i < n; ++i) {
-    if (!binned_[i]) continue;
+    if (!all_binned_ && !binned_[i]) continue;
     const std::size_t c = cell_of_[i];
     const std::size_t iy = c / nx_;
     const std::size_t ix = c - iy * nx_;
@@ -172,6 +172,7 @@ void CellGrid::find_pairs_two_level(std::span<const double> x, std::span<const d
                                     std::span<const double> r, double margin, double r_cut,
                                     std::vector<DiscPair>& pairs) {
   const std::size_t n = x.size();
+  all_binned_ = false;
   binned_.assign(n, 1);
   lx_.clear();
   ly_.clear();

@@ -77,6 +77,7 @@ class CellGrid {
   std::vector<std::size_t> buffer_;      // candidate partners of one disc during the scan
   double xmin_ = 0.0, ymin_ = 0.0;
   // Two levels: which discs are binned (small), the large ones, and the grid among the large.
+  bool all_binned_ = true;   ///< one level: every disc binned, binned_ unused
   std::vector<char> binned_;
   std::vector<std::size_t> large_;
   std::vector<double> lx_, ly_, lr_;
