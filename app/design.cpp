@@ -197,8 +197,7 @@ std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh
   face.set = "impact_face";
   face.pressure = 1e6;
   s.loads.push_back(face);
-  auto nodal_von_mises = [&](const FeMesh& m) {
-    const FeAnalysis a(s, m);
+  auto nodal_von_mises = [&](const FeAnalysis& a) {
     const Eigen::VectorXd u = a.model().solve_static(a.load_at(0.0));
     return Eigen::VectorXd(recover_stress(a.model(), u).von_mises_nodal);
   };
@@ -207,11 +206,9 @@ std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh
   if (fg.element_size > 0.0) fg.element_size *= 0.5;
   else fg.element_count *= 4;
   const FeMesh fine = mesh_scene_body(fine_scene);
-  const Eigen::VectorXd vm_coarse = nodal_von_mises(mesh);
-  FeAnalysis fine_analysis(s, fine);
-  const Eigen::VectorXd u_fine =
-      fine_analysis.model().solve_static(fine_analysis.load_at(0.0));
-  const Eigen::VectorXd vm_fine = recover_stress(fine_analysis.model(), u_fine).von_mises_nodal;
+  const Eigen::VectorXd vm_coarse = nodal_von_mises(FeAnalysis(s, mesh));
+  const FeAnalysis fine_analysis(s, fine);
+  const Eigen::VectorXd vm_fine = nodal_von_mises(fine_analysis);
   auto nearest = [](const FeMesh& m, const Eigen::Vector2d& p) {
     int best = 0;
     for (int i = 1; i < m.n_nodes(); ++i)
