@@ -6,6 +6,8 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
+
 #include <map>
 #include <utility>
 
@@ -21,8 +23,9 @@ Eigen::MatrixXd corners(const FeMesh& mesh, int e) {
 }  // namespace
 
 PinballLayout::PinballLayout(const FeMesh& mesh, int per_edge, int body)
-    : mesh_(mesh), body_(body) {
+    : mesh_(mesh), body_(body), part_(mesh_parts(mesh)) {
   if (per_edge < 1) throw InputError("coupling.pinballs_per_edge must be >= 1");
+  for (int p : part_) n_parts_ = std::max(n_parts_, p + 1);
   // Element of each corner pair.
   std::map<std::pair<int, int>, int> owner;
   for (int e = 0; e < mesh.n_elements(); ++e)
@@ -83,8 +86,9 @@ Pinballs PinballLayout::initial() const {
   p.vy.assign(n, 0.0);
   p.omega.assign(n, 0.0);
   p.radius = radius_;
-  p.body.assign(n, body_);
+  p.body.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
+    p.body[k] = body(k);
     const Eigen::Vector2d c = reference_centre(k);
     p.x[k] = c.x();
     p.y[k] = c.y();
@@ -141,6 +145,11 @@ void PinballLayout::scatter_force(std::size_t k, const Eigen::Vector2d& force, d
 }
 
 BoundaryLoops::BoundaryLoops(const FeMesh& mesh, int body) : mesh_(mesh), body_(body) {
+  const std::vector<int> part = mesh_parts(mesh);
+  std::vector<int> node_part(static_cast<std::size_t>(mesh.n_nodes()), 0);
+  for (int e = 0; e < mesh.n_elements(); ++e)
+    for (Eigen::Index c = 0; c < mesh.elements.cols(); ++c)
+      node_part[static_cast<std::size_t>(mesh.elements(e, c))] = part[static_cast<std::size_t>(e)];
   const Eigen::MatrixXi edges = boundary_edges(mesh);
   std::map<int, Eigen::Index> from;   // start node -> edge row
   for (Eigen::Index r = 0; r < edges.rows(); ++r) from[edges(r, 0)] = r;
@@ -159,16 +168,18 @@ BoundaryLoops::BoundaryLoops(const FeMesh& mesh, int body) : mesh_(mesh), body_(
                          std::to_string(edges(r, 1)) + " ends an edge and starts none)");
       r = next->second;
     }
+    loop_part_.push_back(node_part[static_cast<std::size_t>(loop.front())]);
     loops_.push_back(std::move(loop));
   }
 }
 
 DrivenEdges BoundaryLoops::initial() const {
   DrivenEdges e;
-  for (const auto& loop : loops_) {
+  for (std::size_t l = 0; l < loops_.size(); ++l) {
+    const std::vector<int>& loop = loops_[l];
     RigidPolyline line;
     line.closed = true;
-    line.boundary = body_;
+    line.boundary = body_ + loop_part_[l];
     for (int node : loop) line.points.emplace_back(mesh_.nodes(node, 0), mesh_.nodes(node, 1));
     e.lines.push_back(std::move(line));
     e.velocity.emplace_back(loop.size(), Eigen::Vector2d::Zero());

@@ -23,11 +23,16 @@ namespace iw {
 
 class PinballLayout {
  public:
-  /// Places `per_edge` >= 1 pinballs on every boundary edge of `mesh` (body index `body`).
+  /// Places `per_edge` >= 1 pinballs on every boundary edge of `mesh`. Each connected part of
+  /// the mesh (mesh_parts) is an FE body: a pinball of part p has body index `body` + p.
   PinballLayout(const FeMesh& mesh, int per_edge, int body = 0);
 
   [[nodiscard]] std::size_t size() const { return element_.size(); }
   [[nodiscard]] int element(std::size_t k) const { return element_[k]; }
+  /// FE body of pinball k (`body` + its element's part).
+  [[nodiscard]] int body(std::size_t k) const { return body_ + part_[static_cast<std::size_t>(element_[k])]; }
+  /// Number of parts (FE bodies) of the mesh.
+  [[nodiscard]] int n_bodies() const { return n_parts_; }
   [[nodiscard]] double radius(std::size_t k) const { return radius_[k]; }
   /// Centre of pinball k in the undeformed body [m].
   [[nodiscard]] Eigen::Vector2d reference_centre(std::size_t k) const;
@@ -54,6 +59,8 @@ class PinballLayout {
  private:
   const FeMesh& mesh_;
   int body_ = 0;
+  std::vector<int> part_;   ///< per element
+  int n_parts_ = 0;
   std::vector<int> element_;
   std::vector<double> radius_;
   std::vector<Eigen::VectorXd> n_centre_;    ///< shape functions at the centre
@@ -63,7 +70,9 @@ class PinballLayout {
 /// The smooth coupling mode: the boundary of the body as closed polylines through its boundary
 /// nodes (corners, and for T6 the mid-edge nodes between them), body on the left. A vertex is a
 /// node: it moves with the node's displacement and velocity, and a force at parameter s of a
-/// segment goes to its two end nodes as (1 - s) and s (force and moment kept).
+/// segment goes to its two end nodes as (1 - s) and s (force and moment kept). A loop's body
+/// index is `body` + the mesh part it bounds; the loops of two parts do not touch each other
+/// (edge-edge contact is not built: the pinball mode is the one for several bodies).
 class BoundaryLoops {
  public:
   explicit BoundaryLoops(const FeMesh& mesh, int body = 0);
@@ -78,6 +87,7 @@ class BoundaryLoops {
   const FeMesh& mesh_;
   int body_ = 0;
   std::vector<std::vector<int>> loops_;
+  std::vector<int> loop_part_;
 };
 
 }  // namespace iw

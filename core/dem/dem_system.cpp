@@ -36,7 +36,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     : discs_(std::move(discs)), materials_(std::move(materials)), lines_(std::move(lines)),
       boundaries_(std::move(boundaries)), parameters_(parameters),
       pinballs_(std::move(fe.pinballs)), surfaces_(std::move(fe.surfaces)),
-      edges_(std::move(fe.edges)) {
+      pinball_mass_(std::move(fe.pinball_mass)), edges_(std::move(fe.edges)) {
   const std::size_t n = discs_.size();
   ids_.resize(n);
   for (std::size_t i = 0; i < n; ++i) ids_[i] = static_cast<int>(i);
@@ -72,6 +72,28 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     if (!(pinballs_.radius[k] > 0.0)) throw InputError("dem: a pinball radius must be > 0");
   }
   for (const auto& s : surfaces_) surface_laws_.push_back(law_of_surface(s));
+  for (std::size_t k = 1; k < np && !multi_body_; ++k) multi_body_ = pinballs_.body[k] != pinballs_.body[0];
+  if (multi_body_) {
+    if (pinball_mass_.size() != np)
+      throw InputError("dem: pinballs of several FE bodies need the mass behind each pinball");
+    for (double m : pinball_mass_)
+      if (!(m > 0.0)) throw InputError("dem: the mass behind a pinball must be > 0");
+    // Two surfaces combine as two rock materials do (law_for_pair); no rolling resistance.
+    const std::size_t nbody = surfaces_.size();
+    body_pair_laws_.resize(nbody * nbody);
+    for (std::size_t a = 0; a < nbody; ++a)
+      for (std::size_t b = 0; b < nbody; ++b) {
+        const ContactProperties& pa = surfaces_[a];
+        const ContactProperties& pb = surfaces_[b];
+        body_pair_laws_[a * nbody + b] = {
+            clipped_damping_ratio_for_restitution(
+                std::sqrt(pa.restitution_normal * pb.restitution_normal)),
+            damping_ratio_from_restitution(
+                std::sqrt(pa.restitution_tangential * pb.restitution_tangential)),
+            std::min(pa.friction, pb.friction), 0.0};
+        friction_on_ |= body_pair_laws_[a * nbody + b].mu > 0.0;
+      }
+  }
   if (edges_.velocity.size() != edges_.lines.size())
     throw InputError("dem: driven edges need one velocity list per line");
   for (std::size_t l = 0; l < edges_.size(); ++l) {
@@ -96,7 +118,9 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
     r_max_ = std::max(r_max_, r);
     r_min = std::min(r_min, r);
   }
-  skin_ = n > 0 ? 0.25 * r_min : 0.0;
+  if (n == 0 && multi_body_)
+    for (double r : pinballs_.radius) r_min = std::min(r_min, r);
+  skin_ = n > 0 || multi_body_ ? 0.25 * r_min : 0.0;
 
   check_initial_overlaps();
 
@@ -161,6 +185,15 @@ void DemSystem::check_initial_overlaps() {
     if (reported++ < 5)
       msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
           << ") by " << -gap << " m;";
+  }
+  for (const auto& [a, b] : pin_pin_pairs_) {
+    const double gap = std::hypot(pinballs_.x[a] - pinballs_.x[b], pinballs_.y[a] - pinballs_.y[b]) -
+                       pinballs_.radius[a] - pinballs_.radius[b];
+    if (gap >= -1e-9 * std::min(pinballs_.radius[a], pinballs_.radius[b])) continue;
+    ++total;
+    if (reported++ < 5)
+      msg << " FE bodies " << pinballs_.body[a] << " and " << pinballs_.body[b]
+          << " overlap (pinballs " << a << " and " << b << ", by " << -gap << " m);";
   }
   if (total > 0)
     throw InputError("dem: " + std::to_string(total) +
@@ -461,18 +494,80 @@ void DemSystem::compute_forces() {
     release_rest(pin_history_, cursor);
   }
   std::swap(pin_history_, next_pin_history_);
+
+  // Pinball-pinball contacts between two FE bodies: both pinballs are driven, no disc takes a
+  // force; each pinball's force and moment about its centre go to its body.
+  if (multi_body_) {
+    next_pin_pin_history_.clear();
+    const Pinballs& pb = pinballs_;
+    const std::size_t nbody = surfaces_.size();
+    std::size_t cursor = 0;
+    for (const auto& [a, b] : pin_pin_pairs_) {
+      const double dx = pb.x[b] - pb.x[a], dy = pb.y[b] - pb.y[a], reach = pb.radius[a] + pb.radius[b];
+      if (dx * dx + dy * dy >= reach * reach) continue;
+      const DiscPairKinematics kin = disc_pair_kinematics(
+          {pb.x[a], pb.y[a]}, {pb.vx[a], pb.vy[a]}, pb.omega[a], pb.radius[a], {pb.x[b], pb.y[b]},
+          {pb.vx[b], pb.vy[b]}, pb.omega[b], pb.radius[b]);
+      if (kin.overlap <= 0.0) continue;
+      const std::uint64_t key = pair_key(a, b);
+      const Eigen::Vector2d prev = spring_of(pin_pin_history_, cursor, key);
+      const PairLaw& law = body_pair_laws_[static_cast<std::size_t>(pb.body[a]) * nbody +
+                                           static_cast<std::size_t>(pb.body[b])];
+      // The pinballs' spin is their elements' rigid rotation, not a degree of freedom of its
+      // own: the dashpots see the two masses behind them as translating.
+      const double m_eff = effective_mass(pinball_mass_[a], pinball_mass_[b]);
+      const double f_n = normal_force(k_n, damping_coefficient(law.zeta_n, m_eff, k_n),
+                                      kin.overlap, kin.overlap_rate);
+      spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
+      ContactRecord rec;
+      rec.i = a;
+      rec.j = b;
+      rec.both_driven = true;
+      rec.normal = kin.normal;
+      rec.r1 = pb.radius[a];
+      rec.r2 = pb.radius[b];
+      rec.damping_normal = f_n - k_n * kin.overlap;
+      Eigen::Vector2d force = f_n * kin.normal;   // on pinball b
+      Eigen::Vector2d next = Eigen::Vector2d::Zero();
+      if (law.mu > 0.0 || k_t > 0.0) {
+        const TangentialResult t =
+            tangential_force(prev, kin.normal, kin.tangential_velocity, dt, k_t,
+                             damping_coefficient(law.zeta_t, m_eff, k_t), law.mu, f_n);
+        next = t.spring;
+        rec.tangential_force = t.force;
+        rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - prev.squaredNorm());
+        rec.friction = t.friction_dissipation;
+        spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
+        force += t.force;
+      }
+      rec.force = force;
+      const Eigen::Vector2d arm_a = rec.r1 * kin.normal, arm_b = -rec.r2 * kin.normal;
+      rec.surface_velocity_1 = Eigen::Vector2d(pb.vx[a] - pb.omega[a] * arm_a.y(),
+                                               pb.vy[a] + pb.omega[a] * arm_a.x());
+      rec.surface_velocity = Eigen::Vector2d(pb.vx[b] - pb.omega[b] * arm_b.y(),
+                                             pb.vy[b] + pb.omega[b] * arm_b.x());
+      records_.push_back(rec);
+      const PairTorques tq = contact_torques(kin.normal, rec.r1, rec.r2, force);
+      pinball_forces_.push_back({a, Eigen::Vector2d(pb.x[a], pb.y[a]) + arm_a, -force, tq.on_1});
+      pinball_forces_.push_back({b, Eigen::Vector2d(pb.x[b], pb.y[b]) + arm_b, force, tq.on_2});
+      next_pin_pin_history_.push_back({key, next});
+    }
+    release_rest(pin_pin_history_, cursor);
+    std::swap(pin_pin_history_, next_pin_pin_history_);
+  }
   energy_.spring_normal = spring_normal;
   energy_.spring_tangential = spring_tangential;
 }
 
 void DemSystem::find_neighbours(double margin) {
   // Pinballs join the discs in the same grid (indices n.. are pinballs); pairs of two pinballs
-  // are dropped (one FE body: its pinballs never touch each other).
+  // are kept only when they belong to two bodies (those of one body never touch each other).
   const Discs& d = discs_;
   const Pinballs& pb = pinballs_;
   const std::size_t n = d.size();
   pin_pairs_.clear();
-  if (pb.size() > 0 && n > 0) {
+  pin_pin_pairs_.clear();
+  if (pb.size() > 0 && (n > 0 || multi_body_)) {
     cx_.assign(d.x.begin(), d.x.end());
     cx_.insert(cx_.end(), pb.x.begin(), pb.x.end());
     cy_.assign(d.y.begin(), d.y.end());
@@ -484,6 +579,8 @@ void DemSystem::find_neighbours(double margin) {
     for (const auto& p : all_pairs_) {
       if (p.j < n) pairs_.push_back(p);
       else if (p.i < n) pin_pairs_.push_back({p.i, p.j - n});
+      else if (multi_body_ && pb.body[p.i - n] != pb.body[p.j - n])
+        pin_pin_pairs_.push_back({p.i - n, p.j - n});
     }
   } else if (n > 1) {
     grid_.find_pairs(d.x, d.y, d.radius, margin, pairs_);
@@ -629,6 +726,17 @@ void DemSystem::account_dissipation() {
     return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
   };
   for (const auto& rec : records_) {
+    if (rec.both_driven) {
+      // Pinball-pinball: the contact's points move with their bodies; the work the pair of
+      // forces does on the two bodies leaves the DEM for the FE.
+      const Eigen::Vector2d v_rel = rec.surface_velocity - rec.surface_velocity_1;
+      energy_.transferred += rec.force.dot(v_rel) * dt;
+      energy_.damping_normal += rec.damping_normal * -v_rel.dot(rec.normal) * dt;
+      const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
+      energy_.friction += rec.friction;
+      energy_.damping_tangential += lost_t - rec.friction;
+      continue;
+    }
     const bool wall = rec.j == kNoDisc;
     const std::size_t disc2 = wall ? rec.i : rec.j;
     Eigen::Vector2d v_rel = contact_velocity(disc2, -rec.r2 * rec.normal);
@@ -693,6 +801,7 @@ std::vector<std::string> DemSystem::effects() const {
   if (discs_.size() > 1) e.push_back("dem_contacts");
   if (!lines_.empty()) e.push_back("rigid_boundaries");
   if (pinballs_.size() > 0) e.push_back("fe_coupling_pinballs");
+  if (multi_body_) e.push_back("fe_body_contacts");
   if (edges_.size() > 0) e.push_back("fe_coupling_edges");
   if (parameters_.gravity) e.push_back("gravity");
   const bool contacts =

@@ -64,6 +64,10 @@ struct FeContacts {
   Pinballs pinballs;
   DrivenEdges edges;
   std::vector<ContactProperties> surfaces;   ///< per FE body
+  /// Mass behind each pinball [kg] (its element's nodal mass): sizes the dashpots of
+  /// pinball-pinball contacts between bodies. Required when the pinballs belong to more than
+  /// one body; may be empty otherwise.
+  std::vector<double> pinball_mass;
 };
 
 /// The force a disc put on a pinball in the last force evaluation.
@@ -118,8 +122,12 @@ class DemSystem {
             DemParameters parameters);
   /// With FE bodies (pinballs or driven edges): `fe.surfaces[b]` are the contact properties of
   /// body b's surface (they govern a disc-pinball or disc-edge contact, as a boundary's do).
-  /// Pinballs of one body never touch each other; the scene has one FE body, so pinball-pinball
-  /// contact is not built.
+  /// Pinballs of one body never touch each other; pinballs of two different bodies do
+  /// (pinball-pinball contact, built only when the pinballs belong to more than one body): the
+  /// two surfaces' properties combine as two rock materials' do, the dashpots are sized on the
+  /// masses behind the two pinballs, and rolling resistance is not applied (the bodies' rotation
+  /// is the FE's). Both sides are driven, so the force and moment on each pinball go to its
+  /// body through pinball_forces() and the work they do leaves the DEM ledger as `transferred`.
   DemSystem(Discs discs, std::vector<ContactProperties> materials,
             std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
             DemParameters parameters, FeContacts fe);
@@ -160,13 +168,15 @@ class DemSystem {
   double energy_scale() const { return energy_scale_; }   ///< denominator of the error [J]
   int removed_count() const { return removed_count_; }
   std::size_t n_contacts() const {
-    return pair_history_.size() + wall_history_.size() + pin_history_.size();
+    return pair_history_.size() + wall_history_.size() + pin_history_.size() +
+           pin_pin_history_.size();
   }
   double max_speed() const;   ///< [m/s] of the discs in the domain
   long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
   const DemParameters& parameters() const { return parameters_; }
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
-  /// "rolling_resistance", "air_drag" (each only when the scene calls for it).
+  /// "rolling_resistance", "air_drag", and "fe_body_contacts" (pinball-pinball between FE
+  /// bodies), each only when the scene calls for it.
   std::vector<std::string> effects() const;
 
  private:
@@ -191,6 +201,8 @@ class DemSystem {
     double spring_change = 0.0;      ///< change of the tangential spring energy [J]
     double friction = 0.0;           ///< sliding loss [J]
     double rolling_torque = 0.0;     ///< on disc 2 [N m]
+    bool both_driven = false;        ///< pinball-pinball: i and j are pinballs of two bodies
+    Eigen::Vector2d surface_velocity_1 = Eigen::Vector2d::Zero();   ///< of pinball i's point
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   void compute_forces();
@@ -231,6 +243,11 @@ class DemSystem {
   std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
   std::vector<History> pin_history_, next_pin_history_;
   std::vector<PinballForce> pinball_forces_;
+  bool multi_body_ = false;             ///< pinballs of more than one body: they touch
+  std::vector<double> pinball_mass_;
+  std::vector<PairLaw> body_pair_laws_; ///< n_bodies x n_bodies
+  std::vector<DiscPair> pin_pin_pairs_; ///< (pinball, pinball) of two bodies, sorted
+  std::vector<History> pin_pin_history_, next_pin_pin_history_;
   DrivenEdges edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_candidates_;   ///< (disc, line)
   std::vector<History> edge_history_, next_edge_history_;

@@ -19,6 +19,34 @@ double element_signed_area(const FeMesh& mesh, int e) {
   return 0.5 * ((b(0) - a(0)) * (c(1) - a(1)) - (c(0) - a(0)) * (b(1) - a(1)));
 }
 
+std::vector<int> mesh_parts(const FeMesh& mesh) {
+  // Union-find over the nodes: every element joins its nodes; a part is a root's elements.
+  std::vector<int> parent(static_cast<std::size_t>(mesh.n_nodes()));
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      int& p = parent[static_cast<std::size_t>(i)];
+      p = parent[static_cast<std::size_t>(p)];   // path halving
+      i = p;
+    }
+    return i;
+  };
+  for (int e = 0; e < mesh.n_elements(); ++e)
+    for (Eigen::Index c = 1; c < mesh.elements.cols(); ++c) {
+      const int a = root(mesh.elements(e, 0)), b = root(mesh.elements(e, c));
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  std::vector<int> part(static_cast<std::size_t>(mesh.n_elements()));
+  std::vector<int> label(parent.size(), -1);
+  int parts = 0;
+  for (int e = 0; e < mesh.n_elements(); ++e) {
+    int& l = label[static_cast<std::size_t>(root(mesh.elements(e, 0)))];
+    if (l < 0) l = parts++;
+    part[static_cast<std::size_t>(e)] = l;
+  }
+  return part;
+}
+
 double mesh_area(const FeMesh& mesh) {
   double area = 0.0;
   for (int e = 0; e < mesh.n_elements(); ++e) area += element_signed_area(mesh, e);

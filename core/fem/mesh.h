@@ -40,4 +40,9 @@ void check_mesh(const FeMesh& mesh, const std::string& source);
 /// Total area of the mesh, [m^2].
 double mesh_area(const FeMesh& mesh);
 
+/// The connected parts of the mesh (elements joined through shared nodes), numbered 0, 1, ...
+/// in the order of their lowest element: one entry per element. Each part is an FE body of its
+/// own for contact: the pinballs of two parts touch each other, those of one part never do.
+std::vector<int> mesh_parts(const FeMesh& mesh);
+
 }  // namespace iw

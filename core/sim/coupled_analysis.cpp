@@ -43,8 +43,11 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
     else layout_->kinematics(u0, v0, in.fe.pinballs);
   }
   const CouplingSpec& c = scene.coupling;
-  in.fe.surfaces.push_back(
-      {c.restitution_normal, c.restitution_tangential, c.friction, c.rolling_resistance});
+  // Every connected part of the mesh is a body of its own, with the coupling's surface.
+  const int n_bodies = layout_->n_bodies();
+  in.fe.surfaces.assign(static_cast<std::size_t>(std::max(1, n_bodies)),
+                        {c.restitution_normal, c.restitution_tangential, c.friction,
+                         c.rolling_resistance});
   // Mass behind a pinball: its element's mass shared equally among the element's nodes.
   const Elastic2D& mat = model.material();
   node_mass_min_ = std::numeric_limits<double>::infinity();
@@ -53,7 +56,13 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
     const double m = mat.density * mat.thickness * std::abs(element_signed_area(model.mesh(), e)) /
                      model.mesh().nodes_per_element();
     node_mass_min_ = std::min(node_mass_min_, m);
+    if (!edges && n_bodies > 1) in.fe.pinball_mass.push_back(m);
   }
+  if (edges && n_bodies > 1)
+    warnings_.push_back(
+        "the mesh has " + std::to_string(n_bodies) + " separate parts (FE bodies): in the edge "
+        "coupling mode they do not touch each other; use coupling.mode = \"pinballs\" for "
+        "contact between them");
   in.node_mass = node_mass_min_;
   in.fe_dt = scene.transient.dt;
   in.substeps = c.substeps;
@@ -68,12 +77,16 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
   // The edge mode can put a contact's whole force on one node: measured, it needs a step about
   // four times shorter than the pinballs for the same contact (tests/dem/test_coupling.cpp).
   if (edges) staggered_limit_ *= 0.25;
+  // Two bodies' pinballs in contact: the two lightest nodes in series, m_eff = m_node / 2.
+  if (!edges && n_bodies > 1) staggered_limit_ *= std::sqrt(0.5);
   const double allowed = scene.dem.safety * staggered_limit_;
   if (scene.transient.dt > allowed) {
     std::ostringstream msg;
     msg.precision(3);
     msg << "analysis.transient.dt = " << scene.transient.dt << " s is above dem.safety x the "
-        << "staggered contact limit 2 sqrt(m_node / k_n) = " << staggered_limit_
+        << "staggered contact limit 2 sqrt(m_node / k_n)"
+        << (!edges && n_bodies > 1 ? " / sqrt(2) (two bodies' pinballs meet)" : "") << " = "
+        << staggered_limit_
         << " s (m_node = " << node_mass_min_ << " kg, k_n = " << k_n
         << " N/m): the coupled energy error grows with DT; use analysis.transient.dt <= "
         << allowed << " s";

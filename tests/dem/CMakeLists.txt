@@ -6,3 +6,4 @@ iw_add_test(test_contact_validation LABEL validation SOURCES test_contact_valida
 iw_add_test(test_dem_system LABEL validation SOURCES test_dem_system.cpp LIBS iw_app)
 iw_add_test(test_dem_analysis LABEL validation SOURCES test_dem_analysis.cpp)
 iw_add_test(test_coupling LABEL validation SOURCES test_coupling.cpp LIBS iw_test_meshes)
+iw_add_test(test_body_contact LABEL validation SOURCES test_body_contact.cpp LIBS iw_test_meshes)

@@ -88,6 +88,8 @@ TEST(effects, CoupledSceneListsEachContributorOnce) {
   // The beam scene has no gravity and no boundaries: neither may appear.
   EXPECT_EQ(std::find(e.begin(), e.end(), std::string("gravity")), e.end());
   EXPECT_EQ(std::find(e.begin(), e.end(), std::string("rigid_boundaries")), e.end());
+  // One connected mesh: no contact between FE bodies is built.
+  EXPECT_EQ(std::find(e.begin(), e.end(), std::string("fe_body_contacts")), e.end());
   std::vector<std::string> unique = sorted(e);
   EXPECT_EQ(std::unique(unique.begin(), unique.end()), unique.end()) << "an effect listed twice";
 }
