@@ -44,6 +44,10 @@ add_library(iw_gmsh INTERFACE)
 target_include_directories(iw_gmsh SYSTEM INTERFACE ${GMSH_INCLUDE_DIR})
 target_link_libraries(iw_gmsh INTERFACE ${GMSH_LIBRARY})
 
+# Threads for the engine's loops (DEM contacts, integration, ledger sums). Without OpenMP the
+# pragmas are ignored and everything runs on one thread.
+find_package(OpenMP COMPONENTS CXX)
+
 # Spectra is header-only.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h REQUIRED)
 

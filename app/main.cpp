@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/io/summary.h"
+#include "core/parallel.h"
 #include "meshing/wall_mesher.h"
 
 #include <CLI/CLI.hpp>
@@ -441,6 +442,13 @@ int main(int argc, char** argv) {
       "override a scene key before validation, e.g. --set bodies[0].geometry.element_size=0.1 "
       "(value in TOML syntax; repeatable)";
 
+  int threads = 0;
+  app.add_option("--threads", threads,
+                 "threads of the engine's parallel loops (default: the machine's hardware "
+                 "threads); the results are the same, bit for bit, on any number")
+      ->check(CLI::Range(1, 1024));
+  app.fallthrough();
+
   auto* run = app.add_subcommand("run", "run the analyses of a scene and write the results");
   run->add_option("scene", scene_path, "scene file (.toml)")->required();
   run->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
@@ -556,6 +564,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  iw::set_thread_count(threads > 0 ? threads : iw::default_thread_count());
   try {
     if (*run) return run_command(scene_path, overrides, out_dir, quiet);
     if (*design) return design_command(scene_path, overrides, out_dir, quiet, fail_on_check);

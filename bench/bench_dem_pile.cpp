@@ -35,6 +35,7 @@
 #include "core/contact/contact_laws.h"
 #include "core/dem/cell_grid.h"
 #include "core/dem/dem_system.h"
+#include "core/parallel.h"
 #include "core/dem/discs.h"
 #include "meshing/packing.h"
 
@@ -348,7 +349,8 @@ int main(int argc, char** argv) {
   }
   if (large && std::find(sizes.begin(), sizes.end(), 1000000) == sizes.end()) sizes.push_back(1000000);
 
-  // ---- 1. the pile
+  // ---- 1. the pile (one thread, as LAMMPS runs; threads in section 1b)
+  iw::set_thread_count(1);
   const double width = 30.0;
   auto t0 = std::chrono::steady_clock::now();
   const iw::PackingResult packed = pack_box(pile_n, box_for(pile_n, width), 1u);
@@ -382,6 +384,23 @@ int main(int argc, char** argv) {
               sys.n_contacts());
   std::printf("  impactwall: %d steps in %.3f s: %.3e disc-steps/s, %.1f ns per disc-step\n", steps,
               run_s, iw_rate, 1e9 / iw_rate);
+
+  // ---- 1b. threads: the same pile, continued, on 1 and 2 threads (the results are the same bits
+  // on any thread count: tests/dem/test_threads.cpp).
+  if (iw::parallel_available()) {
+    std::printf("threads (the pile continued, %d steps each):\n", steps);
+    double one = 0.0;
+    for (int t : {1, 2}) {
+      iw::set_thread_count(t);
+      const double s = time_steps(sys, steps);
+      if (t == 1) one = s;
+      std::printf("  %d thread%s: %.3f s, %.1f ns per disc-step, speed-up %.2f\n", t,
+                  t == 1 ? " " : "s", s, 1e9 * s / (n_d * steps), one / s);
+    }
+    iw::set_thread_count(1);
+  } else {
+    std::printf("threads: built without OpenMP (skipped)\n");
+  }
 
   // ---- 2. LAMMPS
   if (lammps) {

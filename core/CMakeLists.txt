@@ -25,6 +25,7 @@ add_library(iw_core STATIC
   contact/boundary_contact.cpp
   dem/dem_system.cpp
   coupling/pinballs.cpp
+  parallel.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})
@@ -32,4 +33,13 @@ target_include_directories(iw_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(iw_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES}
   nlohmann_json::nlohmann_json)
 target_compile_definitions(iw_core PUBLIC IW_VERSION="${PROJECT_VERSION}")
+# Eigen would otherwise parallelise its own products under -fopenmp; the engine's loops are the
+# ones threaded (and split so that the results do not depend on the thread count).
+target_compile_definitions(iw_core PUBLIC EIGEN_DONT_PARALLELIZE)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(iw_core PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(iw_core PUBLIC IW_HAVE_OPENMP=1)
+else()
+  target_compile_options(iw_core PRIVATE -Wno-unknown-pragmas)
+endif()
 iw_warnings(iw_core)

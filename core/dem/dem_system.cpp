@@ -14,6 +14,31 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Sum of f(i) over [0, n) in chunks of a fixed size, each summed in order and the chunks joined
+// in order: the same bits on any number of threads.
+template <class F>
+double chunked_sum(std::size_t n, F&& f) {
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
+  if (n_chunks <= 1) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < n; ++i) s += f(i);
+    return s;
+  }
+  std::vector<double> part(n_chunks, 0.0);
+  const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < chunks; ++c) {
+    const std::size_t a = static_cast<std::size_t>(c) * kChunk, b = std::min(a + kChunk, n);
+    double s = 0.0;
+    for (std::size_t i = a; i < b; ++i) s += f(i);
+    part[static_cast<std::size_t>(c)] = s;
+  }
+  double s = 0.0;
+  for (double p : part) s += p;
+  return s;
+}
+
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
@@ -275,7 +300,10 @@ void DemSystem::compute_forces() {
   double spring_normal = 0.0, spring_tangential = 0.0;
   if (parameters_.gravity) {
     const Eigen::Vector2d g = *parameters_.gravity;
-    for (std::size_t i = 0; i < n; ++i) {
+    const long nd = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
+    for (long k = 0; k < nd; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
       d.fx[i] += d.mass[i] * g.x();
       d.fy[i] += d.mass[i] * g.y();
     }
@@ -288,61 +316,65 @@ void DemSystem::compute_forces() {
     }
   }
   const std::size_t nm = materials_.size();
-  // A contact that ended takes its tangential spring energy with it: released by sliding as the
-  // normal force (and so the Coulomb cap) went to zero.
-  auto release = [&](const History& h) {
-    released_spring_energy_ += 0.5 * k_t * h.spring.squaredNorm();
-  };
 
-  // One contact: forces, torques, rolling resistance, energy terms, history.
-  auto apply = [&](std::size_t i, bool wall_contact, std::size_t j, const PairLaw& law,
-                   const DiscPairKinematics& kin, double m_eff, double m_t, double r1, double r2,
-                   double i_eff, double omega_rel, const Eigen::Vector2d& spring_prev,
-                   Eigen::Vector2d& spring_next) -> Eigen::Vector2d {
-    const double c_n = damping_coefficient(law.zeta_n, m_eff, k_n);
-    const double c_t = damping_coefficient(law.zeta_t, m_t, k_t);
+  // One contact: force on disc 2, torques on both, rolling resistance, energy terms, history.
+  // It writes only its arguments, so the disc-disc chunks can call it in parallel.
+  struct Contact {
+    Eigen::Vector2d force;   // on disc 2 (the disc, for a wall contact)
+    double torque_1, torque_2;
+  };
+  auto law = [k_n, k_t, dt](bool wall_contact, const PairLaw& pl, const DiscPairKinematics& kin,
+                            double m_eff, double m_t, double r1, double r2, double i_eff,
+                            double omega_rel, const Eigen::Vector2d& spring_prev,
+                            Eigen::Vector2d& spring_next, ContactRecord& rec, double& spring_n,
+                            double& spring_t) -> Contact {
+    const double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
+    const double c_t = damping_coefficient(pl.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
-    spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
-    ContactRecord rec;
-    rec.i = i;
-    rec.j = wall_contact ? kNoDisc : j;
+    spring_n += 0.5 * k_n * kin.overlap * kin.overlap;
     rec.normal = kin.normal;
     rec.r1 = r1;
     rec.r2 = r2;
     rec.damping_normal = f_n - k_n * kin.overlap;
-    Eigen::Vector2d force = f_n * kin.normal;   // on disc 2 (the disc, for a wall contact)
-    if (law.mu > 0.0 || k_t > 0.0) {
+    Eigen::Vector2d force = f_n * kin.normal;
+    if (pl.mu > 0.0 || k_t > 0.0) {
       const TangentialResult t =
           tangential_force(spring_prev, kin.normal, kin.tangential_velocity, dt, k_t, c_t,
-                           law.mu, f_n);
+                           pl.mu, f_n);
       spring_next = t.spring;
       rec.tangential_force = t.force;
       rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
       rec.friction = t.friction_dissipation;
-      spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
+      spring_t += 0.5 * k_t * t.spring.squaredNorm();
       force += t.force;
     }
     const PairTorques tq = contact_torques(kin.normal, r1, r2, force);
     double roll_on_2 = 0.0;
-    if (law.mu_r > 0.0 && omega_rel != 0.0) {
+    if (pl.mu_r > 0.0 && omega_rel != 0.0) {
       const double r_eff = wall_contact ? r2 : r1 * r2 / (r1 + r2);
       const double cap = std::abs(omega_rel) * i_eff / dt;   // do not reverse the spin
-      const double m_r = std::min(law.mu_r * r_eff * f_n, cap);
+      const double m_r = std::min(pl.mu_r * r_eff * f_n, cap);
       roll_on_2 = -std::copysign(m_r, omega_rel);
     }
     rec.rolling_torque = roll_on_2;
     rec.force = force;
+    return {force, tq.on_1 - roll_on_2, tq.on_2 + roll_on_2};
+  };
+  // A wall, edge or pinball contact (serial): the law, its record, the force on the disc.
+  auto apply = [&](std::size_t i, const PairLaw& pl, const DiscPairKinematics& kin, double m_eff,
+                   double m_t, double r1, double r2, double i_eff, double omega_rel,
+                   const Eigen::Vector2d& spring_prev,
+                   Eigen::Vector2d& spring_next) -> Eigen::Vector2d {
+    ContactRecord rec;
+    rec.i = i;
+    rec.j = kNoDisc;
+    const Contact c = law(true, pl, kin, m_eff, m_t, r1, r2, i_eff, omega_rel, spring_prev,
+                          spring_next, rec, spring_normal, spring_tangential);
     records_.push_back(rec);
-    const std::size_t disc2 = wall_contact ? i : j;
-    d.fx[disc2] += force.x();
-    d.fy[disc2] += force.y();
-    d.torque[disc2] += tq.on_2 + roll_on_2;
-    if (!wall_contact) {
-      d.fx[i] -= force.x();
-      d.fy[i] -= force.y();
-      d.torque[i] += tq.on_1 - roll_on_2;
-    }
-    return force;
+    d.fx[i] += c.force.x();
+    d.fy[i] += c.force.y();
+    d.torque[i] += c.torque_2;
+    return c.force;
   };
 
   refresh_neighbours();
@@ -350,46 +382,120 @@ void DemSystem::compute_forces() {
   // Contact history: the previous step's list is sorted by key and each loop below meets its
   // keys in ascending order, so the lookup is a merge (linear, no hashing). `spring_of` returns
   // the spring of `key` (zero for a new contact), releasing the contacts skipped over: those
-  // ended.
-  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
-    while (cursor < h.size() && h[cursor].key < key) release(h[cursor++]);
+  // ended. A contact that ended takes its tangential spring energy with it: released by sliding
+  // as the normal force (and so the Coulomb cap) went to zero.
+  auto spring_of_into = [k_t](const std::vector<History>& h, std::size_t& cursor,
+                              std::uint64_t key, double& released) {
+    while (cursor < h.size() && h[cursor].key < key)
+      released += 0.5 * k_t * h[cursor++].spring.squaredNorm();
     if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
     return Eigen::Vector2d(Eigen::Vector2d::Zero());
   };
+  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
+    return spring_of_into(h, cursor, key, released_spring_energy_);
+  };
   auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
-    while (cursor < h.size()) release(h[cursor++]);
+    while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
   };
 
-  // Disc-disc contacts from the NBS grid.
-  next_pair_history_.clear();
+  // Disc-disc contacts from the NBS grid, in parallel: the listed pairs are cut into chunks of
+  // kPairChunk, a split that does not depend on the number of threads. Each chunk merges its
+  // own range of the history, writes the force of each pair to pair_force_ and keeps its
+  // records, history and energy sums; the chunks are then joined in order and each disc gathers
+  // its pairs' forces in pair order. So every sum is taken in one order whatever the thread
+  // count, and the forces add up in the order a serial loop over the pairs would add them.
   records_.clear();
   released_spring_energy_ = 0.0;
   {
-    std::size_t cursor = 0;
-    for (const auto& p : pairs_) {
-      const std::size_t i = p.i, j = p.j;
-      // Most listed pairs of a settled pile are in contact, but not all (the list has a
-      // skin): reject on the squared distance before any square root.
-      const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
-      if (dx * dx + dy * dy >= reach * reach) continue;
-      const DiscPairKinematics kin = disc_pair_kinematics(
-          {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
-          {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
-      if (kin.overlap <= 0.0) continue;
-      const std::uint64_t key = pair_key(i, j);
-      const Eigen::Vector2d prev = spring_of(pair_history_, cursor, key);
-      const PairLaw& law = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
-                                      static_cast<std::size_t>(d.material[j])];
-      const double m_eff = effective_mass(d.mass[i], d.mass[j]);
-      const double m_t = tangential_effective_mass(d.mass[i], d.mass[j], d.radius[i],
-                                                   d.radius[j], d.inertia[i], d.inertia[j]);
-      const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
-      Eigen::Vector2d next = Eigen::Vector2d::Zero();
-      apply(i, false, j, law, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
-            d.omega[j] - d.omega[i], prev, next);
-      next_pair_history_.push_back({key, next});
+    const std::size_t n_pairs = pairs_.size();
+    const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
+    if (chunks_.size() < n_chunks) chunks_.resize(n_chunks);
+    pair_force_.resize(n_pairs);
+    const std::vector<History>& old = pair_history_;
+    auto history_at = [&](std::size_t p) {
+      const std::uint64_t key = pair_key(pairs_[p].i, pairs_[p].j);
+      return static_cast<std::size_t>(
+          std::lower_bound(old.begin(), old.end(), key,
+                           [](const History& h, std::uint64_t k) { return h.key < k; }) -
+          old.begin());
+    };
+    const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static) if (chunks > 1)
+    for (long c = 0; c < chunks; ++c) {
+      PairChunk& out = chunks_[static_cast<std::size_t>(c)];
+      out.records.clear();
+      out.history.clear();
+      out.spring_normal = out.spring_tangential = out.released = 0.0;
+      const std::size_t p0 = static_cast<std::size_t>(c) * kPairChunk;
+      const std::size_t p1 = std::min(p0 + kPairChunk, n_pairs);
+      std::size_t cursor = c == 0 ? 0 : history_at(p0);
+      const std::size_t end = c + 1 == chunks ? old.size() : history_at(p1);
+      for (std::size_t p = p0; p < p1; ++p) {
+        const std::size_t i = pairs_[p].i, j = pairs_[p].j;
+        PairForce& pf = pair_force_[p];
+        pf = PairForce{};
+        // Most listed pairs of a settled pile are in contact, but not all (the list has a
+        // skin): reject on the squared distance before any square root.
+        const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
+        if (dx * dx + dy * dy >= reach * reach) continue;
+        const DiscPairKinematics kin = disc_pair_kinematics(
+            {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
+            {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
+        if (kin.overlap <= 0.0) continue;
+        const std::uint64_t key = pair_key(i, j);
+        const Eigen::Vector2d prev = spring_of_into(old, cursor, key, out.released);
+        const PairLaw& pl = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
+                                       static_cast<std::size_t>(d.material[j])];
+        const double m_eff = effective_mass(d.mass[i], d.mass[j]);
+        const double m_t = tangential_effective_mass(d.mass[i], d.mass[j], d.radius[i],
+                                                     d.radius[j], d.inertia[i], d.inertia[j]);
+        const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
+        Eigen::Vector2d next = Eigen::Vector2d::Zero();
+        ContactRecord rec;
+        rec.i = i;
+        rec.j = j;
+        const Contact ct = law(false, pl, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
+                               d.omega[j] - d.omega[i], prev, next, rec, out.spring_normal,
+                               out.spring_tangential);
+        out.records.push_back(rec);
+        pf = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
+        out.history.push_back({key, next});
+      }
+      while (cursor < end) out.released += 0.5 * k_t * old[cursor++].spring.squaredNorm();
     }
-    release_rest(pair_history_, cursor);
+    if (n_chunks == 0) release_rest(old, 0);
+    next_pair_history_.clear();
+    for (std::size_t c = 0; c < n_chunks; ++c) {
+      const PairChunk& out = chunks_[c];
+      records_.insert(records_.end(), out.records.begin(), out.records.end());
+      next_pair_history_.insert(next_pair_history_.end(), out.history.begin(), out.history.end());
+      spring_normal += out.spring_normal;
+      spring_tangential += out.spring_tangential;
+      released_spring_energy_ += out.released;
+    }
+    // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is disc j).
+    const long nd = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
+    for (long k = 0; k < nd; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
+      for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
+        const std::uint32_t e = disc_pairs_[q];
+        const PairForce& pf = pair_force_[e >> 1];
+        if (e & 1u) {
+          fx += pf.fx;
+          fy += pf.fy;
+          t += pf.torque_j;
+        } else {
+          fx -= pf.fx;
+          fy -= pf.fy;
+          t += pf.torque_i;
+        }
+      }
+      d.fx[i] = fx;
+      d.fy[i] = fy;
+      d.torque[i] = t;
+    }
   }
   std::swap(pair_history_, next_pair_history_);
 
@@ -426,8 +532,8 @@ void DemSystem::compute_forces() {
         const double m = d.mass[i];
         const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
         Eigen::Vector2d next = Eigen::Vector2d::Zero();
-        const Eigen::Vector2d force = apply(i, true, i, law_of(i, line), kin, m, m_t, 0.0,
-                                            d.radius[i], d.inertia[i], d.omega[i], prev, next);
+        const Eigen::Vector2d force = apply(i, law_of(i, line), kin, m, m_t, 0.0, d.radius[i],
+                                            d.inertia[i], d.omega[i], prev, next);
         if (forces) {
           ContactRecord& rec = records_.back();
           rec.driven = true;
@@ -471,13 +577,13 @@ void DemSystem::compute_forces() {
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, k);
       const Eigen::Vector2d prev = spring_of(pin_history_, cursor, key);
-      const PairLaw& law = surface_laws_[static_cast<std::size_t>(pb.body[k])];
+      const PairLaw& pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
       const double m = d.mass[i];
       const double m_t =
           tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       const Eigen::Vector2d force =
-          apply(i, true, i, law, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
+          apply(i, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
                 d.omega[i] - pb.omega[k], prev, next);
       const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
       ContactRecord& rec = records_.back();
@@ -511,12 +617,12 @@ void DemSystem::compute_forces() {
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(a, b);
       const Eigen::Vector2d prev = spring_of(pin_pin_history_, cursor, key);
-      const PairLaw& law = body_pair_laws_[static_cast<std::size_t>(pb.body[a]) * nbody +
-                                           static_cast<std::size_t>(pb.body[b])];
+      const PairLaw& pl = body_pair_laws_[static_cast<std::size_t>(pb.body[a]) * nbody +
+                                          static_cast<std::size_t>(pb.body[b])];
       // The pinballs' spin is their elements' rigid rotation, not a degree of freedom of its
       // own: the dashpots see the two masses behind them as translating.
       const double m_eff = effective_mass(pinball_mass_[a], pinball_mass_[b]);
-      const double f_n = normal_force(k_n, damping_coefficient(law.zeta_n, m_eff, k_n),
+      const double f_n = normal_force(k_n, damping_coefficient(pl.zeta_n, m_eff, k_n),
                                       kin.overlap, kin.overlap_rate);
       spring_normal += 0.5 * k_n * kin.overlap * kin.overlap;
       ContactRecord rec;
@@ -529,10 +635,10 @@ void DemSystem::compute_forces() {
       rec.damping_normal = f_n - k_n * kin.overlap;
       Eigen::Vector2d force = f_n * kin.normal;   // on pinball b
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
-      if (law.mu > 0.0 || k_t > 0.0) {
+      if (pl.mu > 0.0 || k_t > 0.0) {
         const TangentialResult t =
             tangential_force(prev, kin.normal, kin.tangential_velocity, dt, k_t,
-                             damping_coefficient(law.zeta_t, m_eff, k_t), law.mu, f_n);
+                             damping_coefficient(pl.zeta_t, m_eff, k_t), pl.mu, f_n);
         next = t.spring;
         rec.tangential_force = t.force;
         rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - prev.squaredNorm());
@@ -587,6 +693,27 @@ void DemSystem::find_neighbours(double margin) {
   } else {
     pairs_.clear();
   }
+  index_pairs_by_disc();
+}
+
+void DemSystem::index_pairs_by_disc() {
+  const std::size_t n = discs_.size();
+  if (2 * pairs_.size() >= std::numeric_limits<std::uint32_t>::max())
+    throw SolverError("dem: more than 2^31 listed disc pairs");
+  disc_pairs_start_.assign(n + 1, 0);
+  for (const auto& p : pairs_) {
+    ++disc_pairs_start_[p.i + 1];
+    ++disc_pairs_start_[p.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) disc_pairs_start_[i + 1] += disc_pairs_start_[i];
+  disc_pairs_.resize(2 * pairs_.size());
+  std::vector<std::uint32_t>& at = cursor_scratch_;
+  at.assign(disc_pairs_start_.begin(), disc_pairs_start_.end() - 1);
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const auto e = static_cast<std::uint32_t>(2 * q);
+    disc_pairs_[at[pairs_[q].i]++] = e;
+    disc_pairs_[at[pairs_[q].j]++] = e + 1u;
+  }
 }
 
 void DemSystem::refresh_neighbours() {
@@ -600,10 +727,15 @@ void DemSystem::refresh_neighbours() {
   bool rebuild = neighbours_stale_ || x_ref_.size() != n;
   if (!rebuild) {
     const double limit = 0.25 * skin_ * skin_;
-    for (std::size_t i = 0; i < n && !rebuild; ++i) {
+    int moved = 0;
+    const long nd = static_cast<long>(n);
+#pragma omp parallel for schedule(static) reduction(| : moved) if (nd > kParallelDiscs)
+    for (long k = 0; k < nd; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
       const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
-      rebuild = dx * dx + dy * dy > limit;
+      moved |= dx * dx + dy * dy > limit ? 1 : 0;
     }
+    rebuild = moved != 0;
     for (std::size_t k = 0; k < np && !rebuild; ++k) {
       const double dx = pb.x[k] - px_ref_[k], dy = pb.y[k] - py_ref_[k];
       rebuild = dx * dx + dy * dy > limit;
@@ -694,7 +826,10 @@ void DemSystem::remove_escaped() {
 void DemSystem::step() {
   Discs& d = discs_;
   const double dt = parameters_.dt, half = 0.5 * dt;
-  for (std::size_t i = 0; i < d.size(); ++i) {
+  const long nd = static_cast<long>(d.size());
+#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
+  for (long k = 0; k < nd; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
     d.omega[i] += half * d.torque[i] / d.inertia[i];
@@ -704,7 +839,10 @@ void DemSystem::step() {
   }
   remove_escaped();
   compute_forces();
-  for (std::size_t i = 0; i < d.size(); ++i) {
+  const long nk = static_cast<long>(d.size());
+#pragma omp parallel for schedule(static) if (nk > kParallelDiscs)
+  for (long k = 0; k < nk; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
     d.omega[i] += half * d.torque[i] / d.inertia[i];
@@ -719,63 +857,84 @@ void DemSystem::account_dissipation() {
   // Velocity Verlet applies the force evaluated at x_{n+1} over [t_{n+1/2}, t_{n+3/2}], whose
   // displacement is dt v_{n+1} to second order: so the power of each non-conservative force is
   // taken with the full-step velocities. (With the half-step velocity the ledger would close
-  // only to first order in dt.)
+  // only to first order in dt.) Summed in chunks of records (fixed size, joined in order).
   const Discs& d = discs_;
   const double dt = parameters_.dt;
   auto contact_velocity = [&](std::size_t k, const Eigen::Vector2d& arm) {
     return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
   };
-  for (const auto& rec : records_) {
-    if (rec.both_driven) {
-      // Pinball-pinball: the contact's points move with their bodies; the work the pair of
-      // forces does on the two bodies leaves the DEM for the FE.
-      const Eigen::Vector2d v_rel = rec.surface_velocity - rec.surface_velocity_1;
-      energy_.transferred += rec.force.dot(v_rel) * dt;
-      energy_.damping_normal += rec.damping_normal * -v_rel.dot(rec.normal) * dt;
+  const std::size_t nr = records_.size();
+  const std::size_t n_chunks = (nr + kPairChunk - 1) / kPairChunk;
+  ledger_chunks_.assign(n_chunks, LedgerSums{});
+  const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static) if (chunks > 1)
+  for (long c = 0; c < chunks; ++c) {
+    LedgerSums& e = ledger_chunks_[static_cast<std::size_t>(c)];
+    const std::size_t r0 = static_cast<std::size_t>(c) * kPairChunk;
+    const std::size_t r1 = std::min(r0 + kPairChunk, nr);
+    for (std::size_t r = r0; r < r1; ++r) {
+      const ContactRecord& rec = records_[r];
+      if (rec.both_driven) {
+        // Pinball-pinball: the contact's points move with their bodies; the work the pair of
+        // forces does on the two bodies leaves the DEM for the FE.
+        const Eigen::Vector2d v_rel = rec.surface_velocity - rec.surface_velocity_1;
+        e.transferred += rec.force.dot(v_rel) * dt;
+        e.damping_normal += rec.damping_normal * -v_rel.dot(rec.normal) * dt;
+        const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
+        e.friction += rec.friction;
+        e.damping_tangential += lost_t - rec.friction;
+        continue;
+      }
+      const bool wall = rec.j == kNoDisc;
+      const std::size_t disc2 = wall ? rec.i : rec.j;
+      Eigen::Vector2d v_rel = contact_velocity(disc2, -rec.r2 * rec.normal);
+      double omega_rel = d.omega[disc2];
+      if (!wall) {
+        v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
+        omega_rel -= d.omega[rec.i];
+      } else if (rec.driven) {
+        // The body's contact point (pinball or edge) moves with the FE body; the work of the
+        // contact force on it leaves the DEM for the FE.
+        v_rel -= rec.surface_velocity;
+        omega_rel -= rec.surface_omega;
+        e.transferred -= rec.force.dot(rec.surface_velocity) * dt +
+                         rec.rolling_torque * rec.surface_omega * dt;
+      }
+      const double overlap_rate = -v_rel.dot(rec.normal);
+      e.damping_normal += rec.damping_normal * overlap_rate * dt;
       const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
-      energy_.friction += rec.friction;
-      energy_.damping_tangential += lost_t - rec.friction;
-      continue;
+      e.friction += rec.friction;
+      e.damping_tangential += lost_t - rec.friction;
+      e.rolling -= rec.rolling_torque * omega_rel * dt;
     }
-    const bool wall = rec.j == kNoDisc;
-    const std::size_t disc2 = wall ? rec.i : rec.j;
-    Eigen::Vector2d v_rel = contact_velocity(disc2, -rec.r2 * rec.normal);
-    double omega_rel = d.omega[disc2];
-    if (!wall) {
-      v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
-      omega_rel -= d.omega[rec.i];
-    } else if (rec.driven) {
-      // The body's contact point (pinball or edge) moves with the FE body; the work of the
-      // contact force on it leaves the DEM for the FE.
-      v_rel -= rec.surface_velocity;
-      omega_rel -= rec.surface_omega;
-      energy_.transferred -= rec.force.dot(rec.surface_velocity) * dt +
-                             rec.rolling_torque * rec.surface_omega * dt;
-    }
-    const double overlap_rate = -v_rel.dot(rec.normal);
-    energy_.damping_normal += rec.damping_normal * overlap_rate * dt;
-    const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
-    energy_.friction += rec.friction;
-    energy_.damping_tangential += lost_t - rec.friction;
-    energy_.rolling -= rec.rolling_torque * omega_rel * dt;
+  }
+  for (const LedgerSums& e : ledger_chunks_) {
+    energy_.transferred += e.transferred;
+    energy_.damping_normal += e.damping_normal;
+    energy_.friction += e.friction;
+    energy_.damping_tangential += e.damping_tangential;
+    energy_.rolling += e.rolling;
   }
   energy_.friction += released_spring_energy_;
   released_spring_energy_ = 0.0;
-  if (parameters_.air_drag > 0.0)
-    for (std::size_t i = 0; i < d.size(); ++i)
-      energy_.drag += parameters_.air_drag * d.mass[i] *
-                      (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) * dt;
+  if (parameters_.air_drag > 0.0) {
+    const double c = parameters_.air_drag;
+    energy_.drag += chunked_sum(d.size(), [&](std::size_t i) {
+      return c * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) * dt;
+    });
+  }
 }
 
 void DemSystem::update_energy_after_step() {
   const Discs& d = discs_;
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
-  double kinetic = 0.0, potential = 0.0;
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    kinetic += 0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
-               0.5 * d.inertia[i] * d.omega[i] * d.omega[i];
-    potential -= d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]);
-  }
+  const double kinetic = chunked_sum(d.size(), [&](std::size_t i) {
+    return 0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+           0.5 * d.inertia[i] * d.omega[i] * d.omega[i];
+  });
+  const double potential = chunked_sum(d.size(), [&](std::size_t i) {
+    return -d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]);
+  });
   if (steps_ == 0) initial_potential_ = potential;
   energy_.kinetic = kinetic;
   energy_.potential = potential - initial_potential_;

@@ -173,6 +173,7 @@ class DemSystem {
   }
   double max_speed() const;   ///< [m/s] of the discs in the domain
   long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
+  std::size_t listed_pairs() const { return pairs_.size(); }   ///< disc pairs in the Verlet list
   const DemParameters& parameters() const { return parameters_; }
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
   /// "rolling_resistance", "air_drag", and "fe_body_contacts" (pinball-pinball between FE
@@ -205,6 +206,27 @@ class DemSystem {
     Eigen::Vector2d surface_velocity_1 = Eigen::Vector2d::Zero();   ///< of pinball i's point
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
+  /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
+  /// (disc i takes the opposite), and the torques on i and j.
+  struct PairForce {
+    double fx = 0.0, fy = 0.0, torque_i = 0.0, torque_j = 0.0;
+  };
+  /// What one chunk of listed pairs produced (see compute_forces).
+  struct PairChunk {
+    std::vector<ContactRecord> records;
+    std::vector<History> history;
+    double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
+  };
+  static constexpr std::size_t kPairChunk = 4096;
+  /// Loops over discs run on threads only above this many discs (below, a parallel region
+  /// costs more than it saves; the results are the same either way).
+  static constexpr long kParallelDiscs = 4096;
+  struct LedgerSums {
+    double transferred = 0.0, damping_normal = 0.0, friction = 0.0, damping_tangential = 0.0,
+           rolling = 0.0;
+  };
+  /// Fills disc_pairs_start_ / disc_pairs_ from pairs_.
+  void index_pairs_by_disc();
   void compute_forces();
   void refresh_neighbours();
   /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
@@ -229,6 +251,11 @@ class DemSystem {
 
   CellGrid grid_;
   std::vector<DiscPair> pairs_;   ///< Verlet list: pairs closer than the skin at the last build
+  std::vector<PairForce> pair_force_;   ///< per listed pair
+  std::vector<PairChunk> chunks_;
+  std::vector<LedgerSums> ledger_chunks_;
+  /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
+  std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
   std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
   double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
