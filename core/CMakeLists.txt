@@ -19,6 +19,8 @@ add_library(iw_core STATIC
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
+  sim/checkpoint.cpp
+  dem/dem_state.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp
@@ -32,4 +34,11 @@ target_include_directories(iw_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(iw_core PUBLIC Eigen3::Eigen PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES}
   nlohmann_json::nlohmann_json)
 target_compile_definitions(iw_core PUBLIC IW_VERSION="${PROJECT_VERSION}")
+# The build a checkpoint belongs to (core/sim/checkpoint.cpp).
+set(IW_BUILD_TYPE_ID "${CMAKE_BUILD_TYPE}")
+if(IW_SANITIZE)
+  string(APPEND IW_BUILD_TYPE_ID " sanitize")
+endif()
+set_source_files_properties(sim/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS
+  "IW_BUILD_TYPE=\"${IW_BUILD_TYPE_ID}\"")
 iw_warnings(iw_core)

@@ -19,6 +19,9 @@
 
 namespace iw {
 
+class StateOut;
+class StateIn;
+
 /// Contact properties of a rock material or a boundary.
 struct ContactProperties {
   double restitution_normal = 0.5;       ///< e_n in (0, 1]
@@ -168,6 +171,12 @@ class DemSystem {
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
   /// "rolling_resistance", "air_drag" (each only when the scene calls for it).
   std::vector<std::string> effects() const;
+
+  /// Checkpoints (core/dem/dem_state.cpp): every member that carries state from one step to
+  /// the next, bitwise. restore_state() expects a system built from the same scene and throws
+  /// InputError (through StateIn) when the saved state does not fit it.
+  void save_state(StateOut& out) const;
+  void restore_state(StateIn& in);
 
  private:
   struct PairLaw {

@@ -175,6 +175,11 @@ struct Series {
 
 }  // namespace
 
+const std::vector<std::string> kEnergyColumns{"t", "kinetic", "strain", "external_work",
+                                              "damping_dissipated"};
+const std::vector<std::string> kProbeColumns{"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"};
+const std::vector<std::string> kSectionColumns{"t", "N", "V", "M"};
+
 struct ResultsWriter::Impl {
   // Declared first so that it is destroyed last, after every dataset handle.
   Hid file;
@@ -209,6 +214,15 @@ struct ResultsWriter::Impl {
   bool dem_energy_started = false;
   std::vector<std::string> dem_energy_names;
   Series dem_energy;
+
+  // Paths of the file and its XDMF companions (both constructors).
+  void set_paths(const std::string& path_text) {
+    h5_path = path_text;
+    const std::filesystem::path path(path_text);
+    h5_name = path.filename().string();
+    xdmf_path = std::filesystem::path(path).replace_extension(".xdmf").string();
+    discs_xdmf_path = (path.parent_path() / (path.stem().string() + "_discs.xdmf")).string();
+  }
 
   // ---- error helpers ----------------------------------------------------------------------
 
@@ -427,6 +441,99 @@ struct ResultsWriter::Impl {
     }
   }
 
+  // ---- reopening for a resumed run ---------------------------------------------------------
+
+  bool exists(const std::string& path) const {
+    // Every parent must exist before H5Lexists is asked about the child.
+    std::size_t at = 0;
+    while ((at = path.find('/', at + 1)) != std::string::npos) {
+      const htri_t e = H5Lexists(file.get(), path.substr(0, at).c_str(), H5P_DEFAULT);
+      if (e <= 0) return false;
+    }
+    return H5Lexists(file.get(), path.c_str(), H5P_DEFAULT) > 0;
+  }
+
+  std::vector<hsize_t> dims_of(const std::string& path) const {
+    Hid dataset(check_id(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), "cannot open", path),
+                H5Dclose);
+    Hid space(check_id(H5Dget_space(dataset.get()), "cannot get dataspace of", path), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 0) fail("cannot get the rank of", path);
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    if (rank > 0 && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0)
+      fail("cannot get the dimensions of", path);
+    return dims;
+  }
+
+  template <class T>
+  std::vector<T> read_all(const std::string& path, hid_t memory_type) const {
+    std::vector<hsize_t> dims = dims_of(path);
+    hsize_t count = 1;
+    for (hsize_t n : dims) count *= n;
+    std::vector<T> out(count);
+    if (count == 0) return out;
+    Hid dataset(check_id(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), "cannot open", path),
+                H5Dclose);
+    check_status(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+                 "cannot read", path);
+    return out;
+  }
+
+  std::string read_string_attribute(const std::string& object, const std::string& name) const {
+    const std::string where = object + " attribute " + name;
+    Hid attribute(check_id(H5Aopen_by_name(file.get(), object.c_str(), name.c_str(), H5P_DEFAULT,
+                                           H5P_DEFAULT),
+                           "cannot open", where),
+                  H5Aclose);
+    Hid type = string_type(where);
+    char* text = nullptr;
+    check_status(H5Aread(attribute.get(), type.get(), &text), "cannot read", where);
+    std::string out = text != nullptr ? text : "";
+    H5free_memory(text);
+    return out;
+  }
+
+  std::vector<std::string> children(const std::string& group) const {
+    std::vector<std::string> out;
+    Hid g(check_id(H5Gopen2(file.get(), group.c_str(), H5P_DEFAULT), "cannot open group", group),
+          H5Gclose);
+    H5G_info_t info;
+    check_status(H5Gget_info(g.get(), &info), "cannot list group", group);
+    for (hsize_t k = 0; k < info.nlinks; ++k) {
+      const ssize_t n = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr,
+                                           0, H5P_DEFAULT);
+      if (n < 0) fail("cannot list group", group);
+      std::string name(static_cast<std::size_t>(n) + 1, '\0');
+      if (H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(),
+                             name.size(), H5P_DEFAULT) < 0)
+        fail("cannot list group", group);
+      name.resize(static_cast<std::size_t>(n));
+      out.push_back(std::move(name));
+    }
+    return out;
+  }
+
+  void remove_link(const std::string& path) {
+    check_status(H5Ldelete(file.get(), path.c_str(), H5P_DEFAULT), "cannot delete", path);
+  }
+
+  // Opens the datasets group/name of an existing series, which holds `rows` rows after the cut.
+  Series open_series(const std::string& group, const std::vector<std::string>& names,
+                     hsize_t rows) {
+    Series series;
+    for (const std::string& name : names) {
+      const std::string path = group + "/" + name;
+      Hid dataset(check_id(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), "cannot open", path),
+                  H5Dclose);
+      check_status(H5Dset_extent(dataset.get(), &rows), "cannot cut dataset", path);
+      series.paths.push_back(path);
+      series.datasets.push_back(std::move(dataset));
+      series.columns.emplace_back();
+    }
+    series.rows_written = rows;
+    return series;
+  }
+
   // ---- XDMF ---------------------------------------------------------------------------------
 
   std::string data_item(const std::string& dataset, const std::string& dims, bool integer) const {
@@ -629,11 +736,8 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
                              const FeMesh& mesh)
     : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
-  d.h5_path = h5_path;
+  d.set_paths(h5_path);
   const std::filesystem::path path(h5_path);
-  d.h5_name = path.filename().string();
-  d.xdmf_path = std::filesystem::path(path).replace_extension(".xdmf").string();
-  d.discs_xdmf_path = (path.parent_path() / (path.stem().string() + "_discs.xdmf")).string();
   if (d.xdmf_path == h5_path) {
     throw InputError("results file '" + h5_path +
                      "': the name must not end in .xdmf (the XDMF file is written beside it)");
@@ -685,8 +789,7 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
   d.create_group("/probes");
   d.create_group("/sections");
   d.create_group("/energy");
-  d.energy = d.create_series("/energy",
-                             {"t", "kinetic", "strain", "external_work", "damping_dissipated"});
+  d.energy = d.create_series("/energy", kEnergyColumns);
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
   // Companions left by an earlier run under this name would describe datasets this file does
   // not have (yet): the FE XDMF of a DEM-only file, and the discs XDMF before a disc snapshot.
@@ -705,6 +808,166 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
     remove_stale(d.xdmf_path);
     d.xdmf_path.clear();
   }
+}
+
+ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& at,
+                             const std::string& scene_sha256)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  d.set_paths(h5_path);
+  if (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) < 0) {
+    throw std::runtime_error("results file '" + h5_path + "': cannot configure HDF5 errors");
+  }
+  std::error_code fs_error;
+  if (!std::filesystem::is_regular_file(h5_path, fs_error))
+    throw InputError("results file '" + h5_path + "': missing (the run to resume wrote it)");
+  // Read-only for the checks, so that a refusal leaves the file's bytes as they were.
+  const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0)
+    throw InputError("results file '" + h5_path + "': cannot open it: " + hdf5_error_text());
+  d.file = Hid(file, H5Fclose);
+  const auto refuse = [&](const std::string& why) {
+    throw InputError("results file '" + h5_path + "': " + why + "; it was left as it is");
+  };
+  // Everything is checked before the first change, so a refusal leaves the file as it was.
+  try {
+    if (!d.exists("/meta") || d.read_string_attribute("/meta", "scene_sha256") != scene_sha256)
+      refuse("/meta@scene_sha256 is not the checkpoint's scene: the file is from another run");
+    const std::vector<hsize_t> nodes = d.dims_of("/mesh/nodes");
+    const std::vector<hsize_t> elements = d.dims_of("/mesh/elements");
+    if (nodes.size() != 2 || elements.size() != 2) refuse("/mesh is not a mesh");
+    d.n_nodes = static_cast<int>(nodes[0]);
+    d.n_elements = static_cast<int>(elements[0]);
+    d.nodes_per_element = static_cast<int>(elements[1]);
+    d.has_mesh = !(d.n_nodes == 0 && d.n_elements == 0);
+    for (const auto& [group, rows] : at.series) {
+      std::vector<std::string> columns;
+      if (group == "/energy") columns = kEnergyColumns;
+      else if (group.rfind("/probes/", 0) == 0) columns = kProbeColumns;
+      else if (group.rfind("/sections/", 0) == 0) columns = kSectionColumns;
+      else if (group == "/dem_energy") {
+        columns = {"t"};
+        columns.insert(columns.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
+      } else if (group != "/time" && group != "/disc_time") {
+        refuse("the checkpoint names an unknown series " + group);
+      }
+      std::vector<std::string> paths;
+      if (columns.empty()) paths = {group};
+      for (const auto& c : columns) paths.push_back(group + "/" + c);
+      for (const auto& path : paths) {
+        if (!d.exists(path)) refuse(path + " is missing");
+        const std::vector<hsize_t> dims = d.dims_of(path);
+        if (dims.size() != 1 || dims[0] < rows)
+          refuse(path + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
+      }
+    }
+    for (std::uint64_t k = 0; k < at.snapshots; ++k)
+      if (!d.exists("/snapshots/" + std::to_string(k)))
+        refuse("snapshot " + std::to_string(k) + " is missing");
+    for (std::uint64_t k = 0; k < at.disc_snapshots; ++k)
+      if (!d.exists("/disc_snapshots/" + std::to_string(k)))
+        refuse("disc snapshot " + std::to_string(k) + " is missing");
+    if (at.discs_written && !d.exists("/discs/initial/id")) refuse("/discs/initial is missing");
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
+    refuse(std::string("cannot be read: ") + e.what());
+  }
+
+  d.close(d.file, "/");
+  const hid_t writable = H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (writable < 0)
+    throw InputError("results file '" + h5_path + "': cannot open it for writing: " +
+                     hdf5_error_text());
+  d.file = Hid(writable, H5Fclose);
+  const htri_t deflate = H5Zfilter_avail(H5Z_FILTER_DEFLATE);
+  if (deflate < 0) d.fail("cannot query the deflate filter for", "/");
+  d.deflate = deflate > 0;
+
+  // Cut: series to their rows, later snapshots and series deleted.
+  std::map<std::string, std::uint64_t> rows_of(at.series.begin(), at.series.end());
+  const auto rows = [&](const std::string& group) {
+    const auto it = rows_of.find(group);
+    return it == rows_of.end() ? std::uint64_t{0} : it->second;
+  };
+  d.time_series = d.open_series("", {"time"}, rows("/time"));
+  d.energy = d.open_series("/energy", kEnergyColumns, rows("/energy"));
+  for (const std::string& name : d.children("/probes")) {
+    const std::string group = "/probes/" + name;
+    if (rows_of.count(group) == 0) d.remove_link(group);
+    else d.probes.emplace(name, d.open_series(group, kProbeColumns, rows(group)));
+  }
+  for (const std::string& name : d.children("/sections")) {
+    const std::string group = "/sections/" + name;
+    if (rows_of.count(group) == 0) d.remove_link(group);
+    else d.sections.emplace(name, d.open_series(group, kSectionColumns, rows(group)));
+  }
+  const auto cut_groups = [&](const std::string& parent, std::uint64_t keep) {
+    if (!d.exists(parent)) return;
+    for (const std::string& name : d.children(parent)) {
+      std::uint64_t k = 0;
+      const auto parsed = std::from_chars(name.data(), name.data() + name.size(), k);
+      if (parsed.ec != std::errc() || parsed.ptr != name.data() + name.size() || k >= keep)
+        d.remove_link(parent + "/" + name);
+    }
+  };
+  cut_groups("/snapshots", at.snapshots);
+  const std::vector<double> times = d.read_all<double>("/time", H5T_NATIVE_DOUBLE);
+  for (std::uint64_t k = 0; k < at.snapshots; ++k) {
+    d.snapshot_times.push_back(times.at(k));
+    if (d.has_mesh) d.xdmf_grids.push_back(d.xdmf_snapshot_grid(k, times.at(k)));
+  }
+  d.discs_written = at.discs_written;
+  if (at.discs_written) {
+    d.initial_ids_sorted = d.read_all<int>("/discs/initial/id", H5T_NATIVE_INT);
+    std::sort(d.initial_ids_sorted.begin(), d.initial_ids_sorted.end());
+    d.disc_time = d.open_series("", {"disc_time"}, rows("/disc_time"));
+    cut_groups("/disc_snapshots", at.disc_snapshots);
+    const std::vector<double> disc_times = d.read_all<double>("/disc_time", H5T_NATIVE_DOUBLE);
+    for (std::uint64_t k = 0; k < at.disc_snapshots; ++k) {
+      const std::vector<hsize_t> ids = d.dims_of("/disc_snapshots/" + std::to_string(k) + "/id");
+      d.discs_xdmf_grids.push_back(d.xdmf_disc_grid(k, disc_times.at(k), ids.at(0)));
+    }
+    d.disc_snapshots = at.disc_snapshots;
+  }
+  d.dem_energy_started = at.dem_energy_started;
+  if (at.dem_energy_started) {
+    std::vector<std::string> names{"t"};
+    names.insert(names.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
+    d.dem_energy = d.open_series("/dem_energy", names, rows("/dem_energy"));
+    d.dem_energy_names = at.dem_energy_names;
+  } else if (d.exists("/dem_energy")) {
+    d.remove_link("/dem_energy");
+  }
+  d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
+  if (d.has_mesh) d.write_xdmf();
+  else d.xdmf_path.clear();
+  if (d.disc_snapshots > 0) {
+    d.write_discs_xdmf();
+  } else {
+    std::error_code remove_error;
+    std::filesystem::remove(d.discs_xdmf_path, remove_error);
+  }
+}
+
+ResultsPosition ResultsWriter::position() {
+  Impl& d = *impl_;
+  d.require_open("position");
+  flush();
+  ResultsPosition p;
+  p.snapshots = d.snapshot_times.size();
+  p.disc_snapshots = d.disc_snapshots;
+  p.discs_written = d.discs_written;
+  p.dem_energy_started = d.dem_energy_started;
+  p.dem_energy_names = d.dem_energy_names;
+  p.series.emplace_back("/time", d.time_series.rows_written);
+  p.series.emplace_back("/energy", d.energy.rows_written);
+  for (const auto& [name, series] : d.probes)
+    p.series.emplace_back("/probes/" + name, series.rows_written);
+  for (const auto& [name, series] : d.sections)
+    p.series.emplace_back("/sections/" + name, series.rows_written);
+  if (d.discs_written) p.series.emplace_back("/disc_time", d.disc_time.rows_written);
+  if (d.dem_energy_started) p.series.emplace_back("/dem_energy", d.dem_energy.rows_written);
+  return p;
 }
 
 ResultsWriter::~ResultsWriter() {
@@ -814,7 +1077,7 @@ void ResultsWriter::add_probe(const std::string& name, double x, double y, int n
     d.close(group, path);
   }
   d.probes.emplace(name,
-                   d.create_series(path, {"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"}));
+                   d.create_series(path, kProbeColumns));
 }
 
 void ResultsWriter::append_probe(const std::string& name, double time, double sxx, double syy,
@@ -839,7 +1102,7 @@ void ResultsWriter::add_section(const std::string& name) {
   }
   const std::string path = "/sections/" + name;
   d.create_group(path);
-  d.sections.emplace(name, d.create_series(path, {"t", "N", "V", "M"}));
+  d.sections.emplace(name, d.create_series(path, kSectionColumns));
 }
 
 void ResultsWriter::append_section(const std::string& name, double time, double normal,

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+
 #include <memory>
 #include <string>
 #include <utility>
@@ -23,6 +25,18 @@ struct ResultsMeta {
   double thickness = 1.0;     ///< [m]
 };
 
+/// What a writer has put in its file, for a checkpoint: the number of FE and disc snapshots and
+/// the rows of every appended series, named by group ("/time", "/energy", "/probes/NAME",
+/// "/sections/NAME", "/disc_time", "/dem_energy").
+struct ResultsPosition {
+  std::uint64_t snapshots = 0;
+  std::uint64_t disc_snapshots = 0;
+  bool discs_written = false;
+  bool dem_energy_started = false;
+  std::vector<std::string> dem_energy_names;   ///< its columns after "t", in order
+  std::vector<std::pair<std::string, std::uint64_t>> series;
+};
+
 /// Opens (truncates) `h5_path`, writes /meta and /mesh at once. XDMF is rewritten beside it
 /// (same stem, .xdmf) at each snapshot so that a reader sees every completed snapshot.
 ///
@@ -33,6 +47,13 @@ struct ResultsMeta {
 class ResultsWriter {
  public:
   ResultsWriter(const std::string& h5_path, const ResultsMeta& meta, const FeMesh& mesh);
+  /// Reopens a file this writer wrote, for a resumed run, and cuts it back to `at`: every
+  /// series to its row count, snapshots, probes, sections and /dem_energy written after it
+  /// deleted, the XDMF files rewritten to match. Throws InputError, before changing anything,
+  /// when the file cannot be opened, its /meta@scene_sha256 is not `scene_sha256`, or it holds
+  /// less than `at`.
+  ResultsWriter(const std::string& h5_path, const ResultsPosition& at,
+                const std::string& scene_sha256);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
@@ -91,6 +112,8 @@ class ResultsWriter {
 
   /// Flushes buffered appends to the file (called at snapshots and at close).
   void flush();
+  /// Flushes and says what the file holds (for a checkpoint).
+  ResultsPosition position();
   /// Flushes and closes; further calls are errors. Called by the destructor when not done.
   void close();
 

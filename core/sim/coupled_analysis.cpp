@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/fem/stress.h"
 #include "core/io/results_writer.h"
+#include "core/sim/checkpoint.h"
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
@@ -83,7 +84,8 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
 
 CoupledAnalysis::~CoupledAnalysis() = default;
 
-CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
+                                      StateIn* resume) {
   const auto start = std::chrono::steady_clock::now();
   CoupledRunResult r;
   r.dem = dem_->setup();
@@ -104,8 +106,10 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     r.pinball_radius_max = std::max(r.pinball_radius_max, layout_->radius(k));
   }
 
-  fe_->run_static_and_modal(r.fe, writer);
-  fe_->begin_transient(r.fe, writer);
+  // A resumed run sets up the FE part again without writing it (the file has it already).
+  ResultsWriter* first = resume ? nullptr : writer;
+  fe_->run_static_and_modal(r.fe, first);
+  fe_->begin_transient(r.fe, first);
   const long n_steps = fe_->transient_steps();
   r.dem.steps = n_steps * n_sub;
   r.dem.duration = static_cast<double>(n_steps) * big;
@@ -140,7 +144,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   auto coupled_energy = [&]() {
     return sim.energy().total() - sim.energy().transferred + fe_->transient_energy_without_extra();
   };
-  const double e0 = coupled_energy();
+  double e0 = coupled_energy();
   auto coupled_error = [&](double energy) {
     const double scale =
         std::max({sim.energy_scale(), fe_->kinetic_energy() + fe_->strain_energy(), 1e-300});
@@ -205,14 +209,101 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   auto maybe_disc_snapshot = [&](long step) {
     if (schedule.due(step)) disc_snapshot(step);
   };
-  if (writer) {
-    dem_->write_initial(*writer);
-    dem_->write_energy(*writer, 0.0);
+  // Checkpoint: everything the loop carries from one FE step to the next.
+  auto save_state = [&](long next_step) {
+    StateOut out;
+    if (writer) {
+      const ResultsPosition at = writer->position();
+      put_position(out, &at);
+    } else {
+      put_position(out, nullptr);
+    }
+    out.tag("coupled_run");
+    fe_->save_transient(out, r.fe);
+    sim.save_state(out);
+    out.put<std::int64_t>(next_step);
+    out.put(uphill_left);
+    out.put<std::uint64_t>(passed.size());
+    for (int id : passed) out.put(id);
+    out.put<std::uint64_t>(speed_at_wall.size());
+    for (const auto& [id, v] : speed_at_wall) {
+      out.put(id);
+      out.put(v);
+    }
+    out.put(hist);
+    out.put(hist_t);
+    out.put(peak);
+    out.put(peak_t);
+    out.put<std::uint64_t>(schedule.taken());
+    out.put<std::int64_t>(last_snapshot);
+    out.put<std::uint64_t>(r.snapshots.size());
+    for (const CoupledSnapshot& c : r.snapshots) {
+      out.put(c.t);
+      out.put(c.x);
+      out.put(c.y);
+      out.put(c.radius);
+      out.put(c.displacement);
+      out.put(c.von_mises);
+    }
+    for (double x : {e0, r.highest_at_wall, r.max_tension, r.max_tension_time, r.max_compression,
+                     r.max_compression_time, r.max_relative_energy_error, r.dem.max_speed,
+                     r.dem.max_relative_energy_error})
+      out.put(x);
+    out.put(r.max_tension_node);
+    out.put(r.max_compression_node);
+    out.tag("coupled_run_end");
+    return out.take();
+  };
+  long first_step = 1;
+  if (resume) {
+    resume->tag("coupled_run");
+    fe_->restore_transient(*resume, r.fe);
+    sim.restore_state(*resume);
+    first_step = static_cast<long>(resume->get<std::int64_t>());
+    if (first_step < 1 || first_step > n_steps + 1) resume->damaged("its step is outside the run");
+    bool uphill = uphill_left;
+    resume->get(uphill);
+    if (uphill != uphill_left) resume->damaged("its wall side differs from the scene's");
+    for (std::uint64_t k = resume->count(4); k > 0; --k) passed.insert(resume->get<int>());
+    for (std::uint64_t k = resume->count(12); k > 0; --k) {
+      const int id = resume->get<int>();
+      speed_at_wall[id] = resume->get<double>();
+    }
+    resume->get(hist);
+    resume->get(hist_t);
+    resume->get(peak);
+    resume->get(peak_t);
+    if (peak.size() != static_cast<std::size_t>(n_nodes) || peak_t.size() != peak.size() ||
+        hist.size() != hist_t.size() * 4 * static_cast<std::size_t>(want_critical ? n_nodes : 0))
+      resume->damaged("its stress histories do not fit the scene's mesh");
+    schedule.set_taken(resume->get<std::uint64_t>());
+    last_snapshot = static_cast<long>(resume->get<std::int64_t>());
+    r.snapshots.resize(resume->count(8));
+    for (CoupledSnapshot& c : r.snapshots) {
+      resume->get(c.t);
+      resume->get(c.x);
+      resume->get(c.y);
+      resume->get(c.radius);
+      resume->get(c.displacement);
+      resume->get(c.von_mises);
+    }
+    for (double* x : {&e0, &r.highest_at_wall, &r.max_tension, &r.max_tension_time,
+                      &r.max_compression, &r.max_compression_time, &r.max_relative_energy_error,
+                      &r.dem.max_speed, &r.dem.max_relative_energy_error})
+      resume->get(*x);
+    resume->get(r.max_tension_node);
+    resume->get(r.max_compression_node);
+    resume->tag("coupled_run_end");
+  } else {
+    if (writer) {
+      dem_->write_initial(*writer);
+      dem_->write_energy(*writer, 0.0);
+    }
+    record_nodes(0.0, fe_->displacement());
+    maybe_disc_snapshot(0);
+    watch_rocks();
+    r.dem.max_speed = sim.max_speed();
   }
-  record_nodes(0.0, fe_->displacement());
-  maybe_disc_snapshot(0);
-  watch_rocks();
-  r.dem.max_speed = sim.max_speed();
 
   Pinballs& pins = sim.pinballs();
   Pinballs base = pins;   // kinematics at the start of the FE step
@@ -224,8 +315,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   const long energy_every = std::max<long>(1, n_steps / 2000);
   const long report_every = std::max<long>(1, n_steps / 200);
   const int probe_every = scene_.output.probe_every;
-  for (long step = 1; step <= n_steps; ++step) {
+  for (long step = first_step; step <= n_steps; ++step) {
     if (cancel_requested(cancel_)) {
+      if (checkpoint_) *checkpoint_ = save_state(step);
       // Stopped: the state reached closes every series and is the last snapshot.
       r.cancelled = true;
       fe_->stop_transient(r.fe, writer);

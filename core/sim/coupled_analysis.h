@@ -81,9 +81,15 @@ class CoupledAnalysis {
   /// DemAnalysis do, and when the scene has no transient analysis.
   CoupledAnalysis(const Scene& scene, FeMesh mesh, const std::vector<DiscSpec>& discs);
   ~CoupledAnalysis();
-  CoupledRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
+  /// results position); `writer` is then the reopened file, cut back to the checkpoint.
+  CoupledRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
+                       StateIn* resume = nullptr);
   /// A flag read once per FE step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
+  /// When the cancel flag stops run(), the checkpoint state (the results position, the FE and
+  /// DEM states and the run's accumulators) goes to `*sink` before the stop is written.
+  void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
 
   const FeAnalysis& fe() const { return *fe_; }
   const DemAnalysis& dem() const { return *dem_; }
@@ -92,6 +98,7 @@ class CoupledAnalysis {
  private:
   const Scene& scene_;
   const CancelFlag* cancel_ = nullptr;
+  std::string* checkpoint_ = nullptr;
   std::unique_ptr<FeAnalysis> fe_;
   std::unique_ptr<PinballLayout> layout_;
   std::unique_ptr<BoundaryLoops> loops_;   ///< edge mode only

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/io/results_writer.h"
+#include "core/sim/checkpoint.h"
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
@@ -265,7 +266,8 @@ void DemAnalysis::check(DemRunResult& r) const {
   r.max_speed = std::max(r.max_speed, sim.max_speed());
 }
 
-DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
+                              StateIn* resume) {
   const auto start = std::chrono::steady_clock::now();
   DemRunResult r = setup_;
   DemSystem& sim = *system_;
@@ -282,19 +284,51 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
       last_snapshot = step;
     }
   };
-  if (writer) {
-    write_initial(*writer);
-    write_energy(*writer);
-  }
-  maybe_snapshot(0);
   // The ledger is read every `check_every` steps: creation of energy beyond the tolerance or a
   // NaN stops the run with the likely cause.
   const long check_every = std::max<long>(1, std::min<long>(100, n_steps / 1000 + 1));
   const long energy_every = std::max<long>(1, n_steps / 2000);
   const long report_every = std::max<long>(1, n_steps / 200);
-  r.max_speed = sim.max_speed();
-  for (long step = 1; step <= n_steps; ++step) {
+  long first_step = 1;
+  if (resume) {
+    // The state after step first_step - 1, as the stopped run had it.
+    resume->tag("dem_run");
+    sim.restore_state(*resume);
+    first_step = static_cast<long>(resume->get<std::int64_t>());
+    if (first_step < 1 || first_step > n_steps + 1) resume->damaged("its step is outside the run");
+    schedule.set_taken(resume->get<std::uint64_t>());
+    last_snapshot = static_cast<long>(resume->get<std::int64_t>());
+    resume->get(r.max_speed);
+    resume->get(r.max_relative_energy_error);
+    resume->tag("dem_run_end");
+  } else {
+    if (writer) {
+      write_initial(*writer);
+      write_energy(*writer);
+    }
+    maybe_snapshot(0);
+    r.max_speed = sim.max_speed();
+  }
+  for (long step = first_step; step <= n_steps; ++step) {
     if (cancel_requested(cancel_)) {
+      if (checkpoint_) {
+        StateOut out;
+        if (writer) {
+          const ResultsPosition at = writer->position();
+          put_position(out, &at);
+        } else {
+          put_position(out, nullptr);
+        }
+        out.tag("dem_run");
+        sim.save_state(out);
+        out.put<std::int64_t>(step);
+        out.put<std::uint64_t>(schedule.taken());
+        out.put<std::int64_t>(last_snapshot);
+        out.put(r.max_speed);
+        out.put(r.max_relative_energy_error);
+        out.tag("dem_run_end");
+        *checkpoint_ = out.take();
+      }
       // Stopped: the state reached is the last snapshot, so the results show where it ended.
       r.cancelled = true;
       check(r);

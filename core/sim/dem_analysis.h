@@ -57,9 +57,15 @@ class DemAnalysis {
               const DemCouplingInputs* coupling = nullptr);
   ~DemAnalysis();
 
-  DemRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
+  /// results position); `writer` is then the reopened file, cut back to the checkpoint.
+  DemRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
+                   StateIn* resume = nullptr);
   /// A flag read once per step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
+  /// When the cancel flag stops run(), the checkpoint state (the results position, then the
+  /// DEM state and the run's own figures) goes to `*sink` before the stop is written.
+  void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
   const DemSystem& system() const { return *system_; }
   DemSystem& system() { return *system_; }
   const std::vector<std::string>& material_names() const { return material_names_; }
@@ -78,6 +84,7 @@ class DemAnalysis {
  private:
   const Scene& scene_;
   const CancelFlag* cancel_ = nullptr;
+  std::string* checkpoint_ = nullptr;
   std::unique_ptr<DemSystem> system_;
   std::vector<std::string> material_names_;
   DemRunResult setup_;

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/fem/elements.h"
 #include "core/io/results_writer.h"
+#include "core/sim/checkpoint.h"
 #include "core/sim/snapshot_schedule.h"
 #include "core/time/ss22.h"
 
@@ -252,18 +253,34 @@ void FeAnalysis::run_static_and_modal(FeRunResult& result, ResultsWriter* writer
 
 }
 
-FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress) {
+FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
+                            StateIn* resume) {
   const auto start = std::chrono::steady_clock::now();
   FeRunResult result;
-  start_series(result, writer);
-  run_static_and_modal(result, writer);
+  // A resumed run computes the static and modal parts again (deterministic, the same values)
+  // without writing them: the file has them already.
+  ResultsWriter* first = resume ? nullptr : writer;
+  start_series(result, first);
+  run_static_and_modal(result, first);
 
   if (scene_.transient.enabled) {
-    begin_transient(result, writer);
+    begin_transient(result, first);
+    if (resume) restore_transient(*resume, result);
     const long n_steps = tr_->n_steps;
     const int report_every = std::max<long>(1, n_steps / 200);
-    for (long n = 0; n < n_steps; ++n) {
+    for (long n = tr_->step; n < n_steps; ++n) {
       if (cancel_requested(cancel_)) {
+        if (checkpoint_) {
+          StateOut out;
+          if (writer) {
+            const ResultsPosition at = writer->position();
+            put_position(out, &at);
+          } else {
+            put_position(out, nullptr);
+          }
+          save_transient(out, result);
+          *checkpoint_ = out.take();
+        }
         stop_transient(result, writer);
         break;
       }
@@ -423,6 +440,62 @@ void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
   }
   if (!s.snapshots.due(s.step))
     snapshot(t, model_->expand(s.u, true), model_->expand(s.v, true), writer);
+}
+
+void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const {
+  const Transient& s = *tr_;
+  out.tag("fe_transient");
+  out.put(s.u);
+  out.put(s.v);
+  out.put(s.a);
+  out.put(s.extra);
+  out.put<std::int64_t>(s.step);
+  for (double x : {s.work, s.extra_work, s.dissipated, s.strain0, s.kinetic, s.strain}) out.put(x);
+  out.put<std::uint64_t>(s.snapshots.taken());
+  out.put<std::uint64_t>(result.probes.size());
+  for (const ProbeHistory& h : result.probes) {
+    for (const auto* v : {&h.t, &h.sigma_xx, &h.sigma_yy, &h.sigma_xy, &h.von_mises, &h.ux, &h.uy})
+      out.put(*v);
+    out.put(h.max_von_mises);
+    out.put(h.time_of_max);
+  }
+  out.put<std::uint64_t>(result.sections.size());
+  for (const SectionHistory& h : result.sections)
+    for (const auto* v : {&h.t, &h.normal, &h.shear, &h.moment}) out.put(*v);
+  out.put(result.max_relative_energy_error);
+  out.tag("fe_transient_end");
+}
+
+void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
+  Transient& s = *tr_;
+  in.tag("fe_transient");
+  in.get(s.u);
+  in.get(s.v);
+  in.get(s.a);
+  in.get(s.extra);
+  const auto n_free = static_cast<Eigen::Index>(model_->n_free());
+  if (s.u.size() != n_free || s.v.size() != n_free || s.a.size() != n_free)
+    in.damaged("its FE state has " + std::to_string(s.u.size()) + " free DOFs, the scene's mesh " +
+               std::to_string(n_free));
+  s.step = static_cast<long>(in.get<std::int64_t>());
+  if (s.step < 0 || s.step > s.n_steps) in.damaged("its FE step is outside the scene's run");
+  for (double* x : {&s.work, &s.extra_work, &s.dissipated, &s.strain0, &s.kinetic, &s.strain})
+    in.get(*x);
+  s.snapshots.set_taken(in.get<std::uint64_t>());
+  if (in.get<std::uint64_t>() != result.probes.size())
+    in.damaged("the probes differ from the scene's");
+  for (ProbeHistory& h : result.probes) {
+    for (auto* v : {&h.t, &h.sigma_xx, &h.sigma_yy, &h.sigma_xy, &h.von_mises, &h.ux, &h.uy})
+      in.get(*v);
+    in.get(h.max_von_mises);
+    in.get(h.time_of_max);
+  }
+  if (in.get<std::uint64_t>() != result.sections.size())
+    in.damaged("the sections differ from the scene's");
+  for (SectionHistory& h : result.sections)
+    for (auto* v : {&h.t, &h.normal, &h.shear, &h.moment}) in.get(*v);
+  in.get(result.max_relative_energy_error);
+  in.tag("fe_transient_end");
 }
 
 Eigen::VectorXd FeAnalysis::displacement() const { return model_->expand(tr_->u, true); }

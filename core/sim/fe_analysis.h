@@ -19,6 +19,8 @@
 namespace iw {
 
 class ResultsWriter;
+class StateOut;
+class StateIn;
 
 struct ProbeHistory {
   std::string name;
@@ -75,9 +77,20 @@ class FeAnalysis {
 
   /// Runs static, modal and transient analyses in that order, as enabled in the scene.
   /// `writer` may be null (nothing written).
-  FeRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {});
+  /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
+  /// results position); `writer` is then the reopened file, cut back to the checkpoint.
+  FeRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
+                  StateIn* resume = nullptr);
   /// A flag read once per transient step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
+  /// When the cancel flag stops run(), the checkpoint state (the results position, then the
+  /// transient state) goes to `*sink` before the stop is written (null: none).
+  void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
+
+  /// The transient state and the histories of `result`, bitwise, for a checkpoint; and back,
+  /// after begin_transient() (InputError through StateIn when it does not fit the scene).
+  void save_transient(StateOut& out, const FeRunResult& result) const;
+  void restore_transient(StateIn& in, FeRunResult& result);
 
   const FeModel& model() const { return *model_; }
   const std::vector<std::string>& effects() const { return effects_; }
@@ -120,6 +133,7 @@ class FeAnalysis {
 
  private:
   const CancelFlag* cancel_ = nullptr;
+  std::string* checkpoint_ = nullptr;
   struct Load {
     Eigen::VectorXd force;   ///< full-size nodal vector at factor 1 [N]
     TimeFunction time;

@@ -27,6 +27,10 @@ class SnapshotSchedule {
     return any;
   }
 
+  /// Snapshots already taken (for checkpoints), and setting it back on a resumed run.
+  [[nodiscard]] std::size_t taken() const { return next_; }
+  void set_taken(std::size_t n) { next_ = std::min(n, steps_.size()); }
+
  private:
   std::vector<long> steps_;
   std::size_t next_ = 0;
