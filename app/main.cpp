@@ -90,14 +90,19 @@ std::string default_samples_dir() {
   return IW_SOURCE_SAMPLES;
 }
 
-iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir, bool quiet) {
+iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir, bool quiet,
+                              iw::ResumePoint* resume = nullptr, const char* command = "run") {
   ProgressBar bar(!quiet);
   iw::RunOptions options;
   options.out_dir = out_dir;
   options.progress = [&bar](double f) { bar(f); };
   options.cancel = &g_stop;
+  options.checkpoint = true;
   install_stop_handlers();
-  const iw::RunOutcome out = iw::run_scene(scene, options);
+  if (resume && !quiet)
+    std::printf("resume    %s at t = %.6g s\n", resume->checkpoint_path.c_str(),
+                resume->header.time);
+  const iw::RunOutcome out = iw::run_scene(scene, options, resume);
   bar.finish();
   if (!quiet) {
     const auto& r = out.result;
@@ -169,6 +174,9 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
                  g_signal.load(), out.coupled ? out.coupled->time_reached
                                   : out.dem   ? out.dem->time_reached
                                               : out.result.time_reached);
+  if (out.cancelled && !out.checkpoint_path.empty())
+    std::fprintf(stderr, "impactwall: checkpoint %s written; continue with `impactwall %s "
+                 "--resume %s`\n", out.checkpoint_path.c_str(), command, out_dir.c_str());
   return out;
 }
 
@@ -176,6 +184,12 @@ int run_command(const std::string& scene_path, const std::vector<std::string>& o
                 const std::string& out_dir, bool quiet) {
   const iw::RunOutcome out = run_and_report(iw::load_scene_file(scene_path, overrides), out_dir,
                                             quiet);
+  return out.cancelled ? stopped_status() : 0;
+}
+
+int resume_command(const std::string& dir, bool quiet) {
+  iw::ResumePoint point = iw::resume_point(dir);
+  const iw::RunOutcome out = run_and_report(point.scene, dir, quiet, &point);
   return out.cancelled ? stopped_status() : 0;
 }
 
@@ -231,8 +245,12 @@ iw::ValidationReport report_validation() {
 #endif
 
 int design_command(const std::string& scene_path, const std::vector<std::string>& overrides,
-                   const std::string& out_dir, bool quiet, bool fail_on_check) {
-  const iw::Scene scene = iw::load_scene_file(scene_path, overrides);
+                   const std::string& out_dir_given, bool quiet, bool fail_on_check,
+                   const std::string& resume_dir) {
+  std::optional<iw::ResumePoint> point;
+  if (!resume_dir.empty()) point.emplace(iw::resume_point(resume_dir));
+  const std::string out_dir = point ? resume_dir : out_dir_given;
+  const iw::Scene scene = point ? point->scene : iw::load_scene_file(scene_path, overrides);
   if (!scene.coupling.enabled)
     throw iw::InputError(scene_path + ": design needs a scene with an FE wall ([[bodies]]) and "
                          "rocks ([[dem.discs]] or [[dem.sources]]); use `impactwall run` for "
@@ -240,7 +258,8 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
   if (!scene.design.enabled && !quiet)
     std::printf("design    no [design] table: NBR 11682 with its defaults (risk high/high, "
                 "C30/37, gamma_c 1.4)\n");
-  const iw::RunOutcome out = run_and_report(scene, out_dir, quiet);
+  const iw::RunOutcome out =
+      run_and_report(scene, out_dir, quiet, point ? &*point : nullptr, "design");
   if (out.cancelled) {
     // Checks on part of the run would pass off a partial history as the design's.
     std::fprintf(stderr, "impactwall: design checks and report skipped (the run was stopped)\n");
@@ -441,20 +460,49 @@ int main(int argc, char** argv) {
       "override a scene key before validation, e.g. --set bodies[0].geometry.element_size=0.1 "
       "(value in TOML syntax; repeatable)";
 
+  std::string resume_dir;
+  const char* resume_help =
+      "continue the run stopped in DIR (by Ctrl-C or SIGTERM, which write DIR/checkpoint.iwck) "
+      "to the scene's end; the scene and its --set overrides come from the checkpoint, so give "
+      "neither, nor -o";
   auto* run = app.add_subcommand("run", "run the analyses of a scene and write the results");
-  run->add_option("scene", scene_path, "scene file (.toml)")->required();
-  run->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
-  run->add_option("--set", overrides, set_help);
+  auto* run_scene_opt = run->add_option("scene", scene_path, "scene file (.toml)");
+  auto* run_out_opt = run->add_option("-o,--output", out_dir, "output folder (created if missing)");
+  auto* run_set_opt = run->add_option("--set", overrides, set_help);
   run->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  run->add_option("--resume", resume_dir, resume_help)
+      ->type_name("DIR")
+      ->excludes(run_scene_opt)
+      ->excludes(run_out_opt)
+      ->excludes(run_set_opt);
+  run->footer(
+      "Stopping and resuming: Ctrl-C (SIGINT) or SIGTERM stops the run at its next step;\n"
+      "results.h5 and summary.json end at the time reached and DIR/checkpoint.iwck holds the\n"
+      "whole state. `impactwall run --resume DIR` reopens results.h5, drops what was written\n"
+      "after the checkpoint, restores the state and runs to the scene's end: every dataset\n"
+      "then equals the uninterrupted run's exactly (same build; summary.json differs only in\n"
+      "wall times and run.resumed_from_s). A missing, damaged or foreign checkpoint (another\n"
+      "scene or build) is refused with exit 2 and DIR is left as it was.\n"
+      "Examples:\n"
+      "  impactwall run samples/impact_wall.toml -o out/wall     (then Ctrl-C)\n"
+      "  impactwall run --resume out/wall");
 
   bool fail_on_check = false;
   auto* design = app.add_subcommand(
       "design", "run a coupled scene and check the wall against its design code ([design]:\n"
                 "NBR 11682 or UNI 11211-4); adds the checks and the verdict to summary.json and\n"
                 "writes probes.csv. A failing check is a verdict: exit 0 (3 with --fail-on-check)");
-  design->add_option("scene", scene_path, "scene file (.toml) with an FE wall and rocks")->required();
-  design->add_option("-o,--output", out_dir, "output folder (created if missing)")->required();
-  design->add_option("--set", overrides, set_help);
+  auto* design_scene_opt =
+      design->add_option("scene", scene_path, "scene file (.toml) with an FE wall and rocks");
+  auto* design_out_opt =
+      design->add_option("-o,--output", out_dir, "output folder (created if missing)");
+  auto* design_set_opt = design->add_option("--set", overrides, set_help);
+  design->add_option("--resume", resume_dir,
+                     std::string(resume_help) + "; then the checks and the report as usual")
+      ->type_name("DIR")
+      ->excludes(design_scene_opt)
+      ->excludes(design_out_opt)
+      ->excludes(design_set_opt);
   design->add_flag("-q,--quiet", quiet, "print nothing but errors");
   design->add_flag("--fail-on-check", fail_on_check, "exit 3 when a check fails (for pipelines)");
 
@@ -557,8 +605,20 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) return run_command(scene_path, overrides, out_dir, quiet);
-    if (*design) return design_command(scene_path, overrides, out_dir, quiet, fail_on_check);
+    const auto need_scene = [&](const char* command) {
+      if (scene_path.empty() || out_dir.empty())
+        throw iw::InputError(std::string(command) + ": give a scene file and -o DIR, or "
+                             "--resume DIR (see impactwall " + command + " --help)");
+    };
+    if (*run) {
+      if (!resume_dir.empty()) return resume_command(resume_dir, quiet);
+      need_scene("run");
+      return run_command(scene_path, overrides, out_dir, quiet);
+    }
+    if (*design) {
+      if (resume_dir.empty()) need_scene("design");
+      return design_command(scene_path, overrides, out_dir, quiet, fail_on_check, resume_dir);
+    }
     if (*report) return report_command(report_dir, quiet, !no_validation);
     if (*modes) return modes_command(scene_path, overrides, count);
     if (*mesh) return mesh_command(scene_path, overrides, out_file);

@@ -141,6 +141,7 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
   }
   j["run"]["cancelled"] = cancelled;
   j["run"]["time_reached_s"] = reached;
+  if (in.resumed_from >= 0.0) j["run"]["resumed_from_s"] = in.resumed_from;
   if (cancelled)
     warnings.push_back(std::string("the run was cancelled at t = ")
                            .append(std::to_string(reached))

@@ -19,6 +19,9 @@ struct SummaryInputs {
   const DemRunResult* dem = nullptr;      ///< DEM run (null when the scene has no discs)
   const CoupledRunResult* coupled = nullptr;   ///< FE-DEM run (then result and dem point into it)
   std::string results_file;   ///< relative name of results.h5 in the output folder
+  /// A run continued from a checkpoint (impactwall run --resume): the checkpoint's time [s],
+  /// written as run.resumed_from_s; negative for a run that was not resumed (no such key).
+  double resumed_from = -1.0;
 };
 
 /// Writes summary.json to `path` (atomically: a temporary file, then rename).
