@@ -70,6 +70,15 @@ add_test(NAME cli_interrupt_keeps_valid_results
           ${PROJECT_SOURCE_DIR}/samples/pile.toml ${CMAKE_CURRENT_BINARY_DIR}/out_interrupt)
 set_tests_properties(cli_interrupt_keeps_valid_results PROPERTIES LABELS regression TIMEOUT 900)
 
+# Stop and resume (issue 7): SIGINT part way through an FE-only, a DEM-only and a coupled run,
+# refusals of a missing, truncated, damaged and foreign checkpoint (exit 2, folder unchanged),
+# then `run --resume`: every dataset of results.h5 and summary.json equal the uninterrupted
+# run's exactly.
+add_test(NAME cli_resume_equals_uninterrupted
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_resume.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples ${CMAKE_CURRENT_BINARY_DIR}/out_resume)
+set_tests_properties(cli_resume_equals_uninterrupted PROPERTIES LABELS regression TIMEOUT 900)
+
 # `impactwall study` (issue 7, what accuracy costs in time): a 2 x 2 study on the beam, the
 # reference, the T3/T6 ordering, study.png where Qt is found, and bad keys (exit 2).
 add_test(NAME cli_study_beam

@@ -2,3 +2,5 @@
 # SIGINT set) leaves valid results that end where the run stopped.
 iw_add_test(test_cancel LABEL regression SOURCES test_cancel.cpp LIBS iw_app HDF5::HDF5)
 iw_add_test(test_effects LABEL unit SOURCES test_effects.cpp LIBS iw_app)
+# Checkpoint and resume: a stopped driver's state restored into a fresh one continues bitwise.
+iw_add_test(test_resume LABEL regression SOURCES test_resume.cpp LIBS iw_app)
