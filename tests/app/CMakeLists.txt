@@ -70,7 +70,8 @@ add_test(NAME cli_interrupt_keeps_valid_results
           ${PROJECT_SOURCE_DIR}/samples/pile.toml ${CMAKE_CURRENT_BINARY_DIR}/out_interrupt)
 set_tests_properties(cli_interrupt_keeps_valid_results PROPERTIES LABELS regression TIMEOUT 900)
 
-# Stop and resume (issue 7): SIGINT part way through an FE-only, a DEM-only and a coupled run,
+# Stop and resume (issue 7): SIGINT part way through an FE-only, a DEM-only, a coupled run and
+# a design run (design --resume, probes.csv compared too),
 # refusals of a missing, truncated, damaged and foreign checkpoint (exit 2, folder unchanged),
 # then `run --resume`: every dataset of results.h5 and summary.json equal the uninterrupted
 # run's exactly.

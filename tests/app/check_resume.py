@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Stop and resume: `impactwall run` gets SIGINT part way through an FE-only, a DEM-only and a
-coupled run, writes DIR/checkpoint.iwck, and `impactwall run --resume DIR` continues to the end.
+coupled run (and `impactwall design` through a design run), writes DIR/checkpoint.iwck, and
+`impactwall run --resume DIR` (`design --resume DIR`) continues to the end.
 Every dataset (and attribute) of the resumed results.h5 must equal the uninterrupted run's
 element by element, exactly, and summary.json must be equal but for wall times and
-run.resumed_from_s. Before resuming, refusals: no checkpoint, a truncated one, a damaged one, one
+run.resumed_from_s (and the design run's probes.csv byte for byte). Before resuming, refusals: no checkpoint, a truncated one, a damaged one, one
 of another scene: each exit 2 with a clear message, every file in DIR unchanged.
 
 usage: check_resume.py IMPACTWALL SAMPLES_DIR OUT_DIR
@@ -21,15 +22,18 @@ import h5py
 import numpy as np
 
 CASES = [
-    # name, scene, overrides, (dataset whose length shows progress, length to wait for)
-    ("fe", "beam_modes.toml",
+    # name, command, scene, overrides, (dataset whose length shows progress, length to wait for)
+    ("fe", "run", "beam_modes.toml",
      ["analysis.transient.duration=0.2", "output.snapshots=[0.0, 0.002, 0.004, 0.1, 0.2]"],
      ("time", 3)),
-    ("dem", "pile.toml",
+    ("dem", "run", "pile.toml",
      ["analysis.transient.duration=6.0", "output.snapshots=[0.0, 0.25, 0.5, 3.0, 6.0]"],
      ("disc_time", 3)),
-    ("coupled", "beam_impact.toml",
+    ("coupled", "run", "beam_impact.toml",
      ["analysis.transient.duration=0.1", "output.snapshots=[0.0, 0.002, 0.004, 0.05, 0.1]"],
+     ("disc_time", 3)),
+    ("design", "design", "impact_wall.toml",
+     ["analysis.transient.duration=0.15", "output.snapshots=[0.0, 0.01, 0.02, 0.15]"],
      ("disc_time", 3)),
 ]
 
@@ -55,9 +59,9 @@ def folder_digest(d):
     return out
 
 
-def interrupt(exe, scene, overrides, d, progress):
+def interrupt(exe, command, scene, overrides, d, progress):
     shutil.rmtree(d, ignore_errors=True)
-    cmd = [exe, "run", scene, "-o", d, "-q"]
+    cmd = [exe, command, scene, "-o", d, "-q"]
     for o in overrides:
         cmd += ["--set", o]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -167,11 +171,13 @@ def main():
     exe, samples, out = sys.argv[1], sys.argv[2], sys.argv[3]
     os.makedirs(out, exist_ok=True)
     stopped = {}
-    for name, scene, overrides, progress in CASES:
+    commands = {}
+    for name, command, scene, overrides, progress in CASES:
+        commands[name] = command
         scene_path = os.path.join(samples, scene)
         ref = os.path.join(out, f"{name}_ref")
         shutil.rmtree(ref, ignore_errors=True)
-        cmd = [exe, "run", scene_path, "-o", ref, "-q"]
+        cmd = [exe, command, scene_path, "-o", ref, "-q"]
         for o in overrides:
             cmd += ["--set", o]
         r = run(cmd)
@@ -179,7 +185,7 @@ def main():
             fail(f"{name}: reference run: exit {r.returncode}: {r.stderr}")
             continue
         d = os.path.join(out, f"{name}_resumed")
-        if interrupt(exe, scene_path, overrides, d, progress) is None:
+        if interrupt(exe, command, scene_path, overrides, d, progress) is None:
             continue
         with open(os.path.join(d, "summary.json")) as f:
             reached = json.load(f)["run"]["time_reached_s"]
@@ -191,7 +197,7 @@ def main():
         refusals(exe, stopped[name], os.path.join(other, "checkpoint.iwck") if other else None)
     for name in names:
         d = stopped[name]
-        r = run([exe, "run", "--resume", d])
+        r = run([exe, commands[name], "--resume", d])
         if r.returncode != 0:
             fail(f"{name}: resume: exit {r.returncode}: {r.stderr}")
             continue
@@ -208,6 +214,11 @@ def main():
         if strip(a) != strip(b):
             diff = [k for k in strip(a) if strip(a).get(k) != strip(b).get(k)]
             fail(f"{name}: summary.json differs in {diff}")
+        csv_ref, csv_got = os.path.join(ref, "probes.csv"), os.path.join(d, "probes.csv")
+        if os.path.exists(csv_ref):
+            with open(csv_ref, "rb") as f1, open(csv_got, "rb") as f2:
+                if f1.read() != f2.read():
+                    fail(f"{name}: probes.csv differs")
         print(f"{name}: resumed from t = {b['run'].get('resumed_from_s')} s; {n} datasets compared")
     for f in failures:
         print("FAIL", f)
