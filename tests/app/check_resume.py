@@ -5,7 +5,7 @@ coupled run (and `impactwall design` through a design run), writes DIR/checkpoin
 Every dataset (and attribute) of the resumed results.h5 must equal the uninterrupted run's
 element by element, exactly, and summary.json must be equal but for wall times and
 run.resumed_from_s (and the design run's probes.csv byte for byte). Before resuming, refusals: no checkpoint, a truncated one, a damaged one, one
-of another scene: each exit 2 with a clear message, every file in DIR unchanged.
+of another scene, one of another build: each exit 2 with a clear message, every file in DIR unchanged.
 
 usage: check_resume.py IMPACTWALL SAMPLES_DIR OUT_DIR
 """
@@ -137,13 +137,29 @@ def strip(j):
     return j
 
 
+def rebuilt_checkpoint(good, build):
+    """The checkpoint with its build id replaced, length and SHA-256 made right again (the
+    layout of docs/results-format.md): what another build would have written."""
+    import struct
+    head = 8 + 4 + 8
+    (length,) = struct.unpack_from("<Q", good, 12)
+    body = good[head:head + length]
+    (n,) = struct.unpack_from("<Q", body, 0)
+    new = build.encode()
+    body = struct.pack("<Q", len(new)) + new + body[8 + n:]
+    return (good[:12] + struct.pack("<Q", len(body)) + body +
+            hashlib.sha256(body).hexdigest().encode())
+
+
 def refusals(exe, d, other_checkpoint):
     ck = os.path.join(d, "checkpoint.iwck")
     with open(ck, "rb") as f:
         good = f.read()
     trials = [("missing", None, "no checkpoint"),
               ("truncated", good[: len(good) // 2], "truncated"),
-              ("damaged", good[:200] + bytes([good[200] ^ 0x55]) + good[201:], "damaged")]
+              ("damaged", good[:200] + bytes([good[200] ^ 0x55]) + good[201:], "damaged"),
+              ("another build", rebuilt_checkpoint(good, "impactwall 0.0.1, gcc 1.0, Debug"),
+               "another build")]
     if other_checkpoint:
         with open(other_checkpoint, "rb") as f:
             trials.append(("another scene", f.read(), "another run"))
