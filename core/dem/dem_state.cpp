@@ -182,7 +182,7 @@ void DemSystem::restore_state(StateIn& in) {
   get_point_lists(in, edges_.velocity);
   get_couples(in, edge_candidates_);
   get_history(edge_history_);
-  edge_forces_.resize(in.count(60));
+  edge_forces_.resize(in.count(52));
   for (auto& f : edge_forces_) {
     f.line = in.get<std::uint64_t>();
     in.get(f.segment);

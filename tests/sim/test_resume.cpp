@@ -13,6 +13,8 @@
 
 #include <atomic>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -79,11 +81,32 @@ TEST(Resume, DemRunContinuesBitwise) {
   EXPECT_EQ(a.discs_removed, b.discs_removed);
 }
 
-TEST(Resume, CoupledRunContinuesBitwise) {
-  // The balls touch the beam over about [0.0080, 0.0085] s: stopped at 30 % of 0.0275 s, the
-  // checkpoint falls inside the contact (pinball histories and forces in use).
-  const iw::Scene scene = sample("beam_impact.toml", {"analysis.transient.duration=0.0275",
-                                                      "output.snapshots=[0.0, 0.005, 0.0275]"});
+iw::Scene beam_impact(bool edges) {
+  // The balls touch the pinballs over about [0.0080, 0.0085] s and the edges (the beam's faces,
+  // 2 mm away at 5 m/s) from 0.0004 s on: stopped at 30 % of the run, the checkpoint falls
+  // inside the contact (contact histories and forces in use).
+  const std::vector<std::string> overrides =
+      edges ? std::vector<std::string>{"analysis.transient.duration=0.002",
+                                       "output.snapshots=[0.0, 0.001, 0.002]"}
+            : std::vector<std::string>{"analysis.transient.duration=0.0275",
+                                       "output.snapshots=[0.0, 0.005, 0.0275]"};
+  if (!edges) return sample("beam_impact.toml", overrides);
+  // The smooth coupling mode: the beam's boundary as driven edges instead of pinballs.
+  const std::string path = std::string(IW_SOURCE_DIR) + "/samples/beam_impact.toml";
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  text.replace(text.find("mode = \"pinballs\""), 17, "mode = \"edges\"");
+  const std::size_t per_edge = text.find("pinballs_per_edge");
+  text.erase(per_edge, text.find('\n', per_edge) - per_edge);
+  return iw::load_scene_text(text, path, overrides, std::string(IW_SOURCE_DIR) + "/samples");
+}
+
+class ResumeCoupled : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ResumeCoupled, ContinuesBitwise) {
+  const iw::Scene scene = beam_impact(GetParam());
   const iw::FeMesh mesh = iw::mesh_scene_body(scene);
   const std::vector<iw::DiscSpec> discs = iw::scene_discs(scene);
   iw::CoupledAnalysis whole(scene, mesh, discs);
@@ -91,7 +114,7 @@ TEST(Resume, CoupledRunContinuesBitwise) {
 
   iw::CoupledAnalysis first(scene, mesh, discs);
   iw::StateIn state = stop_at_30_percent(first);
-  EXPECT_GT(first.dem().system().n_contacts(), 0u) << "stopped outside the contact";
+  EXPECT_GT(first.dem().system().energy().spring_normal, 0.0) << "stopped outside the contact";
 
   iw::CoupledAnalysis second(scene, mesh, discs);
   const iw::CoupledRunResult b = second.run(nullptr, {}, &state);
@@ -122,6 +145,11 @@ TEST(Resume, CoupledRunContinuesBitwise) {
   for (std::size_t p = 0; p < a.fe.probes.size(); ++p)
     EXPECT_TRUE(same_bits(a.fe.probes[p].von_mises, b.fe.probes[p].von_mises)) << "probe " << p;
 }
+
+INSTANTIATE_TEST_SUITE_P(Modes, ResumeCoupled, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "edges" : "pinballs";
+                         });
 
 TEST(Resume, FeRunContinuesBitwise) {
   const iw::Scene scene = sample("beam_modes.toml", {"analysis.transient.duration=0.01",
