@@ -19,6 +19,8 @@ add_library(iw_core STATIC
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
+  sim/checkpoint.cpp
+  dem/dem_state.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp
@@ -42,4 +44,11 @@ if(OpenMP_CXX_FOUND)
 else()
   target_compile_options(iw_core PRIVATE -Wno-unknown-pragmas)
 endif()
+# The build a checkpoint belongs to (core/sim/checkpoint.cpp).
+set(IW_BUILD_TYPE_ID "${CMAKE_BUILD_TYPE}")
+if(IW_SANITIZE)
+  string(APPEND IW_BUILD_TYPE_ID " sanitize")
+endif()
+set_source_files_properties(sim/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS
+  "IW_BUILD_TYPE=\"${IW_BUILD_TYPE_ID}\"")
 iw_warnings(iw_core)
