@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/io/results_writer.h"
 #include "core/io/summary.h"
+#include "core/sim/accuracy.h"
 #include "meshing/packing.h"
 #include "meshing/wall_mesher.h"
 
@@ -101,14 +102,16 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options) {
   RunOutcome out;
   if (scene.coupling.enabled) {
     out.mesh = mesh_scene_body(scene);
-    CoupledAnalysis analysis(scene, out.mesh, scene_discs(scene));
+    const std::vector<DiscSpec> discs = scene_discs(scene);
+    const Scene resolved = resolve_accuracy(scene, out.mesh, discs);   // DT of a preset
+    CoupledAnalysis analysis(resolved, out.mesh, discs);
     analysis.set_cancel_flag(options.cancel);
-    std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out);
+    std::unique_ptr<ResultsWriter> writer = open_writer(resolved, options, out.mesh, out);
     out.coupled = analysis.run(writer.get(), options.progress);
     out.result = out.coupled->fe;
     out.dem = out.coupled->dem;
     out.cancelled = out.coupled->cancelled;
-    finish(scene, options, writer.get(), out);
+    finish(resolved, options, writer.get(), out);
     return out;
   }
   if (scene.dem.enabled) {

@@ -19,6 +19,7 @@ add_library(iw_core STATIC
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
+  sim/accuracy.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp

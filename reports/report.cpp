@@ -11,6 +11,8 @@
 #include <QPolygonF>
 #include <QString>
 
+#include "core/sim/accuracy.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -31,6 +33,25 @@ std::string num(double v, int digits = 4) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
+}
+
+// The preset the run used, the DT it gave and the figures measured for it on the paper's
+// scenes (core/sim/accuracy.h); "custom" with the DT for a scene that gives its own step.
+std::string accuracy_statement(const Scene& scene, const CoupledRunResult& run) {
+  const double factor = run.staggered_limit > 0.0 ? run.fe_dt / run.staggered_limit : 0.0;
+  const std::string dt = "DT = " + num(run.fe_dt, 4) + " s = " + num(factor, 3) +
+                         " x the staggered contact limit " + num(run.staggered_limit, 4) + " s";
+  const AccuracyPreset* p = find_accuracy_preset(scene.accuracy);
+  if (p == nullptr) return "custom (analysis.transient.dt given): " + dt;
+  auto pct = [](double v) { return num(100.0 * v, 2) + " %"; };
+  return "preset " + std::string(p->name) + ": " + dt + ", dem.safety " + num(p->dem_safety, 3) +
+         ". Measured for this preset on the paper's wall over its first 1.2 s: coupled ledger "
+         "error " + pct(p->impact_wall.ledger_error) + ", peaks within " +
+         pct(p->impact_wall.peak_change) + " of the fine preset (the rock paths are chaotic: "
+         "that spread is not a discretization error), cost " + num(p->impact_wall.cost_ratio, 2) +
+         " x fine; on the paper's beam: ledger " + pct(p->beam_impact.ledger_error) + ", peaks " +
+         pct(p->beam_impact.peak_change) + " from fine, cost " +
+         num(p->beam_impact.cost_ratio, 2) + " x fine (docs/accuracy.md)";
 }
 
 // A Qt application for painting: offscreen unless a platform was chosen.
@@ -452,7 +473,8 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
                        std::to_string(run.substeps) + " DEM steps per FE step"},
       {"time steps", "FE DT = " + num(run.fe_dt, 4) + " s, DEM dt = " + num(run.dem_dt, 4) +
                          " s (critical " + num(run.dem.dt_critical, 4) + " s), " +
-                         num(run.dem.duration, 4) + " s simulated"}};
+                         num(run.dem.duration, 4) + " s simulated"},
+      {"accuracy", accuracy_statement(scene, run)}};
   for (const auto& m : scene.dem.materials)
     inputs.push_back({"rock material " + m.name,
                       "rho = " + num(m.density, 4) + " kg/m3, e_n = " + num(m.restitution_normal, 3) +

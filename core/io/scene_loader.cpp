@@ -25,6 +25,7 @@
 
 #include "core/error.h"
 #include "core/io/scene_toml.h"
+#include "core/sim/accuracy.h"
 
 namespace iw {
 
@@ -391,6 +392,34 @@ void read_damping(const Tbl& root, const Scene& s, DampingSpec& d) {
   d.zeta2 = z[1];
 }
 
+// A preset (core/sim/accuracy.h) sets DT as a fraction of the staggered contact limit, which is
+// known only once the body is meshed (resolve_accuracy), and dem.safety now; the keys it sets
+// are then not given as well, so that a scene never says two things about its step.
+void read_accuracy(const Tbl& root, Scene& s) {
+  if (!root.has("accuracy")) return;
+  const std::vector<std::string> names = accuracy_preset_names();
+  const AccuracyPreset& preset =
+      accuracy_presets()[root.choice("accuracy", Names(names.begin(), names.end()))];
+  const std::string given = "accuracy = \"" + std::string(preset.name) + "\"";
+  if (s.bodies.empty() || !s.dem.enabled)
+    root.fail("accuracy",
+              "only for a scene with both [[bodies]] and discs (a preset sets DT as a fraction of "
+              "the staggered FE-DEM contact limit); an FE-only scene gives analysis.transient.dt, "
+              "a DEM-only scene dem.dt or dem.safety (got " + given + ")");
+  const std::string both = "not with " + given + ", which sets analysis.transient.dt = " +
+                           fmt(preset.dt_factor) + " x the staggered contact limit and dem.safety = " +
+                           fmt(preset.dem_safety) + ": give accuracy or the per-key values, not both";
+  if (const std::optional<Tbl> a = root.table("analysis"))
+    if (const std::optional<Tbl> tr = a->table("transient"))
+      if (tr->has("dt")) tr->fail("dt", both);
+  if (const std::optional<Tbl> d = root.table("dem")) {
+    if (d->has("safety")) d->fail("safety", both);
+    if (!s.dem.dt_auto) d->fail("dt", both);
+  }
+  s.accuracy = std::string(preset.name);
+  s.dem.safety = preset.dem_safety;
+}
+
 constexpr const char* kDiscsNeedTransient =
     "a scene with discs needs [analysis.transient] with its duration";
 
@@ -422,7 +451,8 @@ void read_analysis(const Tbl& root, Scene& s) {
     t.duration = tr->num("duration", kTime, positive(1e5));
     // dt is the FE step: required with an FE body; a DEM-only scene takes its step from [dem].dt
     // and may leave it out (0 then).
-    if (fe || tr->has("dt")) {
+    // With an accuracy preset DT comes from the mesh (resolve_accuracy); 0 until then.
+    if ((fe && s.accuracy.empty()) || tr->has("dt")) {
       t.dt = tr->num("dt", kTime, positive(10.0));
       if (t.dt > t.duration)
         tr->fail("dt",
@@ -495,7 +525,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
                 Scene& s) {
   const Tbl root(c, root_table, "");
   root.only({"title", "materials", "bodies", "supports", "loads", "damping", "gravity", "dem",
-             "coupling", "design", "analysis", "output"});
+             "coupling", "design", "analysis", "output", "accuracy"});
   if (root.has("title")) s.title = root.str("title", false);
   read_materials_and_bodies(root, base_dir, s);
   read_dem(root, s);
@@ -503,6 +533,7 @@ void read_scene(const Checker& c, const toml::table& root_table, const std::stri
     root.fail_in("bodies",
                  "at least one [[bodies]] entry is required (or, for a DEM-only scene, "
                  "[[dem.discs]] or [[dem.sources]])");
+  read_accuracy(root, s);
   read_supports(root, s);
   read_loads(root, s);
   read_analysis(root, s);

@@ -2,6 +2,7 @@
 #include "core/io/summary.h"
 
 #include "core/error.h"
+#include "core/sim/accuracy.h"
 
 #include <nlohmann/json.hpp>
 
@@ -123,6 +124,23 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                           {"time_of_max_s", h.time_of_max}});
     }
     j["critical_nodes"] = critical;
+    // The step the run used and where it came from: a preset (with the figures measured for it
+    // on the paper's scenes) or the scene's own keys ("custom").
+    json acc = {{"preset", scene.accuracy.empty() ? std::string("custom") : scene.accuracy},
+                {"fe_dt_s", c.fe_dt},
+                {"dem_safety", scene.dem.safety},
+                {"staggered_limit_s", c.staggered_limit},
+                {"dt_factor", c.staggered_limit > 0.0 ? c.fe_dt / c.staggered_limit : 0.0}};
+    if (const AccuracyPreset* p = find_accuracy_preset(scene.accuracy)) {
+      auto figures = [](const AccuracyMeasurement& m) {
+        return json{{"ledger_error", m.ledger_error},
+                    {"peak_change_vs_fine", m.peak_change},
+                    {"cost_ratio_vs_fine", m.cost_ratio}};
+      };
+      acc["measured"] = {{"impact_wall", figures(p->impact_wall)},
+                         {"beam_impact", figures(p->beam_impact)}};
+    }
+    j["accuracy"] = acc;
     // The coupled ledger covers the FE body and the discs together; the FE ledger alone is
     // relative to the (small) energy in the wall and counts SS22's numerical dissipation
     // (theta > 1/2) as imbalance, so it is reported beside, not folded in.

@@ -275,6 +275,9 @@ struct Scene {
   DesignSpec design;
   /// Gravity on the discs (the `[gravity]` table); FE bodies take gravity as a load.
   std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]
+  /// The accuracy preset (core/sim/accuracy.h), empty when DT is given ("custom"). With a
+  /// preset, transient.dt is 0 until resolve_accuracy sets it from the mesh.
+  std::string accuracy;
 
   const MaterialSpec& material(const std::string& name) const;   ///< throws InputError
 };

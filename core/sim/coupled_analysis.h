@@ -88,6 +88,8 @@ class CoupledAnalysis {
   const FeAnalysis& fe() const { return *fe_; }
   const DemAnalysis& dem() const { return *dem_; }
   const PinballLayout& pinballs() const { return *layout_; }
+  /// 2 sqrt(m_node / k_n) [s] (times 0.25 in the edge mode), known after construction.
+  double staggered_limit() const { return staggered_limit_; }
 
  private:
   const Scene& scene_;

@@ -52,6 +52,14 @@ add_test(NAME cli_run_impact_wall
 set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
   FIXTURES_SETUP impact_wall_design)
 
+# An accuracy preset on the same scene (its own DT and safety taken out): summary.json and the
+# report state the preset, the DT it resolved to and the preset's measured figures.
+add_test(NAME cli_design_accuracy_preset
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_accuracy_preset.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_accuracy_preset
+          fast 0.2 0.25 $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
+set_tests_properties(cli_design_accuracy_preset PROPERTIES LABELS regression)
+
 # `impactwall report` on that output: the same report text without rerunning, and bad folders
 # (missing, damaged results.h5, no summary.json, an older summary.json, the FE-only beam run)
 # refused with exit 2 and nothing overwritten.

@@ -43,6 +43,12 @@ if c["pinballs"] <= 0 or c["substeps"] < 1:
     fail("coupling block %s" % c)
 if abs(c["fe_dt_s"] - c["substeps"] * c["dem_dt_s"]) > 1e-9 * c["fe_dt_s"]:
     fail("DT %g is not n = %d DEM steps of %g" % (c["fe_dt_s"], c["substeps"], c["dem_dt_s"]))
+# The sample gives its own DT (no preset): summary.json says "custom" with the DT the run used.
+acc = s.get("accuracy")
+if acc is None or acc["preset"] != "custom" or acc["fe_dt_s"] != c["fe_dt_s"] or c["fe_dt_s"] != 4e-6:
+    fail("accuracy block %s (the sample's DT is 4e-6 s, no preset)" % acc)
+if abs(acc["dt_factor"] * c["staggered_limit_s"] - c["fe_dt_s"]) > 1e-12 or "measured" in acc:
+    fail("accuracy block %s against the staggered limit %g s" % (acc, c["staggered_limit_s"]))
 if d["count"] != 138:
     fail("%d rocks, the paper has 138" % d["count"])
 if d["retained"] + d["passed"] < d["in_domain"]:
@@ -127,7 +133,7 @@ if expect_report:
         if section not in text:
             fail("report.pdf has no section '%s'" % section)
     for needle in ("ABNT NBR 11682", "Governing check", "UNCONFIRMED", des["governing"],
-                   "Measured on this wall",
+                   "Measured on this wall", "custom (analysis.transient.dt given): DT = 4e-06 s",
                    s["scene"]["sha256"], "beam_impact"):
         if needle not in text:
             fail("report.pdf does not mention '%s'" % needle)

@@ -1,4 +1,6 @@
 # The analysis drivers as a whole: stopping a run part way (the cancel flag the GUI and the CLI's
-# SIGINT set) leaves valid results that end where the run stopped.
+# SIGINT set) leaves valid results that end where the run stopped. Accuracy presets: the loader
+# rules and DT resolved from the staggered contact limit.
 iw_add_test(test_cancel LABEL regression SOURCES test_cancel.cpp LIBS iw_app HDF5::HDF5)
 iw_add_test(test_effects LABEL unit SOURCES test_effects.cpp LIBS iw_app)
+iw_add_test(test_accuracy LABEL unit SOURCES test_accuracy.cpp LIBS iw_app)
