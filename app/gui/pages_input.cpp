@@ -578,19 +578,6 @@ void WallPage::mesh_now() {
 
 // --------------------------------------------------------------------------------- accuracy
 
-const std::vector<AccuracyPreset>& accuracy_presets() {
-  // Measured with impactwall run on samples/impact_wall.toml, first second of the fall, with
-  // analysis.transient.dt and dem.safety as below (docs/gui.md gives the commands): the run
-  // times on an idle machine, the ledger errors and peaks after the pinball transfer became the
-  // transpose of the pinball kinematics.
-  static const std::vector<AccuracyPreset> presets = {
-      {QObject::tr("fast"), 5e-6, 0.25, 5.45, 4.09e-3, 25.56e6},
-      {QObject::tr("standard"), 4e-6, 0.2, 7.63, 2.13e-3, 22.86e6},
-      {QObject::tr("fine"), 2e-6, 0.2, 12.66, 3.63e-3, 21.06e6},
-  };
-  return presets;
-}
-
 AccuracyPage::AccuracyPage(DesignWizard* w)
     : FormPage(w, kAccuracyPage, tr("Accuracy"),
                tr("The FE step DT sets both the cost and the coupling error: the staggered FE-DEM "
@@ -602,8 +589,11 @@ AccuracyPage::AccuracyPage(DesignWizard* w)
   auto* buttons = new QButtonGroup(this);
   for (std::size_t k = 0; k < accuracy_presets().size(); ++k) {
     const AccuracyPreset& p = accuracy_presets()[k];
-    auto* r = new QRadioButton(tr("%1 (DT = %2 s, DEM safety %3)").arg(p.name).arg(p.fe_dt).arg(p.dem_safety), presets);
-    r->setObjectName(QStringLiteral("preset.") + p.name);
+    const QString name = QString::fromUtf8(p.name.data(), static_cast<int>(p.name.size()));
+    auto* r = new QRadioButton(
+        tr("%1 (DT = %2 x the staggered contact limit, DEM safety %3)").arg(name).arg(p.dt_factor).arg(p.dem_safety),
+        presets);
+    r->setObjectName(QStringLiteral("preset.") + name);
     buttons->addButton(r);
     pl->addWidget(r);
     radios_.push_back(r);
@@ -611,7 +601,7 @@ AccuracyPage::AccuracyPage(DesignWizard* w)
   }
   custom_ = new QRadioButton(tr("custom"), presets);
   custom_->setObjectName(QStringLiteral("preset.custom"));
-  custom_->setEnabled(false);
+  connect(custom_, &QRadioButton::clicked, this, [this]() { select_custom(); });
   buttons->addButton(custom_);
   pl->addWidget(custom_);
   layout->addWidget(presets);
@@ -650,8 +640,8 @@ AccuracyPage::AccuracyPage(DesignWizard* w)
   table_->setMaximumHeight(130);
   layout->addWidget(table_);
   auto* note = new QLabel(
-      tr("* Measured on the paper's wall (samples/impact_wall.toml) over its first second with "
-         "impactwall run at each preset's DT and safety; your scene's figures will differ (the "
+      tr("* Measured with impactwall study on the paper's wall (samples/impact_wall.toml) over its "
+         "first 1.2 s at each preset (docs/accuracy.md); your scene's figures will differ (the "
          "run reports its own ledger error in summary.json). The energy ledger error is the "
          "coupled balance error the run checks. The peak von Mises differs between presets by "
          "up to a quarter: the rock paths are chaotic, so a different step sends different "
@@ -706,7 +696,9 @@ void AccuracyPage::calibrate() {
   std::vector<Scene> scenes;
   for (const AccuracyPreset& p : accuracy_presets()) {
     Scene s = form().scene();
-    s.transient.dt = p.fe_dt;
+    s.accuracy = std::string(p.name);   // the calibration resolves DT from the mesh
+    s.transient.dt = 0.0;
+    s.dem.dt_auto = true;
     s.dem.safety = p.dem_safety;
     scenes.push_back(s);
   }
@@ -719,25 +711,41 @@ void AccuracyPage::calibrate() {
 
 void AccuracyPage::select_preset(int index) {
   const AccuracyPreset& p = accuracy_presets()[static_cast<std::size_t>(index)];
-  form().set_fields({{"analysis.transient.dt", toml_number(p.fe_dt)},
-                     {"dem.safety", toml_number(p.dem_safety)}});
-  // Show the new values in the line edits.
-  for (const char* key : {"analysis.transient.dt", "dem.safety"})
-    if (auto* e = findChild<QLineEdit*>(QString::fromLatin1(key)))
-      e->setText(QString::fromStdString(num(key[0] == 'a' ? p.fe_dt : p.dem_safety)));
+  form().set_accuracy(std::string(p.name), 0.0, 0.0);
+  show_step();
+}
+
+void AccuracyPage::select_custom() {
+  const Scene& s = form().scene();
+  if (s.accuracy.empty()) return;
+  // Start from what the preset resolved to (the calibration's DT), else the sample's 4e-6 s.
+  double dt = 4e-6;
+  for (std::size_t k = 0; k < accuracy_presets().size() && k < measured_.size(); ++k)
+    if (accuracy_presets()[k].name == s.accuracy && measured_[k].fe_dt > 0.0) dt = measured_[k].fe_dt;
+  form().set_accuracy("", dt, s.dem.safety);
+  show_step();
 }
 
 void AccuracyPage::refresh() {
   const Scene& s = form().scene();
-  bool any = false;
-  for (std::size_t k = 0; k < radios_.size(); ++k) {
-    const AccuracyPreset& p = accuracy_presets()[k];
-    const bool match = s.transient.dt == p.fe_dt && s.dem.safety == p.dem_safety && s.dem.dt_auto;
-    radios_[k]->setChecked(match);
-    any = any || match;
-  }
-  custom_->setChecked(!any);
+  for (std::size_t k = 0; k < radios_.size(); ++k)
+    radios_[k]->setChecked(s.accuracy == accuracy_presets()[k].name);
+  custom_->setChecked(s.accuracy.empty());
+  // The step keys are the preset's while one is chosen.
+  for (const char* key : {"analysis.transient.dt", "dem.safety"})
+    if (auto* e = findChild<QLineEdit*>(QString::fromLatin1(key))) e->setEnabled(s.accuracy.empty());
   fill_table();
+}
+
+void AccuracyPage::show_step() {
+  // Called when the mode changes only: a refresh while the user types must not overwrite the
+  // field (an intermediate text may be invalid).
+  const Scene& s = form().scene();
+  for (const char* key : {"analysis.transient.dt", "dem.safety"})
+    if (auto* e = findChild<QLineEdit*>(QString::fromLatin1(key)))
+      e->setText(QString::fromStdString(
+          key[0] == 'a' ? (s.transient.dt > 0.0 ? num(s.transient.dt) : std::string("(from the preset)"))
+                        : num(s.dem.safety)));
 }
 
 void AccuracyPage::fill_table() {
@@ -749,14 +757,14 @@ void AccuracyPage::fill_table() {
   for (std::size_t k = 0; k < accuracy_presets().size(); ++k) {
     const AccuracyPreset& p = accuracy_presets()[k];
     const int r = static_cast<int>(k);
-    set(r, 0, p.name);
+    set(r, 0, QString::fromUtf8(p.name.data(), static_cast<int>(p.name.size())));
     const Calibration& c = k < measured_.size() ? measured_[k] : Calibration{};
     if (!c.error.empty()) {
       set(r, 1, tr("fails: ") + QString::fromStdString(c.error));
       set(r, 2, QString());
       set(r, 5, QString());
     } else if (c.seconds_per_step > 0.0) {
-      const double steps = duration / p.fe_dt;
+      const double steps = duration / c.fe_dt;
       const double est = steps * c.seconds_per_step;
       set(r, 1, est < 120 ? tr("%1 s").arg(est, 0, 'f', 0) : tr("%1 min").arg(est / 60.0, 0, 'f', 1));
       set(r, 2, QString::number(c.substeps));
@@ -766,8 +774,8 @@ void AccuracyPage::fill_table() {
       set(r, 2, QString());
       set(r, 5, QString());
     }
-    set(r, 3, tr("%1 %").arg(100.0 * p.ledger_error, 0, 'f', 2));
-    set(r, 4, tr("%1 MPa").arg(p.peak_von_mises / 1e6, 0, 'f', 1));
+    set(r, 3, tr("%1 %").arg(100.0 * p.impact_wall.ledger_error, 0, 'f', 2));
+    set(r, 4, tr("%1 MPa").arg(p.impact_wall_peak_von_mises / 1e6, 0, 'f', 1));
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/io/scene_loader.h"
+#include "core/sim/accuracy.h"
 
 #include <hdf5.h>
 
@@ -278,9 +279,12 @@ void CalibrationController::start(const std::vector<Scene>& scenes, int steps) {
   thread_ = std::thread([this, scenes, steps]() {
     for (std::size_t k = 0; k < scenes.size() && !cancel_.load(); ++k) {
       Calibration c;
-      c.fe_dt = scenes[k].transient.dt;
       try {
-        Scene s = scenes[k];
+        // A preset's DT comes from the mesh (the staggered contact limit).
+        Scene s = scenes[k].accuracy.empty()
+                      ? scenes[k]
+                      : resolve_accuracy(scenes[k], mesh_scene_body(scenes[k]), scene_discs(scenes[k]));
+        c.fe_dt = s.transient.dt;
         s.transient.duration = steps * s.transient.dt;
         s.output.snapshots.clear();
         using clock = std::chrono::steady_clock;

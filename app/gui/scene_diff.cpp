@@ -77,6 +77,7 @@ std::string at(const std::string& key, std::size_t i) {
 
 void fe(Diff& d, const Scene& a, const Scene& b) {
   d.eq("title", a.title, b.title);
+  d.eq("accuracy", a.accuracy, b.accuracy);
   if (d.sizes("materials", a.materials.size(), b.materials.size()))
     for (std::size_t i = 0; i < a.materials.size(); ++i) {
       const auto &x = a.materials[i], &y = b.materials[i];

@@ -4,6 +4,7 @@
 #include "app/gui/scene_writer.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
+#include "core/sim/accuracy.h"
 
 #include <algorithm>
 #include <cctype>
@@ -271,6 +272,19 @@ void SceneForm::set_source_kind(bool volume, bool grading, int count_hint) {
     changed = true;
   }
   if (!changed) return;
+  base_text_ = write_scene_toml(base_);
+  validate();
+}
+
+void SceneForm::set_accuracy(const std::string& preset, double custom_dt, double custom_safety) {
+  base_.accuracy = preset;
+  base_.transient.dt = preset.empty() ? custom_dt : 0.0;
+  base_.dem.dt_auto = true;
+  if (const AccuracyPreset* p = find_accuracy_preset(preset)) base_.dem.safety = p->dem_safety;
+  else base_.dem.safety = custom_safety;
+  fields_.erase("analysis.transient.dt");
+  fields_.erase("dem.safety");
+  fields_.erase("accuracy");
   base_text_ = write_scene_toml(base_);
   validate();
 }

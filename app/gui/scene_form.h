@@ -62,6 +62,12 @@ class SceneForm : public QObject {
   bool source_volume() const { return base_.dem.sources[0].count <= 0; }
   bool source_grading() const { return !base_.dem.sources[0].grading_radius.empty(); }
 
+  /// Switches between an accuracy preset (`preset`, core/sim/accuracy.h) and the per-key step
+  /// (empty `preset`: analysis.transient.dt = `custom_dt`, dem.safety = `custom_safety`). Like
+  /// set_source_kind the base changes, since a preset and the keys it sets exclude each other;
+  /// the step fields leave. Revalidates.
+  void set_accuracy(const std::string& preset, double custom_dt, double custom_safety);
+
   bool valid() const { return valid_; }
   /// The last valid scene (the base until a field changes).
   const Scene& scene() const { return scene_; }

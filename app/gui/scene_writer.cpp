@@ -214,7 +214,7 @@ void write_dem(Writer& w, const Scene& s) {
   w.num("air_drag", d.air_drag);
   if (d.dt_auto) {
     w.str("dt", "auto");
-    w.num("safety", d.safety);
+    if (s.accuracy.empty()) w.num("safety", d.safety);   // a preset sets it
   } else {
     w.num("dt", d.dt);
   }
@@ -345,6 +345,7 @@ std::string write_scene_toml(const Scene& scene, const std::string& header) {
   Writer w;
   if (!header.empty()) w.comment(header);
   w.str("title", scene.title);
+  if (!scene.accuracy.empty()) w.str("accuracy", scene.accuracy);
   write_fe(w, scene);
   write_dem(w, scene);
   write_design(w, scene.design);

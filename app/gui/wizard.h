@@ -7,6 +7,7 @@
 #include "app/gui/run_worker.h"
 #include "app/gui/scene_form.h"
 #include "app/gui/views.h"
+#include "core/sim/accuracy.h"
 
 #include <QWizard>
 #include <QStringList>
@@ -175,18 +176,8 @@ class WallPage : public FormPage {
   int elements_ = 0;
 };
 
-/// A preset of the accuracy page: the FE step and the DEM safety factor, with the figures
-/// measured for it on the paper's wall.
-struct AccuracyPreset {
-  QString name;
-  double fe_dt;            ///< analysis.transient.dt [s]
-  double dem_safety;       ///< dem.safety
-  double seconds_per_simulated_second;   ///< measured on the paper's wall, 1 s
-  double ledger_error;     ///< coupled energy ledger error over that second
-  double peak_von_mises;   ///< [Pa] highest nodal von Mises over that second
-};
-const std::vector<AccuracyPreset>& accuracy_presets();
-
+/// The accuracy page: the presets of core/sim/accuracy.h (the scene gets `accuracy = "..."`)
+/// or a custom DT and DEM safety.
 class AccuracyPage : public FormPage {
   Q_OBJECT
  public:
@@ -197,12 +188,15 @@ class AccuracyPage : public FormPage {
   void calibrate();
   bool calibrating() const;
   void select_preset(int index);
+  /// Custom: the per-key DT and safety, starting from the preset's resolved values.
+  void select_custom();
 
  protected:
   void refresh() override;
 
  private:
   void fill_table();
+  void show_step();
   std::vector<QRadioButton*> radios_;
   QRadioButton* custom_ = nullptr;
   QTableWidget* table_ = nullptr;

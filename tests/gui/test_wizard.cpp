@@ -286,22 +286,37 @@ void WizardTest::walk_through_with_the_paper_values() {
   QVERIFY2(std::abs(wall->meshed_elements() - 240) <= 24, qPrintable(QString::number(wall->meshed_elements())));
   QVERIFY(next(w));
 
-  // Accuracy: the standard preset is the paper sample's step.
+  // Accuracy: a preset writes `accuracy` (its DT comes from the mesh); the sample's own step is
+  // custom (DT = 4e-6 s, about the standard preset's 0.15 x the staggered limit).
   p = w.currentPage();
   QVERIFY(type(p, "analysis.transient.duration", "3.0"));
   QVERIFY(type(p, "output.snapshots", "[0.0, 0.25, 0.5, 1.0, 1.5, 3.0]"));
   auto* fine = p->findChild<QRadioButton*>("preset.fine");
   auto* standard = p->findChild<QRadioButton*>("preset.standard");
-  QVERIFY(fine && standard);
+  auto* custom = p->findChild<QRadioButton*>("preset.custom");
+  QVERIFY(fine && standard && custom);
   QTest::mouseClick(fine, Qt::LeftButton);
-  QCOMPARE(w.form().scene().transient.dt, 2e-6);
+  QVERIFY2(w.form().valid(), w.form().error().c_str());
+  QCOMPARE(w.form().scene().accuracy, std::string("fine"));
+  QCOMPARE(w.form().scene().transient.dt, 0.0);
+  QCOMPARE(w.form().scene().dem.safety, iw::find_accuracy_preset("fine")->dem_safety);
+  QVERIFY(w.form().toml().find("accuracy = \"fine\"") != std::string::npos);
   QTest::mouseClick(standard, Qt::LeftButton);
-  QCOMPARE(w.form().scene().transient.dt, 4e-6);
-  QVERIFY(standard->isChecked());
-  // The calibration fills the estimated run time of each preset.
+  QCOMPARE(w.form().scene().accuracy, std::string("standard"));
+  QVERIFY(standard->isChecked() && !custom->isChecked());
+  // The calibration resolves each preset's DT on this scene and fills its estimated run time.
   auto* table = p->findChild<QTableWidget*>("accuracy.table");
   QTRY_VERIFY_WITH_TIMEOUT(table->item(1, 5) && table->item(1, 5)->text().contains("us"), 60000);
   QVERIFY(table->item(1, 1)->text().endsWith(" s") || table->item(1, 1)->text().endsWith(" min"));
+  QTRY_VERIFY_WITH_TIMEOUT(!w.page_as<iw::gui::AccuracyPage>(iw::gui::kAccuracyPage)->calibrating(), 120000);
+  // Custom starts from what standard resolved to, then takes the sample's values.
+  QTest::mouseClick(custom, Qt::LeftButton);
+  QVERIFY(custom->isChecked());
+  QVERIFY(w.form().scene().accuracy.empty());
+  QVERIFY(std::abs(w.form().scene().transient.dt / 4e-6 - 1.0) < 0.01);
+  QVERIFY(type(p, "analysis.transient.dt", "4e-6"));
+  QVERIFY(type(p, "dem.safety", "0.2"));
+  QCOMPARE(w.form().scene().transient.dt, 4e-6);
   QVERIFY(next(w));
   QCOMPARE(w.currentId(), int(iw::gui::kRunPage));
 
