@@ -22,9 +22,10 @@ namespace {
 // energy.max_relative_balance_error; peak change = the largest relative change against fine of
 // the probe and critical-node von Mises peaks and the section moment; cost = wall time / fine's.
 // On the wall the peaks are chaotic in the rock paths: that change is not a discretization error.
+// The beam's cost ratios are the mean of two studies (0.73 / 0.52 fast, 0.65 / 0.75 standard).
 constexpr std::array<AccuracyPreset, 3> kPresets = {{
-    {"fast", 0.2, 0.25, {4.54e-3, 0.177, 0.36}, {1.61e-2, 0.0355, 0.73}, 24.58e6, 16.8},
-    {"standard", 0.15, 0.2, {3.73e-3, 0.348, 0.73}, {1.20e-2, 0.0210, 0.65}, 32.35e6, 34.0},
+    {"fast", 0.2, 0.25, {4.54e-3, 0.177, 0.36}, {1.61e-2, 0.0355, 0.62}, 24.58e6, 16.8},
+    {"standard", 0.15, 0.2, {3.73e-3, 0.348, 0.73}, {1.20e-2, 0.0210, 0.70}, 32.35e6, 34.0},
     {"fine", 0.075, 0.2, {3.53e-3, 0.0, 1.0}, {6.15e-3, 0.0, 1.0}, 24.25e6, 46.7},
 }};
 
