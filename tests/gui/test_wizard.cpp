@@ -187,6 +187,25 @@ void WizardTest::writer_reads_back_every_sample() {
     ++n;
   }
   QVERIFY(n >= 4);
+  // A scene with an accuracy preset comes back with the preset and without the keys it sets.
+  {
+    QFile in(QString::fromStdString(kSamples + "/impact_wall.toml"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    std::string text;
+    for (const QByteArray& line : in.readAll().split('\n'))
+      if (!line.startsWith("dt = ") && !line.startsWith("safety = ")) text += line.toStdString() + "\n";
+    const iw::Scene a = iw::load_scene_text(text, "preset.toml", {"accuracy=fine"}, kSamples);
+    const std::string written = iw::gui::write_scene_toml(a, "round trip");
+    QVERIFY(written.find("accuracy = \"fine\"") != std::string::npos);
+    QVERIFY(written.find("\nsafety = ") == std::string::npos);
+    const iw::Scene b = iw::load_scene_text(written, "preset.toml", {}, kSamples);
+    QCOMPARE(b.accuracy, std::string("fine"));
+    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    QVERIFY2(diff.empty(), diff.empty() ? "" : diff[0].c_str());
+    iw::Scene c = b;
+    c.accuracy = "fast";
+    QCOMPARE(iw::gui::scene_differences(b, c).size(), std::size_t(1));
+  }
   // The comparison itself sees a change.
   iw::Scene a = iw::load_scene_file(kSamples + "/impact_wall.toml"), b = a;
   b.dem.sources[0].polygon[2].y() += 1e-9;
