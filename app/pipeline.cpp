@@ -5,6 +5,7 @@
 #include "core/io/results_writer.h"
 #include "core/io/scene_loader.h"
 #include "core/io/summary.h"
+#include "core/sim/accuracy.h"
 #include "meshing/packing.h"
 #include "meshing/wall_mesher.h"
 
@@ -169,15 +170,17 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options, ResumePoint*
   std::string state;
   if (scene.coupling.enabled) {
     out.mesh = mesh_scene_body(scene);
-    CoupledAnalysis analysis(scene, out.mesh, scene_discs(scene));
+    const std::vector<DiscSpec> discs = scene_discs(scene);
+    const Scene resolved = resolve_accuracy(scene, out.mesh, discs);   // DT of a preset
+    CoupledAnalysis analysis(resolved, out.mesh, discs);
     analysis.set_cancel_flag(options.cancel);
     if (options.checkpoint) analysis.set_checkpoint_sink(&state);
-    std::unique_ptr<ResultsWriter> writer = open_writer(scene, options, out.mesh, out, resume);
+    std::unique_ptr<ResultsWriter> writer = open_writer(resolved, options, out.mesh, out, resume);
     out.coupled = analysis.run(writer.get(), options.progress, from);
     out.result = out.coupled->fe;
     out.dem = out.coupled->dem;
     out.cancelled = out.coupled->cancelled;
-    finish(scene, options, writer.get(), out, resume, state, out.coupled->time_reached);
+    finish(resolved, options, writer.get(), out, resume, state, out.coupled->time_reached);
     return out;
   }
   if (scene.dem.enabled) {

@@ -21,6 +21,7 @@ add_library(iw_core STATIC
   sim/coupled_analysis.cpp
   sim/checkpoint.cpp
   dem/dem_state.cpp
+  sim/accuracy.cpp
   dem/discs.cpp
   dem/cell_grid.cpp
   contact/contact_laws.cpp
