@@ -3,6 +3,7 @@
 // computation failed in a way the message explains, 128 + signal when stopped by SIGINT or
 // SIGTERM, the results then ending where the run stopped).
 #include "app/design.h"
+#include "app/ensemble_command.h"
 #include "app/pipeline.h"
 #include "app/study.h"
 #include "app/validation.h"
@@ -427,6 +428,7 @@ int main(int argc, char** argv) {
       "  impactwall validate --quick\n"
       "  impactwall study samples/beam_modes.toml -o out/study --vary bodies[0].order=1,2\n"
       "      --vary bodies[0].geometry.element_size=0.5,0.25,0.125\n"
+      "  impactwall ensemble samples/impact_wall.toml -o out/mc -n 40 --vary 'dem.materials[0].mu=uniform(0.6,0.9)'\n"
       "Exit codes: 0 ok, 1 program error or failed validation, 2 bad input (the message names\n"
       "file:line:col and the key), 3 the computation failed (the message says why),\n"
       "130 / 143 stopped by Ctrl-C (SIGINT) / SIGTERM: run and design stop at the next step and\n"
@@ -543,6 +545,9 @@ int main(int argc, char** argv) {
       "  impactwall study samples/impact_wall.toml -o out/dt --set analysis.transient.duration=1.2\n"
       "      --set \"output.snapshots=[0.0, 1.2]\" --vary analysis.transient.dt=1.6e-5,8e-6,4e-6");
 
+  iw::EnsembleCommand ensemble_cmd;
+  auto* ensemble = iw::add_ensemble_command(app, ensemble_cmd);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -564,6 +569,7 @@ int main(int argc, char** argv) {
     if (*mesh) return mesh_command(scene_path, overrides, out_file);
     if (*validate) return validate_command(quick, json, samples);
     if (*study) return study_command(scene_path, vary, overrides, reference, out_dir, quiet);
+    if (*ensemble) return install_stop_handlers(), iw::ensemble_command(ensemble_cmd, &g_stop, &g_signal);
   } catch (const iw::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

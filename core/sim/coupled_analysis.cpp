@@ -130,6 +130,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
         double& v = speed_at_wall[sim.ids()[i]];
         v = std::max(v, std::hypot(d.vx[i], d.vy[i]));
+        r.max_energy_at_wall = std::max(
+            r.max_energy_at_wall, 0.5 * (d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+                                         d.inertia[i] * d.omega[i] * d.omega[i]));
       }
       if (uphill_left ? x > x_hi : x < x_lo) passed.insert(sim.ids()[i]);
     }

@@ -69,6 +69,9 @@ struct CoupledRunResult {
   int rocks_at_wall = 0;        ///< rocks whose centre came within a radius of the wall's extent
   double speed_95_at_wall = 0.0;   ///< 95th percentile (nearest rank) of their largest speed there
   double max_speed_at_wall = 0.0;  ///< [m/s]
+  /// Largest kinetic energy (translation + rotation) of one rock while its centre is within a
+  /// radius of the wall's x-extent [J] (per thickness of the scene).
+  double max_energy_at_wall = 0.0;
   double wall_time_s = 0.0;
   bool cancelled = false;       ///< stopped by the cancel flag before the scene's duration
   double time_reached = 0.0;    ///< [s] (= the duration when complete)

@@ -1,5 +1,6 @@
 # The pipeline and the command-line tool end to end, and the validation suite.
 iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw_app)
+iw_add_test(test_ensemble LABEL unit SOURCES test_ensemble.cpp LIBS iw_app)
 iw_add_test(test_design_corners LABEL unit SOURCES test_design_corners.cpp
   LIBS iw_app iw_test_meshes)
 
@@ -77,3 +78,23 @@ add_test(NAME cli_study_beam
           ${PROJECT_SOURCE_DIR}/samples/beam_modes.toml ${CMAKE_CURRENT_BINARY_DIR}/out_study
           $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-png>)
 set_tests_properties(cli_study_beam PROPERTIES LABELS regression)
+
+# `impactwall ensemble` (issue 8): 4 samples of a short impact wall on 1 and 2 threads give
+# identical ensemble.csv and ensemble.json; percentiles, design block, report; bad input exit 2.
+add_test(NAME cli_ensemble_threads
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_ensemble
+          $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
+set_tests_properties(cli_ensemble_threads PROPERTIES LABELS regression
+  FIXTURES_SETUP ensemble_threads)
+# The same ensemble on 2 MPI ranks equals the threaded run (only where MPI is built; CI runs as
+# root, hence --allow-run-as-root). Not under the sanitizers: OpenMPI's own allocations at
+# MPI_Init are reported as leaks there.
+if(IW_HAVE_MPI AND NOT IW_SANITIZE)
+  add_test(NAME cli_ensemble_mpi
+    COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble.py $<TARGET_FILE:impactwall>
+            ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_ensemble
+            --mpirun ${IW_MPIEXEC} --reference ${CMAKE_CURRENT_BINARY_DIR}/out_ensemble/t2)
+  set_tests_properties(cli_ensemble_mpi PROPERTIES LABELS regression
+    FIXTURES_REQUIRED ensemble_threads)
+endif()

@@ -1,0 +1,732 @@
+// `impactwall ensemble` (see ensemble.h).
+#include "app/ensemble.h"
+
+#include "app/pipeline.h"
+#include "app/study.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+#include "core/io/summary.h"
+#include "core/sim/coupled_analysis.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <thread>
+
+namespace iw {
+
+namespace {
+
+constexpr const char* kForms =
+    "uniform(a,b) with a < b, normal(mu,sigma) with sigma > 0, normal(mu,sigma,lo,hi) (truncated "
+    "to [lo, hi]), integer(a,b) (whole numbers a <= b, both included) or choice(v1,v2,...) "
+    "(TOML values, equally likely)";
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string four_digits(int n) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%04d", n);
+  return buf;
+}
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t");
+  if (a == std::string::npos) return {};
+  const auto b = s.find_last_not_of(" \t");
+  return s.substr(a, b - a + 1);
+}
+
+/// splitmix64 (Steele, Lea and Flood 2014): one step of the state, its output.
+std::uint64_t splitmix64(std::uint64_t& state) {
+  state += 0x9E3779B97F4A7C15ull;
+  std::uint64_t z = state;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/// A generator seeded by (seed, sample, variable) only.
+class SampleRng {
+ public:
+  SampleRng(std::uint64_t seed, int sample, int variable) {
+    std::uint64_t s = seed;
+    state_ = splitmix64(s);
+    state_ ^= static_cast<std::uint64_t>(sample) * 0xD1B54A32D192ED03ull;
+    state_ = splitmix64(state_);
+    state_ ^= static_cast<std::uint64_t>(variable) * 0x8CB92BA72F3D8DD7ull;
+  }
+  /// Uniform in [0, 1): the top 53 bits.
+  double uniform() { return static_cast<double>(splitmix64(state_) >> 11) * 0x1.0p-53; }
+  /// Standard normal (Box-Muller).
+  double normal() {
+    const double u1 = 1.0 - uniform();   // (0, 1]
+    const double u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  }
+
+ private:
+  std::uint64_t state_ = 0;
+};
+
+/// A float as TOML text: 9 significant digits, always with a point or an exponent.
+std::string toml_float(double v) {
+  std::string s = fmt("%.9g", v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+bool parse_number(const std::string& text, double* out) {
+  const std::string t = trim(text);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool is_name_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
+}
+
+/// The first distribution call in `text` at or after `from`: its start, name and the position of
+/// its '('; npos when none.
+std::size_t find_call(const std::string& text, std::size_t from, std::string* name,
+                      std::size_t* open) {
+  std::size_t best = std::string::npos;
+  for (const char* n : {"uniform", "normal", "integer", "choice"}) {
+    std::size_t at = from;
+    while ((at = text.find(n, at)) != std::string::npos) {
+      std::size_t p = at + std::char_traits<char>::length(n);
+      while (p < text.size() && text[p] == ' ') ++p;
+      const bool starts = at == 0 || !is_name_char(text[at - 1]);
+      if (starts && p < text.size() && text[p] == '(') {
+        if (at < best) {
+          best = at;
+          *name = n;
+          *open = p;
+        }
+        break;
+      }
+      ++at;
+    }
+  }
+  return best;
+}
+
+/// Index of the ')' that closes the '(' at `open`, outside quotes; npos when unclosed.
+std::size_t matching_paren(const std::string& s, std::size_t open) {
+  int depth = 0;
+  char quote = 0;
+  for (std::size_t i = open; i < s.size(); ++i) {
+    const char c = s[i];
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '(') {
+      ++depth;
+    } else if (c == ')' && --depth == 0) {
+      return i;
+    }
+  }
+  return std::string::npos;
+}
+
+/// The CSV column of quantity q: name with its unit, e.g. M_base_Nm.
+std::string column(const EnsembleQuantity& q) {
+  std::string unit = q.unit;
+  unit.erase(std::remove(unit.begin(), unit.end(), ' '), unit.end());
+  return unit == "-" ? std::string(q.name) : std::string(q.name).append("_").append(unit);
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c == '\n' ? ' ' : c;
+  }
+  return q + "\"";
+}
+
+enum Q {
+  q_vm_peak, q_tension, q_compression, q_m_base, q_n_at_m, q_v_base, q_n_at_v, q_energy,
+  q_height, q_speed95, q_passed, q_retained, q_count
+};
+
+void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run,
+             EnsembleSample& s) {
+  // The design step's own reading of the run (geometry, base resultants, corner flag).
+  const standards::DesignResults d = design_results(scene, mesh, run);
+  s.q.assign(q_count, 0.0);
+  s.q[q_vm_peak] = run.critical.empty() ? 0.0 : run.critical.front().max_von_mises;
+  s.q[q_tension] = d.max_principal_tension;
+  s.q[q_compression] = d.max_principal_compression;
+  for (std::size_t k = 0; k < d.base_moment.size() && k < d.base_normal.size(); ++k)
+    if (std::abs(d.base_moment[k]) > s.q[q_m_base] || k == 0) {
+      s.q[q_m_base] = std::abs(d.base_moment[k]);
+      s.q[q_n_at_m] = d.base_normal[k];
+    }
+  for (std::size_t k = 0; k < d.base_shear.size() && k < d.base_normal.size(); ++k)
+    if (std::abs(d.base_shear[k]) > s.q[q_v_base] || k == 0) {
+      s.q[q_v_base] = std::abs(d.base_shear[k]);
+      s.q[q_n_at_v] = d.base_normal[k];
+    }
+  s.q[q_energy] = run.max_energy_at_wall;
+  s.q[q_height] = std::max(0.0, d.highest_rock_at_wall - d.wall_base_level);
+  s.q[q_speed95] = run.speed_95_at_wall;
+  s.q[q_passed] = run.passed;
+  s.q[q_retained] = run.retained_volume;
+  s.tension_at_corner = d.tension_at_corner;
+  s.base_width = d.base_width;
+  s.wall_height = d.wall_height;
+  s.wall_base_level = d.wall_base_level;
+  s.energy_error = run.max_relative_energy_error;
+  s.steps = run.fe.steps;
+}
+
+std::string describe(const EnsembleOptions& o, const EnsembleSample& s) {
+  std::string out;
+  for (std::size_t v = 0; v < o.variables.size() && v < s.values.size(); ++v) {
+    if (!out.empty()) out += ", ";
+    out.append(o.variables[v].key).append("=").append(s.values[v]);
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::vector<EnsembleQuantity>& ensemble_quantities() {
+  static const std::vector<EnsembleQuantity> q = {
+      {"vm_peak", "Pa", "peak von Mises at the critical nodes (the highest nodal peak)"},
+      {"tension_max", "Pa", "largest principal tension sigma_1 over the wall"},
+      {"compression_max", "Pa", "largest principal compression -sigma_2 over the wall"},
+      {"M_base", "N m", "largest |M| at the base section"},
+      {"N_at_M_base", "N", "base normal force at that instant"},
+      {"V_base", "N", "largest |V| at the base section"},
+      {"N_at_V_base", "N", "base normal force at that instant"},
+      {"energy_at_wall", "J", "largest kinetic energy of one rock at the wall line"},
+      {"height_at_wall", "m", "passing height: highest rock point at the wall above its base"},
+      {"speed_95_at_wall", "m/s", "95th percentile (nearest rank) of the rocks' speed at the wall"},
+      {"rocks_passed", "-", "rocks beyond the wall"},
+      {"retained_volume", "m3", "rock volume retained (per metre of wall)"},
+  };
+  return q;
+}
+
+EnsembleVariable parse_ensemble_variable(const std::string& text) {
+  auto bad = [&](const std::string& why) {
+    return InputError(std::string("--vary ").append(text).append(": ").append(why));
+  };
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || trim(text.substr(0, eq)).empty())
+    throw bad(std::string("expected KEY=DISTRIBUTION, e.g. "
+                          "--vary 'dem.materials[0].mu=uniform(0.6,0.9)'; DISTRIBUTION is ")
+                  .append(kForms));
+  EnsembleVariable v;
+  v.key = trim(text.substr(0, eq));
+  v.text = trim(text.substr(eq + 1));
+  std::string name;
+  std::size_t open = 0;
+  const std::size_t at = find_call(v.text, 0, &name, &open);
+  if (at == std::string::npos)
+    throw bad(std::string("no distribution; allowed: ").append(kForms));
+  const std::size_t close = matching_paren(v.text, open);
+  if (close == std::string::npos) throw bad(name + "( is not closed");
+  v.prefix = v.text.substr(0, at);
+  v.suffix = v.text.substr(close + 1);
+  std::string other;
+  std::size_t other_open = 0;
+  if (find_call(v.suffix, 0, &other, &other_open) != std::string::npos)
+    throw bad("one distribution per --vary (give each key its own --vary)");
+  const std::string inside = v.text.substr(open + 1, close - open - 1);
+  std::vector<std::string> args;
+  if (!trim(inside).empty()) {
+    try {
+      args = parse_study_axis(std::string("x=").append(inside)).values;
+    } catch (const InputError&) {
+      throw bad(name + "(): an argument is empty");
+    }
+  }
+  auto numbers = [&](std::size_t n1, std::size_t n2, const char* form) {
+    if (args.size() != n1 && args.size() != n2)
+      throw bad(std::string(name).append("() takes ").append(form).append(", got ")
+                    .append(std::to_string(args.size())).append(" argument(s)"));
+    std::vector<double> x(args.size());
+    for (std::size_t k = 0; k < args.size(); ++k)
+      if (!parse_number(args[k], &x[k]))
+        throw bad(std::string(name).append("(): '").append(args[k]).append("' is not a number"));
+    return x;
+  };
+  if (name == "uniform") {
+    v.kind = EnsembleVariable::Kind::uniform;
+    const auto x = numbers(2, 2, "two numbers: uniform(a,b) with a < b");
+    if (!(x[0] < x[1])) throw bad("uniform(a,b) needs a < b");
+    v.a = x[0];
+    v.b = x[1];
+  } else if (name == "normal") {
+    v.kind = EnsembleVariable::Kind::normal;
+    const auto x = numbers(2, 4, "normal(mu,sigma) or normal(mu,sigma,lo,hi)");
+    if (!(x[1] > 0.0)) throw bad("normal(mu,sigma) needs sigma > 0");
+    v.a = x[0];
+    v.b = x[1];
+    if (x.size() == 4) {
+      if (!(x[2] < x[3])) throw bad("normal(mu,sigma,lo,hi) needs lo < hi");
+      v.lo = x[2];
+      v.hi = x[3];
+    }
+  } else if (name == "integer") {
+    v.kind = EnsembleVariable::Kind::integer;
+    const auto x = numbers(2, 2, "two whole numbers: integer(a,b) with a <= b");
+    for (double y : x)
+      if (y != std::floor(y) || std::abs(y) > 9.0e15)
+        throw bad("integer(a,b) needs whole numbers (|a|, |b| < 9e15)");
+    if (!(x[0] <= x[1])) throw bad("integer(a,b) needs a <= b");
+    v.a = x[0];
+    v.b = x[1];
+  } else {
+    v.kind = EnsembleVariable::Kind::choice;
+    if (args.empty()) throw bad("choice(v1,v2,...) needs at least one value");
+    v.choices = args;
+  }
+  return v;
+}
+
+std::string ensemble_value(const EnsembleVariable& v, std::uint64_t seed, int sample,
+                           int variable) {
+  SampleRng rng(seed, sample, variable);
+  std::string drawn;
+  switch (v.kind) {
+    case EnsembleVariable::Kind::uniform:
+      drawn = toml_float(v.a + (v.b - v.a) * rng.uniform());
+      break;
+    case EnsembleVariable::Kind::normal: {
+      int tries = 0;
+      double x = v.a + v.b * rng.normal();
+      while (v.lo && (x < *v.lo || x > *v.hi)) {
+        if (++tries == 10000)
+          throw InputError(std::string("--vary ").append(v.key).append("=").append(v.text).append(
+              ": no value in [lo, hi] in 10000 draws; the interval is too far in the tail"));
+        x = v.a + v.b * rng.normal();
+      }
+      drawn = toml_float(x);
+      break;
+    }
+    case EnsembleVariable::Kind::integer: {
+      const double n = v.b - v.a + 1.0;
+      const double k = std::min(n - 1.0, std::floor(rng.uniform() * n));
+      drawn = fmt("%.0f", v.a + k);
+      break;
+    }
+    case EnsembleVariable::Kind::choice: {
+      const auto n = v.choices.size();
+      const auto k = std::min(n - 1, static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)));
+      drawn = v.choices[k];
+      break;
+    }
+  }
+  return v.prefix + drawn + v.suffix;
+}
+
+double percentile_nearest_rank(std::vector<double> values, double p) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double n = static_cast<double>(values.size());
+  // ceil(p/100 n) with a guard against p/100 n landing a rounding error above a whole number.
+  const double exact = p / 100.0 * n;
+  double rank = std::ceil(exact - 1e-9 * n);
+  rank = std::clamp(rank, 1.0, n);
+  return values[static_cast<std::size_t>(rank) - 1];
+}
+
+std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
+  namespace fs = std::filesystem;
+  auto log = [&](const std::string& s) { if (o.log) o.log(s); };
+  if (o.samples < 1) throw InputError("ensemble: --samples must be at least 1");
+  if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks)
+    throw InputError("ensemble: rank out of range");
+
+  // The base scene: must be coupled and have a base section (the design checks read it).
+  const Scene base = load_scene_file(o.scene_path, o.overrides);
+  if (!base.coupling.enabled)
+    throw InputError(o.scene_path + ": ensemble needs a scene with an FE wall ([[bodies]]) and "
+                     "rocks ([[dem.discs]] or [[dem.sources]])");
+  if (base.output.sections.empty())
+    throw InputError(o.scene_path + ": ensemble: the base moment needs the base section: add "
+                     "[[output.sections]] with set = \"base\"");
+
+  // Every sample's values and scene, on every rank: a bad key or value is an input error before
+  // anything runs, and the same on all ranks.
+  std::vector<EnsembleSample> all(static_cast<std::size_t>(o.samples));
+  std::vector<int> mine;
+  std::vector<Scene> scenes;
+  for (int i = 0; i < o.samples; ++i) {
+    EnsembleSample& s = all[static_cast<std::size_t>(i)];
+    s.index = i;
+    std::vector<std::string> set = o.overrides;
+    for (std::size_t v = 0; v < o.variables.size(); ++v) {
+      s.values.push_back(ensemble_value(o.variables[v], o.seed, i, static_cast<int>(v)));
+      set.push_back(std::string(o.variables[v].key).append("=").append(s.values.back()));
+    }
+    Scene scene;
+    try {
+      scene = load_scene_file(o.scene_path, set);
+    } catch (const InputError& e) {
+      throw InputError(std::string("sample ").append(std::to_string(i)).append(" (")
+                           .append(describe(o, s)).append("): ").append(e.what()));
+    }
+    if (i % o.ranks != o.rank) continue;
+    // The peaks at the critical nodes are recorded only when asked for.
+    scene.coupling.critical_nodes = std::max(scene.coupling.critical_nodes, 1);
+    mine.push_back(i);
+    scenes.push_back(std::move(scene));
+  }
+
+  // Gmsh (global state) and the packer on this thread, before any worker starts. The wall is
+  // meshed once unless a bodies key is varied.
+  bool bodies_vary = false;
+  for (const auto& v : o.variables) bodies_vary = bodies_vary || v.key.rfind("bodies", 0) == 0;
+  std::vector<std::shared_ptr<const FeMesh>> meshes(mine.size());
+  std::vector<std::vector<DiscSpec>> discs(mine.size());
+  if (!o.keep_runs) {
+    std::shared_ptr<const FeMesh> shared;
+    for (std::size_t j = 0; j < mine.size(); ++j) {
+      EnsembleSample& s = all[static_cast<std::size_t>(mine[j])];
+      try {
+        if (!shared || bodies_vary) shared = std::make_shared<const FeMesh>(mesh_scene_body(scenes[j]));
+        meshes[j] = shared;
+        discs[j] = scene_discs(scenes[j]);
+      } catch (const InputError& e) {
+        s.status = "failed";
+        s.message = e.what();
+      }
+    }
+  }
+
+  std::atomic<std::size_t> next{0};
+  std::mutex log_mutex;
+  auto run_one = [&](std::size_t j) {
+    EnsembleSample& s = all[static_cast<std::size_t>(mine[j])];
+    if (s.status == "failed") return;
+    if (cancel_requested(o.cancel)) {
+      s.status = "not run";
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      if (o.keep_runs) {
+        RunOptions ro;
+        ro.out_dir = (fs::path(o.out_dir) / "runs" / std::string("sample_").append(four_digits(s.index)))
+                         .string();
+        ro.cancel = o.cancel;
+        const RunOutcome out = run_scene(scenes[j], ro);
+        measure(scenes[j], out.mesh, *out.coupled, s);
+        if (out.cancelled) s.status = "cancelled";
+      } else {
+        CoupledAnalysis analysis(scenes[j], *meshes[j], discs[j]);
+        analysis.set_cancel_flag(o.cancel);
+        const CoupledRunResult run = analysis.run(nullptr);
+        measure(scenes[j], *meshes[j], run, s);
+        if (run.cancelled) s.status = "cancelled";
+      }
+    } catch (const SolverError& e) {
+      s.status = "failed";
+      s.message = e.what();
+    } catch (const InputError& e) {
+      s.status = "failed";
+      s.message = e.what();
+    } catch (const std::exception& e) {
+      // Kept as a row: a throw here would leave the other MPI ranks waiting at the gather.
+      s.status = "failed";
+      s.message = std::string("internal error: ").append(e.what());
+    }
+    if (s.status != "ok") s.q.assign(q_count, 0.0);
+    s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(log_mutex);
+    log(std::string("sample ").append(four_digits(s.index)).append("  ").append(s.status)
+            .append(fmt(", %.2f s", s.wall_time_s)).append("  ").append(describe(o, s))
+            .append(s.message.empty() ? "" : ": ").append(s.message));
+  };
+  auto worker = [&] {
+    for (std::size_t j = next++; j < mine.size(); j = next++) run_one(j);
+  };
+  // Results files are HDF5, which Debian builds without thread safety: kept runs go one by one.
+  const int threads = o.keep_runs ? 1 : std::max(1, std::min<int>(o.threads, static_cast<int>(mine.size())));
+  if (threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+
+  std::vector<EnsembleSample> out;
+  for (int i : mine) out.push_back(std::move(all[static_cast<std::size_t>(i)]));
+  return out;
+}
+
+namespace {
+
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+double number_of(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+}  // namespace
+
+std::string ensemble_samples_to_text(const std::vector<EnsembleSample>& samples) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : samples) {
+    nlohmann::json q = nlohmann::json::array();
+    for (double x : s.q) q.push_back(number(x));
+    a.push_back({{"index", s.index}, {"values", s.values}, {"status", s.status},
+                 {"message", s.message}, {"q", q}, {"corner", s.tension_at_corner},
+                 {"geometry", {number(s.base_width), number(s.wall_height), number(s.wall_base_level)}},
+                 {"energy_error", number(s.energy_error)}, {"steps", s.steps},
+                 {"wall_time_s", number(s.wall_time_s)}});
+  }
+  return a.dump();
+}
+
+std::vector<EnsembleSample> ensemble_samples_from_text(const std::string& text) {
+  const nlohmann::json a = nlohmann::json::parse(text);
+  std::vector<EnsembleSample> out;
+  for (const auto& j : a) {
+    EnsembleSample s;
+    s.index = j.at("index").get<int>();
+    s.values = j.at("values").get<std::vector<std::string>>();
+    s.status = j.at("status").get<std::string>();
+    s.message = j.at("message").get<std::string>();
+    for (const auto& x : j.at("q")) s.q.push_back(number_of(x));
+    s.tension_at_corner = j.at("corner").get<bool>();
+    s.base_width = number_of(j.at("geometry")[0]);
+    s.wall_height = number_of(j.at("geometry")[1]);
+    s.wall_base_level = number_of(j.at("geometry")[2]);
+    s.energy_error = number_of(j.at("energy_error"));
+    s.steps = j.at("steps").get<long>();
+    s.wall_time_s = number_of(j.at("wall_time_s"));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample> samples) {
+  EnsembleResult r;
+  std::sort(samples.begin(), samples.end(),
+            [](const EnsembleSample& a, const EnsembleSample& b) { return a.index < b.index; });
+  r.samples = std::move(samples);
+  const EnsembleSample* first_ok = nullptr;
+  for (const auto& s : r.samples) {
+    if (s.status == "ok") {
+      ++r.ok;
+      if (!first_ok) first_ok = &s;
+    } else if (s.status == "failed") {
+      ++r.failed;
+    } else {
+      ++r.cancelled;
+    }
+  }
+  const auto& names = ensemble_quantities();
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    EnsemblePercentiles p;
+    p.name = names[q].name;
+    p.unit = names[q].unit;
+    for (const auto& s : r.samples)
+      if (s.status == "ok") p.values.push_back(s.q[q]);
+    p.n = static_cast<int>(p.values.size());
+    if (p.n > 0) {
+      p.p50 = percentile_nearest_rank(p.values, 50);
+      p.p90 = percentile_nearest_rank(p.values, 90);
+      p.p95 = percentile_nearest_rank(p.values, 95);
+      p.p99 = percentile_nearest_rank(p.values, 99);
+      p.min = *std::min_element(p.values.begin(), p.values.end());
+      p.max = *std::max_element(p.values.begin(), p.values.end());
+      double sum = 0.0;
+      for (double x : p.values) sum += x;
+      p.mean = sum / p.n;
+    }
+    r.stats.push_back(std::move(p));
+  }
+  if (!first_ok) {
+    r.design_note = "no sample finished: no design check";
+    return r;
+  }
+
+  // The 95th-percentile actions (the 5th percentile of what resists) as one design run.
+  auto P = [&](int q, double p) { return percentile_nearest_rank(r.stats[q].values, p); };
+  DesignOutcome d;
+  d.inputs = design_inputs(base);
+  const auto code = standards::make_design_code(d.inputs.code);
+  d.code_id = d.inputs.code;
+  d.code_name = code->name();
+  standards::DesignResults a;
+  a.max_principal_tension = P(q_tension, 95);
+  a.max_principal_compression = P(q_compression, 95);
+  for (const auto& s : r.samples)   // the corner flag of the sample that is the percentile
+    if (s.status == "ok" && s.q[q_tension] == a.max_principal_tension) {
+      a.tension_at_corner = s.tension_at_corner;
+      break;
+    }
+  // Two instants: the moment with the normal force at moment peaks, the shear with the one at
+  // shear peaks; each with the other action zero, so that overturning reads the first and
+  // sliding the second.
+  a.base_normal = {P(q_n_at_m, 5), P(q_n_at_v, 5)};
+  a.base_moment = {P(q_m_base, 95), 0.0};
+  a.base_shear = {0.0, P(q_v_base, 95)};
+  a.base_width = first_ok->base_width;
+  a.wall_height = first_ok->wall_height;
+  a.wall_base_level = first_ok->wall_base_level;
+  a.highest_rock_at_wall = first_ok->wall_base_level + P(q_height, 95);
+  a.rocks_passed = static_cast<int>(std::lround(P(q_passed, 95)));
+  a.retained_volume = P(q_retained, 5);
+  a.speed_95 = P(q_speed95, 95);
+  d.results = a;
+  d.max_tension = a.max_principal_tension;
+  d.max_compression = a.max_principal_compression;
+  d.checks = code->checks(d.inputs, a);
+  const double e95 = P(q_energy, 95);
+  if (d.inputs.wall_energy_capacity > 0.0) {
+    d.checks.push_back(standards::make_check(
+        "rock energy at the wall", e95, d.inputs.wall_energy_capacity, "J",
+        "95th percentile over the ensemble (UNI 11211-4 designs for the 95th percentile)", false,
+        "largest kinetic energy of one rock at the wall line, per sample"));
+  } else {
+    standards::Check c = standards::make_check("rock energy at the wall", e95, 0.0, "J",
+                                               "95th percentile over the ensemble");
+    c.pass = true;
+    c.utilization = 0.0;
+    c.note = "not checked: no wall energy capacity given ([design] energy_capacity)";
+    d.checks.push_back(c);
+  }
+  d.pass = true;
+  for (const auto& c : d.checks) {
+    d.pass = d.pass && c.pass;
+    if (d.governing.empty() || c.utilization > d.governing_utilization) {
+      d.governing = c.name;
+      d.governing_utilization = c.utilization;
+    }
+  }
+  r.design = std::move(d);
+  r.design_note =
+      "the design code's checks on the 95th percentiles (nearest rank, over the " +
+      std::to_string(r.ok) +
+      " finished samples) of the peak principal tension and compression, the base moment and "
+      "shear (each with the 5th percentile of the base normal force at its peak), the passing "
+      "height, the rocks passed, the rocks' 95th-percentile speed and the rock energy at the "
+      "wall; the 5th percentile of the retained volume";
+  return r;
+}
+
+void write_ensemble_csv(const std::string& path, const EnsembleOptions& o,
+                        const EnsembleResult& r) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << "sample,status";
+  for (const auto& v : o.variables) f << "," << csv_field(v.key);
+  for (const auto& q : ensemble_quantities()) f << "," << column(q);
+  f << ",energy_balance_error,steps,message\n";
+  for (const auto& s : r.samples) {
+    f << s.index << "," << s.status;
+    for (const auto& v : s.values) f << "," << csv_field(v);
+    for (std::size_t q = 0; q < ensemble_quantities().size(); ++q) {
+      f << ",";
+      if (s.status == "ok" && q < s.q.size()) f << fmt("%.10g", s.q[q]);
+    }
+    f << "," << (s.status == "ok" ? fmt("%.6e", s.energy_error) : "") << "," << s.steps << ","
+      << csv_field(s.message) << "\n";
+  }
+  if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+void write_ensemble_json(const std::string& path, const EnsembleOptions& o,
+                         const EnsembleResult& r) {
+  using nlohmann::json;
+  json vars = json::array();
+  for (const auto& v : o.variables) vars.push_back({{"key", v.key}, {"distribution", v.text}});
+  json quantities = json::object();
+  for (std::size_t q = 0; q < r.stats.size(); ++q) {
+    const auto& p = r.stats[q];
+    quantities[p.name] = {{"unit", p.unit}, {"what", ensemble_quantities()[q].what},
+                          {"n", p.n}};
+    if (p.n > 0)
+      for (const auto& [k, x] : {std::pair{"p50", p.p50}, {"p90", p.p90}, {"p95", p.p95},
+                                 {"p99", p.p99}, {"min", p.min}, {"max", p.max}, {"mean", p.mean}})
+        quantities[p.name][k] = number(x);
+  }
+  json j = {{"program_version", program_version()},
+            {"scene", o.scene_path},
+            {"overrides", o.overrides},
+            {"samples", o.samples},
+            {"seed", o.seed},
+            {"generator", "splitmix64 seeded by (seed, sample index, variable index) only; "
+                          "normal by Box-Muller"},
+            {"variables", vars},
+            {"percentile_definition", "nearest rank: the value of rank ceil(p/100 n) among the n "
+                                      "finished samples sorted ascending (Hyndman and Fan 1996, "
+                                      "definition 1)"},
+            {"finished", r.ok},
+            {"failed", r.failed},
+            {"not_finished", r.cancelled},
+            {"quantities", quantities}};
+  if (r.design) {
+    const DesignOutcome& d = *r.design;
+    json checks = json::array();
+    for (const auto& c : d.checks)
+      checks.push_back({{"name", c.name}, {"demand", number(c.demand)},
+                        {"capacity", number(c.capacity)}, {"utilization", number(c.utilization)},
+                        {"pass", c.pass}, {"unit", c.unit}, {"clause", c.clause},
+                        {"unconfirmed", c.unconfirmed}, {"note", c.note}});
+    j["design"] = {{"code", d.code_id}, {"code_name", d.code_name},
+                   {"verdict", d.pass ? "pass" : "fail"}, {"governing", d.governing},
+                   {"governing_utilization", number(d.governing_utilization)},
+                   {"actions", r.design_note}, {"checks", checks}};
+  } else {
+    j["design"] = nullptr;
+  }
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << j.dump(2) << "\n";
+  if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+std::string ensemble_table(const EnsembleResult& r) {
+  auto right = [](const std::string& t, std::size_t w) {
+    return t.size() >= w ? t : std::string(w - t.size(), ' ') + t;
+  };
+  char head[96];
+  std::snprintf(head, sizeof head, "%-18s%-6s%5s", "quantity", "unit", "n");
+  std::string out = head;
+  for (const char* h : {"p50", "p90", "p95", "p99", "max"}) out += right(h, 13);
+  out += "\n";
+  for (const auto& p : r.stats) {
+    std::snprintf(head, sizeof head, "%-18s%-6s%5d", p.name.c_str(), p.unit.c_str(), p.n);
+    out += head;
+    for (double x : {p.p50, p.p90, p.p95, p.p99, p.max})
+      out += right(p.n > 0 ? fmt("%.5g", x) : "-", 13);
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace iw
