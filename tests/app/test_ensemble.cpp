@@ -132,6 +132,9 @@ TEST(Ensemble, PercentileIsNearestRank) {
   EXPECT_EQ(percentile_nearest_rank(v, 50), 35);
   EXPECT_EQ(percentile_nearest_rank(v, 100), 50);
   EXPECT_EQ(percentile_nearest_rank(v, 5), 15);
+  // Rounded up, never to the nearest: P25 is rank ceil(1.25) = 2, P91 of 1..10 rank 10.
+  EXPECT_EQ(percentile_nearest_rank(v, 25), 20);
+  EXPECT_EQ(percentile_nearest_rank({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 91), 10);
   // 1..20: P95 is rank 19 exactly (p n / 100 = 19, not rounded up to 20); P99 rank 20.
   std::vector<double> w;
   for (int i = 20; i >= 1; --i) w.push_back(i);
