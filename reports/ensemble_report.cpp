@@ -66,7 +66,7 @@ QImage histogram_image(const EnsemblePercentiles& p, const std::string& what) {
   painter.setPen(Qt::black);
   painter.drawText(QRectF(0, 8, w, 34), Qt::AlignCenter,
                    q(p.name + " [" + p.unit + "]: " + what));
-  const double left = 90, right = w - 30, top = 60, bottom = h - 80;
+  const double left = 90, right = w - 80, top = 60, bottom = h - 80;
   constexpr int bins = 20;
   double lo = p.n > 0 ? p.min : 0.0, hi = p.n > 0 ? p.max : 1.0;
   if (!(hi > lo)) {
