@@ -7,7 +7,8 @@ ensemble.json (each sample's values depend on the seed and its index only, and e
 deterministic); every sample finished; the drawn values lie in their distributions' ranges; the
 percentiles in ensemble.json are the nearest-rank percentiles of the csv columns (recomputed
 here); the design block checks the 95th-percentile actions; ensemble.pdf and the four histograms
-exist where Qt is found (--expect-report); bad distributions and an unknown key exit 2 before any
+exist where Qt is found (--expect-report); --keep-runs writes each sample's run output and
+the same ensemble.csv; bad distributions and an unknown key exit 2 before any
 sample runs.
 
 mpi mode: `MPIRUN --allow-run-as-root --oversubscribe -n 2 impactwall ensemble ...` with the same
@@ -146,6 +147,21 @@ def check_threads(exe, scene, out, expect_report):
         if read(os.path.join(dirs[2], "ensemble.pdf"))[:5] != b"%PDF-":
             fail("ensemble.pdf is not a PDF")
         print("ensemble.pdf and the four histograms written")
+
+    # --keep-runs: each sample's `run` output, and the same records (the run pipeline meshes and
+    # packs the same way).
+    keep = os.path.join(out, "keep")
+    shutil.rmtree(keep, ignore_errors=True)
+    rc, so, se = run([exe] + ensemble_args(scene, keep) + ["--threads", "2", "--keep-runs"])
+    if rc != 0:
+        fail(f"--keep-runs: exit {rc}\n{so}\n{se}")
+    for i in range(SAMPLES):
+        for name in ("results.h5", "summary.json"):
+            if not os.path.isfile(os.path.join(keep, "runs", f"sample_{i:04d}", name)):
+                fail(f"--keep-runs: runs/sample_{i:04d}/{name} missing")
+    if read(os.path.join(keep, "ensemble.csv")) != read(os.path.join(dirs[2], "ensemble.csv")):
+        fail("--keep-runs gives another ensemble.csv")
+    print("--keep-runs: every sample's results.h5 and summary.json, the same ensemble.csv")
 
     # Bad input: exit 2 with the argument in the message, before any sample runs.
     bad = os.path.join(out, "bad")
