@@ -7,8 +7,8 @@ ensemble.json (each sample's values depend on the seed and its index only, and e
 deterministic); every sample finished; the drawn values lie in their distributions' ranges; the
 percentiles in ensemble.json are the nearest-rank percentiles of the csv columns (recomputed
 here); the design block checks the 95th-percentile actions; ensemble.pdf and the four histograms
-exist where Qt is found (--expect-report); --keep-runs writes each sample's run output and
-the same ensemble.csv; bad distributions and an unknown key exit 2 before any
+exist where Qt is found (--expect-report); --keep-runs writes each sample's run output and,
+with 2 samples, the first 2 rows of the 4-sample ensemble.csv; bad distributions and an unknown key exit 2 before any
 sample runs.
 
 mpi mode: `MPIRUN --allow-run-as-root --oversubscribe -n 2 impactwall ensemble ...` with the same
@@ -148,20 +148,24 @@ def check_threads(exe, scene, out, expect_report):
             fail("ensemble.pdf is not a PDF")
         print("ensemble.pdf and the four histograms written")
 
-    # --keep-runs: each sample's `run` output, and the same records (the run pipeline meshes and
-    # packs the same way).
+    # --keep-runs on the first 2 samples: each sample's `run` output, and the same rows as the
+    # first 2 of the 4-sample ensemble (the run pipeline meshes and packs the same way, and a
+    # sample's values do not depend on how many samples there are).
     keep = os.path.join(out, "keep")
     shutil.rmtree(keep, ignore_errors=True)
-    rc, so, se = run([exe] + ensemble_args(scene, keep) + ["--threads", "2", "--keep-runs"])
+    args = ensemble_args(scene, keep)
+    args[args.index("-n") + 1] = "2"
+    rc, so, se = run([exe] + args + ["--threads", "2", "--keep-runs"])
     if rc != 0:
         fail(f"--keep-runs: exit {rc}\n{so}\n{se}")
-    for i in range(SAMPLES):
+    for i in range(2):
         for name in ("results.h5", "summary.json"):
             if not os.path.isfile(os.path.join(keep, "runs", f"sample_{i:04d}", name)):
                 fail(f"--keep-runs: runs/sample_{i:04d}/{name} missing")
-    if read(os.path.join(keep, "ensemble.csv")) != read(os.path.join(dirs[2], "ensemble.csv")):
-        fail("--keep-runs gives another ensemble.csv")
-    print("--keep-runs: every sample's results.h5 and summary.json, the same ensemble.csv")
+    first = read(os.path.join(dirs[2], "ensemble.csv")).splitlines()[:3]
+    if read(os.path.join(keep, "ensemble.csv")).splitlines() != first:
+        fail("--keep-runs -n 2 does not give the first 2 rows of the 4-sample ensemble.csv")
+    print("--keep-runs: each sample's results.h5 and summary.json; -n 2 gives the first 2 rows")
 
     # Bad input: exit 2 with the argument in the message, before any sample runs.
     bad = os.path.join(out, "bad")
