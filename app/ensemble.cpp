@@ -458,6 +458,9 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
       // Kept as a row: a throw here would leave the other MPI ranks waiting at the gather.
       s.status = "failed";
       s.message = std::string("internal error: ").append(e.what());
+    } catch (...) {
+      s.status = "failed";
+      s.message = "internal error: an unknown exception";
     }
     if (s.status != "ok") s.q.assign(q_count, 0.0);
     s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
