@@ -112,7 +112,7 @@ struct DiscPairKinematics {
 /// Kinematics of discs 1 and 2 (centres p [m], velocities v [m/s], angular velocities omega
 /// [rad/s], radii r [m]). The contact points are p1 + r1 n and p2 - r2 n; their velocities are
 /// v + omega x arm. Coincident centres get n = (1, 0) (arbitrary but finite).
-[[nodiscard]] inline DiscPairKinematics disc_pair_kinematics(
+[[nodiscard, gnu::always_inline]] inline DiscPairKinematics disc_pair_kinematics(
     const Eigen::Vector2d& p1, const Eigen::Vector2d& v1, double omega1, double r1,
     const Eigen::Vector2d& p2, const Eigen::Vector2d& v2, double omega2, double r2) {
   // Written out in components (the same operations as the vector form d = p2 - p1,
@@ -178,7 +178,7 @@ struct TangentialResult {
 /// the pair has rotated, not stretched); xi += v_t dt; F_t = -(k_t xi + c_t v_t); if
 /// |F_t| > mu F_n, F_t is scaled to mu F_n and xi is reset to -F_t / k_t, so that
 /// k_t |xi| = mu F_n: no spring energy is stored beyond the Coulomb limit.
-[[nodiscard]] inline TangentialResult tangential_force(const Eigen::Vector2d& xi_prev,
+[[nodiscard, gnu::always_inline]] inline TangentialResult tangential_force(const Eigen::Vector2d& xi_prev,
                                                        const Eigen::Vector2d& n,
                                                        const Eigen::Vector2d& v_t, double dt,
                                                        double k_t, double c_t, double mu,

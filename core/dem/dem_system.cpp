@@ -3,6 +3,7 @@
 
 #include "core/contact/contact_laws.h"
 #include "core/error.h"
+#include "core/parallel.h"
 
 #include <algorithm>
 #include <cmath>
@@ -327,7 +328,7 @@ void DemSystem::compute_forces() {
                             double m_eff, double m_t, double r1, double r2, double i_eff,
                             double omega_rel, const Eigen::Vector2d& spring_prev,
                             Eigen::Vector2d& spring_next, ContactRecord& rec, double& spring_n,
-                            double& spring_t) -> Contact {
+                            double& spring_t) __attribute__((always_inline)) -> Contact {
     const double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
     const double c_t = damping_coefficient(pl.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
@@ -398,19 +399,22 @@ void DemSystem::compute_forces() {
     while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
   };
 
-  // Disc-disc contacts from the NBS grid, in parallel: the listed pairs are cut into chunks of
-  // kPairChunk, a split that does not depend on the number of threads. Each chunk merges its
-  // own range of the history, writes the force of each pair to pair_force_ and keeps its
-  // records, history and energy sums; the chunks are then joined in order and each disc gathers
-  // its pairs' forces in pair order. So every sum is taken in one order whatever the thread
-  // count, and the forces add up in the order a serial loop over the pairs would add them.
+  // Disc-disc contacts from the NBS grid. The listed pairs are cut into chunks of kPairChunk, a
+  // split fixed by the list and not by the threads; each chunk merges its own key range of the
+  // history and sums its own energy terms, and the chunks are joined in order. On one thread
+  // (or one chunk) each contact adds its force to its two discs at once, in pair order; on
+  // threads each chunk writes its pairs' forces to pair_force_ and then each disc gathers its
+  // pairs' forces in pair order, the same additions in the same order. Either way the result
+  // is the same bits.
   records_.clear();
   released_spring_energy_ = 0.0;
+  next_pair_history_.clear();
+  const std::size_t n_pairs = pairs_.size();
+  const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
+  const bool threaded = n_chunks > 1 && thread_count() > 1;
+  if (chunks_.size() < n_chunks) chunks_.resize(n_chunks);
+  record_groups_.clear();
   {
-    const std::size_t n_pairs = pairs_.size();
-    const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
-    if (chunks_.size() < n_chunks) chunks_.resize(n_chunks);
-    pair_force_.resize(n_pairs);
     const std::vector<History>& old = pair_history_;
     auto history_at = [&](std::size_t p) {
       const std::uint64_t key = pair_key(pairs_[p].i, pairs_[p].j);
@@ -419,21 +423,15 @@ void DemSystem::compute_forces() {
                            [](const History& h, std::uint64_t k) { return h.key < k; }) -
           old.begin());
     };
-    const long chunks = static_cast<long>(n_chunks);
-#pragma omp parallel for schedule(static) if (chunks > 1)
-    for (long c = 0; c < chunks; ++c) {
-      PairChunk& out = chunks_[static_cast<std::size_t>(c)];
-      out.records.clear();
-      out.history.clear();
-      out.spring_normal = out.spring_tangential = out.released = 0.0;
-      const std::size_t p0 = static_cast<std::size_t>(c) * kPairChunk;
-      const std::size_t p1 = std::min(p0 + kPairChunk, n_pairs);
+    // One chunk: `emit(p, key, next, contact, record)` takes each contact.
+    auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit) __attribute__((always_inline)) {
+      // Sums in locals (registers across the loop), stored at the end.
+      double s_normal = 0.0, s_tangential = 0.0, released = 0.0;
+      const std::size_t p0 = c * kPairChunk, p1 = std::min(p0 + kPairChunk, n_pairs);
       std::size_t cursor = c == 0 ? 0 : history_at(p0);
-      const std::size_t end = c + 1 == chunks ? old.size() : history_at(p1);
+      const std::size_t end = c + 1 == n_chunks ? old.size() : history_at(p1);
       for (std::size_t p = p0; p < p1; ++p) {
         const std::size_t i = pairs_[p].i, j = pairs_[p].j;
-        PairForce& pf = pair_force_[p];
-        pf = PairForce{};
         // Most listed pairs of a settled pile are in contact, but not all (the list has a
         // skin): reject on the squared distance before any square root.
         const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
@@ -443,7 +441,7 @@ void DemSystem::compute_forces() {
             {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
         if (kin.overlap <= 0.0) continue;
         const std::uint64_t key = pair_key(i, j);
-        const Eigen::Vector2d prev = spring_of_into(old, cursor, key, out.released);
+        const Eigen::Vector2d prev = spring_of_into(old, cursor, key, released);
         const PairLaw& pl = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
                                        static_cast<std::size_t>(d.material[j])];
         const double m_eff = effective_mass(d.mass[i], d.mass[j]);
@@ -455,48 +453,91 @@ void DemSystem::compute_forces() {
         rec.i = i;
         rec.j = j;
         const Contact ct = law(false, pl, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
-                               d.omega[j] - d.omega[i], prev, next, rec, out.spring_normal,
-                               out.spring_tangential);
-        out.records.push_back(rec);
-        pf = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
-        out.history.push_back({key, next});
+                               d.omega[j] - d.omega[i], prev, next, rec, s_normal,
+                               s_tangential);
+        emit(p, key, next, ct, rec);
       }
-      while (cursor < end) out.released += 0.5 * k_t * old[cursor++].spring.squaredNorm();
+      while (cursor < end) released += 0.5 * k_t * old[cursor++].spring.squaredNorm();
+      out.spring_normal = s_normal;
+      out.spring_tangential = s_tangential;
+      out.released = released;
+    };
+    if (!threaded) {
+      std::size_t from = 0;
+      for (std::size_t c = 0; c < n_chunks; ++c) {
+        run_chunk(c, chunks_[c], [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
+                                     const Contact& ct, const ContactRecord& rec) {
+          const std::size_t i = pairs_[p].i, j = pairs_[p].j;
+          d.fx[j] += ct.force.x();
+          d.fy[j] += ct.force.y();
+          d.torque[j] += ct.torque_2;
+          d.fx[i] -= ct.force.x();
+          d.fy[i] -= ct.force.y();
+          d.torque[i] += ct.torque_1;
+          records_.push_back(rec);
+          next_pair_history_.push_back({key, next});
+        });
+        record_groups_.push_back({from, records_.size()});
+        from = records_.size();
+      }
+    } else {
+      touching_.resize(n_pairs);
+      pair_force_.resize(n_pairs);
+      const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static)
+      for (long c = 0; c < chunks; ++c) {
+        PairChunk& out = chunks_[static_cast<std::size_t>(c)];
+        out.records.clear();
+        out.history.clear();
+        const std::size_t p0 = static_cast<std::size_t>(c) * kPairChunk;
+        std::fill(touching_.begin() + static_cast<std::ptrdiff_t>(p0),
+                  touching_.begin() + static_cast<std::ptrdiff_t>(std::min(p0 + kPairChunk, n_pairs)),
+                  std::uint8_t{0});
+        run_chunk(static_cast<std::size_t>(c), out,
+                  [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
+                      const Contact& ct, const ContactRecord& rec) {
+                    touching_[p] = 1;
+                    pair_force_[p] = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
+                    out.records.push_back(rec);
+                    out.history.push_back({key, next});
+                  });
+      }
+      for (std::size_t c = 0; c < n_chunks; ++c)
+        next_pair_history_.insert(next_pair_history_.end(), chunks_[c].history.begin(),
+                                  chunks_[c].history.end());
+      // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j).
+      const long nd = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+      for (long k = 0; k < nd; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
+        for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
+          const std::uint32_t e = disc_pairs_[q];
+          if (!touching_[e >> 1]) continue;
+          const PairForce& pf = pair_force_[e >> 1];
+          if (e & 1u) {
+            fx += pf.fx;
+            fy += pf.fy;
+            t += pf.torque_j;
+          } else {
+            fx -= pf.fx;
+            fy -= pf.fy;
+            t += pf.torque_i;
+          }
+        }
+        d.fx[i] = fx;
+        d.fy[i] = fy;
+        d.torque[i] = t;
+      }
     }
     if (n_chunks == 0) release_rest(old, 0);
-    next_pair_history_.clear();
     for (std::size_t c = 0; c < n_chunks; ++c) {
-      const PairChunk& out = chunks_[c];
-      records_.insert(records_.end(), out.records.begin(), out.records.end());
-      next_pair_history_.insert(next_pair_history_.end(), out.history.begin(), out.history.end());
-      spring_normal += out.spring_normal;
-      spring_tangential += out.spring_tangential;
-      released_spring_energy_ += out.released;
-    }
-    // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is disc j).
-    const long nd = static_cast<long>(n);
-#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
-    for (long k = 0; k < nd; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
-      double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
-      for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
-        const std::uint32_t e = disc_pairs_[q];
-        const PairForce& pf = pair_force_[e >> 1];
-        if (e & 1u) {
-          fx += pf.fx;
-          fy += pf.fy;
-          t += pf.torque_j;
-        } else {
-          fx -= pf.fx;
-          fy -= pf.fy;
-          t += pf.torque_i;
-        }
-      }
-      d.fx[i] = fx;
-      d.fy[i] = fy;
-      d.torque[i] = t;
+      spring_normal += chunks_[c].spring_normal;
+      spring_tangential += chunks_[c].spring_tangential;
+      released_spring_energy_ += chunks_[c].released;
     }
   }
+  records_threaded_ = threaded;
   std::swap(pair_history_, next_pair_history_);
 
   // Disc-polyline contacts: rigid boundaries (at rest) and, in the smooth coupling mode, the
@@ -601,9 +642,27 @@ void DemSystem::compute_forces() {
   }
   std::swap(pin_history_, next_pin_history_);
 
+  // Pinball-pinball contacts between two FE bodies (a function of its own: inlined here it
+  // made the compiler stop inlining the disc-disc laws, 40 % slower on a pile).
+  if (multi_body_) body_contacts(spring_normal, spring_tangential);
+  energy_.spring_normal = spring_normal;
+  energy_.spring_tangential = spring_tangential;
+}
+
+void DemSystem::body_contacts(double& spring_normal, double& spring_tangential) {
+  const double dt = parameters_.dt;
+  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
+    while (cursor < h.size() && h[cursor].key < key)
+      released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
+    if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
+    return Eigen::Vector2d(Eigen::Vector2d::Zero());
+  };
+  auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
+    while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
+  };
   // Pinball-pinball contacts between two FE bodies: both pinballs are driven, no disc takes a
   // force; each pinball's force and moment about its centre go to its body.
-  if (multi_body_) {
     next_pin_pin_history_.clear();
     const Pinballs& pb = pinballs_;
     const std::size_t nbody = surfaces_.size();
@@ -648,10 +707,10 @@ void DemSystem::compute_forces() {
       }
       rec.force = force;
       const Eigen::Vector2d arm_a = rec.r1 * kin.normal, arm_b = -rec.r2 * kin.normal;
-      rec.surface_velocity_1 = Eigen::Vector2d(pb.vx[a] - pb.omega[a] * arm_a.y(),
-                                               pb.vy[a] + pb.omega[a] * arm_a.x());
       rec.surface_velocity = Eigen::Vector2d(pb.vx[b] - pb.omega[b] * arm_b.y(),
-                                             pb.vy[b] + pb.omega[b] * arm_b.x());
+                                             pb.vy[b] + pb.omega[b] * arm_b.x()) -
+                             Eigen::Vector2d(pb.vx[a] - pb.omega[a] * arm_a.y(),
+                                             pb.vy[a] + pb.omega[a] * arm_a.x());
       records_.push_back(rec);
       const PairTorques tq = contact_torques(kin.normal, rec.r1, rec.r2, force);
       pinball_forces_.push_back({a, Eigen::Vector2d(pb.x[a], pb.y[a]) + arm_a, -force, tq.on_1});
@@ -661,9 +720,6 @@ void DemSystem::compute_forces() {
     release_rest(pin_pin_history_, cursor);
     std::swap(pin_pin_history_, next_pin_pin_history_);
   }
-  energy_.spring_normal = spring_normal;
-  energy_.spring_tangential = spring_tangential;
-}
 
 void DemSystem::find_neighbours(double margin) {
   // Pinballs join the discs in the same grid (indices n.. are pinballs); pairs of two pinballs
@@ -857,27 +913,36 @@ void DemSystem::account_dissipation() {
   // Velocity Verlet applies the force evaluated at x_{n+1} over [t_{n+1/2}, t_{n+3/2}], whose
   // displacement is dt v_{n+1} to second order: so the power of each non-conservative force is
   // taken with the full-step velocities. (With the half-step velocity the ledger would close
-  // only to first order in dt.) Summed in chunks of records (fixed size, joined in order).
+  // only to first order in dt.)
   const Discs& d = discs_;
   const double dt = parameters_.dt;
   auto contact_velocity = [&](std::size_t k, const Eigen::Vector2d& arm) {
     return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
   };
-  const std::size_t nr = records_.size();
-  const std::size_t n_chunks = (nr + kPairChunk - 1) / kPairChunk;
-  ledger_chunks_.assign(n_chunks, LedgerSums{});
-  const long chunks = static_cast<long>(n_chunks);
-#pragma omp parallel for schedule(static) if (chunks > 1)
-  for (long c = 0; c < chunks; ++c) {
+  // The records in groups: one per chunk of listed pairs (in records_, or in the chunks when
+  // they ran on threads), then the wall, edge and pinball contacts (the rest of records_). Each
+  // group is summed in order and the groups joined in order.
+  const std::size_t n_pair_groups = records_threaded_ ? (pairs_.size() + kPairChunk - 1) / kPairChunk
+                                                      : record_groups_.size();
+  const std::size_t rest = records_threaded_ || record_groups_.empty() ? 0 : record_groups_.back().second;
+  auto group = [&](std::size_t g) -> std::pair<const ContactRecord*, std::size_t> {
+    if (g == n_pair_groups) return {records_.data() + rest, records_.size() - rest};
+    if (records_threaded_) return {chunks_[g].records.data(), chunks_[g].records.size()};
+    return {records_.data() + record_groups_[g].first,
+            record_groups_[g].second - record_groups_[g].first};
+  };
+  ledger_chunks_.assign(n_pair_groups + 1, LedgerSums{});
+  const long groups = static_cast<long>(n_pair_groups + 1);
+#pragma omp parallel for schedule(static) if (records_threaded_)
+  for (long c = 0; c < groups; ++c) {
     LedgerSums& e = ledger_chunks_[static_cast<std::size_t>(c)];
-    const std::size_t r0 = static_cast<std::size_t>(c) * kPairChunk;
-    const std::size_t r1 = std::min(r0 + kPairChunk, nr);
-    for (std::size_t r = r0; r < r1; ++r) {
-      const ContactRecord& rec = records_[r];
+    const auto [first, count] = group(static_cast<std::size_t>(c));
+    for (std::size_t r = 0; r < count; ++r) {
+      const ContactRecord& rec = first[r];
       if (rec.both_driven) {
         // Pinball-pinball: the contact's points move with their bodies; the work the pair of
         // forces does on the two bodies leaves the DEM for the FE.
-        const Eigen::Vector2d v_rel = rec.surface_velocity - rec.surface_velocity_1;
+        const Eigen::Vector2d& v_rel = rec.surface_velocity;
         e.transferred += rec.force.dot(v_rel) * dt;
         e.damping_normal += rec.damping_normal * -v_rel.dot(rec.normal) * dt;
         const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;

@@ -201,7 +201,9 @@ class DemSystem {
   struct ContactRecord {
     std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary or pinball contact
     bool driven = false;             ///< against a pinball or a driven edge (a moving body)
-    Eigen::Vector2d surface_velocity = Eigen::Vector2d::Zero();   ///< of the body's contact point
+    bool both_driven = false;        ///< pinball-pinball: i and j are pinballs of two bodies
+    /// Of the body's contact point (pinball-pinball: of j's point less i's point) [m/s].
+    Eigen::Vector2d surface_velocity = Eigen::Vector2d::Zero();
     double surface_omega = 0.0;      ///< rotation rate of the body's surface there [rad/s]
     Eigen::Vector2d force = Eigen::Vector2d::Zero();   ///< total contact force on disc 2 [N]
     Eigen::Vector2d normal = Eigen::Vector2d::Zero();
@@ -211,8 +213,6 @@ class DemSystem {
     double spring_change = 0.0;      ///< change of the tangential spring energy [J]
     double friction = 0.0;           ///< sliding loss [J]
     double rolling_torque = 0.0;     ///< on disc 2 [N m]
-    bool both_driven = false;        ///< pinball-pinball: i and j are pinballs of two bodies
-    Eigen::Vector2d surface_velocity_1 = Eigen::Vector2d::Zero();   ///< of pinball i's point
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
@@ -237,6 +237,8 @@ class DemSystem {
   /// Fills disc_pairs_start_ / disc_pairs_ from pairs_.
   void index_pairs_by_disc();
   void compute_forces();
+  /// Pinball-pinball contacts between bodies (part of compute_forces).
+  [[gnu::noinline]] void body_contacts(double& spring_normal, double& spring_tangential);
   void refresh_neighbours();
   /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
   void find_neighbours(double margin);
@@ -263,6 +265,10 @@ class DemSystem {
   std::vector<PairForce> pair_force_;   ///< per listed pair
   std::vector<PairChunk> chunks_;
   std::vector<LedgerSums> ledger_chunks_;
+  std::vector<std::uint8_t> touching_;   ///< per listed pair: in contact (threaded evaluation)
+  /// [first, last) of each chunk's records in records_ (one-thread evaluation).
+  std::vector<std::pair<std::size_t, std::size_t>> record_groups_;
+  bool records_threaded_ = false;   ///< the pair records are in chunks_, not in records_
   /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
   std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)

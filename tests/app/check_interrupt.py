@@ -37,7 +37,7 @@ def main():
                 with h5py.File(os.path.join(d, "results.h5"), "r", locking=False) as f:
                     if f["disc_time"].shape[0] >= 4:
                         break
-            except (OSError, KeyError):
+            except Exception:   # the file is being written: any read may fail, try again
                 pass
         if p.poll() is not None:
             failures.append(f"{sig.name}: the run ended before the signal (exit {p.returncode})")

@@ -73,7 +73,7 @@ def interrupt(exe, command, scene, overrides, d, progress):
             with h5py.File(os.path.join(d, "results.h5"), "r", locking=False) as f:
                 if f[name].shape[0] >= length:
                     break
-        except (OSError, KeyError):
+        except Exception:   # the file is being written: any read may fail, try again
             pass
     if p.poll() is not None:
         fail(f"{d}: the run ended before the signal (exit {p.returncode})")
