@@ -40,6 +40,19 @@ double chunked_sum(std::size_t n, F&& f) {
   return s;
 }
 
+// f(k) for k in [0, n), on threads when `parallel`. A plain branch around the region: a region
+// whose `if` clause is false still calls into the OpenMP runtime, which cost 4-6 % of the
+// paper's wall run (138 rocks, a few regions per DEM step).
+template <class F>
+void for_range(long n, bool parallel, F&& f) {
+  if (parallel) {
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < n; ++k) f(k);
+  } else {
+    for (long k = 0; k < n; ++k) f(k);
+  }
+}
+
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
@@ -302,12 +315,11 @@ void DemSystem::compute_forces() {
   if (parameters_.gravity) {
     const Eigen::Vector2d g = *parameters_.gravity;
     const long nd = static_cast<long>(n);
-#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
-    for (long k = 0; k < nd; ++k) {
+    for_range(nd, nd > kParallelDiscs, [&](long k) {
       const std::size_t i = static_cast<std::size_t>(k);
       d.fx[i] += d.mass[i] * g.x();
       d.fy[i] += d.mass[i] * g.y();
-    }
+    });
   }
   if (parameters_.air_drag > 0.0) {
     const double c = parameters_.air_drag;
@@ -783,15 +795,22 @@ void DemSystem::refresh_neighbours() {
   bool rebuild = neighbours_stale_ || x_ref_.size() != n;
   if (!rebuild) {
     const double limit = 0.25 * skin_ * skin_;
-    int moved = 0;
     const long nd = static_cast<long>(n);
-#pragma omp parallel for schedule(static) reduction(| : moved) if (nd > kParallelDiscs)
-    for (long k = 0; k < nd; ++k) {
-      const std::size_t i = static_cast<std::size_t>(k);
-      const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
-      moved |= dx * dx + dy * dy > limit ? 1 : 0;
+    if (nd > kParallelDiscs) {
+      int moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved)
+      for (long k = 0; k < nd; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
+        moved |= dx * dx + dy * dy > limit ? 1 : 0;
+      }
+      rebuild = moved != 0;
+    } else {
+      for (std::size_t i = 0; i < n && !rebuild; ++i) {
+        const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
+        rebuild = dx * dx + dy * dy > limit;
+      }
     }
-    rebuild = moved != 0;
     for (std::size_t k = 0; k < np && !rebuild; ++k) {
       const double dx = pb.x[k] - px_ref_[k], dy = pb.y[k] - py_ref_[k];
       rebuild = dx * dx + dy * dy > limit;
@@ -883,8 +902,7 @@ void DemSystem::step() {
   Discs& d = discs_;
   const double dt = parameters_.dt, half = 0.5 * dt;
   const long nd = static_cast<long>(d.size());
-#pragma omp parallel for schedule(static) if (nd > kParallelDiscs)
-  for (long k = 0; k < nd; ++k) {
+  for_range(nd, nd > kParallelDiscs, [&](long k) {
     const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
@@ -892,17 +910,16 @@ void DemSystem::step() {
     d.x[i] += dt * d.vx[i];
     d.y[i] += dt * d.vy[i];
     d.theta[i] += dt * d.omega[i];
-  }
+  });
   remove_escaped();
   compute_forces();
   const long nk = static_cast<long>(d.size());
-#pragma omp parallel for schedule(static) if (nk > kParallelDiscs)
-  for (long k = 0; k < nk; ++k) {
+  for_range(nk, nk > kParallelDiscs, [&](long k) {
     const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
     d.omega[i] += half * d.torque[i] / d.inertia[i];
-  }
+  });
   account_dissipation();
   time_ += dt;
   ++steps_;
@@ -933,8 +950,7 @@ void DemSystem::account_dissipation() {
   };
   ledger_chunks_.assign(n_pair_groups + 1, LedgerSums{});
   const long groups = static_cast<long>(n_pair_groups + 1);
-#pragma omp parallel for schedule(static) if (records_threaded_)
-  for (long c = 0; c < groups; ++c) {
+  for_range(groups, records_threaded_, [&](long c) {
     LedgerSums& e = ledger_chunks_[static_cast<std::size_t>(c)];
     const auto [first, count] = group(static_cast<std::size_t>(c));
     for (std::size_t r = 0; r < count; ++r) {
@@ -972,7 +988,7 @@ void DemSystem::account_dissipation() {
       e.damping_tangential += lost_t - rec.friction;
       e.rolling -= rec.rolling_torque * omega_rel * dt;
     }
-  }
+  });
   for (const LedgerSums& e : ledger_chunks_) {
     energy_.transferred += e.transferred;
     energy_.damping_normal += e.damping_normal;
