@@ -7,4 +7,7 @@ iw_add_test(test_dem_system LABEL validation SOURCES test_dem_system.cpp LIBS iw
 iw_add_test(test_dem_analysis LABEL validation SOURCES test_dem_analysis.cpp)
 iw_add_test(test_coupling LABEL validation SOURCES test_coupling.cpp LIBS iw_test_meshes)
 iw_add_test(test_body_contact LABEL validation SOURCES test_body_contact.cpp LIBS iw_test_meshes)
-iw_add_test(test_threads LABEL unit SOURCES test_threads.cpp)
+# Threads give the same bits as one thread: only where the build has OpenMP.
+if(OpenMP_CXX_FOUND)
+  iw_add_test(test_threads LABEL unit SOURCES test_threads.cpp)
+endif()

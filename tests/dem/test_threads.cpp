@@ -43,7 +43,8 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 TEST(dem_threads, TwoThreadsGiveTheBitsOfOne) {
-  if (!parallel_available()) GTEST_SKIP() << "built without OpenMP: one thread only";
+  // Built only with OpenMP (tests/dem/CMakeLists.txt); without it there is one thread.
+  ASSERT_TRUE(parallel_available());
   const int before = thread_count();
   set_thread_count(1);
   DemSystem one = column();
