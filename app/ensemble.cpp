@@ -1,5 +1,6 @@
 // `impactwall ensemble` (see ensemble.h).
 #include "app/ensemble.h"
+#include "app/csv.h"
 
 #include "app/pipeline.h"
 #include "app/study.h"
@@ -157,16 +158,6 @@ std::string column(const EnsembleQuantity& q) {
   std::string unit = q.unit;
   unit.erase(std::remove(unit.begin(), unit.end(), ' '), unit.end());
   return unit == "-" ? std::string(q.name) : std::string(q.name).append("_").append(unit);
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c == '\n' ? ' ' : c;
-  }
-  return q + "\"";
 }
 
 enum Q {

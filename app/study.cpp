@@ -1,6 +1,7 @@
 // `impactwall study`: the cartesian product of a few scene keys, each variant run through
 // run_scene, its quantities of interest measured and compared with a reference.
 #include "app/study.h"
+#include "app/csv.h"
 
 #include "app/pipeline.h"
 #include "app/validation.h"
@@ -107,16 +108,6 @@ void compute_errors(StudyVariant& v, const std::vector<StudyQuantity>& ref) {
     for (const auto& r : ref)
       if (r.name == v.quantities[q].name && r.value != 0.0)
         v.errors[q] = std::abs(v.quantities[q].value - r.value) / std::abs(r.value);
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c == '\n' ? ' ' : c;
-  }
-  return q + "\"";
 }
 
 const StudyQuantity* find(const StudyVariant& v, const std::string& name, std::size_t* at) {

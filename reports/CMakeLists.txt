@@ -2,7 +2,7 @@
 # Built only where Qt 6 Gui is found; `impactwall design` then writes report.pdf.
 find_package(Qt6 COMPONENTS Gui QUIET)
 if(Qt6Gui_FOUND)
-  add_library(iw_reports STATIC report.cpp study_plot.cpp ensemble_report.cpp)
+  add_library(iw_reports STATIC report.cpp study_plot.cpp ensemble_report.cpp qt_paint.cpp)
   target_link_libraries(iw_reports PUBLIC iw_app PRIVATE Qt6::Gui)
   iw_warnings(iw_reports)
   target_link_libraries(impactwall PRIVATE iw_reports)

@@ -1,5 +1,6 @@
 // The outputs of `impactwall ensemble` painted with Qt (see ensemble_report.h).
 #include "reports/ensemble_report.h"
+#include "reports/qt_paint.h"
 
 #include <QColor>
 #include <QFont>
@@ -26,16 +27,6 @@
 namespace iw {
 
 namespace {
-
-// A Qt application for painting (fonts need one): offscreen unless a platform was chosen.
-void ensure_gui() {
-  if (QGuiApplication::instance() != nullptr) return;
-  if (std::getenv("QT_QPA_PLATFORM") == nullptr) setenv("QT_QPA_PLATFORM", "offscreen", 1);
-  static int argc = 1;
-  static char name[] = "impactwall";
-  static char* argv[] = {name, nullptr};
-  static std::unique_ptr<QGuiApplication> app = std::make_unique<QGuiApplication>(argc, argv);
-}
 
 QString q(const std::string& s) { return QString::fromStdString(s); }
 

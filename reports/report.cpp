@@ -1,5 +1,6 @@
 // The design report (see report.h): pages painted with QPainter on a QPdfWriter.
 #include "reports/report.h"
+#include "reports/qt_paint.h"
 
 #include <QColor>
 #include <QFont>
@@ -52,16 +53,6 @@ std::string accuracy_statement(const Scene& scene, const CoupledRunResult& run) 
          " x fine; on the paper's beam: ledger " + pct(p->beam_impact.ledger_error) + ", peaks " +
          pct(p->beam_impact.peak_change) + " from fine, cost " +
          num(p->beam_impact.cost_ratio, 2) + " x fine (docs/accuracy.md)";
-}
-
-// A Qt application for painting: offscreen unless a platform was chosen.
-void ensure_gui() {
-  if (QGuiApplication::instance() != nullptr) return;
-  if (std::getenv("QT_QPA_PLATFORM") == nullptr) setenv("QT_QPA_PLATFORM", "offscreen", 1);
-  static int argc = 1;
-  static char name[] = "impactwall";
-  static char* argv[] = {name, nullptr};
-  static std::unique_ptr<QGuiApplication> app = std::make_unique<QGuiApplication>(argc, argv);
 }
 
 // Colour of a value in [0, 1]: blue - green - yellow - red.

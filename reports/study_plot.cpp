@@ -1,4 +1,5 @@
 #include "reports/study_plot.h"
+#include "reports/qt_paint.h"
 
 #include <QColor>
 #include <QFont>
@@ -19,16 +20,6 @@
 namespace iw {
 
 namespace {
-
-// A Qt application for painting (fonts need one): offscreen unless a platform was chosen.
-void ensure_gui() {
-  if (QGuiApplication::instance() != nullptr) return;
-  if (std::getenv("QT_QPA_PLATFORM") == nullptr) setenv("QT_QPA_PLATFORM", "offscreen", 1);
-  static int argc = 1;
-  static char name[] = "impactwall";
-  static char* argv[] = {name, nullptr};
-  static std::unique_ptr<QGuiApplication> app = std::make_unique<QGuiApplication>(argc, argv);
-}
 
 QColor series_colour(std::size_t k) {
   static const QColor colours[] = {QColor(31, 119, 180), QColor(214, 39, 40),  QColor(44, 160, 44),
