@@ -118,6 +118,9 @@ void finish(const Scene& scene, const RunOptions& options, ResultsWriter* writer
     h.build = checkpoint_build_id();
     h.scene_sha256 = scene.sha256;
     h.scene_path = scene.source_path;
+    std::error_code dir_ec;
+    const fs::path folder = fs::path(scene.source_path).parent_path();
+    h.scene_dir = (folder.empty() ? fs::current_path(dir_ec) : fs::absolute(folder, dir_ec)).string();
     h.scene_text = scene.source_text;
     h.overrides = scene.overrides;
     h.kind = kind_of(scene);
@@ -147,7 +150,11 @@ ResumePoint resume_point(const std::string& dir) {
     throw InputError(p.checkpoint_path + ": written by another build (" + p.header.build +
                      "; this is " + checkpoint_build_id() + "): a resumed run is bitwise the "
                      "uninterrupted one only in the same build; run the scene again");
-  const std::string base = fs::path(p.header.scene_path).parent_path().string();
+  // Relative paths in the scene (a .msh file) are resolved against the scene's folder as it was
+  // when the run stopped, so a resume from another working folder finds them.
+  const std::string base = !p.header.scene_dir.empty()
+                               ? p.header.scene_dir
+                               : fs::path(p.header.scene_path).parent_path().string();
   p.scene = load_scene_text(p.header.scene_text, p.header.scene_path, p.header.overrides,
                             base.empty() ? "." : base);
   if (p.scene.sha256 != p.header.scene_sha256)

@@ -17,7 +17,7 @@ namespace iw {
 namespace {
 
 constexpr char kMagic[8] = {'I', 'W', 'C', 'H', 'E', 'C', 'K', '\n'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 
 std::string compiler_id() {
 #if defined(__clang__)
@@ -101,6 +101,7 @@ void write_checkpoint(const std::string& path, const CheckpointHeader& h,
   out.put(h.build);
   out.put(h.scene_sha256);
   out.put(h.scene_path);
+  out.put(h.scene_dir);
   out.put(h.scene_text);
   out.put<std::uint64_t>(h.overrides.size());
   for (const auto& o : h.overrides) out.put(o);
@@ -164,6 +165,7 @@ std::pair<CheckpointHeader, StateIn> read_checkpoint(const std::string& path) {
   in.get(h.build);
   in.get(h.scene_sha256);
   in.get(h.scene_path);
+  in.get(h.scene_dir);
   in.get(h.scene_text);
   const std::uint64_t n = in.count(8);
   for (std::uint64_t k = 0; k < n; ++k) {

@@ -120,7 +120,10 @@ class StateIn {
 struct CheckpointHeader {
   std::string build;          ///< checkpoint_build_id() of the writer
   std::string scene_sha256;   ///< Scene::sha256 (scene text and --set overrides)
-  std::string scene_path;     ///< Scene::source_path
+  std::string scene_path;     ///< Scene::source_path, as given (summary.json shows it)
+  std::string scene_dir;      ///< absolute folder of the scene file when the run stopped: the
+                              ///< base for its relative paths (a .msh file), whatever the
+                              ///< working folder of the resuming process
   std::string scene_text;     ///< Scene::source_text
   std::vector<std::string> overrides;   ///< Scene::overrides, in order
   std::string kind;           ///< "fe" | "dem" | "coupled"

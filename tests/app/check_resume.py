@@ -38,6 +38,7 @@ CASES = [
 ]
 
 failures = []
+RUN_DIR = None   # working folder of the runs (the mesh-file case runs in its scene's folder)
 
 
 def fail(msg):
@@ -46,6 +47,7 @@ def fail(msg):
 
 
 def run(args, **kw):
+    kw.setdefault("cwd", RUN_DIR)
     return subprocess.run(args, capture_output=True, text=True, timeout=900, **kw)
 
 
@@ -59,12 +61,12 @@ def folder_digest(d):
     return out
 
 
-def interrupt(exe, command, scene, overrides, d, progress):
+def interrupt(exe, command, scene, overrides, d, progress, cwd=None):
     shutil.rmtree(d, ignore_errors=True)
     cmd = [exe, command, scene, "-o", d, "-q"]
     for o in overrides:
         cmd += ["--set", o]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd)
     name, length = progress
     deadline = time.time() + 600
     while time.time() < deadline and p.poll() is None:
@@ -183,14 +185,44 @@ def refusals(exe, d, other_checkpoint):
         f.write(good)
 
 
+def mesh_file_scene(exe, samples, out):
+    """The beam of beam_modes.toml meshed to beam.msh and a copy of the scene that reads it by a
+    relative path, in a folder of their own: the run starts there (scene given as 'scene.toml'),
+    the resume from another working folder must still find the mesh."""
+    d = os.path.abspath(os.path.join(out, "msh_scene"))
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    src = os.path.join(samples, "beam_modes.toml")
+    r = run([exe, "mesh", src, "-o", os.path.join(d, "beam.msh")])
+    if r.returncode != 0:
+        fail(f"mesh file case: impactwall mesh: exit {r.returncode}: {r.stderr}")
+        return None
+    with open(src) as f:
+        text = f.read()
+    start = text.index("[bodies.geometry]")
+    end = text.index("\n\n", start)
+    text = text[:start] + '[bodies.geometry]\ntype = "msh"\nfile = "beam.msh"' + text[end:]
+    with open(os.path.join(d, "scene.toml"), "w") as f:
+        f.write(text)
+    return d
+
+
 def main():
+    global RUN_DIR
     exe, samples, out = sys.argv[1], sys.argv[2], sys.argv[3]
+    exe, samples, out = os.path.abspath(exe), os.path.abspath(samples), os.path.abspath(out)
     os.makedirs(out, exist_ok=True)
+    cases = list(CASES)
+    msh_dir = mesh_file_scene(exe, samples, out)
+    if msh_dir is not None:
+        cases.append(("fe_msh", "run", "scene.toml", CASES[0][3], CASES[0][4], msh_dir))
     stopped = {}
     commands = {}
-    for name, command, scene, overrides, progress in CASES:
+    for case in cases:
+        name, command, scene, overrides, progress = case[:5]
+        RUN_DIR = case[5] if len(case) > 5 else None
         commands[name] = command
-        scene_path = os.path.join(samples, scene)
+        scene_path = scene if RUN_DIR else os.path.join(samples, scene)
         ref = os.path.join(out, f"{name}_ref")
         shutil.rmtree(ref, ignore_errors=True)
         cmd = [exe, command, scene_path, "-o", ref, "-q"]
@@ -201,12 +233,13 @@ def main():
             fail(f"{name}: reference run: exit {r.returncode}: {r.stderr}")
             continue
         d = os.path.join(out, f"{name}_resumed")
-        if interrupt(exe, command, scene_path, overrides, d, progress) is None:
+        if interrupt(exe, command, scene_path, overrides, d, progress, RUN_DIR) is None:
             continue
         with open(os.path.join(d, "summary.json")) as f:
             reached = json.load(f)["run"]["time_reached_s"]
         stopped[name] = d
         print(f"{name}: stopped at t = {reached:.6g} s", flush=True)
+    RUN_DIR = None   # every resume runs from the test's own working folder
     names = list(stopped)
     for k, name in enumerate(names):
         other = stopped[names[(k + 1) % len(names)]] if len(names) > 1 else None
