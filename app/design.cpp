@@ -450,7 +450,11 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
                      out.results_path + ": the two files come from different runs");
 
   // The scene as the run had it: the stored text with the stored overrides.
-  const std::string base = fs::path(h5.meta.scene_path).parent_path().string();
+  // Relative paths in the scene (a .msh file) against the scene's folder at run time (files of
+  // older versions lack /meta@scene_dir: the stored path's folder then).
+  const std::string base = !h5.meta.scene_dir.empty()
+                               ? h5.meta.scene_dir
+                               : fs::path(h5.meta.scene_path).parent_path().string();
   out.scene = load_scene_text(h5.meta.scene_text, h5.meta.scene_path, sum.texts("scene.overrides"),
                               base.empty() ? "." : base);
   if (out.scene.sha256 != h5.meta.scene_sha256)

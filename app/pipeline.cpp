@@ -15,6 +15,14 @@
 
 namespace iw {
 
+std::string scene_folder(const Scene& scene) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path folder = fs::path(scene.source_path).parent_path();
+  const fs::path abs = folder.empty() ? fs::current_path(ec) : fs::absolute(folder, ec);
+  return ec ? folder.string() : abs.lexically_normal().string();
+}
+
 FeMesh mesh_scene_body(const Scene& scene) {
   const BodySpec& body = single_fe_body(scene);
   const std::string base_dir =
@@ -80,6 +88,7 @@ std::unique_ptr<ResultsWriter> open_writer(const Scene& scene, const RunOptions&
   meta.scene_text = scene.source_text;
   meta.scene_sha256 = scene.sha256;
   meta.scene_path = scene.source_path;
+  meta.scene_dir = scene_folder(scene);
   if (!scene.bodies.empty()) {
     meta.plane = scene.bodies.front().plane == PlaneModel::stress ? "stress" : "strain";
     meta.thickness = scene.bodies.front().thickness;
@@ -118,9 +127,7 @@ void finish(const Scene& scene, const RunOptions& options, ResultsWriter* writer
     h.build = checkpoint_build_id();
     h.scene_sha256 = scene.sha256;
     h.scene_path = scene.source_path;
-    std::error_code dir_ec;
-    const fs::path folder = fs::path(scene.source_path).parent_path();
-    h.scene_dir = (folder.empty() ? fs::current_path(dir_ec) : fs::absolute(folder, dir_ec)).string();
+    h.scene_dir = scene_folder(scene);
     h.scene_text = scene.source_text;
     h.overrides = scene.overrides;
     h.kind = kind_of(scene);

@@ -21,6 +21,11 @@ namespace iw {
 /// Meshes the scene's single FE body with Gmsh (generator or .msh file).
 FeMesh mesh_scene_body(const Scene& scene);
 
+/// The absolute folder of the scene file (the working folder for a scene given as a bare file
+/// name): stored with the results and in a checkpoint, the base of the scene's relative paths
+/// when the run is read back or resumed from another working folder.
+std::string scene_folder(const Scene& scene);
+
 struct RunOptions {
   std::string out_dir;           ///< created if missing; empty = write nothing
   ProgressCallback progress;     ///< may be empty

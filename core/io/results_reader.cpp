@@ -210,6 +210,9 @@ class File {
     if (H5Aread(a.get(), H5T_NATIVE_INT, &v) < 0) fail(object, "cannot read " + std::string(name));
     return v;
   }
+  bool has_attr(const std::string& object, const char* name) const {
+    return H5Aexists_by_name(file_.get(), object.c_str(), name, H5P_DEFAULT) > 0;
+  }
   std::string attr_string(const std::string& object, const char* name) const {
     const Handle a = attribute(object, name, H5T_STRING);
     Handle type(H5Aget_type(a.get()), H5Tclose);
@@ -276,6 +279,7 @@ StoredResults read_results(const std::string& path) {
   r.meta.program_version = f.attr_string("/meta", "program_version");
   r.meta.scene_sha256 = f.attr_string("/meta", "scene_sha256");
   r.meta.scene_path = f.attr_string("/meta", "scene_path");
+  if (f.has_attr("/meta", "scene_dir")) r.meta.scene_dir = f.attr_string("/meta", "scene_dir");
   r.meta.plane = f.attr_string("/meta", "plane");
   r.meta.thickness = f.attr_double("/meta", "thickness");
   r.created = f.attr_string("/meta", "created");

@@ -684,6 +684,7 @@ struct ResultsWriter::Impl {
     write_attribute(group.get(), "/meta", "program_version", meta.program_version);
     write_attribute(group.get(), "/meta", "scene_sha256", meta.scene_sha256);
     write_attribute(group.get(), "/meta", "scene_path", meta.scene_path);
+    write_attribute(group.get(), "/meta", "scene_dir", meta.scene_dir);
     write_attribute(group.get(), "/meta", "units", std::string("SI"));
     write_attribute(group.get(), "/meta", "plane", meta.plane);
     write_attribute(group.get(), "/meta", "thickness", meta.thickness);

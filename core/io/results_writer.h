@@ -21,6 +21,7 @@ struct ResultsMeta {
   std::string scene_text;
   std::string scene_sha256;
   std::string scene_path;
+  std::string scene_dir;      ///< absolute folder of the scene file (base of its relative paths)
   std::string plane;          ///< "stress" | "strain"
   double thickness = 1.0;     ///< [m]
 };

@@ -67,7 +67,7 @@ set_tests_properties(cli_design_accuracy_preset PROPERTIES LABELS regression)
 add_test(NAME cli_report_rebuild
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_report_rebuild.py $<TARGET_FILE:impactwall>
           ${CMAKE_CURRENT_BINARY_DIR}/out_impact_wall ${CMAKE_CURRENT_BINARY_DIR}/out_beam
-          ${CMAKE_CURRENT_BINARY_DIR}/out_report_rebuild
+          ${CMAKE_CURRENT_BINARY_DIR}/out_report_rebuild ${PROJECT_SOURCE_DIR}/samples
           $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
 set_tests_properties(cli_report_rebuild PROPERTIES LABELS regression
   FIXTURES_REQUIRED "impact_wall_design;beam_results")

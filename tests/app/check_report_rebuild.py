@@ -7,7 +7,9 @@ byte for byte the same and summary.json untouched; the singular-corner note is t
 errors: a missing folder, a damaged or missing results.h5, a missing summary.json, a summary.json without
 `design.peak_stress` (an older version) and an FE-only run exit 2 naming the file and leave
 report.pdf and probes.csv as they were.
-Usage: check_report_rebuild.py IMPACTWALL DESIGN_DIR FE_ONLY_DIR SCRATCH [--expect-report]
+Last, with SAMPLES_DIR: a design run of the wall read from a .msh file by a relative path, started
+in the scene's folder, rebuilt by `impactwall report` from another working folder.
+Usage: check_report_rebuild.py IMPACTWALL DESIGN_DIR FE_ONLY_DIR SCRATCH [SAMPLES_DIR] [--expect-report]
 Without --expect-report (a build without Qt) the command must exit 2 saying it has no report."""
 import json
 import os
@@ -164,6 +166,47 @@ def check_refusals(original):
         expect_refusal(folder, needles)
 
 
+def check_mesh_file_from_elsewhere(samples):
+    """A design run of a scene that reads its wall from a .msh file by a relative path, started
+    in the scene's folder; `impactwall report` on it from another working folder must find the
+    mesh (results.h5 records the scene's absolute folder)."""
+    folder = os.path.abspath(os.path.join(scratch, "msh_scene"))
+    os.makedirs(folder)
+    src = os.path.join(samples, "impact_wall.toml")
+    proc = subprocess.run([exe, "mesh", src, "-o", os.path.join(folder, "wall.msh")],
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        fail("impactwall mesh: exit %d: %s" % (proc.returncode, proc.stderr.strip()))
+    with open(src) as f:
+        text = f.read()
+    start = text.index("[bodies.geometry]")
+    end = text.index("\n\n", start)
+    text = text[:start] + '[bodies.geometry]\ntype = "msh"\nfile = "wall.msh"' + text[end:]
+    with open(os.path.join(folder, "scene.toml"), "w") as f:
+        f.write(text)
+    proc = subprocess.run([exe, "design", "scene.toml", "-o", "out", "-q",
+                           "--set", "analysis.transient.duration=0.01",
+                           "--set", "output.snapshots=[0.0, 0.01]"],
+                          capture_output=True, text=True, cwd=folder)
+    if proc.returncode != 0:
+        fail("design of the .msh scene: exit %d: %s" % (proc.returncode, proc.stderr.strip()))
+    out = os.path.join(folder, "out")
+    before = read(os.path.join(out, "report.pdf"))
+    proc = subprocess.run([exe, "report", out], capture_output=True, text=True, cwd=scratch)
+    if proc.returncode != 0:
+        fail("report of the .msh scene from another folder: exit %d: %s"
+             % (proc.returncode, proc.stderr.strip()))
+    if pdf_text(os.path.join(out, "report.pdf")).count("wall.msh") != pdf_text_of(before).count("wall.msh"):
+        fail("report of the .msh scene: the rebuilt report names the mesh file differently")
+
+
+def pdf_text_of(data):
+    tmp = os.path.join(scratch, "before.pdf")
+    with open(tmp, "wb") as f:
+        f.write(data)
+    return pdf_text(tmp)
+
+
 shutil.rmtree(scratch, ignore_errors=True)
 original = os.path.join(scratch, "original")
 os.makedirs(original)
@@ -176,5 +219,7 @@ finally:
     # Leave the design folder as it was, so that the check can run again on it.
     for name in ("report.pdf", "probes.csv"):
         shutil.copy2(os.path.join(original, name), design_dir)
+if expect_report and len(sys.argv) > 5 and not sys.argv[5].startswith("--"):
+    check_mesh_file_from_elsewhere(sys.argv[5])
 print("check_report_rebuild: OK: rebuilt report matches the original (%d lines, figures "
       "identical), probes.csv identical; bad folders refused with exit 2" % lines)
