@@ -133,8 +133,10 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
   standards::DesignResults r;
   r.max_principal_tension = std::max(0.0, run.max_tension);
   r.max_principal_compression = std::max(0.0, run.max_compression);
-  for (const SingularCorner& c : singular_corners(scene, mesh))
+  for (const SingularCorner& c : singular_corners(scene, mesh)) {
     r.tension_at_corner = r.tension_at_corner || c.node == run.max_tension_node;
+    r.compression_at_corner = r.compression_at_corner || c.node == run.max_compression_node;
+  }
   const SectionHistory* base = nullptr;
   std::string base_set;
   for (std::size_t k = 0; k < run.fe.sections.size(); ++k)

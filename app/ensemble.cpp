@@ -189,6 +189,7 @@ void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run
   s.q[q_passed] = run.passed;
   s.q[q_retained] = run.retained_volume;
   s.tension_at_corner = d.tension_at_corner;
+  s.compression_at_corner = d.compression_at_corner;
   s.base_width = d.base_width;
   s.wall_height = d.wall_height;
   s.wall_base_level = d.wall_base_level;
@@ -503,6 +504,7 @@ std::string ensemble_samples_to_text(const std::vector<EnsembleSample>& samples)
     for (double x : s.q) q.push_back(number(x));
     a.push_back({{"index", s.index}, {"values", s.values}, {"status", s.status},
                  {"message", s.message}, {"q", q}, {"corner", s.tension_at_corner},
+                 {"corner_compression", s.compression_at_corner},
                  {"geometry", {number(s.base_width), number(s.wall_height), number(s.wall_base_level)}},
                  {"energy_error", number(s.energy_error)}, {"steps", s.steps},
                  {"wall_time_s", number(s.wall_time_s)}});
@@ -521,6 +523,7 @@ std::vector<EnsembleSample> ensemble_samples_from_text(const std::string& text) 
     s.message = j.at("message").get<std::string>();
     for (const auto& x : j.at("q")) s.q.push_back(number_of(x));
     s.tension_at_corner = j.at("corner").get<bool>();
+    s.compression_at_corner = j.at("corner_compression").get<bool>();
     s.base_width = number_of(j.at("geometry")[0]);
     s.wall_height = number_of(j.at("geometry")[1]);
     s.wall_base_level = number_of(j.at("geometry")[2]);
@@ -584,9 +587,14 @@ EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample>
   standards::DesignResults a;
   a.max_principal_tension = P(q_tension, 95);
   a.max_principal_compression = P(q_compression, 95);
-  for (const auto& s : r.samples)   // the corner flag of the sample that is the percentile
+  for (const auto& s : r.samples)   // the corner flags of the samples that are the percentiles
     if (s.status == "ok" && s.q[q_tension] == a.max_principal_tension) {
       a.tension_at_corner = s.tension_at_corner;
+      break;
+    }
+  for (const auto& s : r.samples)
+    if (s.status == "ok" && s.q[q_compression] == a.max_principal_compression) {
+      a.compression_at_corner = s.compression_at_corner;
       break;
     }
   // Two instants: the moment with the normal force at moment peaks, the shear with the one at

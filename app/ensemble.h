@@ -63,6 +63,7 @@ struct EnsembleSample {
   std::string message;
   std::vector<double> q;               ///< ensemble_quantities() order
   bool tension_at_corner = false;      ///< the peak tension sits at a singular corner
+  bool compression_at_corner = false;  ///< the peak compression sits at a singular corner
   double base_width = 0.0, wall_height = 0.0, wall_base_level = 0.0;   ///< [m]
   double energy_error = 0.0;           ///< coupled ledger
   long steps = 0;                      ///< FE steps

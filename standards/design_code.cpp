@@ -95,21 +95,23 @@ std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignRe
   const ConcreteClass c = concrete_class(in.concrete);
   const double ftd = 0.7 * c.fctm / in.gamma_c;   // fctk,0.05 = 0.7 fctm
   const double fcd = c.fck / in.gamma_c;
-  const std::string where =
-      r.tension_at_corner
-          ? "the peak sits at a corner where the elastic stress is singular: it grows as the "
-            "mesh is refined, read it as an indicator"
-          : std::string();
+  // Each peak has its own node: the note goes with the check whose peak sits at the corner.
+  auto where = [](bool at_corner) {
+    return at_corner ? std::string("the peak sits at a corner where the elastic stress is "
+                                   "singular: it grows as the mesh is refined, read it as an "
+                                   "indicator")
+                     : std::string();
+  };
   std::vector<Check> out;
   out.push_back(make_check("concrete tension", r.max_principal_tension, ftd, "Pa",
                            "EN 1992-1-1 3.1.2 table 3.1 (fctk,0.05 = 0.7 fctm = " +
                                fixed(0.7 * c.fctm / 1e6, 2) + " MPa, " + c.name +
                                "), gamma_c = " + fixed(in.gamma_c, 2),
-                           false, where));
+                           false, where(r.tension_at_corner)));
   out.push_back(make_check("concrete compression", r.max_principal_compression, fcd, "Pa",
                            "EN 1992-1-1 3.1.6 (fcd = fck / gamma_c, fck = " +
                                fixed(c.fck / 1e6, 0) + " MPa, " + c.name + ")",
-                           false, where));
+                           false, where(r.compression_at_corner)));
   return out;
 }
 

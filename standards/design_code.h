@@ -71,7 +71,8 @@ struct DesignInputs {
 struct DesignResults {
   double max_principal_tension = 0.0;       ///< [Pa] largest sigma_1 seen (> 0 tension)
   double max_principal_compression = 0.0;   ///< [Pa] largest -sigma_2 seen (> 0 compression)
-  bool tension_at_corner = false;   ///< the peak sits at a re-entrant or support corner
+  bool tension_at_corner = false;       ///< the peak tension sits at a re-entrant or support corner
+  bool compression_at_corner = false;   ///< the peak compression sits at such a corner
   std::vector<double> base_normal, base_shear, base_moment;   ///< N [N], V [N], M [N m] over time
   double base_width = 0.0;          ///< [m]
   double wall_height = 0.0;         ///< [m] above its base

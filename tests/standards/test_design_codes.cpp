@@ -90,6 +90,24 @@ TEST(design_codes, StressStatesAgainstTheDesignStrengthsByHand) {
   EXPECT_NEAR(concrete_stress_checks(in, r).front().capacity, 1.3e6, 1.0);
 }
 
+TEST(design_codes, TheSingularCornerNoteGoesWithThePeakThatSitsThere) {
+  DesignInputs in;
+  in.concrete = "C30/37";
+  in.gamma_c = 1.4;
+  DesignResults r;
+  r.max_principal_tension = 1.2e6;
+  r.max_principal_compression = 10e6;
+  r.compression_at_corner = true;   // the compression peak at the support corner, not the tension
+  std::vector<Check> c = concrete_stress_checks(in, r);
+  EXPECT_TRUE(find(c, "concrete tension").note.empty());
+  EXPECT_NE(find(c, "concrete compression").note.find("singular"), std::string::npos);
+  r.compression_at_corner = false;
+  r.tension_at_corner = true;
+  c = concrete_stress_checks(in, r);
+  EXPECT_NE(find(c, "concrete tension").note.find("singular"), std::string::npos);
+  EXPECT_TRUE(find(c, "concrete compression").note.empty());
+}
+
 TEST(design_codes, Nbr11682HeightPassedAndAccumulation) {
   DesignInputs in;
   in.freeboard = 0.5;
