@@ -14,6 +14,11 @@
 //     k_t, mu, dt and gravity, and gamma_n, gamma_t mapped from impactwall's dashpots (below).
 //     Run single-threaded (OMP_NUM_THREADS=1, one MPI rank); its own "Loop time" of the timed
 //     run is compared.
+//  1c. Sleep: the settled pile continued with the sleep rule (DemParameters::sleep, its
+//     defaults: v_s 0.01 m/s, T_s 0.1 s, v_w 0.02 m/s) and without it, two copies of the same
+//     state: both run --sleep-warm steps (the rule needs T_s to put discs to sleep), then
+//     --steps steps each, A B A B (--sleep-rounds rounds), one thread. Prints ns per disc-step of
+//     both, their ratio and the fraction asleep.
 //  3. Scaling: strips 5 m high, width chosen for each size, --sizes (default 1e3,1e4,1e5; add
 //     1e6 with --large), each in a forked child so that its VmRSS difference (before the
 //     DemSystem is built, after the timed steps) per disc is its own. One table with ratios to
@@ -29,13 +34,15 @@
 // clipped at zero force.)
 //
 // Usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] [--large]
-//                       [--no-lammps] [--no-scaling] [--keep-lammps DIR]
+//                       [--no-lammps] [--no-scaling] [--keep-lammps DIR] [--no-threads]
+//                       [--no-sleep] [--sleep-warm W] [--sleep-rounds R]
 // Timings are the wall clock of one run on the machine it runs on.
 #include "core/contact/boundary_contact.h"
 #include "core/contact/contact_laws.h"
 #include "core/dem/cell_grid.h"
 #include "core/dem/dem_system.h"
 #include "core/parallel.h"
+#include "core/sim/checkpoint.h"
 #include "core/dem/discs.h"
 #include "meshing/packing.h"
 
@@ -320,7 +327,8 @@ std::vector<int> parse_sizes(const std::string& s) {
 int main(int argc, char** argv) {
   int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 2500;
   std::vector<int> sizes = {1000, 10000, 100000};
-  bool large = false, lammps = true, scaling = true;
+  bool large = false, lammps = true, scaling = true, threads = true, sleep = true;
+  int sleep_warm = 6000, sleep_rounds = 2;
   std::string keep_dir;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -340,10 +348,15 @@ int main(int argc, char** argv) {
     else if (arg == "--no-lammps") lammps = false;
     else if (arg == "--no-scaling") scaling = false;
     else if (arg == "--keep-lammps") keep_dir = value();
+    else if (arg == "--no-threads") threads = false;
+    else if (arg == "--no-sleep") sleep = false;
+    else if (arg == "--sleep-warm") sleep_warm = std::stoi(value());
+    else if (arg == "--sleep-rounds") sleep_rounds = std::stoi(value());
     else {
       std::fprintf(stderr,
                    "usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] "
-                   "[--large] [--scale-settle S] [--no-lammps] [--no-scaling] [--keep-lammps DIR]\n");
+                   "[--large] [--scale-settle S] [--no-lammps] [--no-scaling] [--keep-lammps DIR] "
+                   "[--no-threads] [--no-sleep] [--sleep-warm W] [--sleep-rounds R]\n");
       return arg == "--help" || arg == "-h" ? 0 : 2;
     }
   }
@@ -387,7 +400,9 @@ int main(int argc, char** argv) {
 
   // ---- 1b. threads: the same pile, continued, on 1 and 2 threads (the results are the same bits
   // on any thread count: tests/dem/test_threads.cpp).
-  if (iw::parallel_available()) {
+  if (!threads) {
+    std::printf("threads: not asked for (--no-threads)\n");
+  } else if (iw::parallel_available()) {
     std::printf("threads (the pile continued, %d steps each):\n", steps);
     double one = 0.0;
     for (int t : {1, 2}) {
@@ -400,6 +415,45 @@ int main(int argc, char** argv) {
     iw::set_thread_count(1);
   } else {
     std::printf("threads: built without OpenMP (skipped)\n");
+  }
+
+  // ---- 1c. sleep: two copies of the settled pile, with and without the rule, timed A B A B.
+  if (sleep) {
+    // Two copies of the settled state: saved, and restored into systems built from the packing.
+    iw::StateOut saved;
+    sys.save_state(saved);
+    iw::DemSystem awake = make_system(packed, width), sleeping = make_system(packed, width);
+    {
+      iw::StateIn a(saved.bytes(), "pile"), b(saved.bytes(), "pile");
+      awake.restore_state(a);
+      sleeping.restore_state(b);
+    }
+    iw::SleepParameters rule;
+    rule.enabled = true;
+    sleeping.set_sleep(rule);
+    std::fprintf(stderr, "  sleep: %d warm-up steps each\n", sleep_warm);
+    time_steps(awake, sleep_warm);
+    time_steps(sleeping, sleep_warm);
+    std::printf("sleep (the pile continued, rule v_s %.3g m/s, T_s %.3g s, v_w %.3g m/s; %d warm-up "
+                "steps, then %d steps each, interleaved, 1 thread):\n",
+                rule.speed, rule.time, rule.wake_speed, sleep_warm, steps);
+    const double n_s = static_cast<double>(sleeping.discs().size());
+    for (int r = 0; r < sleep_rounds; ++r) {
+      const double asleep_before = static_cast<double>(sleeping.sleeping_count()) / n_s;
+      const double a = time_steps(awake, steps);
+      const double b = time_steps(sleeping, steps);
+      const double asleep_after = static_cast<double>(sleeping.sleeping_count()) / n_s;
+      std::printf("  round %d: without %.1f ns per disc-step, with %.1f ns per disc-step, with / "
+                  "without %.3f; asleep %.3f -> %.3f\n",
+                  r + 1, 1e9 * a / (n_d * steps), 1e9 * b / (n_s * steps), b / a, asleep_before,
+                  asleep_after);
+    }
+    const PileStats sa = pile_stats(awake.discs(), width), sb = pile_stats(sleeping.discs(), width);
+    std::printf("  pile top without %.4f m, with %.4f m; ledger error without %.2e, with %.2e "
+                "(slept %.3e J); max speed without %.4f m/s, with %.4f m/s\n",
+                sa.mean_top, sb.mean_top, awake.relative_balance_error(),
+                sleeping.relative_balance_error(), sleeping.energy().slept, awake.max_speed(),
+                sleeping.max_speed());
   }
 
   // ---- 2. LAMMPS

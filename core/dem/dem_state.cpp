@@ -132,6 +132,13 @@ void DemSystem::save_state(StateOut& out) const {
   out.put(initial_energy_);
   out.put(energy_scale_);
   out.put(initial_potential_);
+  // The sleep rule's state, only when the scene has it on (a checkpoint without it is unchanged).
+  if (parameters_.sleep.enabled) {
+    out.tag("dem_sleep");
+    out.put(asleep_);
+    out.put(still_);
+    out.put(energy_.slept);
+  }
   out.tag("dem_system_end");
 }
 
@@ -205,6 +212,15 @@ void DemSystem::restore_state(StateIn& in) {
   in.get(initial_energy_);
   in.get(energy_scale_);
   in.get(initial_potential_);
+  if (parameters_.sleep.enabled) {
+    in.tag("dem_sleep");
+    in.get(asleep_);
+    in.get(still_);
+    in.get(energy_.slept);
+    if (asleep_.size() != n || still_.size() != n) in.damaged("sleep arrays of the wrong length");
+    for (std::uint8_t a : asleep_)
+      if (a > 1) in.damaged("a sleep state out of range");
+  }
   in.tag("dem_system_end");
   // Indices the engine follows without checks: in range, or the checkpoint is refused.
   for (const auto& q : pairs_)

@@ -160,6 +160,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   if (n == 0 && multi_body_)
     for (double r : pinballs_.radius) r_min = std::min(r_min, r);
   skin_ = n > 0 || multi_body_ ? 0.25 * r_min : 0.0;
+  set_sleep(parameters_.sleep);
 
   check_initial_overlaps();
 
@@ -435,8 +436,11 @@ void DemSystem::compute_forces() {
                            [](const History& h, std::uint64_t k) { return h.key < k; }) -
           old.begin());
     };
-    // One chunk: `emit(p, key, next, contact, record)` takes each contact.
-    auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit) __attribute__((always_inline)) {
+    // One chunk: `emit(p, key, next, contact, record)` takes each contact, `keep(key, spring)`
+    // each contact of two sleeping discs (not evaluated: its history carries over as it is).
+    const bool sleep_on = !asleep_.empty();
+    auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit, auto&& keep)
+                         __attribute__((always_inline)) {
       // Sums in locals (registers across the loop), stored at the end.
       double s_normal = 0.0, s_tangential = 0.0, released = 0.0;
       const std::size_t p0 = c * kPairChunk, p1 = std::min(p0 + kPairChunk, n_pairs);
@@ -448,6 +452,17 @@ void DemSystem::compute_forces() {
         // skin): reject on the squared distance before any square root.
         const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
         if (dx * dx + dy * dy >= reach * reach) continue;
+        if (sleep_on && asleep_[i] != 0 && asleep_[j] != 0) {
+          // Both frozen: the spring energies stay in the ledger, the history as it is.
+          const double overlap = reach - std::sqrt(dx * dx + dy * dy);
+          if (overlap <= 0.0) continue;
+          const std::uint64_t key = pair_key(i, j);
+          const Eigen::Vector2d prev = spring_of_into(old, cursor, key, released);
+          s_normal += 0.5 * k_n * overlap * overlap;
+          s_tangential += 0.5 * k_t * prev.squaredNorm();
+          keep(key, prev);
+          continue;
+        }
         const DiscPairKinematics kin = disc_pair_kinematics(
             {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
             {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
@@ -488,6 +503,8 @@ void DemSystem::compute_forces() {
           d.torque[i] += ct.torque_1;
           records_.push_back(rec);
           next_pair_history_.push_back({key, next});
+        }, [&](std::uint64_t key, const Eigen::Vector2d& spring) {
+          next_pair_history_.push_back({key, spring});
         });
         record_groups_.push_back({from, records_.size()});
         from = records_.size();
@@ -512,6 +529,9 @@ void DemSystem::compute_forces() {
                     pair_force_[p] = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
                     out.records.push_back(rec);
                     out.history.push_back({key, next});
+                  },
+                  [&](std::uint64_t key, const Eigen::Vector2d& spring) {
+                    out.history.push_back({key, spring});
                   });
       }
       for (std::size_t c = 0; c < n_chunks; ++c)
@@ -894,6 +914,10 @@ void DemSystem::remove_escaped() {
     move_last(d.omega); move_last(d.fx); move_last(d.fy); move_last(d.torque);
     move_last(d.radius); move_last(d.mass); move_last(d.inertia); move_last(d.material);
     move_last(ids_);
+    if (!asleep_.empty()) {
+      move_last(asleep_);
+      move_last(still_);
+    }
     ++removed_count_;
   }
 }
@@ -902,7 +926,10 @@ void DemSystem::step() {
   Discs& d = discs_;
   const double dt = parameters_.dt, half = 0.5 * dt;
   const long nd = static_cast<long>(d.size());
-  for_range(nd, nd > kParallelDiscs, [&](long k) {
+  // Sleeping discs are frozen: neither kicked nor drifted (their loops are separate, so that
+  // the loops without the rule stay as they are).
+  const bool sleep_on = !asleep_.empty();
+  auto first_half = [&](long k) {
     const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
@@ -910,20 +937,164 @@ void DemSystem::step() {
     d.x[i] += dt * d.vx[i];
     d.y[i] += dt * d.vy[i];
     d.theta[i] += dt * d.omega[i];
-  });
-  remove_escaped();
-  compute_forces();
-  const long nk = static_cast<long>(d.size());
-  for_range(nk, nk > kParallelDiscs, [&](long k) {
+  };
+  auto second_half = [&](long k) {
     const std::size_t i = static_cast<std::size_t>(k);
     d.vx[i] += half * d.fx[i] / d.mass[i];
     d.vy[i] += half * d.fy[i] / d.mass[i];
     d.omega[i] += half * d.torque[i] / d.inertia[i];
-  });
+  };
+  if (!sleep_on) {
+    for_range(nd, nd > kParallelDiscs, first_half);
+  } else {
+    for_range(nd, nd > kParallelDiscs, [&](long k) {
+      if (asleep_[static_cast<std::size_t>(k)] == 0) first_half(k);
+    });
+  }
+  remove_escaped();
+  compute_forces();
+  const long nk = static_cast<long>(d.size());
+  if (!sleep_on) {
+    for_range(nk, nk > kParallelDiscs, second_half);
+  } else {
+    for_range(nk, nk > kParallelDiscs, [&](long k) {
+      if (asleep_[static_cast<std::size_t>(k)] == 0) second_half(k);
+    });
+  }
   account_dissipation();
+  if (sleep_on) update_sleep();
   time_ += dt;
   ++steps_;
   update_energy_after_step();
+}
+
+void DemSystem::set_sleep(const SleepParameters& sleep) {
+  if (sleep.enabled &&
+      !(sleep.speed > 0.0 && sleep.time > 0.0 && sleep.wake_speed >= sleep.speed &&
+        std::isfinite(sleep.speed) && std::isfinite(sleep.time) && std::isfinite(sleep.wake_speed)))
+    throw InputError("dem: the sleep thresholds must be positive and wake_speed >= speed");
+  parameters_.sleep = sleep;
+  if (sleep.enabled) {
+    asleep_.assign(discs_.size(), 0);
+    still_.assign(discs_.size(), 0.0);
+  } else {
+    asleep_.clear();
+    still_.clear();
+  }
+}
+
+std::size_t DemSystem::sleeping_count() const {
+  return static_cast<std::size_t>(std::count_if(asleep_.begin(), asleep_.end(),
+                                                [](std::uint8_t a) { return a != 0; }));
+}
+
+void DemSystem::update_sleep() {
+  // Runs after the second kick, on one thread, in disc order (the same bits on any thread
+  // count). 1. Wake: every listed neighbour of a fast mover (an awake disc, a pinball, a driven
+  // edge's vertex faster than v_w) wakes if asleep, and is not still if awake.
+  Discs& d = discs_;
+  const SleepParameters& sp = parameters_.sleep;
+  const double dt = parameters_.dt, k_n = parameters_.normal_stiffness,
+               k_t = parameters_.tangential_stiffness;
+  const double vw2 = sp.wake_speed * sp.wake_speed, vs2 = sp.speed * sp.speed;
+  const std::size_t n = d.size();
+  auto fast = [&](double vx, double vy, double w, double r, double limit2) {
+    const double rim = w * r;
+    return vx * vx + vy * vy >= limit2 || rim * rim >= limit2;
+  };
+  waking_.clear();
+  auto disturb = [&](std::size_t o) {
+    if (asleep_[o] == 1) {
+      asleep_[o] = 2;
+      waking_.push_back(o);
+    } else if (asleep_[o] == 0) {
+      still_[o] = 0.0;
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (asleep_[i] != 0 || !fast(d.vx[i], d.vy[i], d.omega[i], d.radius[i], vw2)) continue;
+    for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
+      const DiscPair& p = pairs_[disc_pairs_[q] >> 1];
+      disturb(p.i == i ? p.j : p.i);
+    }
+  }
+  const Pinballs& pb = pinballs_;
+  for (const auto& [i, k] : pin_pairs_)
+    if (fast(pb.vx[k], pb.vy[k], pb.omega[k], pb.radius[k], vw2)) disturb(i);
+  for (const auto& [i, l] : edge_candidates_) {
+    bool moving = false;
+    for (const Eigen::Vector2d& v : edges_.velocity[l]) moving |= v.squaredNorm() >= vw2;
+    if (moving) disturb(i);
+  }
+  // 2. A waking disc starts from rest where it was, with the force of the state it is in: the
+  // force evaluation skipped its contacts with other sleepers (waking ones included), so they
+  // are added now (at rest the dashpots carry nothing: spring forces, Coulomb-capped). Its next
+  // step is then the velocity-Verlet step from rest, with no impulse the frozen state did not
+  // hold. Only the waking disc takes them (each waking disc adds its own).
+  std::sort(waking_.begin(), waking_.end());
+  const std::size_t nm = materials_.size();
+  for (std::size_t i : waking_) {
+    for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
+      const std::uint32_t e = disc_pairs_[q];
+      const DiscPair& p = pairs_[e >> 1];
+      const std::size_t a = p.i, b = p.j;
+      if (asleep_[a] == 0 || asleep_[b] == 0) continue;   // evaluated by compute_forces
+      const DiscPairKinematics kin = disc_pair_kinematics(
+          {d.x[a], d.y[a]}, {0.0, 0.0}, 0.0, d.radius[a], {d.x[b], d.y[b]}, {0.0, 0.0}, 0.0,
+          d.radius[b]);
+      if (kin.overlap <= 0.0) continue;
+      const std::uint64_t key = pair_key(a, b);
+      const auto h = std::lower_bound(pair_history_.begin(), pair_history_.end(), key,
+                                      [](const History& x, std::uint64_t k) { return x.key < k; });
+      const Eigen::Vector2d prev =
+          h != pair_history_.end() && h->key == key ? h->spring : Eigen::Vector2d::Zero();
+      const PairLaw& pl = pair_laws_[static_cast<std::size_t>(d.material[a]) * nm +
+                                     static_cast<std::size_t>(d.material[b])];
+      const double f_n = k_n * kin.overlap;
+      Eigen::Vector2d force = f_n * kin.normal;   // on b
+      if (pl.mu > 0.0 || k_t > 0.0) {
+        const double m_t = tangential_effective_mass(d.mass[a], d.mass[b], d.radius[a],
+                                                     d.radius[b], d.inertia[a], d.inertia[b]);
+        force += tangential_force(prev, kin.normal, Eigen::Vector2d::Zero(), dt, k_t,
+                                  damping_coefficient(pl.zeta_t, m_t, k_t), pl.mu, f_n)
+                     .force;
+      }
+      const PairTorques tq = contact_torques(kin.normal, d.radius[a], d.radius[b], force);
+      if (e & 1u) {
+        d.fx[i] += force.x();
+        d.fy[i] += force.y();
+        d.torque[i] += tq.on_2;
+      } else {
+        d.fx[i] -= force.x();
+        d.fy[i] -= force.y();
+        d.torque[i] += tq.on_1;
+      }
+    }
+  }
+  for (std::size_t i : waking_) {
+    asleep_[i] = 0;
+    still_[i] = 0.0;
+  }
+  // 3. Fall asleep: still for T_s. Still: the speed and the rim speed below v_s and, under
+  // gravity, the net force below half the weight and the net torque's rim acceleration
+  // |M| r / I below g/2 (a disc at the top of its flight is slow but not at rest). The kinetic
+  // energy left is booked as `slept`.
+  const double a2 = parameters_.gravity ? 0.25 * parameters_.gravity->squaredNorm() : kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (asleep_[i] != 0) continue;
+    if (fast(d.vx[i], d.vy[i], d.omega[i], d.radius[i], vs2) ||
+        fast(d.fx[i] / d.mass[i], d.fy[i] / d.mass[i], d.torque[i] / d.inertia[i], d.radius[i],
+             a2)) {
+      still_[i] = 0.0;
+      continue;
+    }
+    still_[i] += dt;
+    if (still_[i] < sp.time) continue;
+    energy_.slept += 0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+                     0.5 * d.inertia[i] * d.omega[i] * d.omega[i];
+    d.vx[i] = d.vy[i] = d.omega[i] = 0.0;
+    asleep_[i] = 1;
+  }
 }
 
 void DemSystem::account_dissipation() {
@@ -1049,6 +1220,7 @@ std::vector<std::string> DemSystem::effects() const {
   if (contacts && friction_on_) e.push_back("friction");
   if (contacts && rolling_on_) e.push_back("rolling_resistance");
   if (parameters_.air_drag > 0.0) e.push_back("air_drag");
+  if (parameters_.sleep.enabled) e.push_back("sleeping");
   return e;
 }
 

@@ -83,6 +83,22 @@ struct PinballForce {
   double moment = 0.0;
 };
 
+/// The sleep rule (off by default; docs/design.md, "Sleeping discs"). An awake disc whose speed
+/// |v| and rim speed |omega| r both stay below `speed` for `time` (under gravity g also with a
+/// net force below m |g| / 2 and a net torque M with |M| r / I below |g| / 2: no disc in flight
+/// sleeps at the top of its path) falls asleep: its velocity and
+/// spin are set to zero (the kinetic energy it still had is booked as DemEnergy::slept) and it is
+/// no longer integrated; a contact between two sleeping discs is not evaluated (both are frozen:
+/// its force cannot change and moves nothing). A sleeping disc wakes when a neighbour in the
+/// Verlet list (an awake disc, a pinball, or a driven edge's vertex) moves faster than
+/// `wake_speed`; a disc next to such a neighbour is not still either.
+struct SleepParameters {
+  bool enabled = false;
+  double speed = 0.01;        ///< v_s [m/s]
+  double time = 0.1;          ///< T_s [s]
+  double wake_speed = 0.02;   ///< v_w [m/s], >= v_s
+};
+
 struct DemParameters {
   double normal_stiffness = 0.0;      ///< k_n of one contact [N/m] (already times thickness)
   double tangential_stiffness = 0.0;  ///< k_t [N/m]
@@ -90,6 +106,7 @@ struct DemParameters {
   std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]; none = no gravity effect
   double air_drag = 0.0;              ///< [1/s]; 0 = no drag effect
   std::array<double, 4> domain{-1e300, -1e300, 1e300, 1e300};   ///< xmin, ymin, xmax, ymax [m]
+  SleepParameters sleep;              ///< off by default
 };
 
 /// Energy ledger [J]. Potential energy is measured from the initial state. The balance
@@ -106,9 +123,10 @@ struct DemEnergy {
   double drag = 0.0;             ///< dissipated by air drag
   double removed = 0.0;          ///< kinetic + potential carried out by discs that left
   double transferred = 0.0;      ///< work done by the discs on FE bodies through pinballs
+  double slept = 0.0;            ///< kinetic energy set to zero as discs fell asleep (cumulative)
   double total() const {
     return kinetic + potential + spring_normal + spring_tangential + damping_normal +
-           damping_tangential + friction + rolling + drag + removed + transferred;
+           damping_tangential + friction + rolling + drag + removed + transferred + slept;
   }
   double dissipated() const {
     return damping_normal + damping_tangential + friction + rolling + drag;
@@ -178,9 +196,17 @@ class DemSystem {
   long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
   std::size_t listed_pairs() const { return pairs_.size(); }   ///< disc pairs in the Verlet list
   const DemParameters& parameters() const { return parameters_; }
+  /// Discs asleep now (0 when the sleep rule is off).
+  std::size_t sleeping_count() const;
+  /// Whether disc i is asleep.
+  bool asleep(std::size_t i) const { return !asleep_.empty() && asleep_[i] != 0; }
+  /// Switches the sleep rule on (or off) from the next step on, every disc awake and not yet
+  /// still; for a benchmark or a test that settles a pile first. Throws InputError when a
+  /// threshold is not positive or wake_speed < speed.
+  void set_sleep(const SleepParameters& sleep);
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
-  /// "rolling_resistance", "air_drag", and "fe_body_contacts" (pinball-pinball between FE
-  /// bodies), each only when the scene calls for it.
+  /// "rolling_resistance", "air_drag", "fe_body_contacts" (pinball-pinball between FE
+  /// bodies) and "sleeping" (the sleep rule), each only when the scene calls for it.
   std::vector<std::string> effects() const;
 
   /// Checkpoints (core/dem/dem_state.cpp): every member that carries state from one step to
@@ -243,6 +269,8 @@ class DemSystem {
   /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
   void find_neighbours(double margin);
   void account_dissipation();
+  /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.
+  void update_sleep();
   void remove_escaped();
   void update_energy_after_step();
   PairLaw law_for_pair(int mat_a, int mat_b) const;
@@ -299,6 +327,11 @@ class DemSystem {
   std::vector<DiscPair> all_pairs_;
   std::vector<ContactRecord> records_;
   double released_spring_energy_ = 0.0;
+  /// Sleep state per disc (sized only when the rule is on): 0 awake, 1 asleep, 2 waking (only
+  /// inside update_sleep); and the time each has been still [s].
+  std::vector<std::uint8_t> asleep_;
+  std::vector<double> still_;
+  std::vector<std::size_t> waking_;   ///< scratch of update_sleep
 
   double time_ = 0.0;
   long steps_ = 0;

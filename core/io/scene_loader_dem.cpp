@@ -248,6 +248,17 @@ void read_settings(const Tbl& d, DemSpec& dem) {
   }
   dem.domain_margin = d.num_or("domain_margin", kLength, positive(1e4), 5.0);
   dem.energy_tolerance = d.num_or("energy_tolerance", kRatio, positive(1.0), 0.05);
+
+  dem.sleep = d.flag_or("sleep", false);
+  if (!dem.sleep)
+    for (std::string_view key : {"sleep_speed", "sleep_time", "wake_speed"})
+      if (d.has(key)) d.fail(key, "only used with sleep = true");
+  dem.sleep_speed = d.num_or("sleep_speed", kVelocity, positive(1e3), 0.01);
+  dem.sleep_time = d.num_or("sleep_time", kTime, positive(1e3), 0.1);
+  dem.wake_speed = d.num_or("wake_speed", kVelocity, positive(1e3), 2.0 * dem.sleep_speed);
+  if (dem.wake_speed < dem.sleep_speed)
+    d.fail("wake_speed", "must be >= sleep_speed = " + fmt(dem.sleep_speed) + " m/s (got " +
+                             fmt(dem.wake_speed) + " m/s)");
 }
 
 }  // namespace
@@ -263,7 +274,8 @@ void read_dem(const Tbl& root, Scene& s) {
   if (d) {
     d->only({"thickness", "stiffness", "max_overlap", "impact_speed", "tangential_stiffness_ratio",
              "air_drag", "dt", "safety", "allow_unstable", "domain", "domain_margin",
-             "energy_tolerance", "materials", "discs", "sources", "boundaries"});
+             "energy_tolerance", "sleep", "sleep_speed", "sleep_time", "wake_speed", "materials",
+             "discs", "sources", "boundaries"});
     read_settings(*d, dem);
 
     UniqueNames material_names, boundary_names;

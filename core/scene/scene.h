@@ -207,6 +207,11 @@ struct DemSpec {
   std::optional<std::array<double, 4>> domain;   ///< xmin, ymin, xmax, ymax [m]
   double domain_margin = 5.0;            ///< [m]
   double energy_tolerance = 0.05;        ///< stop when energy is created beyond this fraction
+  // sleeping discs (off by default; DemSystem's SleepParameters)
+  bool sleep = false;
+  double sleep_speed = 0.01;             ///< v_s [m/s]
+  double sleep_time = 0.1;               ///< T_s [s]
+  double wake_speed = 0.02;              ///< v_w [m/s]; default 2 v_s
 };
 
 // ------------------------------------------------------------------------- FE-DEM coupling

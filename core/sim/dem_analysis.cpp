@@ -77,6 +77,7 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   // A zero [gravity] vector is no gravity: nothing is computed for it and it is not an effect.
   if (scene.gravity && scene.gravity->squaredNorm() > 0.0) p.gravity = scene.gravity;
   p.air_drag = dem.air_drag;
+  p.sleep = {dem.sleep, dem.sleep_speed, dem.sleep_time, dem.wake_speed};
   DemRunResult& r = setup_;
   r.stiffness_auto = dem.stiffness_auto;
   if (dem.stiffness_auto) {

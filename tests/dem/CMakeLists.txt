@@ -11,3 +11,8 @@ iw_add_test(test_body_contact LABEL validation SOURCES test_body_contact.cpp LIB
 if(OpenMP_CXX_FOUND)
   iw_add_test(test_threads LABEL unit SOURCES test_threads.cpp)
 endif()
+# Sleeping discs; its 1-versus-2-threads case is compiled in only where the build has OpenMP.
+iw_add_test(test_sleep LABEL validation SOURCES test_sleep.cpp)
+if(OpenMP_CXX_FOUND)
+  target_compile_definitions(test_sleep PRIVATE IW_TEST_SLEEP_THREADS=1)
+endif()
