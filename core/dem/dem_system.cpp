@@ -973,6 +973,14 @@ void DemSystem::set_sleep(const SleepParameters& sleep) {
       !(sleep.speed > 0.0 && sleep.time > 0.0 && sleep.wake_speed >= sleep.speed &&
         std::isfinite(sleep.speed) && std::isfinite(sleep.time) && std::isfinite(sleep.wake_speed)))
     throw InputError("dem: the sleep thresholds must be positive and wake_speed >= speed");
+  // Whatever sleeps wakes first, from rest with its full force (as update_sleep wakes a disc).
+  waking_.clear();
+  for (std::size_t i = 0; i < asleep_.size(); ++i)
+    if (asleep_[i] != 0) {
+      asleep_[i] = 2;
+      waking_.push_back(i);
+    }
+  wake_marked();
   parameters_.sleep = sleep;
   if (sleep.enabled) {
     asleep_.assign(discs_.size(), 0);
@@ -988,51 +996,17 @@ std::size_t DemSystem::sleeping_count() const {
                                                 [](std::uint8_t a) { return a != 0; }));
 }
 
-void DemSystem::update_sleep() {
-  // Runs after the second kick, on one thread, in disc order (the same bits on any thread
-  // count). 1. Wake: every listed neighbour of a fast mover (an awake disc, a pinball, a driven
-  // edge's vertex faster than v_w) wakes if asleep, and is not still if awake.
-  Discs& d = discs_;
-  const SleepParameters& sp = parameters_.sleep;
-  const double dt = parameters_.dt, k_n = parameters_.normal_stiffness,
-               k_t = parameters_.tangential_stiffness;
-  const double vw2 = sp.wake_speed * sp.wake_speed, vs2 = sp.speed * sp.speed;
-  const std::size_t n = d.size();
-  auto fast = [&](double vx, double vy, double w, double r, double limit2) {
-    const double rim = w * r;
-    return vx * vx + vy * vy >= limit2 || rim * rim >= limit2;
-  };
-  waking_.clear();
-  auto disturb = [&](std::size_t o) {
-    if (asleep_[o] == 1) {
-      asleep_[o] = 2;
-      waking_.push_back(o);
-    } else if (asleep_[o] == 0) {
-      still_[o] = 0.0;
-    }
-  };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (asleep_[i] != 0 || !fast(d.vx[i], d.vy[i], d.omega[i], d.radius[i], vw2)) continue;
-    for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
-      const DiscPair& p = pairs_[disc_pairs_[q] >> 1];
-      disturb(p.i == i ? p.j : p.i);
-    }
-  }
-  const Pinballs& pb = pinballs_;
-  for (const auto& [i, k] : pin_pairs_)
-    if (fast(pb.vx[k], pb.vy[k], pb.omega[k], pb.radius[k], vw2)) disturb(i);
-  for (const auto& [i, l] : edge_candidates_) {
-    bool moving = false;
-    for (const Eigen::Vector2d& v : edges_.velocity[l]) moving |= v.squaredNorm() >= vw2;
-    if (moving) disturb(i);
-  }
-  // 2. A waking disc starts from rest where it was, with the force of the state it is in: the
+void DemSystem::wake_marked() {
+  // A waking disc starts from rest where it was, with the force of the state it is in: the
   // force evaluation skipped its contacts with other sleepers (waking ones included), so they
   // are added now (at rest the dashpots carry nothing: spring forces, Coulomb-capped). Its next
   // step is then the velocity-Verlet step from rest, with no impulse the frozen state did not
   // hold. Only the waking disc takes them (each waking disc adds its own).
-  std::sort(waking_.begin(), waking_.end());
+  Discs& d = discs_;
+  const double dt = parameters_.dt, k_n = parameters_.normal_stiffness,
+               k_t = parameters_.tangential_stiffness;
   const std::size_t nm = materials_.size();
+  std::sort(waking_.begin(), waking_.end());
   for (std::size_t i : waking_) {
     for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
       const std::uint32_t e = disc_pairs_[q];
@@ -1075,6 +1049,46 @@ void DemSystem::update_sleep() {
     asleep_[i] = 0;
     still_[i] = 0.0;
   }
+}
+
+void DemSystem::update_sleep() {
+  // Runs after the second kick, on one thread, in disc order (the same bits on any thread
+  // count). 1. Wake: every listed neighbour of a fast mover (an awake disc, a pinball, a driven
+  // edge's vertex faster than v_w) wakes if asleep, and is not still if awake.
+  Discs& d = discs_;
+  const SleepParameters& sp = parameters_.sleep;
+  const double dt = parameters_.dt;
+  const double vw2 = sp.wake_speed * sp.wake_speed, vs2 = sp.speed * sp.speed;
+  const std::size_t n = d.size();
+  auto fast = [&](double vx, double vy, double w, double r, double limit2) {
+    const double rim = w * r;
+    return vx * vx + vy * vy >= limit2 || rim * rim >= limit2;
+  };
+  waking_.clear();
+  auto disturb = [&](std::size_t o) {
+    if (asleep_[o] == 1) {
+      asleep_[o] = 2;
+      waking_.push_back(o);
+    } else if (asleep_[o] == 0) {
+      still_[o] = 0.0;
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (asleep_[i] != 0 || !fast(d.vx[i], d.vy[i], d.omega[i], d.radius[i], vw2)) continue;
+    for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
+      const DiscPair& p = pairs_[disc_pairs_[q] >> 1];
+      disturb(p.i == i ? p.j : p.i);
+    }
+  }
+  const Pinballs& pb = pinballs_;
+  for (const auto& [i, k] : pin_pairs_)
+    if (fast(pb.vx[k], pb.vy[k], pb.omega[k], pb.radius[k], vw2)) disturb(i);
+  for (const auto& [i, l] : edge_candidates_) {
+    bool moving = false;
+    for (const Eigen::Vector2d& v : edges_.velocity[l]) moving |= v.squaredNorm() >= vw2;
+    if (moving) disturb(i);
+  }
+  wake_marked();
   // 3. Fall asleep: still for T_s. Still: the speed and the rim speed below v_s and, under
   // gravity, the net force below half the weight and the net torque's rim acceleration
   // |M| r / I below g/2 (a disc at the top of its flight is slow but not at rest). The kinetic

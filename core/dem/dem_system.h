@@ -200,8 +200,8 @@ class DemSystem {
   std::size_t sleeping_count() const;
   /// Whether disc i is asleep.
   bool asleep(std::size_t i) const { return !asleep_.empty() && asleep_[i] != 0; }
-  /// Switches the sleep rule on (or off) from the next step on, every disc awake and not yet
-  /// still; for a benchmark or a test that settles a pile first. Throws InputError when a
+  /// Switches the sleep rule on (or off) from the next step on, every disc awake (a sleeping
+  /// one wakes from rest, as by the rule) and not yet still; for a benchmark or a test that settles a pile first. Throws InputError when a
   /// threshold is not positive or wake_speed < speed.
   void set_sleep(const SleepParameters& sleep);
   /// The effects built: "dem_contacts", "rigid_boundaries", "gravity", "friction",
@@ -271,6 +271,9 @@ class DemSystem {
   void account_dissipation();
   /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.
   void update_sleep();
+  /// Wakes the discs in waking_ (state 2): adds the forces of their contacts with other
+  /// sleepers, skipped by the force evaluation, and marks them awake and not still.
+  void wake_marked();
   void remove_escaped();
   void update_energy_after_step();
   PairLaw law_for_pair(int mat_a, int mat_b) const;

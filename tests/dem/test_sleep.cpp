@@ -116,6 +116,55 @@ TEST(dem_sleep, SettledPileFallsAsleepStaysPutAndTheLedgerCloses) {
   EXPECT_LT(without.relative_balance_error(), 0.01);
 }
 
+TEST(dem_sleep, WokenPileStartsFromRestWithoutAKick) {
+  // The settled, sleeping pile woken whole (set_sleep off): each disc starts from rest with the
+  // force of its frozen contacts added back. Without them (the force of its awake contacts and
+  // gravity alone) every disc would get the half kick of its weight, dt g / 2 = 1e-3 m/s, and
+  // the pile would ring at about that speed. Reference: 10 % of that.
+  DemSystem s = pile(20, 12, true);
+  for (int k = 0; k < 7000; ++k) s.step();
+  ASSERT_GT(s.sleeping_count(), s.discs().size() * 9 / 10);
+  s.set_sleep(SleepParameters{});
+  EXPECT_EQ(s.sleeping_count(), 0u);
+  double fastest = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    s.step();
+    fastest = std::max(fastest, s.max_speed());
+  }
+  std::printf("woken pile: fastest disc in 50 steps %.3e m/s\n", fastest);
+  EXPECT_LT(fastest, 0.1 * 0.5 * kDt * 9.81 + 0.02);
+}
+
+TEST(dem_sleep, DriftingDiscSleepsWithItsEnergyBookedAndWakesForACollision) {
+  // No gravity, no boundary: disc A drifts at 5 mm/s (below v_s = 1 cm/s) and falls asleep
+  // after T_s; its kinetic energy goes to `slept`, so the ledger still closes (to round-off:
+  // without the term the error would be 1). Disc B, as heavy, comes at 1 m/s along the line of
+  // centres: A wakes before the contact and the collision is that of two free discs (A at rest):
+  // A leaves at (1 + e_n) / 2 x 1 m/s = 0.75 m/s (e_n = 0.5); asleep A would stay put.
+  Discs discs;
+  discs.add_disc(0.0, 0.0, 0.05, 2600.0, 1.0, 0);
+  discs.add_disc(-0.6, 0.0, 0.05, 2600.0, 1.0, 0);
+  discs.vx[0] = 0.005;
+  discs.vx[1] = 1.0;
+  DemParameters p;
+  p.normal_stiffness = 1e7;
+  p.tangential_stiffness = 2.0 / 7.0 * 1e7;
+  p.dt = kDt;
+  p.sleep = sleep_rule();
+  DemSystem s(discs, {{0.5, 0.9, 0.6, 0.0}}, {}, {}, p);
+  for (int k = 0; k < 300; ++k) s.step();   // 0.06 s: A has been still for T_s = 0.05 s
+  ASSERT_TRUE(s.asleep(0));
+  EXPECT_FALSE(s.asleep(1));
+  const double ke_a = 0.5 * s.discs().mass[0] * 0.005 * 0.005;
+  EXPECT_NEAR(s.energy().slept, ke_a, 1e-12 * ke_a);
+  EXPECT_LT(s.relative_balance_error(), 1e-9);
+  for (int k = 0; k < 3000; ++k) s.step();  // B arrives at ~0.5 s
+  EXPECT_FALSE(s.asleep(0));
+  EXPECT_NEAR(s.discs().vx[0], 0.75, 0.01);
+  EXPECT_NEAR(s.discs().vx[1], 0.25, 0.01);
+  EXPECT_LT(s.relative_balance_error(), 0.01);   // the collision's own integration error
+}
+
 TEST(dem_sleep, RockDroppedOnSleepingPileWakesItAndEndsAsWithoutSleep) {
   // A 0.15 m rock falls ~4.8 m onto the 20 x 12 pile, arriving at ~1.0 s (the pile is mostly
   // asleep by then), at ~9.7 m/s. Reference: the same run without the rule. Tolerances: the rock's
