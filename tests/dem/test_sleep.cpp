@@ -119,20 +119,28 @@ TEST(dem_sleep, SettledPileFallsAsleepStaysPutAndTheLedgerCloses) {
 TEST(dem_sleep, WokenPileStartsFromRestWithoutAKick) {
   // The settled, sleeping pile woken whole (set_sleep off): each disc starts from rest with the
   // force of its frozen contacts added back. Without them (the force of its awake contacts and
-  // gravity alone) every disc would get the half kick of its weight, dt g / 2 = 1e-3 m/s, and
-  // the pile would ring at about that speed. Reference: 10 % of that.
+  // gravity alone) a disc would get the half kick of its weight at once. The frozen state is
+  // not in perfect balance either (discs fell asleep at up to v_s while neighbours still
+  // moved), so the pile relaxes; reference: no former sleeper reaches the wake speed v_w
+  // (0.02 m/s) in the next 50 steps, so a wake does not feed itself (without the added
+  // forces the fastest reaches 0.0203 m/s, with them 0.0134 m/s).
   DemSystem s = pile(20, 12, true);
   for (int k = 0; k < 7000; ++k) s.step();
-  ASSERT_GT(s.sleeping_count(), s.discs().size() * 9 / 10);
+  const std::size_t n = s.discs().size();
+  ASSERT_GT(s.sleeping_count(), n * 9 / 10);
+  std::vector<std::size_t> sleepers;
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.asleep(i)) sleepers.push_back(i);
   s.set_sleep(SleepParameters{});
   EXPECT_EQ(s.sleeping_count(), 0u);
   double fastest = 0.0;
   for (int k = 0; k < 50; ++k) {
     s.step();
-    fastest = std::max(fastest, s.max_speed());
+    for (std::size_t i : sleepers)
+      fastest = std::max(fastest, std::hypot(s.discs().vx[i], s.discs().vy[i]));
   }
-  std::printf("woken pile: fastest disc in 50 steps %.3e m/s\n", fastest);
-  EXPECT_LT(fastest, 0.1 * 0.5 * kDt * 9.81 + 0.02);
+  std::printf("woken pile: fastest former sleeper in 50 steps %.3e m/s\n", fastest);
+  EXPECT_LT(fastest, sleep_rule().wake_speed);
 }
 
 TEST(dem_sleep, DriftingDiscSleepsWithItsEnergyBookedAndWakesForACollision) {
