@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -88,6 +89,8 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                             {"damping_tangential", e.damping_tangential},
                             {"friction", e.friction},          {"rolling", e.rolling},
                             {"drag", e.drag},                  {"removed", e.removed}};
+    if (std::find(d.effects.begin(), d.effects.end(), "sleeping") != d.effects.end())
+      j["dem"]["energy_J"]["slept"] = e.slept;
     energy_error = std::max(energy_error, d.max_relative_energy_error);
     warnings.insert(warnings.end(), d.warnings.begin(), d.warnings.end());
   }

@@ -237,6 +237,7 @@ void DemAnalysis::write_energy(ResultsWriter& writer, double coupled_balance_err
       {"rolling", e.rolling},
       {"drag", e.drag},
       {"removed", e.removed}};
+  if (sim.parameters().sleep.enabled) columns.emplace_back("slept", e.slept);
   if (coupled_) {
     columns.emplace_back("transferred_to_fe", e.transferred);
     columns.emplace_back("balance_error", coupled_balance_error);
