@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/fem/elements.h"
+#include "core/fem/fem_parallel.h"
 
 #include <Eigen/SparseCholesky>
 
@@ -14,25 +15,64 @@
 
 namespace iw {
 
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+// The triplets of elements [first, last) of the stiffness and mass, appended in element order.
+void element_triplets(const FeModel& model, const Eigen::Matrix3d& d, bool lumped, int first,
+                      int last, Triplets& k_out, Triplets& m_out) {
+  const Elastic2D& mat = model.material();
+  const int per = model.mesh().nodes_per_element();
+  for (int e = first; e < last; ++e) {
+    const Eigen::MatrixXd xy = model.element_coordinates(e);
+    const Eigen::MatrixXd ke = element_stiffness(xy, d, mat.thickness);
+    const Eigen::MatrixXd me = element_mass(xy, mat.density, mat.thickness, lumped);
+    const std::vector<int> dofs = model.element_dofs(e);
+    for (int i = 0; i < 2 * per; ++i)
+      for (int j = 0; j < 2 * per; ++j) {
+        k_out.emplace_back(dofs[i], dofs[j], ke(i, j));
+        if (me(i, j) != 0.0) m_out.emplace_back(dofs[i], dofs[j], me(i, j));
+      }
+  }
+}
+
+}  // namespace
+
 FeModel::FeModel(FeMesh mesh, Elastic2D material, MassModel mass_model)
     : mesh_(std::move(mesh)), material_(material) {
   material_.check();
   const Eigen::Matrix3d d = material_.elasticity_matrix();
   const int per = mesh_.nodes_per_element();
-  std::vector<Eigen::Triplet<double>> k_triplets, m_triplets;
-  k_triplets.reserve(static_cast<std::size_t>(mesh_.n_elements()) * 4 * per * per);
+  const int n_el = mesh_.n_elements();
+  const bool lumped = mass_model == MassModel::lumped;
+  Triplets k_triplets, m_triplets;
+  k_triplets.reserve(static_cast<std::size_t>(n_el) * 4 * per * per);
   m_triplets.reserve(k_triplets.capacity());
-  for (int e = 0; e < mesh_.n_elements(); ++e) {
-    const Eigen::MatrixXd xy = element_coordinates(e);
-    const Eigen::MatrixXd ke = element_stiffness(xy, d, material_.thickness);
-    const Eigen::MatrixXd me = element_mass(xy, material_.density, material_.thickness,
-                                            mass_model == MassModel::lumped);
-    const std::vector<int> dofs = element_dofs(e);
-    for (int i = 0; i < 2 * per; ++i)
-      for (int j = 0; j < 2 * per; ++j) {
-        k_triplets.emplace_back(dofs[i], dofs[j], ke(i, j));
-        if (me(i, j) != 0.0) m_triplets.emplace_back(dofs[i], dofs[j], me(i, j));
-      }
+  // Element matrices on threads for a large mesh: fixed chunks of elements, each filling its
+  // own triplet lists, joined in chunk order, so the lists (and the matrices) are those of the
+  // serial element loop, bit for bit, on any number of threads.
+  constexpr int kChunk = 2048;
+  const long n_chunks = (n_el + kChunk - 1) / kChunk;
+  if (fem_detail::run_parallel(n_el) && n_chunks > 1) {
+    std::vector<Triplets> k_parts(static_cast<std::size_t>(n_chunks)),
+        m_parts(static_cast<std::size_t>(n_chunks));
+    fem_detail::for_range(n_chunks, true, [&](long c) {
+      const int first = static_cast<int>(c) * kChunk, last = std::min(n_el, first + kChunk);
+      Triplets& k = k_parts[static_cast<std::size_t>(c)];
+      Triplets& m = m_parts[static_cast<std::size_t>(c)];
+      k.reserve(static_cast<std::size_t>(last - first) * 4 * per * per);
+      m.reserve(k.capacity());
+      element_triplets(*this, d, lumped, first, last, k, m);
+    });
+    for (long c = 0; c < n_chunks; ++c) {
+      const auto& k = k_parts[static_cast<std::size_t>(c)];
+      const auto& m = m_parts[static_cast<std::size_t>(c)];
+      k_triplets.insert(k_triplets.end(), k.begin(), k.end());
+      m_triplets.insert(m_triplets.end(), m.begin(), m.end());
+    }
+  } else {
+    element_triplets(*this, d, lumped, 0, n_el, k_triplets, m_triplets);
   }
   stiffness_.resize(n_dofs(), n_dofs());
   stiffness_.setFromTriplets(k_triplets.begin(), k_triplets.end());
@@ -44,6 +84,18 @@ FeModel::FeModel(FeMesh mesh, Elastic2D material, MassModel mass_model)
     std::set<int> nodes(edges.data(), edges.data() + edges.size());
     edge_set_nodes_[name] = std::vector<int>(nodes.begin(), nodes.end());
   }
+  // Node -> element CSR, by counting; filled in element order, so ascending per node.
+  node_element_start_.assign(static_cast<std::size_t>(mesh_.n_nodes()) + 1, 0);
+  for (int e = 0; e < n_el; ++e)
+    for (int k = 0; k < per; ++k) ++node_element_start_[static_cast<std::size_t>(mesh_.elements(e, k)) + 1];
+  for (std::size_t i = 1; i < node_element_start_.size(); ++i)
+    node_element_start_[i] += node_element_start_[i - 1];
+  node_element_slots_.resize(static_cast<std::size_t>(node_element_start_.back()));
+  std::vector<int> fill(node_element_start_.begin(), node_element_start_.end() - 1);
+  for (int e = 0; e < n_el; ++e)
+    for (int k = 0; k < per; ++k)
+      node_element_slots_[static_cast<std::size_t>(fill[static_cast<std::size_t>(mesh_.elements(e, k))]++)] =
+          e * per + k;
   refresh_free_dofs();
 }
 
@@ -117,17 +169,28 @@ void FeModel::refresh_free_dofs() {
 }
 
 Eigen::VectorXd FeModel::expand(const Eigen::VectorXd& free_values, bool homogeneous) const {
-  Eigen::VectorXd full(n_dofs());
-  for (int i = 0; i < n_dofs(); ++i)
-    full(i) = free_index_[i] >= 0 ? free_values(free_index_[i])
-                                  : (homogeneous ? 0.0 : prescribed_[i]);
+  Eigen::VectorXd full;
+  expand_into(free_values, homogeneous, full);
   return full;
 }
 
 Eigen::VectorXd FeModel::restrict_to_free(const Eigen::VectorXd& full) const {
-  Eigen::VectorXd out(n_free());
-  for (int k = 0; k < n_free(); ++k) out(k) = full(free_dofs_[k]);
+  Eigen::VectorXd out;
+  restrict_into(full, out);
   return out;
+}
+
+void FeModel::expand_into(const Eigen::VectorXd& free_values, bool homogeneous,
+                          Eigen::VectorXd& full) const {
+  if (full.size() != n_dofs()) full.resize(n_dofs());
+  for (int i = 0; i < n_dofs(); ++i)
+    full(i) = free_index_[i] >= 0 ? free_values(free_index_[i])
+                                  : (homogeneous ? 0.0 : prescribed_[i]);
+}
+
+void FeModel::restrict_into(const Eigen::VectorXd& full, Eigen::VectorXd& out) const {
+  if (out.size() != n_free()) out.resize(n_free());
+  for (int k = 0; k < n_free(); ++k) out(k) = full(free_dofs_[k]);
 }
 
 SparseMatrix FeModel::restrict_to_free(const SparseMatrix& full) const {

@@ -30,6 +30,11 @@ class FeModel {
   const SparseMatrix& mass() const { return mass_; }             ///< [kg], full
   double total_mass() const;                                     ///< [kg]
 
+  /// Node -> element map (CSR): the slots e * nodes_per_element + k of the elements sharing
+  /// node i are node_element_slots()[start[i] .. start[i + 1]), in ascending element order.
+  const std::vector<int>& node_element_start() const { return node_element_start_; }
+  const std::vector<int>& node_element_slots() const { return node_element_slots_; }
+
   Eigen::MatrixXd element_coordinates(int e) const;   ///< [n x 2]
   std::vector<int> element_dofs(int e) const;         ///< [2n]
 
@@ -46,6 +51,9 @@ class FeModel {
   /// Full vector from free values, with prescribed values at fixed DOFs (zero when `homogeneous`).
   Eigen::VectorXd expand(const Eigen::VectorXd& free_values, bool homogeneous = false) const;
   Eigen::VectorXd restrict_to_free(const Eigen::VectorXd& full) const;
+  /// The same into `out` (resized only when its size differs: no allocation in a loop).
+  void expand_into(const Eigen::VectorXd& free_values, bool homogeneous, Eigen::VectorXd& out) const;
+  void restrict_into(const Eigen::VectorXd& full, Eigen::VectorXd& out) const;
   SparseMatrix restrict_to_free(const SparseMatrix& full) const;   ///< free-free block
 
   // --- loads (full-size nodal force vectors) -----------------------------------------------
@@ -83,6 +91,7 @@ class FeModel {
   std::vector<int> free_dofs_;
   std::vector<int> fixed_dofs_;
   std::map<std::string, std::vector<int>> edge_set_nodes_;
+  std::vector<int> node_element_start_, node_element_slots_;
 };
 
 /// Resultants of the support reactions on a set of nodes, about the set's centroid (xc, yc):

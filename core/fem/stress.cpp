@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "core/fem/elements.h"
+#include "core/fem/fem_parallel.h"
 
 #include <sstream>
 
@@ -20,25 +21,45 @@ Eigen::Vector3d element_stress(const FeModel& model, const Eigen::VectorXd& u, i
 
 StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
   const FeMesh& mesh = model.mesh();
+  const int per = mesh.nodes_per_element();
+  const long n_el = mesh.n_elements(), n_nodes = mesh.n_nodes();
   StressField field;
-  field.element.setZero(mesh.n_elements(), 3);
-  field.nodal.setZero(mesh.n_nodes(), 3);
-  Eigen::VectorXd count = Eigen::VectorXd::Zero(mesh.n_nodes());
-  for (int e = 0; e < mesh.n_elements(); ++e) {
-    field.element.row(e) = element_stress(model, u, e, 1.0 / 3.0, 1.0 / 3.0).transpose();
-    for (int k = 0; k < mesh.nodes_per_element(); ++k) {
+  field.element.resize(n_el, 3);
+  field.nodal.resize(n_nodes, 3);
+  field.von_mises_nodal.resize(n_nodes);
+  // Pass 1, per element (on threads for a large mesh): the stress at the centroid and at each
+  // of its nodes, into the element's own rows. A T3's B is constant, so its stress is the same
+  // (bit for bit: the same B from the same constant dN) at the centroid and at its nodes: one
+  // evaluation serves all four.
+  const bool t3 = mesh.order == 1;
+  Eigen::MatrixX3d at_nodes(t3 ? 0 : n_el * per, 3);   // T6: row e per + k = node k of e
+  fem_detail::for_range(n_el, fem_detail::run_parallel(n_el), [&](long e) {
+    const int el = static_cast<int>(e);
+    field.element.row(e) = element_stress(model, u, el, 1.0 / 3.0, 1.0 / 3.0).transpose();
+    for (int k = 0; !t3 && k < per; ++k) {
       const auto r = node_natural_coordinates(mesh.order, k);
-      const int n = mesh.elements(e, k);
-      field.nodal.row(n) += element_stress(model, u, e, r[0], r[1]).transpose();
-      count(n) += 1.0;
+      at_nodes.row(e * per + k) = element_stress(model, u, el, r[0], r[1]).transpose();
     }
-  }
-  field.von_mises_nodal.resize(mesh.n_nodes());
+  });
+  // Pass 2, per node: the unweighted average over the elements sharing it, gathered over the
+  // node -> element map in ascending element order (the order a serial element loop adds
+  // them), so the sums do not depend on the threads.
+  const std::vector<int>& start = model.node_element_start();
+  const std::vector<int>& slots = model.node_element_slots();
   const Elastic2D& mat = model.material();
-  for (int n = 0; n < mesh.n_nodes(); ++n) {
-    if (count(n) > 0) field.nodal.row(n) /= count(n);
-    field.von_mises_nodal(n) = mat.von_mises(field.nodal(n, 0), field.nodal(n, 1), field.nodal(n, 2));
-  }
+  fem_detail::for_range(n_nodes, fem_detail::run_parallel(n_nodes), [&](long n) {
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    double count = 0.0;
+    for (int q = start[static_cast<std::size_t>(n)]; q < start[static_cast<std::size_t>(n) + 1];
+         ++q) {
+      const int slot = slots[static_cast<std::size_t>(q)];
+      sum += t3 ? field.element.row(slot / per) : at_nodes.row(slot);
+      count += 1.0;
+    }
+    if (count > 0) sum /= count;
+    field.nodal.row(n) = sum;
+    field.von_mises_nodal(n) = mat.von_mises(sum(0), sum(1), sum(2));
+  });
   return field;
 }
 

@@ -18,6 +18,16 @@
 #include <sstream>
 
 namespace iw {
+namespace {
+
+// FE steps between evaluations of the coupled energy ledger (its max relative error and the
+// "coupling created energy" guard), besides the steps whose energy is written and the last:
+// the FE energies are two sparse products, the dearest part of an FE step of a small wall.
+// The work and dissipation integrals are accumulated every step, so the ledger is exact at
+// every evaluation; the max error reported samples it every kEnergyEvery steps.
+constexpr long kEnergyEvery = 1;
+
+}  // namespace
 
 CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
                                  const std::vector<DiscSpec>& discs)
@@ -122,6 +132,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   // A resumed run sets up the FE part again without writing it (the file has it already).
   ResultsWriter* first = resume ? nullptr : writer;
   fe_->run_static_and_modal(r.fe, first);
+  fe_->set_energy_every(kEnergyEvery);
   fe_->begin_transient(r.fe, first);
   const long n_steps = fe_->transient_steps();
   r.dem.steps = n_steps * n_sub;
@@ -325,7 +336,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   Pinballs base = pins;   // kinematics at the start of the FE step
   DrivenEdges& edges = sim.driven_edges();
   DrivenEdges edge_base = edges, edge_start = edges, edge_rate = edges;
-  Eigen::VectorXd impulse(model.n_dofs()), u_n, v_n;
+  // Buffers of the loop, sized once: no heap allocation per step.
+  Eigen::VectorXd impulse(model.n_dofs()), load(model.n_dofs()), u_n(model.n_dofs()),
+      v_n(model.n_dofs()), u_rec(model.n_dofs());
   std::vector<double> start_x(pins.size()), start_y(pins.size()), rate_x(pins.size()),
       rate_y(pins.size());
   const long energy_every = std::max<long>(1, n_steps / 2000);
@@ -343,8 +356,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       if (last_snapshot != step - 1) disc_snapshot(step - 1);
       break;
     }
-    u_n = fe_->displacement();
-    v_n = fe_->velocity();
+    fe_->displacement(u_n);
+    fe_->velocity(v_n);
     if (loops_) {
       // Edge mode: the same straight path for every boundary vertex.
       loops_->kinematics(u_n, v_n, edge_base);
@@ -388,29 +401,38 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       if (loops_)
         for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
     }
-    const Eigen::VectorXd load = impulse / big;
+    load = impulse / big;
     fe_->step_transient(&load, r.fe, writer);
     dem_->check(r.dem);
     watch_rocks();
-    const double energy = coupled_energy();
-    const double error = coupled_error(energy);
-    if (!std::isfinite(error))
-      throw SolverError(scene_.source_path + ": the coupled state became NaN or infinite at t = " +
-                        std::to_string(fe_->transient_time()) + " s");
-    r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
-    if (energy > e0 && error > scene_.dem.energy_tolerance) {
-      std::ostringstream msg;
-      msg.precision(3);
-      msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error
-          << " % of the energy in motion) by t = " << fe_->transient_time()
-          << " s: analysis.transient.dt = " << big << " s is too long for the contact on the "
-          << "lightest node (staggered limit " << staggered_limit_
-          << " s); lower analysis.transient.dt to " << scene_.dem.safety * staggered_limit_
-          << " s or below, or soften dem.stiffness";
-      throw SolverError(msg.str());
+    const bool write_energy = writer && (step % energy_every == 0 || step == n_steps);
+    if (write_energy || step % kEnergyEvery == 0 || step == n_steps) {
+      // The ledger (between evaluations NaN still stops the run at once: step_transient checks
+      // the FE state through its work sums every step).
+      const double energy = coupled_energy();
+      const double error = coupled_error(energy);
+      if (!std::isfinite(error))
+        throw SolverError(scene_.source_path +
+                          ": the coupled state became NaN or infinite at t = " +
+                          std::to_string(fe_->transient_time()) + " s");
+      r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
+      if (energy > e0 && error > scene_.dem.energy_tolerance) {
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error
+            << " % of the energy in motion) by t = " << fe_->transient_time()
+            << " s: analysis.transient.dt = " << big << " s is too long for the contact on the "
+            << "lightest node (staggered limit " << staggered_limit_
+            << " s); lower analysis.transient.dt to " << scene_.dem.safety * staggered_limit_
+            << " s or below, or soften dem.stiffness";
+        throw SolverError(msg.str());
+      }
+      if (write_energy) dem_->write_energy(*writer, error);
     }
-    if (step % probe_every == 0 || step == n_steps) record_nodes(fe_->transient_time(), fe_->displacement());
-    if (writer && (step % energy_every == 0 || step == n_steps)) dem_->write_energy(*writer, error);
+    if (step % probe_every == 0 || step == n_steps) {
+      fe_->displacement(u_rec);
+      record_nodes(fe_->transient_time(), u_rec);
+    }
     maybe_disc_snapshot(step);
     if (progress && (step % report_every == 0 || step == n_steps))
       progress(static_cast<double>(step) / static_cast<double>(n_steps));

@@ -57,9 +57,14 @@ struct FeAnalysis::Transient {
   double dt = 0.0;
   long n_steps = 0, step = 0;
   double work = 0.0, extra_work = 0.0, dissipated = 0.0, strain0 = 0.0;
-  double kinetic = 0.0, strain = 0.0;   // of the current state
+  // Energies of the current state, evaluated when asked for (or every energy_every steps):
+  // `energy_step` is the step they belong to.
+  mutable double kinetic = 0.0, strain = 0.0;
+  mutable long energy_step = -1;
+  mutable Eigen::VectorXd product;   // M v, K u, C v buffer
   SnapshotSchedule snapshots;
-  Eigen::VectorXd u_old, v_old, f_avg, v_mid, extra;
+  std::vector<Eigen::VectorXd> load_free;   // each scene load's force at the free DOFs
+  Eigen::VectorXd u_old, v_old, f_avg, f_total, v_mid, extra;
   Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
 };
 
@@ -366,6 +371,9 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   s.integrator = std::make_unique<Ss22>(s.m_ff, s.damped ? &s.c_ff : nullptr, s.k_ff, s.dt,
                                         spec.theta1, spec.theta2);
   const int n_free = model_->n_free();
+  for (const Load& l : loads_) s.load_free.push_back(model_->restrict_to_free(l.force));
+  for (Eigen::VectorXd* x : {&s.u_old, &s.v_old, &s.f_avg, &s.f_total, &s.v_mid, &s.product})
+    x->resize(n_free);
   s.v = Eigen::VectorXd::Zero(n_free);
   if (spec.static_start) {
     s.u = model_->restrict_to_free(model_->solve_static(load_at(0.0)));
@@ -374,6 +382,7 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   } else {
     s.u = Eigen::VectorXd::Zero(n_free);
   }
+  s.energy_step = 0;
   // Acceleration at t = 0 from equilibrium, then a_{n+1} = 2 alpha - a_n (alpha is the mean
   // acceleration of the step for theta1 = 1/2); used for the inertial part of the reactions.
   // The reactions' inertial part needs the acceleration; it is taken from equilibrium at the
@@ -391,12 +400,17 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
                                 ResultsWriter* writer) {
   Transient& s = *tr_;
   const double t0 = static_cast<double>(s.step) * s.dt, t1 = t0 + s.dt;
-  s.f_avg = model_->restrict_to_free(load_average(t0, t1));
+  // The scene's loads averaged over the step, at the free DOFs, on buffers sized once (the
+  // same sums in the same order as restricting load_average(t0, t1)).
+  s.f_avg.setZero();
+  for (std::size_t l = 0; l < loads_.size(); ++l)
+    s.f_avg += loads_[l].time.average(t0, t1) * s.load_free[l];
   s.u_old = s.u;
   s.v_old = s.v;
   if (extra_average) {
-    s.extra = model_->restrict_to_free(*extra_average);
-    s.integrator->step(s.u, s.v, s.f_avg + s.extra);
+    model_->restrict_into(*extra_average, s.extra);
+    s.f_total = s.f_avg + s.extra;
+    s.integrator->step(s.u, s.v, s.f_total);
     s.extra_work += s.extra.dot(s.u - s.u_old);
   } else {
     s.integrator->step(s.u, s.v, s.f_avg);
@@ -404,29 +418,48 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
   s.work += s.f_avg.dot(s.u - s.u_old);
   if (s.damped) {
     s.v_mid = 0.5 * (s.v + s.v_old);
-    s.dissipated += s.dt * s.v_mid.dot(s.c_ff * s.v_mid);
+    s.product.noalias() = s.c_ff * s.v_mid;
+    s.dissipated += s.dt * s.v_mid.dot(s.product);
   }
   ++s.step;
-  // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
-  // it closes to round-off (the scheme conserves the discrete energy exactly).
-  // Kept for the accessors: the coupled driver reads them every step.
-  s.kinetic = 0.5 * s.v.dot(s.m_ff * s.v);
-  s.strain = 0.5 * s.u.dot(s.k_ff * s.u);
-  const double kinetic = s.kinetic, strain = s.strain;
-  if (!std::isfinite(kinetic + strain))
+  // A NaN or infinity anywhere in u reaches the work sums (0 x NaN is NaN): checked every step
+  // without the energies.
+  if (!std::isfinite(s.work + s.extra_work + s.dissipated))
     throw SolverError("transient: the solution became NaN or infinite at t = " +
                       std::to_string(t1) + " s; check loads and material values");
-  const double work = s.work + s.extra_work;
-  // Relative to the energy in the body (strain of a static start included) or the work done.
-  const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
-  const double error = std::abs(kinetic + strain - s.strain0 + s.dissipated - work) / scale;
-  result.max_relative_energy_error = std::max(result.max_relative_energy_error, error);
-  if (s.step % scene_.output.probe_every == 0 || s.step == s.n_steps) {
-    record(t1, model_->expand(s.u, true), transient_reactions(t1), result, writer);
-    if (writer) writer->append_energy(t1, kinetic, strain, work, s.dissipated);
+  // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
+  // it closes to round-off (the scheme conserves the discrete energy exactly). The energies
+  // (two sparse products) are evaluated every energy_every steps and at every recorded step;
+  // the work and dissipation above are accumulated every step, so the ledger is exact
+  // whenever it is evaluated.
+  const bool recorded = s.step % scene_.output.probe_every == 0 || s.step == s.n_steps;
+  if (recorded || s.step % energy_every_ == 0) {
+    const double kinetic = kinetic_energy(), strain = strain_energy();
+    if (!std::isfinite(kinetic + strain))
+      throw SolverError("transient: the solution became NaN or infinite at t = " +
+                        std::to_string(t1) + " s; check loads and material values");
+    const double work = s.work + s.extra_work;
+    // Relative to the energy in the body (strain of a static start included) or the work done.
+    const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
+    const double error = std::abs(kinetic + strain - s.strain0 + s.dissipated - work) / scale;
+    result.max_relative_energy_error = std::max(result.max_relative_energy_error, error);
+    if (recorded) {
+      record(t1, model_->expand(s.u, true), transient_reactions(t1), result, writer);
+      if (writer) writer->append_energy(t1, kinetic, strain, work, s.dissipated);
+    }
   }
   if (s.snapshots.due(s.step))
     snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
+}
+
+void FeAnalysis::refresh_energies() const {
+  const Transient& s = *tr_;
+  if (s.energy_step == s.step) return;
+  s.product.noalias() = s.m_ff * s.v;
+  s.kinetic = 0.5 * s.v.dot(s.product);
+  s.product.noalias() = s.k_ff * s.u;
+  s.strain = 0.5 * s.u.dot(s.product);
+  s.energy_step = s.step;
 }
 
 void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
@@ -436,7 +469,9 @@ void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
   result.time_reached = t;
   if (s.step % scene_.output.probe_every != 0) {
     record(t, model_->expand(s.u, true), transient_reactions(t), result, writer);
-    if (writer) writer->append_energy(t, s.kinetic, s.strain, s.work + s.extra_work, s.dissipated);
+    if (writer)
+      writer->append_energy(t, kinetic_energy(), strain_energy(), s.work + s.extra_work,
+                            s.dissipated);
   }
   if (!s.snapshots.due(s.step))
     snapshot(t, model_->expand(s.u, true), model_->expand(s.v, true), writer);
@@ -444,6 +479,7 @@ void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
 
 void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const {
   const Transient& s = *tr_;
+  refresh_energies();
   out.tag("fe_transient");
   out.put(s.u);
   out.put(s.v);
@@ -481,6 +517,7 @@ void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
   if (s.step < 0 || s.step > s.n_steps) in.damaged("its FE step is outside the scene's run");
   for (double* x : {&s.work, &s.extra_work, &s.dissipated, &s.strain0, &s.kinetic, &s.strain})
     in.get(*x);
+  s.energy_step = s.step;
   s.snapshots.set_taken(in.get<std::uint64_t>());
   if (in.get<std::uint64_t>() != result.probes.size())
     in.damaged("the probes differ from the scene's");
@@ -503,8 +540,16 @@ Eigen::VectorXd FeAnalysis::velocity() const { return model_->expand(tr_->v, tru
 Eigen::VectorXd FeAnalysis::acceleration() const { return model_->expand(tr_->a, true); }
 double FeAnalysis::transient_time() const { return static_cast<double>(tr_->step) * tr_->dt; }
 long FeAnalysis::transient_steps() const { return tr_->n_steps; }
-double FeAnalysis::kinetic_energy() const { return tr_->kinetic; }
-double FeAnalysis::strain_energy() const { return tr_->strain; }
+void FeAnalysis::displacement(Eigen::VectorXd& out) const { model_->expand_into(tr_->u, true, out); }
+void FeAnalysis::velocity(Eigen::VectorXd& out) const { model_->expand_into(tr_->v, true, out); }
+double FeAnalysis::kinetic_energy() const {
+  refresh_energies();
+  return tr_->kinetic;
+}
+double FeAnalysis::strain_energy() const {
+  refresh_energies();
+  return tr_->strain;
+}
 double FeAnalysis::extra_work() const { return tr_->extra_work; }
 double FeAnalysis::transient_energy_without_extra() const {
   return kinetic_energy() + strain_energy() - tr_->strain0 + tr_->dissipated - tr_->work;

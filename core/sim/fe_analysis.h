@@ -111,6 +111,9 @@ class FeAnalysis {
   /// Transient state: full displacement and velocity vectors [m], [m/s], time [s], steps.
   [[nodiscard]] Eigen::VectorXd displacement() const;
   [[nodiscard]] Eigen::VectorXd velocity() const;
+  /// The same into `out`, resized only when its size differs (no allocation in a loop).
+  void displacement(Eigen::VectorXd& out) const;
+  void velocity(Eigen::VectorXd& out) const;
   /// Acceleration at the end of the last step, a_{n+1} = 2 alpha - a_n (theta1 = 1/2) [m/s^2].
   [[nodiscard]] Eigen::VectorXd acceleration() const;
   [[nodiscard]] double transient_time() const;
@@ -120,8 +123,14 @@ class FeAnalysis {
   /// loads alone.
   [[nodiscard]] double transient_energy_without_extra() const;
   [[nodiscard]] double extra_work() const;
+  /// v'Mv/2 and u'Ku/2 of the current state, evaluated on first use after a step.
   [[nodiscard]] double kinetic_energy() const;
   [[nodiscard]] double strain_energy() const;
+  /// Steps between evaluations of the FE energy ledger (its max relative error) besides the
+  /// recorded steps (probe_every and the last); 1 (the default) is every step. The work and
+  /// dissipation integrals are accumulated every step whatever the setting, and NaN is caught
+  /// every step through them. Set before begin_transient().
+  void set_energy_every(long n) { energy_every_ = n < 1 ? 1 : n; }
   /// Ends a transient stopped before its duration (cancelled): records the state reached when
   /// the last step was off the probe_every grid, and writes it as a snapshot unless the step
   /// had one, so the results end where the run stopped.
@@ -150,7 +159,9 @@ class FeAnalysis {
                 ResultsWriter* writer) const;
   void start_series(FeRunResult& result, ResultsWriter* writer);
   Eigen::VectorXd transient_reactions(double t) const;
+  void refresh_energies() const;
   bool series_started_ = false;
+  long energy_every_ = 1;
   std::unique_ptr<Transient> tr_;
 
   const Scene& scene_;

@@ -35,7 +35,7 @@ class Ss22 {
   const SparseMatrix& stiffness_;
   double dt_, theta1_, theta2_;
   Eigen::SimplicialLDLT<SparseMatrix> solver_;
-  Eigen::VectorXd alpha_, rhs_, work_;
+  Eigen::VectorXd alpha_, rhs_, work_, product_;
 };
 
 }  // namespace iw

@@ -1,0 +1,31 @@
+// The FE core's parallel element and node loops (assembly, stress recovery) on the engine's
+// threads (core/parallel.h). Each index's work writes only its own outputs, so the results do
+// not depend on the thread count; sums over shared nodes are gathered per node in a fixed order
+// by the caller. Below `kParallelMin` items the loop runs serially through a plain branch: an
+// OpenMP region costs a runtime call even when its `if` clause is false.
+#pragma once
+
+#include "core/parallel.h"
+
+namespace iw::fem_detail {
+
+/// Items (elements or nodes) below which a loop does not open a parallel region. Measured in
+/// bench/bench_fe_threads.cpp: a region costs a few microseconds, a T3 element's stress a few
+/// tenths of one.
+constexpr long kParallelMin = 4096;
+
+/// True when a loop over n items should run on threads.
+inline bool run_parallel(long n) { return n >= kParallelMin && thread_count() > 1; }
+
+/// f(k) for k in [0, n), on threads when `parallel` (static schedule).
+template <class F>
+void for_range(long n, bool parallel, F&& f) {
+  if (parallel) {
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < n; ++k) f(k);
+  } else {
+    for (long k = 0; k < n; ++k) f(k);
+  }
+}
+
+}  // namespace iw::fem_detail
