@@ -25,7 +25,7 @@ namespace {
 // the FE energies are two sparse products, the dearest part of an FE step of a small wall.
 // The work and dissipation integrals are accumulated every step, so the ledger is exact at
 // every evaluation; the max error reported samples it every kEnergyEvery steps.
-constexpr long kEnergyEvery = 1;
+constexpr long kEnergyEvery = 16;
 
 }  // namespace
 
