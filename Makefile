@@ -33,6 +33,7 @@ bench: build
 	$(BUILD)/bin/bench_beam_modes
 	$(BUILD)/bin/bench_dem_pile
 	$(BUILD)/bin/bench_coupling
+	$(BUILD)/bin/bench_fe_threads
 
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIW_SANITIZE=ON -DIW_BUILD_BENCH=OFF

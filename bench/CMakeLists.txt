@@ -11,3 +11,7 @@ iw_warnings(bench_dem_pile)
 add_executable(bench_coupling bench_coupling.cpp)
 target_link_libraries(bench_coupling PRIVATE iw_app)
 iw_warnings(bench_coupling)
+
+add_executable(bench_fe_threads bench_fe_threads.cpp)
+target_link_libraries(bench_fe_threads PRIVATE iw_core)
+iw_warnings(bench_fe_threads)
