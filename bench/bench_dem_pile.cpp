@@ -81,7 +81,7 @@ struct Box {
   double width, height;   // packing polygon [m]
 };
 
-iw::PackingResult pack_box(int n, Box box, unsigned seed) {
+iw::PackingResult pack_box(int n, Box box, unsigned seed, iw::PackingOrder order) {
   iw::PackingSpec spec;
   spec.polygon = {{0, 0}, {box.width, 0}, {box.width, box.height}, {0, box.height}};
   spec.count = n;
@@ -89,6 +89,7 @@ iw::PackingResult pack_box(int n, Box box, unsigned seed) {
   spec.radius.r_max = kRMax;
   spec.seed = seed;
   spec.gap = kGap;
+  spec.order = order;
   return iw::pack_discs(spec);
 }
 
@@ -248,27 +249,44 @@ LammpsResult run_lammps(const iw::Discs& d, double width, double mean_top, int s
 
 struct Row {
   int n = 0;
+  iw::PackingOrder order = iw::PackingOrder::spatial;
   double pack_s = 0, step_s = 0;
   int settle = 0, steps = 0;
+  long rebuilds = 0;   // Verlet list rebuilds during the timed steps
   double ns_per_disc_step = 0, contacts_per_disc = 0, rss_per_disc = 0;
   int ok = 0;
 };
 
-Row scaling_row(int n, int settle) {
+const char* order_name(iw::PackingOrder o) {
+  return o == iw::PackingOrder::placement ? "placement" : o == iw::PackingOrder::spatial ? "spatial" : "auto";
+}
+
+iw::PackingOrder parse_order(const std::string& s) {
+  if (s == "placement") return iw::PackingOrder::placement;
+  if (s == "spatial") return iw::PackingOrder::spatial;
+  if (s == "auto") return iw::PackingOrder::automatic;
+  std::fprintf(stderr, "bench_dem_pile: order must be placement, spatial or auto (got %s)\n", s.c_str());
+  std::exit(2);
+}
+
+Row scaling_row(int n, int settle, iw::PackingOrder order) {
   Row row;
   row.n = n;
+  row.order = order;
   const double height = 5.0;
   const double width = n * mean_disc_area() / (0.8 * height);
   auto t0 = std::chrono::steady_clock::now();
-  const iw::PackingResult p = pack_box(n, box_for(n, width), 7u);
+  const iw::PackingResult p = pack_box(n, box_for(n, width), 7u, order);
   row.pack_s = seconds_since(t0);
   malloc_trim(0);
   const long rss0 = vm_rss_bytes();
   iw::DemSystem sys = make_system(p, width);
   row.settle = settle;
   time_steps(sys, settle);
-  row.steps = std::clamp(static_cast<int>(2e7 / n), 20, 2000);
+  row.steps = std::clamp(static_cast<int>(2e7 / n), 100, 2000);
+  const long rebuilds0 = sys.neighbour_rebuilds();
   row.step_s = time_steps(sys, row.steps);
+  row.rebuilds = sys.neighbour_rebuilds() - rebuilds0;
   const long rss1 = vm_rss_bytes();
   row.ns_per_disc_step = 1e9 * row.step_s / (static_cast<double>(row.steps) * n);
   row.contacts_per_disc = static_cast<double>(sys.n_contacts()) / n;
@@ -278,17 +296,18 @@ Row scaling_row(int n, int settle) {
 }
 
 /// Runs scaling_row in a child process (its own address space, so VmRSS is its own).
-Row scaling_row_forked(int n, int settle) {
+Row scaling_row_forked(int n, int settle, iw::PackingOrder order) {
   int fd[2];
   Row row;
   row.n = n;
+  row.order = order;
   if (pipe(fd) != 0) return row;
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
     Row r;
     try {
-      r = scaling_row(n, settle);
+      r = scaling_row(n, settle, order);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "  n = %d failed: %s\n", n, e.what());
     }
@@ -306,6 +325,15 @@ Row scaling_row_forked(int n, int settle) {
   return row;
 }
 
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 std::vector<int> parse_sizes(const std::string& s) {
   std::vector<int> out;
   std::stringstream in(s);
@@ -321,6 +349,9 @@ int main(int argc, char** argv) {
   int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 2500;
   std::vector<int> sizes = {1000, 10000, 100000};
   bool large = false, lammps = true, scaling = true;
+  int thread_repeats = 3;
+  iw::PackingOrder pile_order = iw::PackingOrder::automatic;
+  std::vector<iw::PackingOrder> scale_orders = {iw::PackingOrder::spatial};
   std::string keep_dir;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -337,13 +368,20 @@ int main(int argc, char** argv) {
     else if (arg == "--scale-settle") scale_settle = std::stoi(value());
     else if (arg == "--sizes") sizes = parse_sizes(value());
     else if (arg == "--large") large = true;
+    else if (arg == "--order") pile_order = parse_order(value());
+    else if (arg == "--scale-orders") {
+      scale_orders.clear();
+      for (const std::string& o : split(value())) scale_orders.push_back(parse_order(o));
+    } else if (arg == "--thread-repeats") thread_repeats = std::max(1, std::stoi(value()));
     else if (arg == "--no-lammps") lammps = false;
     else if (arg == "--no-scaling") scaling = false;
     else if (arg == "--keep-lammps") keep_dir = value();
     else {
       std::fprintf(stderr,
                    "usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] "
-                   "[--large] [--scale-settle S] [--no-lammps] [--no-scaling] [--keep-lammps DIR]\n");
+                   "[--large] [--scale-settle S] [--order placement|spatial|auto] "
+                   "[--scale-orders o1,o2] [--thread-repeats R] [--no-lammps] [--no-scaling] "
+                   "[--keep-lammps DIR]\n");
       return arg == "--help" || arg == "-h" ? 0 : 2;
     }
   }
@@ -353,7 +391,7 @@ int main(int argc, char** argv) {
   iw::set_thread_count(1);
   const double width = 30.0;
   auto t0 = std::chrono::steady_clock::now();
-  const iw::PackingResult packed = pack_box(pile_n, box_for(pile_n, width), 1u);
+  const iw::PackingResult packed = pack_box(pile_n, box_for(pile_n, width), 1u, pile_order);
   const double pack_s = seconds_since(t0);
   iw::DemSystem sys = make_system(packed, width);
   const double dt_crit = iw::DemSystem::critical_time_step(
@@ -368,9 +406,9 @@ int main(int argc, char** argv) {
   const double run_s = time_steps(sys, steps);
   const double n_d = static_cast<double>(sys.discs().size());
   const double iw_rate = n_d * steps / run_s;
-  std::printf("DEM pile: %zu discs, r U[%.2f, %.2f] m, rho %.0f kg/m3, k_n %.0e N/m, k_t 2/7 k_n, "
+  std::printf("DEM pile (disc order %s): %zu discs, r U[%.2f, %.2f] m, rho %.0f kg/m3, k_n %.0e N/m, k_t 2/7 k_n, "
               "mu %.1f, e_n %.1f, e_t %.1f, dt %.0e s (critical %.2e s), walls %.0f m apart\n",
-              sys.discs().size(), kRMin, kRMax, kRho, kKn, kMu, kEn, kEt, kDt, dt_crit, width);
+              order_name(pile_order), sys.discs().size(), kRMin, kRMax, kRho, kKn, kMu, kEn, kEt, kDt, dt_crit, width);
   std::printf("  packed (pack_discs) in %.1f s; settled %d steps (%.3f s physical) in %.1f s; max speed "
               "after settling %.3f m/s\n",
               pack_s, settle, settle * kDt, settle_s, max_v);
@@ -385,18 +423,29 @@ int main(int argc, char** argv) {
   std::printf("  impactwall: %d steps in %.3f s: %.3e disc-steps/s, %.1f ns per disc-step\n", steps,
               run_s, iw_rate, 1e9 / iw_rate);
 
-  // ---- 1b. threads: the same pile, continued, on 1 and 2 threads (the results are the same bits
-  // on any thread count: tests/dem/test_threads.cpp).
+  // ---- 1b. threads: the same pile, continued, on 1 and 2 threads in turn, --thread-repeats
+  // times (the VM's speed drifts, so each speed-up is the ratio of two neighbouring runs; the
+  // results are the same bits on any thread count: tests/dem/test_threads.cpp).
   if (iw::parallel_available()) {
-    std::printf("threads (the pile continued, %d steps each):\n", steps);
-    double one = 0.0;
-    for (int t : {1, 2}) {
-      iw::set_thread_count(t);
-      const double s = time_steps(sys, steps);
-      if (t == 1) one = s;
-      std::printf("  %d thread%s: %.3f s, %.1f ns per disc-step, speed-up %.2f\n", t,
-                  t == 1 ? " " : "s", s, 1e9 * s / (n_d * steps), one / s);
+    std::printf("threads (the pile continued, %d steps each, 1 and 2 threads in turn):\n", steps);
+    std::vector<double> ups;
+    for (int rep = 0; rep < thread_repeats; ++rep) {
+      double one = 0.0;
+      for (int t : {1, 2}) {
+        iw::set_thread_count(t);
+        const long rebuilds0 = sys.neighbour_rebuilds();
+        const double s = time_steps(sys, steps);
+        if (t == 1) one = s;
+        else ups.push_back(one / s);
+        std::printf("  %d thread%s: %.3f s, %.1f ns per disc-step, %ld list rebuilds%s", t,
+                    t == 1 ? " " : "s", s, 1e9 * s / (n_d * steps), sys.neighbour_rebuilds() - rebuilds0,
+                    t == 1 ? ";" : "");
+        if (t == 2) std::printf(", speed-up %.2f\n", one / s);
+      }
     }
+    std::sort(ups.begin(), ups.end());
+    std::printf("  speed-up on 2 threads: min %.2f, median %.2f, max %.2f over %zu pairs\n", ups.front(),
+                ups[ups.size() / 2], ups.back(), ups.size());
     iw::set_thread_count(1);
   } else {
     std::printf("threads: built without OpenMP (skipped)\n");
@@ -432,31 +481,36 @@ int main(int argc, char** argv) {
 
   // ---- 3. scaling
   if (scaling && !sizes.empty()) {
+    // Size by size, the orders in turn within a size (so an A/B comparison is interleaved).
     std::vector<Row> rows;
-    for (int n : sizes) {
-      std::fprintf(stderr, "  scaling: n = %d\n", n);
-      rows.push_back(scaling_row_forked(n, scale_settle));
-    }
-    std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process):\n",
-                scale_settle);
-    std::printf("%9s %8s %7s %9s %12s %10s %12s %10s %9s\n", "discs", "pack_s", "steps", "step_s",
-                "ns/disc-step", "contacts", "RSS_B/disc", "time_x", "mem_x");
-    const Row* ref = nullptr;
-    for (const auto& r : rows)
-      if (r.ok && !ref) ref = &r;
+    for (int n : sizes)
+      for (iw::PackingOrder o : scale_orders) {
+        std::fprintf(stderr, "  scaling: n = %d, %s order\n", n, order_name(o));
+        rows.push_back(scaling_row_forked(n, scale_settle, o));
+      }
+    std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process, on 1 "
+                "thread):\n", scale_settle);
+    std::printf("%9s %10s %8s %7s %9s %9s %12s %10s %12s %10s %9s\n", "discs", "order", "pack_s",
+                "steps", "rebuilds", "step_s", "ns/disc-step", "contacts", "RSS_B/disc", "time_x",
+                "mem_x");
     for (const auto& r : rows) {
       if (!r.ok) {
-        std::printf("%9d  failed\n", r.n);
+        std::printf("%9d %10s  failed\n", r.n, order_name(r.order));
         continue;
       }
-      std::printf("%9d %8.1f %7d %9.3f %12.1f %10.3f %12.0f %10.2f %9.2f\n", r.n, r.pack_s, r.steps,
-                  r.step_s, r.ns_per_disc_step, r.contacts_per_disc, r.rss_per_disc,
-                  r.ns_per_disc_step / ref->ns_per_disc_step, r.rss_per_disc / ref->rss_per_disc);
+      // Ratios to the smallest size of the same order.
+      const Row* ref = nullptr;
+      for (const auto& q : rows)
+        if (q.ok && q.order == r.order && !ref) ref = &q;
+      std::printf("%9d %10s %8.1f %7d %9ld %9.3f %12.1f %10.3f %12.0f %10.2f %9.2f\n", r.n,
+                  order_name(r.order), r.pack_s, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step,
+                  r.contacts_per_disc, r.rss_per_disc, r.ns_per_disc_step / ref->ns_per_disc_step,
+                  r.rss_per_disc / ref->rss_per_disc);
     }
-    std::printf("(contacts: engine's contacts per disc after the run; RSS_B/disc: VmRSS growth from "
-                "building the DemSystem to the end of the run, per disc; time_x, mem_x: per disc, "
-                "relative to %d discs)\n",
-                ref ? ref->n : 0);
+    std::printf("(rebuilds: Verlet list rebuilds during the timed steps; contacts: engine's contacts "
+                "per disc after the run; RSS_B/disc: VmRSS growth from building the DemSystem to the "
+                "end of the run, per disc; time_x, mem_x: per disc, relative to the smallest size of "
+                "the same order)\n");
   }
   return 0;
 }

@@ -664,6 +664,47 @@ class Packer {
   std::unordered_map<const void*, int> id_of_;
 };
 
+// Spatial order: the discs sorted by the Morton (Z-order) index of their cell, cells square of
+// side 2 r_max from the lower left corner of the centres' box (the cell of the DEM's contact
+// grid); within a cell by placement (a stable sort), so the order is a function of the
+// placement alone. Morton order keeps both directions local: the discs of a block of 2^k x 2^k
+// cells have consecutive indices.
+std::vector<int> spatial_order(const std::vector<Vec>& centre, const std::vector<double>& radius) {
+  const size_t n = centre.size();
+  std::vector<int> order(n);
+  for (size_t k = 0; k < n; ++k) order[k] = static_cast<int>(k);
+  if (n < 2) return order;
+  double xmin = centre[0].x(), ymin = centre[0].y(), rmax = 0;
+  for (size_t k = 0; k < n; ++k) {
+    xmin = std::min(xmin, centre[k].x());
+    ymin = std::min(ymin, centre[k].y());
+    rmax = std::max(rmax, radius[k]);
+  }
+  const double cell = rmax > 0 ? 2.0 * rmax : 1.0;
+  // Spread the low 32 bits of v over the even bits of a 64-bit word.
+  auto spread = [](std::uint64_t v) {
+    v &= 0xffffffffULL;
+    v = (v | (v << 16)) & 0x0000ffff0000ffffULL;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffULL;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    v = (v | (v << 2)) & 0x3333333333333333ULL;
+    v = (v | (v << 1)) & 0x5555555555555555ULL;
+    return v;
+  };
+  std::vector<std::uint64_t> key(n);
+  for (size_t k = 0; k < n; ++k) {
+    // The clamp only guards the conversion (a box over 2^32 cells wide): any key gives a
+    // valid permutation.
+    const double fx = std::min(std::floor((centre[k].x() - xmin) / cell), 4294967295.0);
+    const double fy = std::min(std::floor((centre[k].y() - ymin) / cell), 4294967295.0);
+    key[k] = spread(static_cast<std::uint64_t>(fx)) | (spread(static_cast<std::uint64_t>(fy)) << 1);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return key[static_cast<size_t>(a)] < key[static_cast<size_t>(b)];
+  });
+  return order;
+}
+
 }  // namespace
 
 PackingResult pack_discs(const PackingSpec& spec) {
@@ -732,11 +773,16 @@ PackingResult pack_discs(const PackingSpec& spec) {
 
   PackingResult result;
   const int n = static_cast<int>(packer.centres().size());
+  const bool spatial = spec.order == PackingOrder::spatial ||
+                       (spec.order == PackingOrder::automatic && n >= kSpatialOrderMin);
+  const std::vector<int> order = spatial ? spatial_order(packer.centres(), packer.radii())
+                                         : std::vector<int>();
   result.centres.resize(n, 2);
   result.radii.resize(n);
-  for (int i = 0; i < n; ++i) {
-    result.centres.row(i) = packer.centres()[i].transpose();
-    result.radii[i] = packer.radii()[i];
+  for (int k = 0; k < n; ++k) {
+    const int i = spatial ? order[static_cast<size_t>(k)] : k;
+    result.centres.row(k) = packer.centres()[static_cast<size_t>(i)].transpose();
+    result.radii[k] = packer.radii()[static_cast<size_t>(i)];
   }
   result.polygon_area = poly.area;
   result.solid_fraction = disc_area / poly.area;

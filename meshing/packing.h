@@ -21,6 +21,19 @@ struct RadiusDistribution {
                                        ///< non-decreasing in [0, 1], ends at 1
 };
 
+/// Order of the discs in a PackingResult.
+enum class PackingOrder {
+  /// spatial when the packing holds at least kSpatialOrderMin discs, placement otherwise
+  automatic,
+  placement,   ///< the order of placement (bottom first, roughly)
+  /// Morton (Z) order of square cells of side 2 r_max (the DEM grid's cell), by placement
+  /// within a cell: neighbours get nearby indices, so the DEM's arrays are read locally
+  spatial,
+};
+
+/// PackingOrder::automatic orders spatially from this many discs on.
+inline constexpr int kSpatialOrderMin = 20000;
+
 /// What to pack. Exactly one of count and target_fraction is non-zero.
 struct PackingSpec {
   std::vector<Eigen::Vector2d> polygon;  ///< simple polygon, counter-clockwise or clockwise [m]
@@ -30,9 +43,11 @@ struct PackingSpec {
   RadiusDistribution radius;
   unsigned seed = 1;             ///< same seed and spec -> the same packing, bit for bit
   double gap = 0.0;              ///< minimum clearance between discs and to the polygon edges [m]
+  PackingOrder order = PackingOrder::automatic;   ///< order of the discs in the result
 };
 
-/// The packing. Discs are in the order they were placed (bottom first, roughly).
+/// The packing, in the order spec.order asks for (by default the order of placement, bottom
+/// first roughly, below kSpatialOrderMin discs, and spatial order from there on).
 struct PackingResult {
   Eigen::MatrixX2d centres;      ///< [m]
   Eigen::VectorXd radii;         ///< [m]

@@ -1,6 +1,8 @@
 // CellGrid: Munjiza NBS contact search (seed section 3.1), counting sort into flat arrays.
 #include "core/dem/cell_grid.h"
 
+#include "core/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -110,13 +112,42 @@ void CellGrid::scan_small(std::span<const double> x, std::span<const double> y,
                           std::span<const double> r, double margin,
                           std::vector<DiscPair>& pairs) {
   const std::size_t n = x.size();
+  // Discs in chunks of kScanChunk, a split fixed by n and not by the threads; each chunk finds
+  // its discs' pairs into its own list, and the lists are joined in chunk order, so the output
+  // is the same on any number of threads.
+  const std::size_t n_chunks = (n + kScanChunk - 1) / kScanChunk;
+  if (n_chunks <= 1 || thread_count() <= 1) {
+    scan_range(x, y, r, margin, 0, n, buffer_, pairs);
+    return;
+  }
+  if (chunk_pairs_.size() < n_chunks) chunk_pairs_.resize(n_chunks);
+  if (chunk_buffers_.size() < n_chunks) chunk_buffers_.resize(n_chunks);
+  const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < chunks; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    chunk_pairs_[k].clear();
+    scan_range(x, y, r, margin, k * kScanChunk, std::min((k + 1) * kScanChunk, n),
+               chunk_buffers_[k], chunk_pairs_[k]);
+  }
+  std::size_t total = pairs.size();
+  for (std::size_t k = 0; k < n_chunks; ++k) total += chunk_pairs_[k].size();
+  pairs.reserve(total);
+  for (std::size_t k = 0; k < n_chunks; ++k)
+    pairs.insert(pairs.end(), chunk_pairs_[k].begin(), chunk_pairs_[k].end());
+}
+
+void CellGrid::scan_range(std::span<const double> x, std::span<const double> y,
+                          std::span<const double> r, double margin, std::size_t first,
+                          std::size_t last, std::vector<std::size_t>& buffer,
+                          std::vector<DiscPair>& pairs) const {
   // Pairs in (i, j) order without a sort: disc by disc in increasing index, each tests the discs
   // of its own cell and of its 8 neighbours, keeps those with a larger index (so every pair is
   // kept once, from its smaller index), and emits them sorted by j. The three cells of a row of
   // the 3 x 3 block are consecutive in the cell order, so a row is one contiguous range. The test
   // is branch-free (a candidate is always written to the buffer, and kept by advancing the count),
   // since "larger index" and "close enough" are both unpredictable.
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     if (!all_binned_ && !binned_[i]) continue;
     const std::size_t c = cell_of_[i];
     const std::size_t iy = c / nx_;
@@ -129,13 +160,13 @@ void CellGrid::scan_small(std::span<const double> x, std::span<const double> y,
     for (std::size_t jy = y0; jy <= y1; ++jy) {
       candidates += cell_start_[jy * nx_ + x1 + 1] - cell_start_[jy * nx_ + x0];
     }
-    if (buffer_.size() < candidates) {
-      buffer_.resize(candidates);
+    if (buffer.size() < candidates) {
+      buffer.resize(candidates);
     }
     const double xi = x[i];
     const double yi = y[i];
     const double ri = r[i];
-    std::size_t* const buf = buffer_.data();
+    std::size_t* const buf = buffer.data();
     std::size_t kept = 0;
     for (std::size_t jy = y0; jy <= y1; ++jy) {
       const std::size_t end = cell_start_[jy * nx_ + x1 + 1];

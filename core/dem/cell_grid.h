@@ -55,6 +55,9 @@ class CellGrid {
   /// Two levels when r_max > kContrast r_mean; then large means r > kSmall r_mean.
   static constexpr double kContrast = 4.0;
   static constexpr double kSmall = 2.0;
+  /// The scan runs on threads (core/parallel.h) in chunks of this many discs, the chunks' pairs
+  /// joined in order: the same pairs in the same order on any number of threads.
+  static constexpr std::size_t kScanChunk = 4096;
 
  private:
   void bucket(std::span<const double> x, std::span<const double> y, std::span<const double> r,
@@ -62,6 +65,10 @@ class CellGrid {
               std::size_t n_binned);
   void scan_small(std::span<const double> x, std::span<const double> y,
                   std::span<const double> r, double margin, std::vector<DiscPair>& pairs);
+  /// The scan of discs [first, last): appends their pairs to `pairs`, `buffer` as scratch.
+  void scan_range(std::span<const double> x, std::span<const double> y,
+                  std::span<const double> r, double margin, std::size_t first, std::size_t last,
+                  std::vector<std::size_t>& buffer, std::vector<DiscPair>& pairs) const;
   void find_pairs_two_level(std::span<const double> x, std::span<const double> y,
                             std::span<const double> r, double margin, double r_cut,
                             std::vector<DiscPair>& pairs);
@@ -75,6 +82,8 @@ class CellGrid {
   std::vector<std::size_t> sorted_;      // disc indices grouped by cell
   std::vector<double> sx_, sy_, sr_;     // centres and radii in the order of sorted_
   std::vector<std::size_t> buffer_;      // candidate partners of one disc during the scan
+  std::vector<std::vector<DiscPair>> chunk_pairs_;       // per scan chunk (threaded scan)
+  std::vector<std::vector<std::size_t>> chunk_buffers_;  // per scan chunk (threaded scan)
   double xmin_ = 0.0, ymin_ = 0.0;
   // Two levels: which discs are binned (small), the large ones, and the grid among the large.
   bool all_binned_ = true;   ///< one level: every disc binned, binned_ unused

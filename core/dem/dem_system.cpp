@@ -514,9 +514,20 @@ void DemSystem::compute_forces() {
                     out.history.push_back({key, next});
                   });
       }
-      for (std::size_t c = 0; c < n_chunks; ++c)
-        next_pair_history_.insert(next_pair_history_.end(), chunks_[c].history.begin(),
-                                  chunks_[c].history.end());
+      // The chunks' histories joined in chunk order, each copied to its offset on threads.
+      std::size_t joined = 0;
+      history_offset_.resize(n_chunks + 1);
+      for (std::size_t c = 0; c < n_chunks; ++c) {
+        history_offset_[c] = joined;
+        joined += chunks_[c].history.size();
+      }
+      next_pair_history_.resize(joined);
+#pragma omp parallel for schedule(static)
+      for (long c = 0; c < chunks; ++c) {
+        const auto k = static_cast<std::size_t>(c);
+        std::copy(chunks_[k].history.begin(), chunks_[k].history.end(),
+                  next_pair_history_.begin() + static_cast<std::ptrdiff_t>(history_offset_[k]));
+      }
       // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j).
       const long nd = static_cast<long>(n);
 #pragma omp parallel for schedule(static)
@@ -823,16 +834,39 @@ void DemSystem::refresh_neighbours() {
   find_neighbours(skin_);
   px_ref_ = pb.x;
   py_ref_ = pb.y;
-  // Disc-polyline couples within the skin, rigid boundaries and driven edges alike.
+  // Disc-polyline couples within the skin, rigid boundaries and driven edges alike, in (disc,
+  // line) order. Above kParallelDiscs discs on threads: the discs in chunks of kPairChunk, each
+  // chunk's couples in a list of its own, the lists joined in chunk order (the same list on any
+  // number of threads).
   auto candidates = [&](const std::vector<RigidPolyline>& lines,
                         std::vector<std::pair<std::size_t, std::size_t>>& out) {
     out.clear();
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t l = 0; l < lines.size(); ++l) {
-        wall_contacts_.clear();
-        polyline_contacts(lines[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, wall_contacts_);
-        if (!wall_contacts_.empty()) out.emplace_back(i, l);
-      }
+    if (lines.empty()) return;
+    auto scan = [&](std::size_t first, std::size_t last, std::vector<BoundaryContact>& scratch,
+                    std::vector<std::pair<std::size_t, std::size_t>>& to) {
+      for (std::size_t i = first; i < last; ++i)
+        for (std::size_t l = 0; l < lines.size(); ++l) {
+          scratch.clear();
+          polyline_contacts(lines[l], {d.x[i], d.y[i]}, d.radius[i] + skin_, scratch);
+          if (!scratch.empty()) to.emplace_back(i, l);
+        }
+    };
+    const std::size_t n_chunks = (n + kPairChunk - 1) / kPairChunk;
+    if (static_cast<long>(n) <= kParallelDiscs || thread_count() <= 1) {
+      scan(0, n, wall_contacts_, out);
+      return;
+    }
+    if (candidate_chunks_.size() < n_chunks) candidate_chunks_.resize(n_chunks);
+    const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < chunks; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      std::vector<BoundaryContact> scratch;
+      candidate_chunks_[k].clear();
+      scan(k * kPairChunk, std::min((k + 1) * kPairChunk, n), scratch, candidate_chunks_[k]);
+    }
+    for (std::size_t k = 0; k < n_chunks; ++k)
+      out.insert(out.end(), candidate_chunks_[k].begin(), candidate_chunks_[k].end());
   };
   candidates(lines_, wall_candidates_);
   candidates(edges_.lines, edge_candidates_);

@@ -264,6 +264,7 @@ class DemSystem {
   std::vector<DiscPair> pairs_;   ///< Verlet list: pairs closer than the skin at the last build
   std::vector<PairForce> pair_force_;   ///< per listed pair
   std::vector<PairChunk> chunks_;
+  std::vector<std::size_t> history_offset_;   ///< of each chunk's history in the joined list
   std::vector<LedgerSums> ledger_chunks_;
   std::vector<std::uint8_t> touching_;   ///< per listed pair: in contact (threaded evaluation)
   /// [first, last) of each chunk's records in records_ (one-thread evaluation).
@@ -272,6 +273,8 @@ class DemSystem {
   /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
   std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
+  /// Per chunk of discs: the (disc, polyline) couples of the threaded candidate search.
+  std::vector<std::vector<std::pair<std::size_t, std::size_t>>> candidate_chunks_;
   std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
   double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
   bool neighbours_stale_ = true;

@@ -1,7 +1,9 @@
 // The DEM engine on threads gives the same numbers, bit for bit, as on one thread: a collapsing
 // column of 6,000 discs (more than one chunk of pairs and of discs, so the chunked loops, the
-// per-disc gather and the joined sums all run split) with friction, rolling resistance and air
-// drag, stepped 600 times on 1 and on 2 threads.
+// per-disc gather, the joined histories and sums and the wall candidate search all run split)
+// with friction, rolling resistance and air drag, stepped 600 times on 1 and on 2 threads. And
+// the NBS grid's threaded scan finds the same pairs, in the same order, as its serial scan.
+#include "core/dem/cell_grid.h"
 #include "core/dem/dem_system.h"
 #include "core/parallel.h"
 
@@ -76,6 +78,37 @@ TEST(dem_threads, TwoThreadsGiveTheBitsOfOne) {
   EXPECT_EQ(one.n_contacts(), two.n_contacts());
   // And the physics held: the ledger closes.
   EXPECT_LT(one.relative_balance_error(), 0.02);
+}
+
+TEST(dem_threads, GridScanOnTwoThreadsListsThePairsOfOne) {
+  // 30,000 discs in a dense random cloud (several scan chunks of CellGrid::kScanChunk), one
+  // level (radii 1:2) and two levels (a few boulders 20 times the mean radius among them).
+  ASSERT_TRUE(parallel_available());
+  const int before = thread_count();
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> rad(0.05, 0.1), pos(0.0, 25.0);
+  std::vector<double> x, y, r;
+  for (int k = 0; k < 30000; ++k) {
+    x.push_back(pos(gen));
+    y.push_back(pos(gen));
+    r.push_back(rad(gen));
+  }
+  for (bool boulders : {false, true}) {
+    if (boulders)
+      for (std::size_t k = 0; k < r.size(); k += 5000) r[k] = 1.5;
+    CellGrid grid_one, grid_two;
+    std::vector<DiscPair> one, two;
+    set_thread_count(1);
+    grid_one.find_pairs(x, y, r, 0.01, one);
+    set_thread_count(2);
+    grid_two.find_pairs(x, y, r, 0.01, two);
+    // A second call on the reused grid (its chunk lists already hold the last call's pairs).
+    grid_two.find_pairs(x, y, r, 0.01, two);
+    set_thread_count(before);
+    EXPECT_EQ(grid_one.large_count(), boulders ? 6u : 0u);
+    ASSERT_GT(one.size(), 30000u);   // dense: more pairs than discs
+    EXPECT_EQ(one, two) << (boulders ? "two levels" : "one level");
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -197,6 +198,51 @@ TEST(packing_seed, same_seed_same_packing_other_seed_other_packing) {
   s.seed = 8;
   const PackingResult c = pack_discs(s);
   EXPECT_NE(a.radii, c.radii);
+}
+
+// Spatial order: the same discs, bit for bit, as the placement order, renumbered so that
+// touching discs get nearby indices. Reference: in a strip 60 m wide the placement order fills
+// it layer by layer, so a disc and its neighbour in the layer above are about one layer (some
+// 400 discs) apart; in Morton order of cells most neighbours are within a block of cells. The
+// median index distance of the touching pairs must drop at least tenfold. The default
+// (automatic) keeps the placement order below kSpatialOrderMin discs.
+TEST(packing_order, spatial_order_is_a_local_renumbering_of_the_placement) {
+  PackingSpec s = uniform_spec(rectangle(60, 2), 0.05, 0.15);
+  s.count = 2000;
+  s.order = PackingOrder::placement;
+  const PackingResult a = pack_discs(s);
+  s.order = PackingOrder::spatial;
+  const PackingResult b = pack_discs(s);
+  expect_valid(s, b);
+  s.order = PackingOrder::automatic;
+  const PackingResult c = pack_discs(s);
+  ASSERT_LT(s.count, kSpatialOrderMin);
+  EXPECT_EQ(c.centres, a.centres);
+  EXPECT_EQ(c.radii, a.radii);
+  // A permutation: every disc of a appears once in b with the same centre and radius.
+  auto sorted_rows = [](const PackingResult& r) {
+    std::vector<std::array<double, 3>> v;
+    for (Eigen::Index k = 0; k < r.radii.size(); ++k)
+      v.push_back({r.centres(k, 0), r.centres(k, 1), r.radii(k)});
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  EXPECT_EQ(sorted_rows(a), sorted_rows(b));
+  EXPECT_NE(a.centres, b.centres);
+  EXPECT_EQ(a.solid_fraction, b.solid_fraction);
+  // Index distance of the touching pairs (gap below 1e-3 m).
+  auto median_distance = [](const PackingResult& r) {
+    std::vector<long> d;
+    for (Eigen::Index i = 0; i < r.radii.size(); ++i)
+      for (Eigen::Index j = i + 1; j < r.radii.size(); ++j)
+        if ((r.centres.row(i) - r.centres.row(j)).norm() < r.radii(i) + r.radii(j) + 1e-3)
+          d.push_back(static_cast<long>(j - i));
+    std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+    return d[d.size() / 2];
+  };
+  const long da = median_distance(a), db = median_distance(b);
+  EXPECT_GT(da, 100);
+  EXPECT_LT(10 * db, da) << "placement " << da << ", spatial " << db;
 }
 
 TEST(packing_grading, table_is_respected) {
