@@ -14,10 +14,17 @@
 //     k_t, mu, dt and gravity, and gamma_n, gamma_t mapped from impactwall's dashpots (below).
 //     Run single-threaded (OMP_NUM_THREADS=1, one MPI rank); its own "Loop time" of the timed
 //     run is compared.
+//  1b. Threads: the settled pile continued for --steps steps on 1 and on 2 threads in turn,
+//     --thread-repeats times (default 3), each speed-up the ratio of two neighbouring runs.
 //  3. Scaling: strips 5 m high, width chosen for each size, --sizes (default 1e3,1e4,1e5; add
-//     1e6 with --large), each in a forked child so that its VmRSS difference (before the
-//     DemSystem is built, after the timed steps) per disc is its own. One table with ratios to
-//     the smallest size.
+//     1e6 with --large), packed in each order of --scale-orders (default spatial; e.g.
+//     placement,spatial for an A/B, the orders in turn within each size), settled for
+//     --scale-settle steps (5000: the list is then rebuilt a few times per 1000 steps), then
+//     clamp(2e7 / N, 100, 2000) steps timed on one thread, each in a forked child so that its
+//     VmRSS difference (before the DemSystem is built, after the timed steps) per disc is its
+//     own. One table with the list rebuilds in the timed steps and ratios to the smallest size.
+//  --order placement|spatial|auto: the disc order of the pile of sections 1 and 1b (auto: the
+//     packer's default, spatial from kSpatialOrderMin = 20,000 discs).
 //
 // Damping mapping. impactwall: F_n = k_n delta + c_n delta', c_n = 2 zeta_n sqrt(m_eff k_n),
 // zeta_n from e_n (clipped law), m_eff = m1 m2 / (m1 + m2); tangential c_t = 2 zeta_t
@@ -29,7 +36,8 @@
 // clipped at zero force.)
 //
 // Usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] [--large]
-//                       [--no-lammps] [--no-scaling] [--keep-lammps DIR]
+//                       [--scale-settle S] [--order O] [--scale-orders O1,O2]
+//                       [--thread-repeats R] [--no-lammps] [--no-scaling] [--keep-lammps DIR]
 // Timings are the wall clock of one run on the machine it runs on.
 #include "core/contact/boundary_contact.h"
 #include "core/contact/contact_laws.h"
@@ -346,7 +354,7 @@ std::vector<int> parse_sizes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 2500;
+  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 5000;
   std::vector<int> sizes = {1000, 10000, 100000};
   bool large = false, lammps = true, scaling = true;
   int thread_repeats = 3;
