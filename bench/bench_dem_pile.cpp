@@ -495,6 +495,9 @@ int main(int argc, char** argv) {
       for (iw::PackingOrder o : scale_orders) {
         std::fprintf(stderr, "  scaling: n = %d, %s order\n", n, order_name(o));
         rows.push_back(scaling_row_forked(n, scale_settle, o));
+        const Row& r = rows.back();   // as it comes (a long run may be stopped before the table)
+        std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step, %.0f B/disc\n",
+                     r.n, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step, r.rss_per_disc);
       }
     std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process, on 1 "
                 "thread):\n", scale_settle);
