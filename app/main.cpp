@@ -128,11 +128,15 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
     }
     // In a coupled run the FE ledger alone counts the rocks' work as imbalance; the coupled
     // ledger (printed with the coupling) is the one that closes.
+    char rest[96] = "";
+    if (r.steps_at_rest > 0)
+      std::snprintf(rest, sizeof rest, " (%ld at rest, not solved)", r.steps_at_rest);
     if (r.steps > 0 && out.coupled)
-      std::printf("transient %ld steps of %.3g s (%.4g s simulated)\n", r.steps, r.dt, r.duration);
+      std::printf("transient %ld steps%s of %.3g s (%.4g s simulated)\n", r.steps, rest, r.dt,
+                  r.duration);
     else if (r.steps > 0)
-      std::printf("transient %ld steps of %.3g s (%.4g s simulated), energy balance error %.2e\n",
-                  r.steps, r.dt, r.duration, r.max_relative_energy_error);
+      std::printf("transient %ld steps%s of %.3g s (%.4g s simulated), energy balance error %.2e\n",
+                  r.steps, rest, r.dt, r.duration, r.max_relative_energy_error);
     if (out.dem) {
       const auto& d = *out.dem;
       std::printf("discs     %d, %d left the domain, max speed %.3g m/s\n", d.discs_initial,

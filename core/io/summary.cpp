@@ -39,6 +39,7 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
   j["run"] = {{"duration_s", r.duration},
               {"dt_s", r.dt},
               {"steps", r.steps},
+              {"steps_at_rest", r.steps_at_rest},
               {"wall_time_s", r.wall_time_s}};
   json probes = json::object();
   for (const auto& p : r.probes) {

@@ -66,6 +66,12 @@ struct FeAnalysis::Transient {
   std::vector<Eigen::VectorXd> load_free;   // each scene load's force at the free DOFs
   Eigen::VectorXd u_old, v_old, f_avg, f_total, v_mid, extra;
   Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
+  // Rest: the body starts in equilibrium (a static start, or no load and no motion) and stays
+  // there while every load's step average equals `rest_factor` bit for bit and no extra load
+  // (the rocks) comes in; those steps skip the solve, the state being the equilibrium itself.
+  bool at_rest = false;
+  long steps_at_rest = 0;
+  std::vector<double> rest_factor, factor;   // per scene load: at rest, and this step's average
 };
 
 FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
@@ -372,6 +378,14 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
                                         spec.theta1, spec.theta2);
   const int n_free = model_->n_free();
   for (const Load& l : loads_) s.load_free.push_back(model_->restrict_to_free(l.force));
+  s.factor.resize(loads_.size());
+  s.rest_factor.resize(loads_.size());
+  bool unloaded = true;
+  for (std::size_t l = 0; l < loads_.size(); ++l) {
+    s.rest_factor[l] = loads_[l].time.value(0.0);
+    unloaded = unloaded && s.rest_factor[l] == 0.0;
+  }
+  s.at_rest = spec.static_start || unloaded;
   for (Eigen::VectorXd* x : {&s.u_old, &s.v_old, &s.f_avg, &s.f_total, &s.v_mid, &s.product})
     x->resize(n_free);
   s.v = Eigen::VectorXd::Zero(n_free);
@@ -402,24 +416,34 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
   const double t0 = static_cast<double>(s.step) * s.dt, t1 = t0 + s.dt;
   // The scene's loads averaged over the step, at the free DOFs, on buffers sized once (the
   // same sums in the same order as restricting load_average(t0, t1)).
-  s.f_avg.setZero();
-  for (std::size_t l = 0; l < loads_.size(); ++l)
-    s.f_avg += loads_[l].time.average(t0, t1) * s.load_free[l];
-  s.u_old = s.u;
-  s.v_old = s.v;
-  if (extra_average) {
-    model_->restrict_into(*extra_average, s.extra);
-    s.f_total = s.f_avg + s.extra;
-    s.integrator->step(s.u, s.v, s.f_total);
-    s.extra_work += s.extra.dot(s.u - s.u_old);
+  for (std::size_t l = 0; l < loads_.size(); ++l) s.factor[l] = loads_[l].time.average(t0, t1);
+  if (s.at_rest)
+    s.at_rest = s.factor == s.rest_factor &&
+                (!extra_average || (extra_average->array() == 0.0).all());
+  if (s.at_rest) {
+    // Still in equilibrium under the same loads and nothing else: the step would hand back the
+    // state it was given (up to round-off), so it is not solved; no work, no dissipation.
+    if (extra_average) model_->restrict_into(*extra_average, s.extra);
+    result.steps_at_rest = ++s.steps_at_rest;
   } else {
-    s.integrator->step(s.u, s.v, s.f_avg);
-  }
-  s.work += s.f_avg.dot(s.u - s.u_old);
-  if (s.damped) {
-    s.v_mid = 0.5 * (s.v + s.v_old);
-    s.product.noalias() = s.c_ff * s.v_mid;
-    s.dissipated += s.dt * s.v_mid.dot(s.product);
+    s.f_avg.setZero();
+    for (std::size_t l = 0; l < loads_.size(); ++l) s.f_avg += s.factor[l] * s.load_free[l];
+    s.u_old = s.u;
+    s.v_old = s.v;
+    if (extra_average) {
+      model_->restrict_into(*extra_average, s.extra);
+      s.f_total = s.f_avg + s.extra;
+      s.integrator->step(s.u, s.v, s.f_total);
+      s.extra_work += s.extra.dot(s.u - s.u_old);
+    } else {
+      s.integrator->step(s.u, s.v, s.f_avg);
+    }
+    s.work += s.f_avg.dot(s.u - s.u_old);
+    if (s.damped) {
+      s.v_mid = 0.5 * (s.v + s.v_old);
+      s.product.noalias() = s.c_ff * s.v_mid;
+      s.dissipated += s.dt * s.v_mid.dot(s.product);
+    }
   }
   ++s.step;
   // A NaN or infinity anywhere in u reaches the work sums (0 x NaN is NaN): checked every step
@@ -487,6 +511,8 @@ void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const 
   out.put(s.extra);
   out.put<std::int64_t>(s.step);
   for (double x : {s.work, s.extra_work, s.dissipated, s.strain0, s.kinetic, s.strain}) out.put(x);
+  out.put<std::uint8_t>(s.at_rest ? 1 : 0);
+  out.put<std::int64_t>(s.steps_at_rest);
   out.put<std::uint64_t>(s.snapshots.taken());
   out.put<std::uint64_t>(result.probes.size());
   for (const ProbeHistory& h : result.probes) {
@@ -517,6 +543,10 @@ void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
   if (s.step < 0 || s.step > s.n_steps) in.damaged("its FE step is outside the scene's run");
   for (double* x : {&s.work, &s.extra_work, &s.dissipated, &s.strain0, &s.kinetic, &s.strain})
     in.get(*x);
+  s.at_rest = in.get<std::uint8_t>() != 0;
+  s.steps_at_rest = static_cast<long>(in.get<std::int64_t>());
+  result.steps_at_rest = s.steps_at_rest;
+  if (s.steps_at_rest < 0 || s.steps_at_rest > s.step) in.damaged("its FE rest count is outside the run");
   s.energy_step = s.step;
   s.snapshots.set_taken(in.get<std::uint64_t>());
   if (in.get<std::uint64_t>() != result.probes.size())

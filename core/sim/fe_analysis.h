@@ -46,6 +46,7 @@ struct FeRunResult {
   double duration = 0.0;   ///< [s] simulated (transient), 0 otherwise
   double dt = 0.0;         ///< [s]
   long steps = 0;
+  long steps_at_rest = 0;  ///< transient steps not solved: the body at rest, its loads unchanged
   double wall_time_s = 0.0;
   bool cancelled = false;  ///< stopped by the cancel flag before `duration`
   double time_reached = 0.0;   ///< [s] last transient time computed (= duration when complete)

@@ -6,3 +6,5 @@ iw_add_test(test_effects LABEL unit SOURCES test_effects.cpp LIBS iw_app)
 # Checkpoint and resume: a stopped driver's state restored into a fresh one continues bitwise.
 iw_add_test(test_resume LABEL regression SOURCES test_resume.cpp LIBS iw_app)
 iw_add_test(test_accuracy LABEL unit SOURCES test_accuracy.cpp LIBS iw_app)
+# The FE solve skipped while the body rests in equilibrium under unchanged loads.
+iw_add_test(test_rest LABEL unit SOURCES test_rest.cpp LIBS iw_app)
