@@ -16,4 +16,20 @@ void set_thread_count(int n);
 /// The machine's default: its hardware threads (at least 1).
 int default_thread_count();
 
+/// f(k) for k in [0, n): on the calling thread's threads (static schedule) when `parallel`, else
+/// in a plain loop. The choice is a branch, not an OpenMP `if` clause: a region whose clause is
+/// false still calls into the runtime, which costs a few per cent on small scenes stepped
+/// millions of times. Each k must write only its own outputs.
+template <class F>
+void for_range(long n, bool parallel, F&& f) {
+  if (parallel) {
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+    for (long k = 0; k < n; ++k) f(k);
+  } else {
+    for (long k = 0; k < n; ++k) f(k);
+  }
+}
+
 }  // namespace iw

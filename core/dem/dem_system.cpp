@@ -40,19 +40,6 @@ double chunked_sum(std::size_t n, F&& f) {
   return s;
 }
 
-// f(k) for k in [0, n), on threads when `parallel`. A plain branch around the region: a region
-// whose `if` clause is false still calls into the OpenMP runtime, which cost 4-6 % of the
-// paper's wall run (138 rocks, a few regions per DEM step).
-template <class F>
-void for_range(long n, bool parallel, F&& f) {
-  if (parallel) {
-#pragma omp parallel for schedule(static)
-    for (long k = 0; k < n; ++k) f(k);
-  } else {
-    for (long k = 0; k < n; ++k) f(k);
-  }
-}
-
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }

@@ -57,7 +57,7 @@ FeModel::FeModel(FeMesh mesh, Elastic2D material, MassModel mass_model)
   if (fem_detail::run_parallel(n_el) && n_chunks > 1) {
     std::vector<Triplets> k_parts(static_cast<std::size_t>(n_chunks)),
         m_parts(static_cast<std::size_t>(n_chunks));
-    fem_detail::for_range(n_chunks, true, [&](long c) {
+    for_range(n_chunks, true, [&](long c) {
       const int first = static_cast<int>(c) * kChunk, last = std::min(n_el, first + kChunk);
       Triplets& k = k_parts[static_cast<std::size_t>(c)];
       Triplets& m = m_parts[static_cast<std::size_t>(c)];

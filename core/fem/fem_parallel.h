@@ -17,15 +17,5 @@ constexpr long kParallelMin = 4096;
 /// True when a loop over n items should run on threads.
 inline bool run_parallel(long n) { return n >= kParallelMin && thread_count() > 1; }
 
-/// f(k) for k in [0, n), on threads when `parallel` (static schedule).
-template <class F>
-void for_range(long n, bool parallel, F&& f) {
-  if (parallel) {
-#pragma omp parallel for schedule(static)
-    for (long k = 0; k < n; ++k) f(k);
-  } else {
-    for (long k = 0; k < n; ++k) f(k);
-  }
-}
 
 }  // namespace iw::fem_detail

@@ -33,7 +33,7 @@ StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
   // evaluation serves all four.
   const bool t3 = mesh.order == 1;
   Eigen::MatrixX3d at_nodes(t3 ? 0 : n_el * per, 3);   // T6: row e per + k = node k of e
-  fem_detail::for_range(n_el, fem_detail::run_parallel(n_el), [&](long e) {
+  for_range(n_el, fem_detail::run_parallel(n_el), [&](long e) {
     const int el = static_cast<int>(e);
     field.element.row(e) = element_stress(model, u, el, 1.0 / 3.0, 1.0 / 3.0).transpose();
     for (int k = 0; !t3 && k < per; ++k) {
@@ -47,7 +47,7 @@ StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
   const std::vector<int>& start = model.node_element_start();
   const std::vector<int>& slots = model.node_element_slots();
   const Elastic2D& mat = model.material();
-  fem_detail::for_range(n_nodes, fem_detail::run_parallel(n_nodes), [&](long n) {
+  for_range(n_nodes, fem_detail::run_parallel(n_nodes), [&](long n) {
     Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
     double count = 0.0;
     for (int q = start[static_cast<std::size_t>(n)]; q < start[static_cast<std::size_t>(n) + 1];
