@@ -195,6 +195,10 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
   d.eq("dem.dt", x.dt, y.dt);
   d.eq("dem.safety", x.safety, y.safety);
   d.eq("dem.allow_unstable", x.allow_unstable, y.allow_unstable);
+  d.eq("dem.sleep", x.sleep, y.sleep);
+  d.eq("dem.sleep_speed", x.sleep_speed, y.sleep_speed);
+  d.eq("dem.sleep_time", x.sleep_time, y.sleep_time);
+  d.eq("dem.wake_speed", x.wake_speed, y.wake_speed);
   d.eq("dem.domain", x.domain, y.domain);
   d.eq("dem.domain_margin", x.domain_margin, y.domain_margin);
   d.eq("dem.energy_tolerance", x.energy_tolerance, y.energy_tolerance);

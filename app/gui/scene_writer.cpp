@@ -219,6 +219,12 @@ void write_dem(Writer& w, const Scene& s) {
     w.num("dt", d.dt);
   }
   w.boolean("allow_unstable", d.allow_unstable);
+  if (d.sleep) {   // the thresholds are refused without the rule
+    w.boolean("sleep", true);
+    w.num("sleep_speed", d.sleep_speed);
+    w.num("sleep_time", d.sleep_time);
+    w.num("wake_speed", d.wake_speed);
+  }
   if (d.domain) {
     const auto& b = *d.domain;
     w.key("domain", numbers({b[0], b[1], b[2], b[3]}));

@@ -206,6 +206,20 @@ void WizardTest::writer_reads_back_every_sample() {
     c.accuracy = "fast";
     QCOMPARE(iw::gui::scene_differences(b, c).size(), std::size_t(1));
   }
+  // The sleep rule and its thresholds come back (they are written only with the rule on).
+  {
+    const iw::Scene a = iw::load_scene_file(
+        kSamples + "/pile.toml", {"dem.sleep=true", "dem.sleep_time=0.2", "dem.wake_speed=0.05"});
+    const std::string written = iw::gui::write_scene_toml(a, "round trip");
+    QVERIFY(written.find("sleep = true") != std::string::npos);
+    const iw::Scene b = iw::load_scene_text(written, "sleep.toml", {}, kSamples);
+    QVERIFY(b.dem.sleep);
+    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    QVERIFY2(diff.empty(), diff.empty() ? "" : diff[0].c_str());
+    iw::Scene c = b;
+    c.dem.sleep_time = 0.3;
+    QCOMPARE(iw::gui::scene_differences(b, c).size(), std::size_t(1));
+  }
   // The comparison itself sees a change.
   iw::Scene a = iw::load_scene_file(kSamples + "/impact_wall.toml"), b = a;
   b.dem.sources[0].polygon[2].y() += 1e-9;
