@@ -8,3 +8,5 @@ iw_add_test(test_resume LABEL regression SOURCES test_resume.cpp LIBS iw_app)
 iw_add_test(test_accuracy LABEL unit SOURCES test_accuracy.cpp LIBS iw_app)
 # The FE solve skipped while the body rests in equilibrium under unchanged loads.
 iw_add_test(test_rest LABEL unit SOURCES test_rest.cpp LIBS iw_app)
+# Multi-rate stepping against lockstep on one rock striking the impact wall.
+iw_add_test(test_multirate LABEL validation SOURCES test_multirate.cpp LIBS iw_app)

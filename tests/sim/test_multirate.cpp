@@ -1,0 +1,123 @@
+// Multi-rate FE-DEM stepping (docs/design.md, "FE-DEM coupling"): the FE at DT = n dt, the discs
+// at dt inside it. One rock (r = 0.15 m, 2600 kg/m3, 5 m/s) strikes the paper's impact wall
+// (5.2 geometry, 240 T3, E = 30 GPa) at mid-height; the wall's critical node (the highest peak
+// von Mises) is a base corner, which the two base corners share within round-off.
+// Reference: the lockstep run (n = 1) at the same DEM step. Tolerance: 1 % on the peak von
+// Mises at the critical node while DT stays within the interface limit dem.safety x
+// 2 sqrt(m_node / k_n) (bench_coupling measures +0.42 % at n = 2 and -0.22 % at n = 4); above
+// the limit the staggered contact on the lightest node creates energy and the run is stopped.
+#include "app/pipeline.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+#include "core/sim/coupled_analysis.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace iw {
+namespace {
+
+const char* kScene = R"(
+title = "one rock against the impact wall"
+[[materials]]
+name = "concrete"
+E = 30e9
+nu = 0.2
+rho = 2400.0
+[[bodies]]
+name = "wall"
+material = "concrete"
+plane = "strain"
+order = 1
+[bodies.geometry]
+type = "trapezoid"
+origin = [7.0, 0.0]
+height = 1.0
+base_width = 0.5
+top_width = 0.3
+vertical = "back"
+element_count = 240
+[[supports]]
+set = "base"
+fix = ["x", "y"]
+[dem]
+stiffness = "auto"
+max_overlap = 0.01
+[[dem.materials]]
+name = "rock"
+rho = 2600
+e_n = 0.5
+e_t = 0.9
+mu = 0.8
+[[dem.discs]]
+position = [6.9, 0.5]
+velocity = [5.0, 0.0]
+radius = 0.15
+[coupling]
+e_n = 0.5
+e_t = 0.9
+mu = 0.8
+critical_nodes = 1
+[analysis.transient]
+duration = 0.015
+dt = 1e-6
+[output]
+probe_every = 1
+)";
+
+struct Outcome {
+  double peak = 0.0, energy_error = 0.0;
+};
+
+Outcome run(const Scene& base, const FeMesh& mesh, double dt, int n) {
+  Scene s = base;
+  s.transient.dt = n * dt;
+  s.coupling.substeps = n;
+  CoupledAnalysis a(s, mesh, s.dem.discs);
+  const CoupledRunResult r = a.run(nullptr);
+  EXPECT_EQ(r.substeps, n);
+  return {r.critical.at(0).max_von_mises, r.max_relative_energy_error};
+}
+
+TEST(multirate, WithinTheInterfaceLimitKeepsTheCriticalPeakWithinOnePercent) {
+  const Scene base = load_scene_text(kScene, "multirate.toml");
+  const FeMesh mesh = mesh_scene_body(base);
+  // dt0: the DEM's own step (dem.safety x its critical step, the rock on the lightest node);
+  // the interface limit on DT is dem.safety x the staggered limit.
+  double dt0 = 0.0, limit = 0.0;
+  {
+    Scene probe = base;
+    probe.transient.dt = 1.0e-3;
+    CoupledAnalysis a(probe, mesh, probe.dem.discs);
+    dt0 = a.dem().system().parameters().dt;
+    limit = base.dem.safety * a.staggered_limit();
+  }
+  ASSERT_GT(dt0, 0.0);
+  ASSERT_LE(dt0, limit * (1.0 + 1e-9)) << "the DEM step alone is already above the limit";
+  // A DEM step four times finer than its own, the FE at up to the limit.
+  const double dt = 0.25 * dt0;
+  const Outcome one = run(base, mesh, dt, 1);
+  ASSERT_GT(one.peak, 1e6) << "the rock did not load the wall";
+  for (int n : {2, 4}) {
+    ASSERT_LE(n * dt, limit * (1.0 + 1e-9));
+    const Outcome multi = run(base, mesh, dt, n);
+    std::printf("n = %d: peak %.4f MPa (n = 1: %.4f), energy error %.3g\n", n, multi.peak / 1e6,
+                one.peak / 1e6, multi.energy_error);
+    EXPECT_NEAR(multi.peak / one.peak, 1.0, 0.01)
+        << "n = " << n << ": " << multi.peak / 1e6 << " MPa against " << one.peak / 1e6 << " MPa";
+    EXPECT_LT(multi.energy_error, 0.01) << "n = " << n;
+  }
+  // Four times the limit: the staggered contact on the lightest node creates energy, and the
+  // energy watch stops the run.
+  Scene over = base;
+  over.transient.dt = 16 * dt;
+  over.coupling.substeps = 16;
+  CoupledAnalysis a(over, mesh, over.dem.discs);
+  EXPECT_THROW((void)a.run(nullptr), SolverError);
+}
+
+}  // namespace
+}  // namespace iw
