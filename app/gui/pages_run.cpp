@@ -39,7 +39,8 @@ namespace iw::gui {
 RunPage::RunPage(DesignWizard* w) : wizard_(w) {
   setTitle(tr("Run"));
   setSubTitle(tr("The coupled FE-DEM run of the saved scene, as impactwall design runs it. Stop "
-                 "keeps what was computed so far (results.h5 and summary.json up to that time)."));
+                 "keeps what was computed so far (results.h5 and summary.json up to that time) "
+                 "and a checkpoint, from which Continue runs on to the scene's end."));
   auto* layout = new QVBoxLayout(this);
   auto* row = new QHBoxLayout;
   row->addWidget(new QLabel(tr("Results folder"), this));
@@ -57,8 +58,14 @@ RunPage::RunPage(DesignWizard* w) : wizard_(w) {
   cancel_ = new QPushButton(tr("Stop run"), this);
   cancel_->setObjectName(QStringLiteral("run.stop"));
   cancel_->setEnabled(false);
+  resume_ = new QPushButton(tr("Continue run"), this);
+  resume_->setObjectName(QStringLiteral("run.continue"));
+  resume_->setEnabled(false);
+  resume_->setToolTip(tr("Continue the run stopped in the results folder from its checkpoint "
+                         "(same as impactwall design --resume FOLDER)"));
   row->addWidget(start_);
   row->addWidget(cancel_);
+  row->addWidget(resume_);
   layout->addLayout(row);
   bar_ = new QProgressBar(this);
   bar_->setObjectName(QStringLiteral("run.progress"));
@@ -85,6 +92,8 @@ RunPage::RunPage(DesignWizard* w) : wizard_(w) {
 
   connect(start_, &QPushButton::clicked, this, &RunPage::start);
   connect(cancel_, &QPushButton::clicked, this, &RunPage::cancel);
+  connect(resume_, &QPushButton::clicked, this, &RunPage::resume);
+  connect(out_, &QLineEdit::textChanged, this, [this]() { offer_resume(); });
   RunController* runner = &wizard_->runner();
   connect(runner, &RunController::progress, this, [this](double f) {
     bar_->setValue(static_cast<int>(std::lround(1000.0 * f)));
@@ -123,6 +132,7 @@ RunPage::RunPage(DesignWizard* w) : wizard_(w) {
     log_->appendPlainText(tr("%1  opened %2 (results.h5 and summary.json, not rerun)")
                               .arg(QDateTime::currentDateTime().toString(Qt::ISODate),
                                    QString::fromStdString(p->out_dir)));
+    offer_resume();
     emit completeChanged();
   });
 }
@@ -195,6 +205,7 @@ void RunPage::start() {
   status_->setText(tr("Starting: packing the rocks, meshing the wall, static start..."));
   start_->setEnabled(false);
   cancel_->setEnabled(true);
+  resume_->setEnabled(false);
   out_->setEnabled(false);
   emit completeChanged();
   if (QAbstractButton* b = wizard_->button(QWizard::BackButton)) b->setEnabled(false);
@@ -207,10 +218,43 @@ void RunPage::cancel() {
   status_->setText(tr("Stopping at the next step; the results so far are being written..."));
 }
 
+void RunPage::offer_resume() {
+  const std::string out = out_->text().trimmed().toStdString();
+  std::error_code ec;
+  resume_->setEnabled(!wizard_->runner().running() && !out.empty() &&
+                      std::filesystem::exists(std::filesystem::path(out) / kCheckpointFile, ec));
+}
+
+void RunPage::resume() {
+  if (wizard_->runner().running()) return;
+  const std::string out = out_->text().trimmed().toStdString();
+  std::error_code ec;
+  if (out.empty() || !std::filesystem::exists(std::filesystem::path(out) / kCheckpointFile, ec)) {
+    status_->setText(tr("%1 holds no checkpoint of a stopped run to continue.").arg(out_->text()));
+    resume_->setEnabled(false);
+    return;
+  }
+  const std::string scene_path = (std::filesystem::path(out) / "scene.toml").string();
+  log_->appendPlainText(tr("%1  continue %2 from %3")
+                            .arg(QDateTime::currentDateTime().toString(Qt::ISODate),
+                                 QString::fromStdString(out),
+                                 QString::fromStdString(kCheckpointFile)));
+  log_->appendPlainText(tr("          same as: impactwall design --resume %1").arg(out_->text()));
+  wizard_->runner().start(scene_path, out, true);
+  status_->setText(tr("Continuing from the checkpoint..."));
+  start_->setEnabled(false);
+  cancel_->setEnabled(true);
+  resume_->setEnabled(false);
+  out_->setEnabled(false);
+  emit completeChanged();
+  if (QAbstractButton* b = wizard_->button(QWizard::BackButton)) b->setEnabled(false);
+}
+
 void RunPage::on_finished() {
   start_->setEnabled(true);
   cancel_->setEnabled(false);
   out_->setEnabled(true);
+  offer_resume();
   const auto p = wizard_->runner().products();
   if (!p) return;
   if (!p->error.empty()) {
@@ -220,9 +264,14 @@ void RunPage::on_finished() {
     const RunOutcome& o = p->outcome;
     const double reached = o.coupled ? o.coupled->time_reached : 0.0;
     if (o.cancelled) {
-      status_->setText(tr("Stopped at t = %1 s; results so far in %2.")
-                           .arg(reached, 0, 'f', 4)
-                           .arg(QString::fromStdString(p->out_dir)));
+      status_->setText(o.checkpoint_path.empty()
+                           ? tr("Stopped at t = %1 s; results so far in %2.")
+                                 .arg(reached, 0, 'f', 4)
+                                 .arg(QString::fromStdString(p->out_dir))
+                           : tr("Stopped at t = %1 s; results so far in %2, with a checkpoint: "
+                                "Continue run goes on to the end.")
+                                 .arg(reached, 0, 'f', 4)
+                                 .arg(QString::fromStdString(p->out_dir)));
       bar_->setValue(static_cast<int>(std::lround(1000.0 * reached / p->scene.transient.duration)));
     } else {
       status_->setText(tr("Finished in %1 s; results in %2.")

@@ -10,6 +10,7 @@
 #include <QMetaObject>
 
 #include <chrono>
+#include <optional>
 #include <filesystem>
 #include <string>
 
@@ -116,24 +117,32 @@ RunController::~RunController() {
   wait();
 }
 
-bool RunController::start(const std::string& scene_path, const std::string& out_dir) {
+bool RunController::start(const std::string& scene_path, const std::string& out_dir,
+                          bool resume) {
   if (running_) return false;
   wait();
   cancel_.store(false);
   running_ = true;
   products_.reset();
-  thread_ = std::thread([this, scene_path, out_dir]() {
+  thread_ = std::thread([this, scene_path, out_dir, resume]() {
     auto products = std::make_shared<RunProducts>();
     products->scene_path = scene_path;
     products->out_dir = out_dir;
     const auto start = std::chrono::steady_clock::now();
     try {
-      products->scene = load_scene_file(scene_path);
+      std::optional<ResumePoint> point;
+      if (resume) {
+        point.emplace(resume_point(out_dir));
+        products->scene = point->scene;
+      } else {
+        products->scene = load_scene_file(scene_path);
+      }
       const std::string h5 = (std::filesystem::path(out_dir) / "results.h5").string();
       std::size_t seen = 0;
       RunOptions options;
       options.out_dir = out_dir;
       options.cancel = &cancel_;
+      options.checkpoint = true;
       double last = -1.0;
       options.progress = [this, &seen, &last, h5](double fraction) {
         if (fraction - last < 0.002 && fraction < 1.0) return;
@@ -153,7 +162,7 @@ bool RunController::start(const std::string& scene_path, const std::string& out_
               Qt::QueuedConnection);
         }
       };
-      products->outcome = run_scene(products->scene, options);
+      products->outcome = run_scene(products->scene, options, point ? &*point : nullptr);
       if (products->outcome.coupled) {
         try {
           DesignOutcome d =

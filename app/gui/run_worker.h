@@ -59,8 +59,11 @@ class RunController : public QObject {
   ~RunController() override;
 
   /// Runs the scene file `scene_path` into `out_dir` (loaded with load_scene_file, exactly as
-  /// `impactwall design` would). False when a run is already going.
-  bool start(const std::string& scene_path, const std::string& out_dir);
+  /// `impactwall design` would). A stop (cancel()) writes out_dir/checkpoint.iwck beside the
+  /// partial results. With `resume`, continues instead the run stopped in `out_dir` from that
+  /// checkpoint (resume_point(); the scene is the checkpoint's, `scene_path` only names it),
+  /// as `impactwall design --resume out_dir` would. False when a run is already going.
+  bool start(const std::string& scene_path, const std::string& out_dir, bool resume = false);
   /// Reads the results folder `dir` on the worker thread (load_run_products); then emits
   /// opened() with products() replaced, or open_failed() with the loader's message and
   /// products() unchanged. False when a run or a load is already going.

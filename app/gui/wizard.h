@@ -214,13 +214,17 @@ class RunPage : public QWizardPage {
   bool isComplete() const override;
   void start();
   void cancel();
+  /// Continues the run stopped in the results folder from its checkpoint (Continue run).
+  void resume();
   QLineEdit* out_dir() const { return out_; }
 
  private:
   void on_finished();
+  /// Continue run is offered when the folder holds a stopped run's checkpoint.
+  void offer_resume();
   DesignWizard* wizard_;
   QLineEdit* out_ = nullptr;
-  QPushButton *start_ = nullptr, *cancel_ = nullptr;
+  QPushButton *start_ = nullptr, *cancel_ = nullptr, *resume_ = nullptr;
   QProgressBar* bar_ = nullptr;
   QLabel* status_ = nullptr;
   SceneView* view_ = nullptr;

@@ -13,6 +13,7 @@ if(TARGET impactwall-gui)
   iw_warnings(test_gui_wizard)
   foreach(fn writer_reads_back_every_sample loader_messages_stop_next
              walk_through_with_the_paper_values stop_midway_keeps_valid_partial_results
+             stop_then_continue_runs_to_the_end
              closing_during_a_run_asks_then_stops open_results_folder_shows_the_run
              volume_and_grading_walk_through open_scene_with_volume_and_grading
              bad_grading_shows_the_loader_message)

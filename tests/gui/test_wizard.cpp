@@ -168,6 +168,7 @@ class WizardTest : public QObject {
   void loader_messages_stop_next();
   void walk_through_with_the_paper_values();
   void stop_midway_keeps_valid_partial_results();
+  void stop_then_continue_runs_to_the_end();
   void closing_during_a_run_asks_then_stops();
   void open_results_folder_shows_the_run();
   void volume_and_grading_walk_through();
@@ -462,6 +463,72 @@ void WizardTest::stop_midway_keeps_valid_partial_results() {
   QCOMPARE(w2.currentPage()->findChild<QSlider*>("results.time")->maximum(),
            static_cast<int>(disc_time.size()) - 1);
   QVERIFY(w2.currentPage()->findChild<QLabel*>("results.verdict")->text().contains("Partial run"));
+}
+
+void WizardTest::stop_then_continue_runs_to_the_end() {
+  QTemporaryDir tmp;
+  DesignWizard w;
+  w.confirm = [](const QString&) { return true; };
+  QString error;
+  QVERIFY2(w.open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error), qPrintable(error));
+  w.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&w));
+  for (int k = 0; k < 4; ++k) QVERIFY(next(w));
+  QWidget* p = w.currentPage();
+  QVERIFY(type(p, "analysis.transient.duration", "0.3"));
+  QVERIFY(type(p, "output.snapshots", "[0, 0.004, 0.1, 0.3]"));
+  QVERIFY(next(w));
+  auto* run = w.page_as<iw::gui::RunPage>(iw::gui::kRunPage);
+  const QString out = tmp.filePath("out");
+  run->out_dir()->setText(out);
+  auto* resume = run->findChild<QPushButton*>("run.continue");
+  QVERIFY(!resume->isEnabled());   // nothing stopped in that folder yet
+  QTest::mouseClick(run->findChild<QPushButton*>("run.start"), Qt::LeftButton);
+  QVERIFY(w.runner().running());
+  QVERIFY(!resume->isEnabled());
+  auto* bar = run->findChild<QProgressBar*>("run.progress");
+  QTRY_VERIFY_WITH_TIMEOUT(bar->value() >= 50, 60000);
+  QTest::mouseClick(run->findChild<QPushButton*>("run.stop"), Qt::LeftButton);
+  QTRY_VERIFY_WITH_TIMEOUT(!w.runner().running(), 30000);
+  const auto stopped = w.runner().products();
+  QVERIFY(stopped);
+  QVERIFY2(stopped->error.empty(), stopped->error.c_str());
+  QVERIFY(stopped->outcome.cancelled);
+  const double reached = stopped->outcome.coupled->time_reached;
+  QVERIFY2(reached > 0.0 && reached < 0.3, qPrintable(QString::number(reached)));
+  // The stop left a checkpoint, and Continue is offered.
+  const std::string checkpoint = (out + "/checkpoint.iwck").toStdString();
+  QVERIFY(std::filesystem::exists(checkpoint));
+  QVERIFY(resume->isEnabled());
+  QVERIFY(run->findChild<QLabel*>("run.status")->text().contains("Continue"));
+
+  QTest::mouseClick(resume, Qt::LeftButton);
+  QVERIFY(w.runner().running());
+  QTRY_VERIFY_WITH_TIMEOUT(!w.runner().running(), 120000);
+  const auto done = w.runner().products();
+  QVERIFY(done);
+  QVERIFY2(done->error.empty(), done->error.c_str());
+  QVERIFY(!done->outcome.cancelled);
+  QVERIFY(std::abs(done->outcome.coupled->time_reached - 0.3) < 1e-9);
+  QVERIFY(!std::filesystem::exists(checkpoint));   // used up
+  QVERIFY(!resume->isEnabled());
+  QFile resumed_file(out + "/summary.json");
+  QVERIFY(resumed_file.open(QIODevice::ReadOnly));
+  const QJsonObject resumed = QJsonDocument::fromJson(resumed_file.readAll()).object();
+  QVERIFY(std::abs(resumed["run"].toObject()["resumed_from_s"].toDouble() - reached) < 1e-9);
+  QVERIFY(!resumed["run"].toObject()["cancelled"].toBool());
+
+  // The same scene run straight through: the continued run is the same run, bit for bit.
+  iw::RunOptions options;
+  options.out_dir = tmp.filePath("straight").toStdString();
+  (void)iw::run_scene(iw::load_scene_file((out + "/scene.toml").toStdString()), options);
+  QFile straight_file(tmp.filePath("straight/summary.json"));
+  QVERIFY(straight_file.open(QIODevice::ReadOnly));
+  const QJsonObject straight = QJsonDocument::fromJson(straight_file.readAll()).object();
+  for (const char* key : {"probes", "critical_nodes", "discs", "sections", "energy"}) {
+    QVERIFY2(straight.contains(key), key);
+    QVERIFY2(resumed[key] == straight[key], key);
+  }
 }
 
 void WizardTest::closing_during_a_run_asks_then_stops() {
