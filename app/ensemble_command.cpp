@@ -58,7 +58,7 @@ class MpiSession {
       throw InputError("ensemble: launched as one of " + std::to_string(launcher_size()) +
                        " MPI ranks, but this build has no MPI (CMake found none): install "
                        "libopenmpi-dev openmpi-bin (scripts/install-deps) and rebuild, or run "
-                       "without mpirun and use --threads");
+                       "without mpirun and use --jobs");
 #endif
   }
   ~MpiSession() {
@@ -133,9 +133,12 @@ CLI::App* add_ensemble_command(CLI::App& app, EnsembleCommand& cmd) {
   e->add_option("--set", cmd.overrides,
                 "override a scene key for every sample, before the drawn values (TOML value; "
                 "repeatable)");
-  e->add_option("-j,--threads", cmd.threads,
+  e->add_option("-j,--jobs", cmd.jobs,
                 "samples run at once on this machine (default: the hardware concurrency; 1 per "
-                "rank under mpirun)")->check(CLI::Range(1, 1024));
+                "rank under mpirun); each sample's own loops take the global --threads, given "
+                "before the subcommand")->check(CLI::Range(1, 1024));
+  // The former name of --jobs: still accepted, with a note (not listed in the help).
+  e->add_option("--threads", cmd.jobs_old_name)->check(CLI::Range(1, 1024))->group("");
   e->add_flag("--keep-runs", cmd.keep_runs,
               "also write each sample's `run` output to DIR/runs/sample_NNNN (results.h5, "
               "xdmf, summary.json); large, and one sample at a time (HDF5 is not thread-safe)");
@@ -159,7 +162,7 @@ CLI::App* add_ensemble_command(CLI::App& app, EnsembleCommand& cmd) {
       "rocks_passed, retained_volume. Percentiles by nearest rank (rank ceil(p/100 n) of the\n"
       "n finished samples, Hyndman and Fan 1996 type 1). The design code of the scene's\n"
       "[design] checks the 95th-percentile actions (ensemble.json design, ensemble.pdf).\n"
-      "ensemble.csv and ensemble.json do not depend on --threads or the number of ranks; wall\n"
+      "ensemble.csv and ensemble.json do not depend on --jobs, --threads or the number of ranks; wall\n"
       "times are printed only. A bad distribution or key is an error before any sample runs\n"
       "(exit 2); a sample that cannot be computed is a row with status failed. Ctrl-C stops\n"
       "the running samples; the outputs hold the finished ones (exit 130). docs/ensemble.md.\n"
@@ -187,9 +190,21 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
   const MpiSession mpi;
   o.rank = mpi.rank();
   o.ranks = mpi.size();
-  o.threads = cmd.threads > 0 ? cmd.threads
-              : o.ranks > 1   ? 1
-                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int jobs = cmd.jobs;
+  if (cmd.jobs_old_name > 0) {
+    if (jobs > 0 && jobs != cmd.jobs_old_name)
+      throw InputError("ensemble: --jobs " + std::to_string(jobs) + " and --threads " +
+                       std::to_string(cmd.jobs_old_name) + " disagree: --threads after "
+                       "`ensemble` is the former name of --jobs (samples at once); give --jobs only");
+    jobs = cmd.jobs_old_name;
+    if (o.rank == 0)
+      std::fprintf(stderr, "impactwall: note: `ensemble --threads N` is now `ensemble --jobs N` "
+                           "(samples at once); the threads of each sample's loops are the "
+                           "global option: impactwall --threads N ensemble ...\n");
+  }
+  o.threads = jobs > 0         ? jobs
+              : o.ranks > 1    ? 1
+                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::string tag = o.ranks > 1 ? "[rank " + std::to_string(o.rank) + "] " : "";
   if (!cmd.quiet)
     o.log = [tag](const std::string& s) {
@@ -205,7 +220,7 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
       if (ec) throw InputError(o.out_dir + ": cannot create the output folder: " + ec.message());
     }
     if (!cmd.quiet && o.rank == 0)
-      std::printf("ensemble  %d samples, seed %llu, %d rank(s) x %d thread(s)\n", o.samples,
+      std::printf("ensemble  %d samples, seed %llu, %d rank(s) x %d sample(s) at once\n", o.samples,
                   static_cast<unsigned long long>(o.seed), o.ranks, o.threads);
     mine = run_ensemble_samples(o);
   } catch (const InputError& e) {
@@ -247,7 +262,7 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
   if (!cmd.quiet) {
     std::printf("\n%s", ensemble_table(r).c_str());
     std::printf("samples   %d finished, %d failed, %d not finished; %.2f s wall time on %d "
-                "rank(s) x %d thread(s)\n",
+                "rank(s) x %d sample(s) at once\n",
                 r.ok, r.failed, r.cancelled, wall, o.ranks, o.threads);
     if (r.design) {
       const DesignOutcome& d = *r.design;

@@ -21,7 +21,10 @@ struct EnsembleCommand {
   std::vector<std::string> vary, overrides;
   int samples = 0;
   std::uint64_t seed = 1;
-  int threads = 0;            ///< 0: the machine's hardware concurrency (1 per rank under MPI)
+  /// Samples run at once (-j/--jobs); 0: the machine's hardware concurrency (1 per rank under
+  /// MPI). Each sample's own loops use the global --threads.
+  int jobs = 0;
+  int jobs_old_name = 0;      ///< the same given as `ensemble --threads` (the former name)
   bool keep_runs = false, quiet = false;
 };
 

@@ -69,11 +69,21 @@ def check_threads(exe, scene, out, expect_report):
     for threads in (1, 2):
         d = os.path.join(out, f"t{threads}")
         shutil.rmtree(d, ignore_errors=True)
-        rc, so, se = run([exe] + ensemble_args(scene, d) + ["--threads", str(threads)])
+        # 2 samples at once through the former name of --jobs, which still works with a note.
+        option = "--jobs" if threads == 1 else "--threads"
+        rc, so, se = run([exe] + ensemble_args(scene, d) + [option, str(threads)])
         if rc != 0:
-            fail(f"--threads {threads}: exit {rc}\n{so}\n{se}")
+            fail(f"{option} {threads}: exit {rc}\n{so}\n{se}")
+        if option == "--threads" and "is now `ensemble --jobs N`" not in se:
+            fail(f"ensemble --threads gave no note about --jobs:\n{se}")
+        if f"x {threads} sample(s) at once" not in so:
+            fail(f"{option} {threads}: the run did not say {threads} sample(s) at once:\n{so}")
         print(so.strip().splitlines()[-1] if so.strip() else "")
         dirs[threads] = d
+    rc, so, se = run([exe] + ensemble_args(scene, os.path.join(out, "both")) +
+                     ["--jobs", "1", "--threads", "2"])
+    if rc != 2 or "disagree" not in se:
+        fail(f"--jobs 1 --threads 2: expected exit 2 naming the clash, got {rc}\n{se}")
     for name in ("ensemble.csv", "ensemble.json"):
         a, b = read(os.path.join(dirs[1], name)), read(os.path.join(dirs[2], name))
         if a != b:
@@ -155,7 +165,7 @@ def check_threads(exe, scene, out, expect_report):
     shutil.rmtree(keep, ignore_errors=True)
     args = ensemble_args(scene, keep)
     args[args.index("-n") + 1] = "2"
-    rc, so, se = run([exe] + args + ["--threads", "2", "--keep-runs"])
+    rc, so, se = run([exe] + args + ["--jobs", "2", "--keep-runs"])
     if rc != 0:
         fail(f"--keep-runs: exit {rc}\n{so}\n{se}")
     for i in range(2):
@@ -188,13 +198,13 @@ def check_mpi(exe, scene, out, mpirun, ref):
     d = os.path.join(out, "mpi2")
     shutil.rmtree(d, ignore_errors=True)
     cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-n", "2", exe] + \
-        ensemble_args(scene, d) + ["--threads", "1"]
+        ensemble_args(scene, d) + ["--jobs", "1"]
     env = dict(os.environ)
     env.setdefault("OMPI_MCA_plm_rsh_agent", "")   # no ssh needed on one machine
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
     if p.returncode != 0:
         fail(f"mpirun: exit {p.returncode}\n{p.stdout}\n{p.stderr}")
-    if "2 rank(s) x 1 thread(s)" not in p.stdout:
+    if "2 rank(s) x 1 sample(s) at once" not in p.stdout:
         fail(f"not run on 2 ranks:\n{p.stdout}")
     for name in ("ensemble.csv", "ensemble.json"):
         if read(os.path.join(d, name)) != read(os.path.join(ref, name)):
