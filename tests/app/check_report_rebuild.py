@@ -18,6 +18,8 @@ import shutil
 import subprocess
 import sys
 
+from scene_files import write_msh_scene
+
 
 def fail(msg):
     print("check_report_rebuild: FAIL: " + msg)
@@ -171,19 +173,9 @@ def check_mesh_file_from_elsewhere(samples):
     in the scene's folder; `impactwall report` on it from another working folder must find the
     mesh (results.h5 records the scene's absolute folder)."""
     folder = os.path.abspath(os.path.join(scratch, "msh_scene"))
-    os.makedirs(folder)
-    src = os.path.join(samples, "impact_wall.toml")
-    proc = subprocess.run([exe, "mesh", src, "-o", os.path.join(folder, "wall.msh")],
-                          capture_output=True, text=True)
-    if proc.returncode != 0:
-        fail("impactwall mesh: exit %d: %s" % (proc.returncode, proc.stderr.strip()))
-    with open(src) as f:
-        text = f.read()
-    start = text.index("[bodies.geometry]")
-    end = text.index("\n\n", start)
-    text = text[:start] + '[bodies.geometry]\ntype = "msh"\nfile = "wall.msh"' + text[end:]
-    with open(os.path.join(folder, "scene.toml"), "w") as f:
-        f.write(text)
+    error = write_msh_scene(exe, os.path.join(samples, "impact_wall.toml"), folder, "wall.msh")
+    if error is not None:
+        fail(error)
     proc = subprocess.run([exe, "design", "scene.toml", "-o", "out", "-q",
                            "--set", "analysis.transient.duration=0.01",
                            "--set", "output.snapshots=[0.0, 0.01]"],

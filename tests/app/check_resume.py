@@ -21,6 +21,8 @@ import time
 import h5py
 import numpy as np
 
+from scene_files import write_msh_scene
+
 CASES = [
     # name, command, scene, overrides, (dataset whose length shows progress, length to wait for)
     ("fe", "run", "beam_modes.toml",
@@ -191,19 +193,10 @@ def mesh_file_scene(exe, samples, out):
     the resume from another working folder must still find the mesh."""
     d = os.path.abspath(os.path.join(out, "msh_scene"))
     shutil.rmtree(d, ignore_errors=True)
-    os.makedirs(d)
-    src = os.path.join(samples, "beam_modes.toml")
-    r = run([exe, "mesh", src, "-o", os.path.join(d, "beam.msh")])
-    if r.returncode != 0:
-        fail(f"mesh file case: impactwall mesh: exit {r.returncode}: {r.stderr}")
+    error = write_msh_scene(exe, os.path.join(samples, "beam_modes.toml"), d, "beam.msh")
+    if error is not None:
+        fail(f"mesh file case: {error}")
         return None
-    with open(src) as f:
-        text = f.read()
-    start = text.index("[bodies.geometry]")
-    end = text.index("\n\n", start)
-    text = text[:start] + '[bodies.geometry]\ntype = "msh"\nfile = "beam.msh"' + text[end:]
-    with open(os.path.join(d, "scene.toml"), "w") as f:
-        f.write(text)
     return d
 
 
