@@ -12,9 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <map>
 #include <numbers>
-#include <set>
 #include <sstream>
 
 namespace iw {
@@ -147,23 +145,35 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   for (double x : sim.discs().x) x_mean += x;
   x_mean /= std::max<std::size_t>(1, sim.discs().size());
   const bool uphill_left = x_mean < 0.5 * (x_lo + x_hi);
-  std::set<int> passed;
-  std::map<int, double> speed_at_wall;   // largest speed of each rock at the wall line
+  // Per rock (by its scene index, DemSystem::ids()): passed over the wall, and its largest
+  // speed at the wall line (negative: never there; its square decides when to take the root).
+  int id_end = 0;
+  for (int id : sim.ids()) id_end = std::max(id_end, id + 1);
+  std::vector<char> passed(static_cast<std::size_t>(id_end), 0);
+  std::vector<double> speed_at_wall(static_cast<std::size_t>(id_end), -1.0),
+      speed2_at_wall(static_cast<std::size_t>(id_end), -1.0);
   r.highest_at_wall = -std::numeric_limits<double>::infinity();
   auto watch_rocks = [&]() {
     const Discs& d = sim.discs();
+    const std::vector<int>& ids = sim.ids();
     for (std::size_t i = 0; i < d.size(); ++i) {
       const double x = d.x[i], rad = d.radius[i];
+      const std::size_t id = static_cast<std::size_t>(ids[i]);
       if (x >= x_lo - rad && x <= x_hi + rad) {
         r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
-        double& v = speed_at_wall[sim.ids()[i]];
-        v = std::max(v, std::hypot(d.vx[i], d.vy[i]));
+        const double v2 = d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i];
+        if (v2 > speed2_at_wall[id]) {
+          speed2_at_wall[id] = v2;
+          speed_at_wall[id] = std::max(speed_at_wall[id], std::hypot(d.vx[i], d.vy[i]));
+        }
         r.max_energy_at_wall = std::max(
-            r.max_energy_at_wall, 0.5 * (d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
-                                         d.inertia[i] * d.omega[i] * d.omega[i]));
+            r.max_energy_at_wall, 0.5 * (d.mass[i] * v2 + d.inertia[i] * d.omega[i] * d.omega[i]));
       }
-      if (uphill_left ? x > x_hi : x < x_lo) passed.insert(sim.ids()[i]);
+      if (uphill_left ? x > x_hi : x < x_lo) passed[id] = 1;
     }
+  };
+  auto count_passed = [&]() {
+    return static_cast<std::uint64_t>(std::count(passed.begin(), passed.end(), 1));
   };
 
   // Coupled ledger: DEM total without the transfer, plus the FE energy without the coupling
@@ -250,13 +260,16 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     sim.save_state(out);
     out.put<std::int64_t>(next_step);
     out.put(uphill_left);
-    out.put<std::uint64_t>(passed.size());
-    for (int id : passed) out.put(id);
-    out.put<std::uint64_t>(speed_at_wall.size());
-    for (const auto& [id, v] : speed_at_wall) {
-      out.put(id);
-      out.put(v);
-    }
+    out.put<std::uint64_t>(count_passed());
+    for (int id = 0; id < id_end; ++id)
+      if (passed[static_cast<std::size_t>(id)] != 0) out.put(id);
+    out.put<std::uint64_t>(static_cast<std::uint64_t>(
+        std::count_if(speed_at_wall.begin(), speed_at_wall.end(), [](double v) { return v >= 0.0; })));
+    for (int id = 0; id < id_end; ++id)
+      if (speed_at_wall[static_cast<std::size_t>(id)] >= 0.0) {
+        out.put(id);
+        out.put(speed_at_wall[static_cast<std::size_t>(id)]);
+      }
     out.put(hist);
     out.put(hist_t);
     out.put(peak);
@@ -291,10 +304,15 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     bool uphill = uphill_left;
     resume->get(uphill);
     if (uphill != uphill_left) resume->damaged("its wall side differs from the scene's");
-    for (std::uint64_t k = resume->count(4); k > 0; --k) passed.insert(resume->get<int>());
+    auto rock = [&](int id) {
+      if (id < 0 || id >= id_end) resume->damaged("it names a rock the scene does not have");
+      return static_cast<std::size_t>(id);
+    };
+    for (std::uint64_t k = resume->count(4); k > 0; --k) passed[rock(resume->get<int>())] = 1;
     for (std::uint64_t k = resume->count(12); k > 0; --k) {
-      const int id = resume->get<int>();
+      const std::size_t id = rock(resume->get<int>());
       speed_at_wall[id] = resume->get<double>();
+      speed2_at_wall[id] = speed_at_wall[id] * speed_at_wall[id];
     }
     resume->get(hist);
     resume->get(hist_t);
@@ -344,6 +362,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   const long energy_every = std::max<long>(1, n_steps / 2000);
   const long report_every = std::max<long>(1, n_steps / 200);
   const int probe_every = scene_.output.probe_every;
+  bool fe_moved = true;   // u_n, v_n and base are to be taken from the FE state
   for (long step = first_step; step <= n_steps; ++step) {
     if (cancel_requested(cancel_)) {
       if (checkpoint_) *checkpoint_ = save_state(step);
@@ -356,11 +375,16 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       if (last_snapshot != step - 1) disc_snapshot(step - 1);
       break;
     }
-    fe_->displacement(u_n);
-    fe_->velocity(v_n);
+    // A step the FE skipped at rest (FeAnalysis: the body in equilibrium, its loads unchanged)
+    // left u and v as they were: u_n, v_n and the kinematics from them still hold.
+    if (fe_moved) {
+      fe_->displacement(u_n);
+      fe_->velocity(v_n);
+      if (loops_) loops_->kinematics(u_n, v_n, edge_base);
+      else layout_->kinematics(u_n, v_n, base);
+    }
     if (loops_) {
       // Edge mode: the same straight path for every boundary vertex.
-      loops_->kinematics(u_n, v_n, edge_base);
       for (std::size_t l = 0; l < edges.size(); ++l)
         for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
           edge_start.lines[l].points[q] = edges.lines[l].points[q];
@@ -369,7 +393,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
                                      big;
         }
     }
-    if (!loops_) layout_->kinematics(u_n, v_n, base);
+
     // Each pinball moves on a straight path from where the DEM last had it to the FE
     // prediction for the end of the step, x_n + DT v_n: its path is continuous and its velocity
     // is its actual rate, so the DEM ledger sees no jumps; the prediction error of the previous
@@ -402,7 +426,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
     }
     load = impulse / big;
+    const long rested = r.fe.steps_at_rest;
     fe_->step_transient(&load, r.fe, writer);
+    fe_moved = r.fe.steps_at_rest == rested;
     dem_->check(r.dem);
     watch_rocks();
     const bool write_energy = writer && (step % energy_every == 0 || step == n_steps);
@@ -474,17 +500,18 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     }
   }
 
-  r.passed = static_cast<int>(passed.size());
+  r.passed = static_cast<int>(count_passed());
   const double thickness = scene_.dem.thickness;
   for (std::size_t i = 0; i < sim.discs().size(); ++i)
-    if (passed.count(sim.ids()[i]) == 0) {
+    if (passed[static_cast<std::size_t>(sim.ids()[i])] == 0) {
       ++r.retained;
       r.retained_volume += std::numbers::pi * sim.discs().radius[i] * sim.discs().radius[i] * thickness;
     }
-  r.rocks_at_wall = static_cast<int>(speed_at_wall.size());
-  if (!speed_at_wall.empty()) {
-    std::vector<double> v;
-    for (const auto& [id, speed] : speed_at_wall) v.push_back(speed);
+  std::vector<double> v;
+  for (double speed : speed_at_wall)
+    if (speed >= 0.0) v.push_back(speed);
+  r.rocks_at_wall = static_cast<int>(v.size());
+  if (!v.empty()) {
     std::sort(v.begin(), v.end());
     // Nearest-rank 95th percentile.
     const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
