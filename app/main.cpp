@@ -153,6 +153,14 @@ iw::RunOutcome run_and_report(const iw::Scene& scene, const std::string& out_dir
       std::printf("coupling  %d pinballs, %d DEM steps per FE step, coupled energy balance error "
                   "%.2e\n",
                   c.pinballs, c.substeps, c.max_relative_energy_error);
+      const iw::CoupledPhases& ph = c.phases;
+      const double steps = std::max<double>(1.0, static_cast<double>(ph.steps));
+      std::printf("time      per FE step (us): detection %.2f, contact forces %.2f, DEM "
+                  "integration %.2f, FE solve %.2f, coupling %.2f, output %.2f (%.0f steps, "
+                  "%.2f s)\n",
+                  1e6 * ph.detection / steps, 1e6 * ph.contact_forces / steps,
+                  1e6 * ph.dem_integration / steps, 1e6 * ph.fe_solve / steps,
+                  1e6 * ph.coupling / steps, 1e6 * ph.output / steps, steps, ph.total());
       std::printf("rocks     %d retained, %d passed over the wall, highest point at the wall "
                   "%.3g m\n",
                   c.retained, c.passed, c.highest_at_wall);

@@ -6,6 +6,7 @@
 #include "core/parallel.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -378,7 +379,14 @@ void DemSystem::compute_forces() {
     return c.force;
   };
 
-  refresh_neighbours();
+  if (time_phases_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    refresh_neighbours();
+    phase_times_.detection +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    refresh_neighbours();
+  }
 
   // Contact history: the previous step's list is sorted by key and each loop below meets its
   // keys in ascending order, so the lookup is a merge (linear, no hashing). `spring_of` returns
@@ -944,6 +952,18 @@ void DemSystem::remove_escaped() {
 }
 
 void DemSystem::step() {
+  std::chrono::steady_clock::time_point t_step;
+  const PhaseTimes before = phase_times_;
+  if (time_phases_) t_step = std::chrono::steady_clock::now();
+  step_parts();
+  if (time_phases_) {
+    const double all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_step).count();
+    phase_times_.integration += all - (phase_times_.detection - before.detection) -
+                                (phase_times_.forces - before.forces);
+  }
+}
+
+void DemSystem::step_parts() {
   Discs& d = discs_;
   const double dt = parameters_.dt, half = 0.5 * dt;
   const long nd = static_cast<long>(d.size());
@@ -973,7 +993,16 @@ void DemSystem::step() {
     });
   }
   remove_escaped();
+  std::chrono::steady_clock::time_point t_forces;
+  const double detection_before = phase_times_.detection;
+  if (time_phases_) t_forces = std::chrono::steady_clock::now();
   compute_forces();
+  if (time_phases_) {
+    // compute_forces() booked its detection part; the rest of it is the forces.
+    const double in_forces =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_forces).count();
+    phase_times_.forces += in_forces - (phase_times_.detection - detection_before);
+  }
   const long nk = static_cast<long>(d.size());
   if (!sleep_on) {
     for_range(nk, nk > kParallelDiscs, second_half);
@@ -1236,10 +1265,17 @@ double DemSystem::relative_balance_error() const {
 }
 
 double DemSystem::max_speed() const {
-  double v = 0.0;
-  for (std::size_t i = 0; i < discs_.size(); ++i)
-    v = std::max(v, std::hypot(discs_.vx[i], discs_.vy[i]));
-  return v;
+  // The fastest by its squared speed (no root per disc: this runs every step), then its hypot.
+  double v2 = -1.0;
+  std::size_t fastest = 0;
+  for (std::size_t i = 0; i < discs_.size(); ++i) {
+    const double s2 = discs_.vx[i] * discs_.vx[i] + discs_.vy[i] * discs_.vy[i];
+    if (s2 > v2) {
+      v2 = s2;
+      fastest = i;
+    }
+  }
+  return v2 < 0.0 ? 0.0 : std::hypot(discs_.vx[fastest], discs_.vy[fastest]);
 }
 
 std::vector<std::string> DemSystem::effects() const {

@@ -168,6 +168,20 @@ class DemSystem {
   /// their kinematics at the end of the step (t + dt) when it is called.
   void step();
 
+  /// Wall time spent in the parts of step() [s], summed over the steps since timing was turned
+  /// on: the contact detection (the neighbour lists: their checks every step and the NBS grid
+  /// rebuilds), the contact forces (every law, the force sums and ledger terms) and the rest
+  /// (integration, removal of escaped discs, energies, sleep rule).
+  struct PhaseTimes {
+    double detection = 0.0, forces = 0.0, integration = 0.0;
+  };
+  /// Off by default (then nothing is timed); turning it on or off resets the sums.
+  void set_phase_timing(bool on) {
+    time_phases_ = on;
+    phase_times_ = {};
+  }
+  const PhaseTimes& phase_times() const { return phase_times_; }
+
   /// Pinball kinematics, for the coupling to set before each step (sizes must not change).
   Pinballs& pinballs() { return pinballs_; }
   const Pinballs& pinballs() const { return pinballs_; }
@@ -216,6 +230,7 @@ class DemSystem {
   void restore_state(StateIn& in);
 
  private:
+  void step_parts();   ///< the body of step()
   struct PairLaw {
     double zeta_n, zeta_t, mu, mu_r;
   };
@@ -343,6 +358,8 @@ class DemSystem {
   long steps_ = 0;
   int removed_count_ = 0;
   DemEnergy energy_;
+  bool time_phases_ = false;
+  PhaseTimes phase_times_;
   double initial_energy_ = 0.0;
   double energy_scale_ = 0.0;
   double initial_potential_ = 0.0;

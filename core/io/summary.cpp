@@ -128,6 +128,14 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                           {"time_of_max_s", h.time_of_max}});
     }
     j["critical_nodes"] = critical;
+    const CoupledPhases& ph = c.phases;
+    j["run"]["phases_s"] = {{"detection", ph.detection},
+                            {"contact_forces", ph.contact_forces},
+                            {"dem_integration", ph.dem_integration},
+                            {"fe_solve", ph.fe_solve},
+                            {"coupling", ph.coupling},
+                            {"output", ph.output},
+                            {"steps", ph.steps}};
     // The step the run used and where it came from: a preset (with the figures measured for it
     // on the paper's scenes) or the scene's own keys ("custom").
     json acc = {{"preset", scene.accuracy.empty() ? std::string("custom") : scene.accuracy},

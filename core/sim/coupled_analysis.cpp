@@ -197,9 +197,17 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   std::vector<double> peak_t(static_cast<std::size_t>(n_nodes), 0.0);
   // Nodal stresses are recovered when critical nodes are asked for or the design is checked.
   const bool want_critical = scene_.coupling.critical_nodes > 0 || scene_.design.enabled;
+  // The last nodal stresses recovered, valid while the FE has not moved since (steps it
+  // skipped at rest leave u as it was, so their records repeat the same values).
+  StressField stress;
+  bool stress_current = false;
   auto record_nodes = [&](double t, const Eigen::VectorXd& u) {
     if (!want_critical) return;
-    const StressField s = recover_stress(model, u);
+    if (!stress_current) {
+      stress = recover_stress(model, u);
+      stress_current = true;
+    }
+    const StressField& s = stress;
     hist_t.push_back(t);
     for (int i = 0; i < n_nodes; ++i) {
       const double vm = s.von_mises_nodal(i);
@@ -363,7 +371,14 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   const long report_every = std::max<long>(1, n_steps / 200);
   const int probe_every = scene_.output.probe_every;
   bool fe_moved = true;   // u_n, v_n and base are to be taken from the FE state
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  sim.set_phase_timing(true);
+  double dem_timed = 0.0;   // DEM phase sums at the last look
   for (long step = first_step; step <= n_steps; ++step) {
+    const Clock::time_point t_step = Clock::now();
     if (cancel_requested(cancel_)) {
       if (checkpoint_) *checkpoint_ = save_state(step);
       // Stopped: the state reached closes every series and is the last snapshot.
@@ -426,9 +441,19 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
     }
     load = impulse / big;
+    const Clock::time_point t_fe = Clock::now();
     const long rested = r.fe.steps_at_rest;
     fe_->step_transient(&load, r.fe, writer);
     fe_moved = r.fe.steps_at_rest == rested;
+    if (fe_moved) stress_current = false;
+    const Clock::time_point t_fe_done = Clock::now();
+    r.phases.fe_solve += seconds(t_fe, t_fe_done);
+    {
+      const DemSystem::PhaseTimes& p = sim.phase_times();
+      const double dem_now = p.detection + p.forces + p.integration;
+      r.phases.coupling += seconds(t_step, t_fe) - (dem_now - dem_timed);
+      dem_timed = dem_now;
+    }
     dem_->check(r.dem);
     watch_rocks();
     const bool write_energy = writer && (step % energy_every == 0 || step == n_steps);
@@ -462,6 +487,15 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     maybe_disc_snapshot(step);
     if (progress && (step % report_every == 0 || step == n_steps))
       progress(static_cast<double>(step) / static_cast<double>(n_steps));
+    r.phases.output += seconds(t_fe_done, Clock::now());
+    ++r.phases.steps;
+  }
+  {
+    const DemSystem::PhaseTimes& p = sim.phase_times();
+    r.phases.detection = p.detection;
+    r.phases.contact_forces = p.forces;
+    r.phases.dem_integration = p.integration;
+    sim.set_phase_timing(false);
   }
 
   // Critical nodes: the K highest peaks.

@@ -40,6 +40,20 @@ struct CoupledSnapshot {
   Eigen::VectorXd von_mises;               ///< nodal [Pa]
 };
 
+/// Wall time of a coupled run by phase [s], summed over the FE steps this process ran.
+struct CoupledPhases {
+  double detection = 0.0;        ///< DEM contact detection: list checks, NBS grid rebuilds
+  double contact_forces = 0.0;   ///< DEM contact laws, force sums, ledger terms
+  double dem_integration = 0.0;  ///< DEM kick-drift, removal, energies, sleep rule
+  double fe_solve = 0.0;         ///< FeAnalysis::step_transient (SS22, loads, FE ledger)
+  double coupling = 0.0;         ///< pinball or edge paths from the FE state, forces to nodes
+  double output = 0.0;           ///< rock watch, stress records, snapshots, coupled ledger
+  long steps = 0;                ///< FE steps timed
+  [[nodiscard]] double total() const {
+    return detection + contact_forces + dem_integration + fe_solve + coupling + output;
+  }
+};
+
 struct CoupledRunResult {
   FeRunResult fe;
   DemRunResult dem;
@@ -52,6 +66,7 @@ struct CoupledRunResult {
   double node_mass_min = 0.0;         ///< lightest nodal mass behind a pinball [kg]
   double staggered_limit = 0.0;       ///< 2 sqrt(m_node / k_n) [s]
   double max_relative_energy_error = 0.0;   ///< coupled ledger
+  CoupledPhases phases;               ///< wall time by phase (this process's steps)
   double transferred = 0.0;           ///< work of the discs on the body [J]
   double received = 0.0;              ///< work of the averaged coupling load on the body [J]
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises

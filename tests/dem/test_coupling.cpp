@@ -214,6 +214,31 @@ dt = 1e-4
   EXPECT_GT(r.dem.final_energy.damping_normal, 0.1 * drop_energy);
 }
 
+TEST(coupled_analysis, PhaseTimesAccountForTheSteppingLoop) {
+  // The wall time by phase (CoupledPhases): every FE step timed, each part non-negative, the
+  // DEM's detection, forces and integration, the FE solve and the coupling all seen, and their
+  // sum within the run's wall time (which adds the set-up: static start, modal, packing).
+  const Scene scene = load_scene_text(block_scene(R"(
+[analysis.transient]
+duration = 0.05
+dt = 1e-4
+)"), "block_phases.toml");
+  CoupledAnalysis analysis(scene, test::structured_rectangle(1.0, 0.5, 8, 4, 1),
+                           scene.dem.discs);
+  const CoupledRunResult r = analysis.run(nullptr);
+  const CoupledPhases& p = r.phases;
+  EXPECT_EQ(p.steps, 500);
+  for (double t : {p.detection, p.contact_forces, p.dem_integration, p.fe_solve, p.coupling,
+                   p.output})
+    EXPECT_GE(t, 0.0);
+  EXPECT_GT(p.detection, 0.0);
+  EXPECT_GT(p.contact_forces, 0.0);
+  EXPECT_GT(p.dem_integration, 0.0);
+  EXPECT_GT(p.fe_solve, 0.0);
+  EXPECT_GT(p.coupling, 0.0);
+  EXPECT_LE(p.total(), r.wall_time_s);
+}
+
 // A frictionless disc sliding at 1 m/s along the top of the block, 1 mm above it at the start:
 // the pinballs' bumps take speed from it (the known drawback of pinballs); the edge mode, whose
 // surface is the flat edge itself, takes none beyond round-off and the block's tilt.
