@@ -19,6 +19,38 @@ Eigen::Vector3d element_stress(const FeModel& model, const Eigen::VectorXd& u, i
   return model.material().elasticity_matrix() * (b * ue);
 }
 
+namespace {
+
+// Pass 2 of a recovery, per node: the unweighted average over the elements sharing it (T3: the
+// element rows of `field`; T6: the rows of `at_nodes`, row e per + k = node k of e), gathered
+// over the node -> element map in ascending element order (the order a serial element loop
+// adds them), so the sums do not depend on the threads; then von Mises of the average.
+void average_at_nodes(const FeModel& model, const Eigen::MatrixX3d& at_nodes, StressField& field) {
+  const FeMesh& mesh = model.mesh();
+  const int per = mesh.nodes_per_element();
+  const bool t3 = mesh.order == 1;
+  const long n_nodes = mesh.n_nodes();
+  const std::vector<int>& start = model.node_element_start();
+  const std::vector<int>& slots = model.node_element_slots();
+  const Elastic2D& mat = model.material();
+  for_range(n_nodes, fem_detail::run_parallel(n_nodes), [&](long n) {
+    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+    double count = 0.0;
+    for (int q = start[static_cast<std::size_t>(n)]; q < start[static_cast<std::size_t>(n) + 1];
+         ++q) {
+      const int slot = slots[static_cast<std::size_t>(q)];
+      if (t3) sum += field.element.row(slot / per);
+      else sum += at_nodes.row(slot);
+      count += 1.0;
+    }
+    if (count > 0) sum /= count;
+    field.nodal.row(n) = sum;
+    field.von_mises_nodal(n) = mat.von_mises(sum(0), sum(1), sum(2));
+  });
+}
+
+}  // namespace
+
 StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
   const FeMesh& mesh = model.mesh();
   const int per = mesh.nodes_per_element();
@@ -41,26 +73,56 @@ StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
       at_nodes.row(e * per + k) = element_stress(model, u, el, r[0], r[1]).transpose();
     }
   });
-  // Pass 2, per node: the unweighted average over the elements sharing it, gathered over the
-  // node -> element map in ascending element order (the order a serial element loop adds
-  // them), so the sums do not depend on the threads.
-  const std::vector<int>& start = model.node_element_start();
-  const std::vector<int>& slots = model.node_element_slots();
-  const Elastic2D& mat = model.material();
-  for_range(n_nodes, fem_detail::run_parallel(n_nodes), [&](long n) {
-    Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
-    double count = 0.0;
-    for (int q = start[static_cast<std::size_t>(n)]; q < start[static_cast<std::size_t>(n) + 1];
-         ++q) {
-      const int slot = slots[static_cast<std::size_t>(q)];
-      sum += t3 ? field.element.row(slot / per) : at_nodes.row(slot);
-      count += 1.0;
-    }
-    if (count > 0) sum /= count;
-    field.nodal.row(n) = sum;
-    field.von_mises_nodal(n) = mat.von_mises(sum(0), sum(1), sum(2));
-  });
+  average_at_nodes(model, at_nodes, field);
   return field;
+}
+
+StressRecovery::StressRecovery(const FeModel& model)
+    : model_(model), d_(model.material().elasticity_matrix()) {
+  const FeMesh& mesh = model.mesh();
+  per_ = mesh.nodes_per_element();
+  t3_ = mesh.order == 1;
+  const int n_el = mesh.n_elements();
+  const int per_element = t3_ ? 1 : 1 + per_;
+  b_.resize(static_cast<std::size_t>(n_el * per_element));
+  dofs_.reserve(static_cast<std::size_t>(n_el * 2 * per_));
+  for (int e = 0; e < n_el; ++e) {
+    const Eigen::MatrixXd xy = model.element_coordinates(e);
+    const std::size_t at = static_cast<std::size_t>(e * per_element);
+    strain_displacement(xy, 1.0 / 3.0, 1.0 / 3.0, b_[at]);
+    for (int k = 0; !t3_ && k < per_; ++k) {
+      const auto r = node_natural_coordinates(mesh.order, k);
+      strain_displacement(xy, r[0], r[1], b_[at + 1 + static_cast<std::size_t>(k)]);
+    }
+    for (int dof : model.element_dofs(e)) dofs_.push_back(dof);
+  }
+  if (!t3_) at_nodes_.resize(n_el * per_, 3);
+}
+
+void StressRecovery::recover(const Eigen::VectorXd& u, StressField& field) {
+  const FeMesh& mesh = model_.mesh();
+  const long n_el = mesh.n_elements(), n_nodes = mesh.n_nodes();
+  field.element.resize(n_el, 3);
+  field.nodal.resize(n_nodes, 3);
+  field.von_mises_nodal.resize(n_nodes);
+  const int per_element = t3_ ? 1 : 1 + per_;
+  const int n_dofs = 2 * per_;
+  // As element_stress(): D (B u_e), B and u_e of the element's own size (at most T6's 12).
+  auto stress = [&](long e, const Eigen::MatrixXd& b) {
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> ue(n_dofs);
+    const int* dofs = dofs_.data() + e * n_dofs;
+    for (int i = 0; i < n_dofs; ++i) ue(i) = u(dofs[i]);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> strain(3);
+    strain.noalias() = b * ue;
+    return Eigen::Vector3d(d_ * strain);
+  };
+  for_range(n_el, fem_detail::run_parallel(n_el), [&](long e) {
+    const std::size_t at = static_cast<std::size_t>(e * per_element);
+    field.element.row(e) = stress(e, b_[at]).transpose();
+    for (int k = 0; !t3_ && k < per_; ++k)
+      at_nodes_.row(e * per_ + k) = stress(e, b_[at + 1 + static_cast<std::size_t>(k)]).transpose();
+  });
+  average_at_nodes(model_, at_nodes_, field);
 }
 
 StressProbe StressProbe::at_node(const FeModel& model, int node) {

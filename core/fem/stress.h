@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace iw {
 
 /// Stress (sxx, syy, sxy) [Pa] in element e at natural coordinates (xi, eta).
@@ -19,6 +21,25 @@ struct StressField {
   Eigen::VectorXd von_mises_nodal; ///< #nodes, from the averaged components [Pa]
 };
 StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u);
+
+/// recover_stress() over and over on one model (a run's stress records): each element's
+/// strain-displacement matrices and DOFs computed once, and nothing allocated per call once
+/// `out` has its sizes. The same arithmetic in the same order, so the same bits.
+class StressRecovery {
+ public:
+  explicit StressRecovery(const FeModel& model);
+  void recover(const Eigen::VectorXd& u, StressField& out);
+
+ private:
+  const FeModel& model_;
+  Eigen::Matrix3d d_;
+  int per_ = 3;
+  bool t3_ = true;
+  /// Per element: B at the centroid, then (T6) at each of its nodes.
+  std::vector<Eigen::MatrixXd> b_;
+  std::vector<int> dofs_;       ///< per element, 2 per node
+  Eigen::MatrixX3d at_nodes_;   ///< T6: row e per + k = node k of e
+};
 
 /// A precomputed stress probe: the same averaged value as StressField::nodal at a node, or the
 /// containing element's stress at a point, evaluated without recovering the whole field.

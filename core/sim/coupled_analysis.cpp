@@ -201,10 +201,12 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   // skipped at rest leave u as it was, so their records repeat the same values).
   StressField stress;
   bool stress_current = false;
+  std::unique_ptr<StressRecovery> recovery;
+  if (want_critical) recovery = std::make_unique<StressRecovery>(model);
   auto record_nodes = [&](double t, const Eigen::VectorXd& u) {
     if (!want_critical) return;
     if (!stress_current) {
-      stress = recover_stress(model, u);
+      recovery->recover(u, stress);
       stress_current = true;
     }
     const StressField& s = stress;
