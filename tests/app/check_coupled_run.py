@@ -49,6 +49,15 @@ if acc is None or acc["preset"] != "custom" or acc["fe_dt_s"] != c["fe_dt_s"] or
     fail("accuracy block %s (the sample's DT is 4e-6 s, no preset)" % acc)
 if abs(acc["dt_factor"] * c["staggered_limit_s"] - c["fe_dt_s"]) > 1e-12 or "measured" in acc:
     fail("accuracy block %s against the staggered limit %g s" % (acc, c["staggered_limit_s"]))
+# The phase times account for every FE step of the loop and fit in the run's wall time.
+ph = s["run"].get("phases_s")
+parts = ("detection", "contact_forces", "dem_integration", "fe_solve", "coupling", "output")
+if ph is None or any(k not in ph for k in parts + ("steps",)):
+    fail("summary.json run.phases_s is %s (expected %s and steps)" % (ph, parts))
+if ph["steps"] != s["run"]["steps"] or any(ph[k] < 0 for k in parts) or ph["fe_solve"] <= 0:
+    fail("run.phases_s %s against %d FE steps" % (ph, s["run"]["steps"]))
+if sum(ph[k] for k in parts) > s["run"]["wall_time_s"]:
+    fail("run.phases_s sum to more than the run's wall time %g s" % s["run"]["wall_time_s"])
 if d["count"] != 138:
     fail("%d rocks, the paper has 138" % d["count"])
 if d["retained"] + d["passed"] < d["in_domain"]:

@@ -134,8 +134,11 @@ def compare_h5(ref, got, label):
 
 
 def strip(j):
+    # Timings (the wall time and the phase times, of the process that ran each part) and the
+    # resume point are all a resumed run's summary may differ in.
     if isinstance(j, dict):
-        return {k: strip(v) for k, v in j.items() if "wall_time" not in k and k != "resumed_from_s"}
+        return {k: strip(v) for k, v in j.items()
+                if "wall_time" not in k and k not in ("resumed_from_s", "phases_s")}
     if isinstance(j, list):
         return [strip(v) for v in j]
     return j
