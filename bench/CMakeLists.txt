@@ -15,3 +15,8 @@ iw_warnings(bench_coupling)
 add_executable(bench_fe_threads bench_fe_threads.cpp)
 target_link_libraries(bench_fe_threads PRIVATE iw_core)
 iw_warnings(bench_fe_threads)
+
+add_executable(bench_ss22 bench_ss22.cpp)
+target_link_libraries(bench_ss22 PRIVATE iw_app)
+target_compile_definitions(bench_ss22 PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+iw_warnings(bench_ss22)

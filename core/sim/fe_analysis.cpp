@@ -375,7 +375,7 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   s.damped = damping_full_.nonZeros() > 0;
   if (s.damped) s.c_ff = model_->restrict_to_free(damping_full_);
   s.integrator = std::make_unique<Ss22>(s.m_ff, s.damped ? &s.c_ff : nullptr, s.k_ff, s.dt,
-                                        spec.theta1, spec.theta2);
+                                        spec.theta1, spec.theta2, ss22_path_);
   const int n_free = model_->n_free();
   for (const Load& l : loads_) s.load_free.push_back(model_->restrict_to_free(l.force));
   s.factor.resize(loads_.size());

@@ -7,6 +7,7 @@
 #include "core/fem/stress.h"
 #include "core/modal/modal.h"
 #include "core/scene/scene.h"
+#include "core/time/ss22.h"
 #include "core/time/time_function.h"
 
 #include <atomic>
@@ -132,6 +133,9 @@ class FeAnalysis {
   /// dissipation integrals are accumulated every step whatever the setting, and NaN is caught
   /// every step through them. Set before begin_transient().
   void set_energy_every(long n) { energy_every_ = n < 1 ? 1 : n; }
+  /// SS22's implementation (Ss22::Path::blocked by default; reference: the earlier Eigen one,
+  /// for comparisons). Set before begin_transient().
+  void set_ss22_path(Ss22::Path path) { ss22_path_ = path; }
   /// Ends a transient stopped before its duration (cancelled): records the state reached when
   /// the last step was off the probe_every grid, and writes it as a snapshot unless the step
   /// had one, so the results end where the run stopped.
@@ -163,6 +167,7 @@ class FeAnalysis {
   void refresh_energies() const;
   bool series_started_ = false;
   long energy_every_ = 1;
+  Ss22::Path ss22_path_ = Ss22::Path::blocked;
   std::unique_ptr<Transient> tr_;
 
   const Scene& scene_;

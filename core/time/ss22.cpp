@@ -3,28 +3,277 @@
 
 #include "core/error.h"
 
+#include <Eigen/OrderingMethods>
+
+#include <algorithm>
+#include <cstring>
+
 namespace iw {
+namespace {
+
+// Two doubles as one SSE2 register on x86-64 (a GNU vector; plain scalar pairs elsewhere).
+// Without FMA contraction (ISO mode, -ffp-contract=off) each lane rounds as scalar code would.
+typedef double V2 __attribute__((vector_size(16)));
+inline V2 load2(const double* p) {
+  V2 r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+inline void store2(double* p, V2 x) { std::memcpy(p, &x, sizeof x); }
+inline V2 splat(double x) { return V2{x, x}; }
+
+// A square matrix of 2 x 2 blocks stored by block row: block b of row I is column index[b],
+// its values value[4b..4b+3] = (a00, a01, a10, a11) (row by row).
+struct BlockRows {
+  std::vector<int> start, index;
+  std::vector<double> value;
+};
+
+struct Entry {
+  int row, col, sub;   // block row, block column, position in the block (0-3)
+  double value;
+};
+
+// Sorts (block row, block column) entries and sums them into 2 x 2 blocks (missing entries 0).
+void compress(std::vector<Entry>& entries, int n_blocks, std::vector<int>& start,
+              std::vector<int>& index, std::vector<double>& value) {
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.row != b.row ? a.row < b.row : a.col < b.col;
+  });
+  start.assign(static_cast<std::size_t>(n_blocks) + 1, 0);
+  index.clear();
+  value.clear();
+  for (std::size_t e = 0; e < entries.size(); ++e) {
+    const Entry& x = entries[e];
+    if (e == 0 || x.row != entries[e - 1].row || x.col != entries[e - 1].col) {
+      index.push_back(x.col);
+      value.insert(value.end(), 4, 0.0);
+      ++start[static_cast<std::size_t>(x.row) + 1];
+    }
+    value[value.size() - 4 + static_cast<std::size_t>(x.sub)] += x.value;
+  }
+  for (int i = 0; i < n_blocks; ++i) start[i + 1] += start[i];
+}
+
+// a = position of each free DOF in the padded, block-permuted vector.
+BlockRows block_rows(const Eigen::SparseMatrix<double>& a, const std::vector<int>& pos,
+                     int n_blocks) {
+  std::vector<Entry> entries;
+  entries.reserve(static_cast<std::size_t>(a.nonZeros()));
+  for (int j = 0; j < a.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it) {
+      const int pi = pos[static_cast<std::size_t>(it.row())], pj = pos[static_cast<std::size_t>(j)];
+      entries.push_back({pi / 2, pj / 2, 2 * (pi % 2) + pj % 2, it.value()});
+    }
+  BlockRows out;
+  compress(entries, n_blocks, out.start, out.index, out.value);
+  return out;
+}
+
+// y -= A x on padded vectors. Each block row: two accumulators of (a_r0 . x_J, a_r1 . x_J)
+// lane by lane, summed across the lanes at the end of the row.
+void subtract_product(const BlockRows& a, const double* x, double* y, int n_blocks) {
+  const int* start = a.start.data();
+  const int* index = a.index.data();
+  const double* value = a.value.data();
+  for (int i = 0; i < n_blocks; ++i) {
+    V2 r0 = splat(0.0), r1 = splat(0.0);
+    for (int b = start[i]; b < start[i + 1]; ++b) {
+      const V2 xj = load2(x + 2 * index[b]);
+      r0 += load2(value + 4 * b) * xj;
+      r1 += load2(value + 4 * b + 2) * xj;
+    }
+    y[2 * i] -= r0[0] + r0[1];
+    y[2 * i + 1] -= r1[0] + r1[1];
+  }
+}
+
+}  // namespace
+
+// The blocked path's data: DOFs in pairs (2 nb padded unknowns, a pair's inert partner when a
+// DOF is alone: S = 1 there, zero coupling, so it stays 0), pairs in minimum-degree order.
+struct Ss22::Blocked {
+  int n = 0, nb = 0;
+  std::vector<int> pos;     // free DOF -> padded position
+  std::vector<int> inert;   // padded positions without a DOF
+  BlockRows k, c;
+  bool damped = false;
+  // L (unit lower) by block column, below the diagonal blocks: block b of column K is block
+  // row l_index[b], values l_value[4b..4b+3] = (l00, l10, l01, l11) (column by column);
+  // l_pair[K] = L(2K+1, 2K), inside the diagonal block; d_inv = 1 / D.
+  std::vector<int> l_start, l_index;
+  std::vector<double> l_value, l_pair, d_inv;
+  mutable Eigen::VectorXd w, vel, y;   // padded: u + theta1 dt v, v, the right-hand side
+
+  // y <- S^-1 y, in place on the padded vector.
+  void solve(double* y) const {
+    const int* start = l_start.data();
+    const int* index = l_index.data();
+    const double* value = l_value.data();
+    for (int j = 0; j < nb; ++j) {   // L z = y, column by column
+      const double y0 = y[2 * j];
+      const double y1 = y[2 * j + 1] - l_pair[j] * y0;
+      y[2 * j + 1] = y1;
+      const V2 a = splat(y0), b = splat(y1);
+      for (int p = start[j]; p < start[j + 1]; ++p) {
+        double* yr = y + 2 * index[p];
+        store2(yr, load2(yr) - (load2(value + 4 * p) * a + load2(value + 4 * p + 2) * b));
+      }
+    }
+    for (int i = 0; i < 2 * nb; ++i) y[i] *= d_inv[i];
+    for (int j = nb - 1; j >= 0; --j) {   // L' x = z, one block row of L' at a time
+      V2 s0 = splat(0.0), s1 = splat(0.0);
+      for (int p = start[j]; p < start[j + 1]; ++p) {
+        const V2 yr = load2(y + 2 * index[p]);
+        s0 += load2(value + 4 * p) * yr;
+        s1 += load2(value + 4 * p + 2) * yr;
+      }
+      const double y1 = y[2 * j + 1] - (s1[0] + s1[1]);
+      y[2 * j + 1] = y1;
+      y[2 * j] -= (s0[0] + s0[1]) + l_pair[j] * y1;
+    }
+  }
+};
 
 Ss22::Ss22(const SparseMatrix& mass, const SparseMatrix* damping, const SparseMatrix& stiffness,
-           double dt, double theta1, double theta2)
+           double dt, double theta1, double theta2, Path path)
     : mass_(mass), damping_(damping), stiffness_(stiffness), dt_(dt), theta1_(theta1),
-      theta2_(theta2) {
+      theta2_(theta2), path_(path) {
   SparseMatrix s = mass + (0.5 * theta2 * dt * dt) * stiffness;
   if (damping) s += (theta1 * dt) * (*damping);
-  solver_.compute(s);
-  if (solver_.info() != Eigen::Success)
-    throw SolverError(
-        "SS22: the effective matrix M + theta1 dt C + theta2 dt^2/2 K could not be factorized "
-        "(is the mass matrix positive, and the mesh valid?)");
+  const char* failed =
+      "SS22: the effective matrix M + theta1 dt C + theta2 dt^2/2 K could not be factorized "
+      "(is the mass matrix positive, and the mesh valid?)";
+  const int n = static_cast<int>(s.rows());
+  alpha_.resize(n);
+  if (path == Path::reference) {
+    solver_.compute(s);
+    if (solver_.info() != Eigen::Success) throw SolverError(failed);
+    return;
+  }
+
+  auto b = std::make_unique<Blocked>();
+  b->n = n;
+  // Pairs: consecutive DOFs whose columns of S have the same rows (the x and y of a node).
+  auto same_rows = [&](int i, int j) {
+    const int* idx = s.innerIndexPtr();
+    const int* outer = s.outerIndexPtr();
+    return outer[i + 1] - outer[i] == outer[j + 1] - outer[j] &&
+           std::equal(idx + outer[i], idx + outer[i + 1], idx + outer[j]);
+  };
+  std::vector<int> block_of(static_cast<std::size_t>(n)), sub_of(static_cast<std::size_t>(n));
+  std::vector<char> single;   // per block: one DOF (the second slot inert)
+  for (int i = 0; i < n;) {
+    const bool pair = i + 1 < n && same_rows(i, i + 1);
+    block_of[static_cast<std::size_t>(i)] = b->nb;
+    sub_of[static_cast<std::size_t>(i)] = 0;
+    if (pair) {
+      block_of[static_cast<std::size_t>(i) + 1] = b->nb;
+      sub_of[static_cast<std::size_t>(i) + 1] = 1;
+    }
+    single.push_back(pair ? 0 : 1);
+    ++b->nb;
+    i += pair ? 2 : 1;
+  }
+  const int nb = b->nb;
+  // Approximate minimum degree on the graph of the blocks.
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<std::size_t>(s.nonZeros()));
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(s, j); it; ++it)
+      t.emplace_back(block_of[static_cast<std::size_t>(it.row())],
+                     block_of[static_cast<std::size_t>(j)], 1.0);
+  SparseMatrix graph(nb, nb);
+  graph.setFromTriplets(t.begin(), t.end());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> elimination;
+  Eigen::AMDOrdering<int>()(graph, elimination);   // elimination.indices()(k): k-th block
+  std::vector<int> new_block(static_cast<std::size_t>(nb));
+  for (int k = 0; k < nb; ++k) new_block[static_cast<std::size_t>(elimination.indices()(k))] = k;
+  b->pos.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    b->pos[static_cast<std::size_t>(i)] =
+        2 * new_block[static_cast<std::size_t>(block_of[static_cast<std::size_t>(i)])] +
+        sub_of[static_cast<std::size_t>(i)];
+
+  // S on the padded, permuted unknowns, factorized in that order.
+  t.clear();
+  for (int j = 0; j < n; ++j)
+    for (SparseMatrix::InnerIterator it(s, j); it; ++it)
+      t.emplace_back(b->pos[static_cast<std::size_t>(it.row())], b->pos[static_cast<std::size_t>(j)],
+                     it.value());
+  for (int k = 0; k < nb; ++k)
+    if (single[static_cast<std::size_t>(k)]) {
+      const int slot = 2 * new_block[static_cast<std::size_t>(k)] + 1;
+      t.emplace_back(slot, slot, 1.0);
+      b->inert.push_back(slot);
+    }
+  SparseMatrix sp(2 * nb, 2 * nb);
+  sp.setFromTriplets(t.begin(), t.end());
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(sp);
+  if (ldlt.info() != Eigen::Success) throw SolverError(failed);
+
+  // L by block columns.
+  const SparseMatrix& l = ldlt.matrixL().nestedExpression();   // strictly lower, unit diagonal
+  std::vector<Entry> entries;
+  entries.reserve(static_cast<std::size_t>(l.nonZeros()));
+  b->l_pair.assign(static_cast<std::size_t>(nb), 0.0);
+  for (int j = 0; j < 2 * nb; ++j)
+    for (SparseMatrix::InnerIterator it(l, j); it; ++it) {
+      const int r = static_cast<int>(it.row());
+      if (r / 2 == j / 2)
+        b->l_pair[static_cast<std::size_t>(j / 2)] = it.value();   // L(2K+1, 2K)
+      else   // stored by block column: "row" of the entry list is the block column
+        entries.push_back({j / 2, r / 2, 2 * (j % 2) + r % 2, it.value()});
+    }
+  compress(entries, nb, b->l_start, b->l_index, b->l_value);
+  for (Eigen::Index i = 0; i < ldlt.vectorD().size(); ++i)
+    b->d_inv.push_back(1.0 / ldlt.vectorD()(i));
+
+  b->k = block_rows(stiffness, b->pos, nb);
+  b->damped = damping != nullptr;
+  if (damping) b->c = block_rows(*damping, b->pos, nb);
+  b->w = Eigen::VectorXd::Zero(2 * nb);
+  b->vel = Eigen::VectorXd::Zero(2 * nb);
+  b->y = Eigen::VectorXd::Zero(2 * nb);
+  blocked_ = std::move(b);
 }
+
+Ss22::~Ss22() = default;
 
 const Eigen::VectorXd& Ss22::step(Eigen::VectorXd& u, Eigen::VectorXd& v,
                                   const Eigen::VectorXd& force_avg) {
   // Eq. (4): M alpha + C (v_n + theta1 dt alpha) + K (u_n + theta1 dt v_n + theta2 dt^2/2 alpha)
   //          = F_avg
-  // In place on buffers sized once: no heap allocation per step, and the same operations in
-  // the same order as the expression forms (Eigen evaluates `f - K w` as f, then K w
-  // scattered into it with factor -1; `r -= C v` through a temporary), so the same bits.
+  const double half_dt2 = 0.5 * dt_ * dt_;
+  if (blocked_) {
+    Blocked& b = *blocked_;
+    const double c1 = theta1_ * dt_;
+    double* w = b.w.data();
+    double* y = b.y.data();
+    double* vel = b.vel.data();
+    const int* pos = b.pos.data();
+    for (int i = 0; i < b.n; ++i) {   // the inert slots stay 0 in w and vel
+      w[pos[i]] = u[i] + c1 * v[i];
+      y[pos[i]] = force_avg[i];
+    }
+    for (int i : b.inert) y[i] = 0.0;   // 0 after any solve but one that met NaN
+    subtract_product(b.k, w, y, b.nb);
+    if (b.damped) {
+      for (int i = 0; i < b.n; ++i) vel[pos[i]] = v[i];
+      subtract_product(b.c, vel, y, b.nb);
+    }
+    b.solve(y);
+    for (int i = 0; i < b.n; ++i) {
+      const double a = y[pos[i]];
+      alpha_[i] = a;
+      u[i] += dt_ * v[i] + half_dt2 * a;
+      v[i] += dt_ * a;
+    }
+    return alpha_;
+  }
+  // Reference path. In place on buffers sized once: no heap allocation per step, and the same
+  // operations in the same order as the expression forms (Eigen evaluates `f - K w` as f, then
+  // K w scattered into it with factor -1; `r -= C v` through a temporary), so the same bits.
   work_ = u + (theta1_ * dt_) * v;
   rhs_ = force_avg;
   rhs_.noalias() -= stiffness_ * work_;
@@ -33,9 +282,23 @@ const Eigen::VectorXd& Ss22::step(Eigen::VectorXd& u, Eigen::VectorXd& v,
     rhs_ -= product_;
   }
   alpha_ = solver_.solve(rhs_);
-  u += dt_ * v + (0.5 * dt_ * dt_) * alpha_;
+  u += dt_ * v + half_dt2 * alpha_;
   v += dt_ * alpha_;
   return alpha_;
+}
+
+void Ss22::solve_effective(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) const {
+  if (!blocked_) {
+    x = solver_.solve(rhs);
+    return;
+  }
+  const Blocked& b = *blocked_;
+  if (x.size() != b.n) x.resize(b.n);
+  double* y = b.y.data();
+  b.y.setZero();
+  for (int i = 0; i < b.n; ++i) y[b.pos[i]] = rhs[i];
+  b.solve(y);
+  for (int i = 0; i < b.n; ++i) x[i] = y[b.pos[i]];
 }
 
 }  // namespace iw
