@@ -91,46 +91,44 @@ void subtract_product(const BlockRows& a, const double* x, double* y, int n_bloc
 }  // namespace
 
 // The blocked path's data: DOFs in pairs (2 nb padded unknowns, a pair's inert partner when a
-// DOF is alone: S = 1 there, zero coupling, so it stays 0), pairs in minimum-degree order.
+// DOF is alone: S = 1 there, zero coupling, so it stays 0), pairs in minimum-degree order, and
+// S = L D L' with L unit block lower (identity 2 x 2 diagonal blocks) and D block diagonal.
 struct Ss22::Blocked {
   int n = 0, nb = 0;
   std::vector<int> pos;     // free DOF -> padded position
   std::vector<int> inert;   // padded positions without a DOF
   BlockRows k, c;
   bool damped = false;
-  // L (unit lower) by block column, below the diagonal blocks: block b of column K is block
-  // row l_index[b], values l_value[4b..4b+3] = (l00, l10, l01, l11) (column by column);
-  // l_pair[K] = L(2K+1, 2K), inside the diagonal block; d_inv = 1 / D.
-  std::vector<int> l_start, l_index;
-  std::vector<double> l_value, l_pair, d_inv;
+  // L below its diagonal blocks twice: by block row (`rows`, (l00, l01, l10, l11), ascending
+  // columns) for the forward solve, and by block column (`cols`: block j's "row" list holds
+  // the block rows below it in descending order, values (l00, l10, l01, l11)) for the backward
+  // one. d_inv: D^-1 per block as (a, b, b, c).
+  BlockRows rows, cols;
+  std::vector<double> d_inv;
   mutable Eigen::VectorXd w, vel, y;   // padded: u + theta1 dt v, v, the right-hand side
 
-  // y <- S^-1 y, in place on the padded vector.
+  // y <- S^-1 y, in place on the padded vector. Both sweeps are dot products of a block row
+  // (column) with the values computed before it; the most recent one comes last in each sum.
   void solve(double* y) const {
-    const int* start = l_start.data();
-    const int* index = l_index.data();
-    const double* value = l_value.data();
-    for (int j = 0; j < nb; ++j) {   // L z = y, column by column
-      const double y0 = y[2 * j];
-      const double y1 = y[2 * j + 1] - l_pair[j] * y0;
-      y[2 * j + 1] = y1;
-      const V2 a = splat(y0), b = splat(y1);
-      for (int p = start[j]; p < start[j + 1]; ++p) {
-        double* yr = y + 2 * index[p];
-        store2(yr, load2(yr) - (load2(value + 4 * p) * a + load2(value + 4 * p + 2) * b));
-      }
-    }
-    for (int i = 0; i < 2 * nb; ++i) y[i] *= d_inv[i];
-    for (int j = nb - 1; j >= 0; --j) {   // L' x = z, one block row of L' at a time
+    for (int j = 0; j < nb; ++j) {   // L z = y
       V2 s0 = splat(0.0), s1 = splat(0.0);
-      for (int p = start[j]; p < start[j + 1]; ++p) {
-        const V2 yr = load2(y + 2 * index[p]);
-        s0 += load2(value + 4 * p) * yr;
-        s1 += load2(value + 4 * p + 2) * yr;
+      for (int p = rows.start[j]; p < rows.start[j + 1]; ++p) {
+        const V2 z = load2(y + 2 * rows.index[p]);
+        s0 += load2(&rows.value[4 * p]) * z;
+        s1 += load2(&rows.value[4 * p + 2]) * z;
       }
-      const double y1 = y[2 * j + 1] - (s1[0] + s1[1]);
-      y[2 * j + 1] = y1;
-      y[2 * j] -= (s0[0] + s0[1]) + l_pair[j] * y1;
+      store2(y + 2 * j, load2(y + 2 * j) - V2{s0[0] + s0[1], s1[0] + s1[1]});
+    }
+    for (int j = nb - 1; j >= 0; --j) {   // L' x = D^-1 z
+      V2 s0 = splat(0.0), s1 = splat(0.0);
+      for (int p = cols.start[j]; p < cols.start[j + 1]; ++p) {
+        const V2 x = load2(y + 2 * cols.index[p]);
+        s0 += load2(&cols.value[4 * p]) * x;
+        s1 += load2(&cols.value[4 * p + 2]) * x;
+      }
+      const double* d = &d_inv[4 * j];
+      const V2 dz = load2(d) * splat(y[2 * j]) + load2(d + 2) * splat(y[2 * j + 1]);
+      store2(y + 2 * j, dz - V2{s0[0] + s0[1], s1[0] + s1[1]});
     }
   }
 };
@@ -212,22 +210,44 @@ Ss22::Ss22(const SparseMatrix& mass, const SparseMatrix* damping, const SparseMa
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(sp);
   if (ldlt.info() != Eigen::Success) throw SolverError(failed);
 
-  // L by block columns.
+  // Eigen's L (unit lower, scalar) and D, regrouped: L = L' Ljj, Ljj = [1 0; l 1] the diagonal
+  // blocks, so L' = L Ljj^-1 (block column: col0 - l col1, col1) and D' = Ljj D Ljj', whose
+  // inverse is [1/d0 + l^2/d1, -l/d1; -l/d1, 1/d1].
   const SparseMatrix& l = ldlt.matrixL().nestedExpression();   // strictly lower, unit diagonal
-  std::vector<Entry> entries;
-  entries.reserve(static_cast<std::size_t>(l.nonZeros()));
-  b->l_pair.assign(static_cast<std::size_t>(nb), 0.0);
+  std::vector<double> pair(static_cast<std::size_t>(nb), 0.0);
+  std::vector<Entry> by_col, by_row;
+  by_col.reserve(static_cast<std::size_t>(l.nonZeros()));
   for (int j = 0; j < 2 * nb; ++j)
     for (SparseMatrix::InnerIterator it(l, j); it; ++it) {
       const int r = static_cast<int>(it.row());
       if (r / 2 == j / 2)
-        b->l_pair[static_cast<std::size_t>(j / 2)] = it.value();   // L(2K+1, 2K)
-      else   // stored by block column: "row" of the entry list is the block column
-        entries.push_back({j / 2, r / 2, 2 * (j % 2) + r % 2, it.value()});
+        pair[static_cast<std::size_t>(j / 2)] = it.value();   // L(2K+1, 2K)
+      else   // listed by block column: the entry's "row" is its block column
+        by_col.push_back({j / 2, r / 2, 2 * (j % 2) + r % 2, it.value()});
     }
-  compress(entries, nb, b->l_start, b->l_index, b->l_value);
-  for (Eigen::Index i = 0; i < ldlt.vectorD().size(); ++i)
-    b->d_inv.push_back(1.0 / ldlt.vectorD()(i));
+  compress(by_col, nb, b->cols.start, b->cols.index, b->cols.value);
+  for (int j = 0; j < nb; ++j) {
+    const double lj = pair[static_cast<std::size_t>(j)];
+    for (int p = b->cols.start[j]; p < b->cols.start[j + 1]; ++p) {
+      double* v = &b->cols.value[4 * static_cast<std::size_t>(p)];
+      v[0] -= lj * v[2];
+      v[1] -= lj * v[3];
+      const int r = b->cols.index[static_cast<std::size_t>(p)];
+      by_row.push_back({r, j, 0, v[0]});
+      by_row.push_back({r, j, 1, v[2]});
+      by_row.push_back({r, j, 2, v[1]});
+      by_row.push_back({r, j, 3, v[3]});
+    }
+    for (int p = b->cols.start[j], q = b->cols.start[j + 1] - 1; p < q; ++p, --q) {   // descending
+      std::swap(b->cols.index[static_cast<std::size_t>(p)], b->cols.index[static_cast<std::size_t>(q)]);
+      std::swap_ranges(&b->cols.value[4 * static_cast<std::size_t>(p)],
+                       &b->cols.value[4 * static_cast<std::size_t>(p) + 4],
+                       &b->cols.value[4 * static_cast<std::size_t>(q)]);
+    }
+    const double d0 = ldlt.vectorD()(2 * j), d1 = ldlt.vectorD()(2 * j + 1);
+    b->d_inv.insert(b->d_inv.end(), {1.0 / d0 + lj * lj / d1, -lj / d1, -lj / d1, 1.0 / d1});
+  }
+  compress(by_row, nb, b->rows.start, b->rows.index, b->rows.value);
 
   b->k = block_rows(stiffness, b->pos, nb);
   b->damped = damping != nullptr;

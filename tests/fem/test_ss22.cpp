@@ -1,12 +1,16 @@
 // SS22 on a single degree of freedom m x'' + c x' + k x = F(t) against the exact solutions
 // (validation-cases.md 4-6): period error O(dt^2) matching (w dt)^2 / 12, exact energy
 // conservation without damping, no growth for any dt, dynamic amplification 2 for a sudden
-// load, Rayleigh damping decaying at the requested ratio; time functions' exact averages.
+// load, Rayleigh damping decaying at the requested ratio; time functions' exact averages. The
+// blocked implementation (the default) against the reference one (Eigen's sparse LDL') on a
+// small damped wall with a lone free DOF, over many steps.
+#include "core/fem/fe_model.h"
 #include "core/time/ss22.h"
 #include "core/time/time_function.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -116,6 +120,77 @@ TEST(Ss22, RayleighDampingDecaysAtTheRequestedRatio) {
     const double measured = delta / std::sqrt(4 * std::numbers::pi * std::numbers::pi + delta * delta);
     EXPECT_NEAR(measured, zeta, 0.01 * zeta) << "w = " << w;
   }
+}
+
+// A 0.5 m x 1 m concrete wall, nx by ny cells of two T3, base fixed.
+FeModel small_wall(int nx, int ny) {
+  FeMesh mesh;
+  mesh.nodes.resize((nx + 1) * (ny + 1), 2);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) mesh.nodes.row(j * (nx + 1) + i) << 0.5 * i / nx, 1.0 * j / ny;
+  mesh.elements.resize(2 * nx * ny, 3);
+  auto id = [&](int i, int j) { return j * (nx + 1) + i; };
+  int e = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      mesh.elements.row(e++) << id(i, j), id(i + 1, j), id(i + 1, j + 1);
+      mesh.elements.row(e++) << id(i, j), id(i + 1, j + 1), id(i, j + 1);
+    }
+  Elastic2D concrete;
+  concrete.youngs_modulus = 30e9;
+  concrete.poisson_ratio = 0.2;
+  concrete.density = 2400.0;
+  concrete.plane = PlaneModel::strain;
+  FeModel model(std::move(mesh), concrete, MassModel::consistent);
+  std::vector<int> base;
+  for (int i = 0; i <= nx; ++i) base.push_back(id(i, 0));
+  model.fix_nodes(base, true, true);
+  return model;
+}
+
+TEST(Ss22, BlockedAndReferencePathsAgreeOnADampedWallOverManySteps) {
+  FeModel model = small_wall(3, 6);
+  // One node fixed in x only: its y is a DOF without a partner (the blocked path's inert slot).
+  model.fix_nodes({5}, true, false);
+  const Sparse k = model.restrict_to_free(model.stiffness());
+  const Sparse m = model.restrict_to_free(model.mass());
+  const Sparse c = 2.0 * m + 1e-5 * k;   // Rayleigh
+  const int n = model.n_free();
+  ASSERT_EQ(n % 2, 1);
+  const double dt = 2e-5;   // about 30 steps per period of the first mode
+  Ss22 ref(m, &c, k, dt, 0.6, 0.6, Ss22::Path::reference);
+  Ss22 blk(m, &c, k, dt, 0.6, 0.6, Ss22::Path::blocked);
+  ASSERT_EQ(blk.path(), Ss22::Path::blocked);
+  // Self weight plus a varying push on the top corner: every mode is excited.
+  const Eigen::VectorXd gravity = model.restrict_to_free(model.gravity(Eigen::Vector2d(0.0, -9.81)));
+  Eigen::VectorXd push = Eigen::VectorXd::Zero(model.n_dofs());
+  push(2 * model.mesh().n_nodes() - 2) = 1e5;
+  const Eigen::VectorXd push_free = model.restrict_to_free(push);
+  Eigen::VectorXd ur = Eigen::VectorXd::Zero(n), vr = ur, ub = ur, vb = ur, f(n);
+  double u_max = 0.0, v_max = 0.0, a_max = 0.0, du = 0.0, dv = 0.0, da = 0.0;
+  for (int step = 0; step < 5000; ++step) {
+    f = gravity + std::sin(0.01 * step) * push_free;
+    const Eigen::VectorXd& ar = ref.step(ur, vr, f);
+    const Eigen::VectorXd& ab = blk.step(ub, vb, f);
+    u_max = std::max(u_max, ur.cwiseAbs().maxCoeff());
+    v_max = std::max(v_max, vr.cwiseAbs().maxCoeff());
+    a_max = std::max(a_max, ar.cwiseAbs().maxCoeff());
+    du = std::max(du, (ur - ub).cwiseAbs().maxCoeff());
+    dv = std::max(dv, (vr - vb).cwiseAbs().maxCoeff());
+    da = std::max(da, (ar - ab).cwiseAbs().maxCoeff());
+  }
+  ASSERT_GT(u_max, 1e-7);   // the wall moves (m)
+  // Round-off of sums taken in another order, carried over 5000 steps: 1e-10 of the peaks.
+  EXPECT_LT(du, 1e-10 * u_max) << "u: " << du << " of " << u_max;
+  EXPECT_LT(dv, 1e-10 * v_max) << "v: " << dv << " of " << v_max;
+  EXPECT_LT(da, 1e-10 * a_max) << "alpha: " << da << " of " << a_max;
+  // The effective matrix S = M + theta1 dt C + theta2 dt^2/2 K solved by both.
+  const Sparse s = m + 0.6 * dt * c + (0.5 * 0.6 * dt * dt) * k;
+  Eigen::VectorXd xr, xb;
+  ref.solve_effective(f, xr);
+  blk.solve_effective(f, xb);
+  EXPECT_LT((s * xb - f).norm(), 1e-12 * f.norm());
+  EXPECT_LT((xb - xr).norm(), 1e-12 * xr.norm());
 }
 
 TEST(TimeFunction, AveragesAreExactIntegrals) {
