@@ -34,6 +34,7 @@ bench: build
 	$(BUILD)/bin/bench_dem_pile
 	$(BUILD)/bin/bench_coupling
 	$(BUILD)/bin/bench_fe_threads
+	$(BUILD)/bin/bench_ss22
 
 $(ASAN_BUILD)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIW_SANITIZE=ON -DIW_BUILD_BENCH=OFF
