@@ -55,7 +55,7 @@ void compress(std::vector<Entry>& entries, int n_blocks, std::vector<int>& start
   for (int i = 0; i < n_blocks; ++i) start[i + 1] += start[i];
 }
 
-// a = position of each free DOF in the padded, block-permuted vector.
+// A as 2 x 2 block rows; pos = position of each free DOF in the padded, block-permuted vector.
 BlockRows block_rows(const Eigen::SparseMatrix<double>& a, const std::vector<int>& pos,
                      int n_blocks) {
   std::vector<Entry> entries;
