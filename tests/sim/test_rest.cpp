@@ -1,7 +1,8 @@
 // The FE solve skipped at rest: a body that starts in equilibrium (static start) keeps its state
 // exactly, unsolved, while its loads stay the same and no extra load (the rocks) comes in; the
 // first extra load ends the rest, and the response from then on is the one of a run that solved
-// every step (the same to round-off). summary.json reports the steps not solved.
+// every step (the same to round-off). summary.json reports the steps not solved. Both SS22
+// implementations (blocked, reference) give the same response to round-off.
 #include "app/pipeline.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/fe_analysis.h"
@@ -36,8 +37,10 @@ struct Trace {
   std::vector<Eigen::VectorXd> u;
   long at_rest = 0;
 };
-Trace run(const Scene& scene, long steps, long hit, double nudge) {
+Trace run(const Scene& scene, long steps, long hit, double nudge,
+          Ss22::Path path = Ss22::Path::blocked) {
   FeAnalysis a(scene, mesh_scene_body(scene));
+  a.set_ss22_path(path);
   FeRunResult r;
   a.begin_transient(r, nullptr);
   const FeMesh& mesh = a.model().mesh();
@@ -83,6 +86,24 @@ TEST(fe_rest, TheFirstExtraLoadEndsTheRestAndTheResponseIsThatOfEverySolvedStep)
   }
   ASSERT_GT(response, 1e-6);   // the hit moves the beam (m)
   EXPECT_LT(diff, 1e-9 * response) << "largest difference " << diff << " m, response " << response;
+}
+
+TEST(fe_rest, BothSs22PathsRestAlikeAndGiveTheSameResponseToRoundOff) {
+  const Scene scene = beam_under_self_weight();
+  const long steps = 400, hit = 101;
+  const Trace blocked = run(scene, steps, hit, 0.0, Ss22::Path::blocked);
+  const Trace reference = run(scene, steps, hit, 0.0, Ss22::Path::reference);
+  EXPECT_EQ(blocked.at_rest, hit - 1);
+  EXPECT_EQ(reference.at_rest, hit - 1);
+  double response = 0.0, diff = 0.0;
+  for (long k = 0; k <= steps; ++k) {
+    response = std::max(response, (reference.u[k] - reference.u.front()).cwiseAbs().maxCoeff());
+    diff = std::max(diff, (blocked.u[k] - reference.u[k]).cwiseAbs().maxCoeff());
+  }
+  ASSERT_GT(response, 1e-6);   // m
+  EXPECT_LT(diff, 1e-9 * response) << "largest difference " << diff << " m, response " << response;
+  // The switch reaches the integrator: the two sum in different orders, so not the same bits.
+  EXPECT_GT(diff, 0.0);
 }
 
 TEST(fe_rest, AChangingLoadIsNeverSkipped) {
