@@ -70,22 +70,16 @@ BlockRows block_rows(const Eigen::SparseMatrix<double>& a, const std::vector<int
   return out;
 }
 
-// y -= A x on padded vectors. Each block row: two accumulators of (a_r0 . x_J, a_r1 . x_J)
-// lane by lane, summed across the lanes at the end of the row.
-void subtract_product(const BlockRows& a, const double* x, double* y, int n_blocks) {
-  const int* start = a.start.data();
-  const int* index = a.index.data();
-  const double* value = a.value.data();
-  for (int i = 0; i < n_blocks; ++i) {
-    V2 r0 = splat(0.0), r1 = splat(0.0);
-    for (int b = start[i]; b < start[i + 1]; ++b) {
-      const V2 xj = load2(x + 2 * index[b]);
-      r0 += load2(value + 4 * b) * xj;
-      r1 += load2(value + 4 * b + 2) * xj;
-    }
-    y[2 * i] -= r0[0] + r0[1];
-    y[2 * i + 1] -= r1[0] + r1[1];
+// Block row i of A times x: (a_r0 . x_J, a_r1 . x_J) summed lane by lane in two
+// accumulators over the row's blocks, then across the lanes.
+inline V2 row_product(const BlockRows& a, int i, const double* x) {
+  V2 r0 = splat(0.0), r1 = splat(0.0);
+  for (int b = a.start[i]; b < a.start[i + 1]; ++b) {
+    const V2 xj = load2(x + 2 * a.index[b]);
+    r0 += load2(&a.value[4 * b]) * xj;
+    r1 += load2(&a.value[4 * b + 2]) * xj;
   }
+  return V2{r0[0] + r0[1], r1[0] + r1[1]};
 }
 
 }  // namespace
@@ -96,6 +90,7 @@ void subtract_product(const BlockRows& a, const double* x, double* y, int n_bloc
 struct Ss22::Blocked {
   int n = 0, nb = 0;
   std::vector<int> pos;     // free DOF -> padded position
+  std::vector<int> dof;     // padded position -> free DOF, -1 for an inert slot
   std::vector<int> inert;   // padded positions without a DOF
   BlockRows k, c;
   bool damped = false;
@@ -107,28 +102,28 @@ struct Ss22::Blocked {
   std::vector<double> d_inv;
   mutable Eigen::VectorXd w, vel, y;   // padded: u + theta1 dt v, v, the right-hand side
 
-  // y <- S^-1 y, in place on the padded vector. Both sweeps are dot products of a block row
-  // (column) with the values computed before it; the most recent one comes last in each sum.
-  void solve(double* y) const {
-    for (int j = 0; j < nb; ++j) {   // L z = y
-      V2 s0 = splat(0.0), s1 = splat(0.0);
-      for (int p = rows.start[j]; p < rows.start[j + 1]; ++p) {
-        const V2 z = load2(y + 2 * rows.index[p]);
-        s0 += load2(&rows.value[4 * p]) * z;
-        s1 += load2(&rows.value[4 * p + 2]) * z;
+  // The forward sweep L z = y, row by row, in place; with `w` (and `vel`, damped), y_j first
+  // loses the block row j of K w (and C vel): the right-hand side is built as the sweep goes,
+  // and those independent products fill the wait on the sweep's previous rows.
+  void forward(double* y, const double* w, const double* vel) const {
+    for (int j = 0; j < nb; ++j) {
+      V2 yj = load2(y + 2 * j);
+      if (w) {
+        yj -= row_product(k, j, w);
+        if (damped) yj -= row_product(c, j, vel);
       }
-      store2(y + 2 * j, load2(y + 2 * j) - V2{s0[0] + s0[1], s1[0] + s1[1]});
+      store2(y + 2 * j, yj - row_product(rows, j, y));
     }
-    for (int j = nb - 1; j >= 0; --j) {   // L' x = D^-1 z
-      V2 s0 = splat(0.0), s1 = splat(0.0);
-      for (int p = cols.start[j]; p < cols.start[j + 1]; ++p) {
-        const V2 x = load2(y + 2 * cols.index[p]);
-        s0 += load2(&cols.value[4 * p]) * x;
-        s1 += load2(&cols.value[4 * p + 2]) * x;
-      }
-      const double* d = &d_inv[4 * j];
+  }
+  // The backward sweep L' x = D^-1 z, block column by block column (the most recent value last
+  // in each sum), in place; done(j) is called once block j of x is final.
+  template <class Done>
+  void backward(double* y, Done&& done) const {
+    for (int j = nb - 1; j >= 0; --j) {
+      const double* d = &d_inv[4 * static_cast<std::size_t>(j)];
       const V2 dz = load2(d) * splat(y[2 * j]) + load2(d + 2) * splat(y[2 * j + 1]);
-      store2(y + 2 * j, dz - V2{s0[0] + s0[1], s1[0] + s1[1]});
+      store2(y + 2 * j, dz - row_product(cols, j, y));
+      done(j);
     }
   }
 };
@@ -188,10 +183,13 @@ Ss22::Ss22(const SparseMatrix& mass, const SparseMatrix* damping, const SparseMa
   std::vector<int> new_block(static_cast<std::size_t>(nb));
   for (int k = 0; k < nb; ++k) new_block[static_cast<std::size_t>(elimination.indices()(k))] = k;
   b->pos.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
+  b->dof.assign(2 * static_cast<std::size_t>(nb), -1);
+  for (int i = 0; i < n; ++i) {
     b->pos[static_cast<std::size_t>(i)] =
         2 * new_block[static_cast<std::size_t>(block_of[static_cast<std::size_t>(i)])] +
         sub_of[static_cast<std::size_t>(i)];
+    b->dof[static_cast<std::size_t>(b->pos[static_cast<std::size_t>(i)])] = i;
+  }
 
   // S on the padded, permuted unknowns, factorized in that order.
   t.clear();
@@ -277,18 +275,21 @@ const Eigen::VectorXd& Ss22::step(Eigen::VectorXd& u, Eigen::VectorXd& v,
       y[pos[i]] = force_avg[i];
     }
     for (int i : b.inert) y[i] = 0.0;   // 0 after any solve but one that met NaN
-    subtract_product(b.k, w, y, b.nb);
-    if (b.damped) {
+    if (b.damped)
       for (int i = 0; i < b.n; ++i) vel[pos[i]] = v[i];
-      subtract_product(b.c, vel, y, b.nb);
-    }
-    b.solve(y);
-    for (int i = 0; i < b.n; ++i) {
-      const double a = y[pos[i]];
-      alpha_[i] = a;
-      u[i] += dt_ * v[i] + half_dt2 * a;
-      v[i] += dt_ * a;
-    }
+    b.forward(y, w, vel);
+    const int* dof = b.dof.data();
+    double* alpha = alpha_.data();
+    b.backward(y, [&](int j) {   // the state update of block j as soon as it is known
+      for (int slot = 2 * j; slot < 2 * j + 2; ++slot) {
+        const int i = dof[slot];
+        if (i < 0) continue;
+        const double a = y[slot];
+        alpha[i] = a;
+        u[i] += dt_ * v[i] + half_dt2 * a;
+        v[i] += dt_ * a;
+      }
+    });
     return alpha_;
   }
   // Reference path. In place on buffers sized once: no heap allocation per step, and the same
@@ -317,7 +318,8 @@ void Ss22::solve_effective(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) const
   double* y = b.y.data();
   b.y.setZero();
   for (int i = 0; i < b.n; ++i) y[b.pos[i]] = rhs[i];
-  b.solve(y);
+  b.forward(y, nullptr, nullptr);
+  b.backward(y, [](int) {});
   for (int i = 0; i < b.n; ++i) x[i] = y[b.pos[i]];
 }
 

@@ -10,7 +10,8 @@
 //  - Path::blocked (the default): the unknowns grouped in pairs (the two DOFs of a node, found
 //    from the matrix pattern; a lone DOF is paired with an inert one), the pairs ordered by
 //    approximate minimum degree, S factorized as L D L' and L, K and C kept as 2 x 2 blocks;
-//    each step is one block product and two block triangular solves on two-wide vectors.
+//    each step is a forward block sweep (taking the block rows of K and C as it goes) and a
+//    backward one (updating u and v block by block), on two-wide vectors.
 //  - Path::reference: Eigen's SimplicialLDLT on S and Eigen's sparse products (the earlier
 //    implementation, kept bit for bit as the reference for tests and benchmarks).
 // Both solve the same system; they sum in different orders, so they agree to round-off.
