@@ -55,6 +55,7 @@
 #include "meshing/packing.h"
 
 #include <malloc.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -269,8 +270,28 @@ struct Row {
   int settle = 0, steps = 0;
   long rebuilds = 0;   // Verlet list rebuilds during the timed steps
   double ns_per_disc_step = 0, contacts_per_disc = 0, rss_per_disc = 0;
+  double cpu_ns_per_disc_step = 0;   // CPU time (user + system) of the timed steps
+  double huge_fraction = 0;          // AnonHugePages / RSS at the end of the run
+  long minor_faults = 0;             // page faults during the timed steps
   int ok = 0;
 };
+
+/// CPU time of this process, user + system [s], and its minor page faults so far.
+std::pair<double, long> cpu_and_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return {sec(u.ru_utime) + sec(u.ru_stime), u.ru_minflt};
+}
+
+/// Anonymous memory of this process in transparent huge pages [bytes] (smaps_rollup).
+long anon_huge_bytes() {
+  std::ifstream in("/proc/self/smaps_rollup");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("AnonHugePages:", 0) == 0) return 1024L * std::atol(line.c_str() + 14);
+  return 0;
+}
 
 const char* order_name(iw::PackingOrder o) {
   return o == iw::PackingOrder::placement ? "placement" : o == iw::PackingOrder::spatial ? "spatial" : "auto";
@@ -300,9 +321,14 @@ Row scaling_row(int n, int settle, iw::PackingOrder order) {
   time_steps(sys, settle);
   row.steps = std::clamp(static_cast<int>(2e7 / n), 100, 2000);
   const long rebuilds0 = sys.neighbour_rebuilds();
+  const auto cpu0 = cpu_and_faults();
   row.step_s = time_steps(sys, row.steps);
+  const auto cpu1 = cpu_and_faults();
   row.rebuilds = sys.neighbour_rebuilds() - rebuilds0;
   const long rss1 = vm_rss_bytes();
+  row.huge_fraction = static_cast<double>(anon_huge_bytes()) / static_cast<double>(std::max(rss1, 1L));
+  row.minor_faults = cpu1.second - cpu0.second;
+  row.cpu_ns_per_disc_step = 1e9 * (cpu1.first - cpu0.first) / (static_cast<double>(row.steps) * n);
   row.ns_per_disc_step = 1e9 * row.step_s / (static_cast<double>(row.steps) * n);
   row.contacts_per_disc = static_cast<double>(sys.n_contacts()) / n;
   row.rss_per_disc = static_cast<double>(rss1 - rss0) / n;
@@ -550,14 +576,16 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "  scaling: n = %d, %s order\n", n, order_name(o));
         rows.push_back(scaling_row_forked(n, scale_settle, o));
         const Row& r = rows.back();   // as it comes (a long run may be stopped before the table)
-        std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step, %.0f B/disc\n",
-                     r.n, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step, r.rss_per_disc);
+        std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step (CPU %.1f), "
+                     "%.0f B/disc\n",
+                     r.n, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step, r.cpu_ns_per_disc_step,
+                     r.rss_per_disc);
       }
     std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process, on 1 "
                 "thread):\n", scale_settle);
-    std::printf("%9s %10s %8s %7s %9s %9s %12s %10s %12s %10s %9s\n", "discs", "order", "pack_s",
-                "steps", "rebuilds", "step_s", "ns/disc-step", "contacts", "RSS_B/disc", "time_x",
-                "mem_x");
+    std::printf("%9s %10s %8s %7s %9s %9s %12s %8s %10s %12s %6s %8s %10s %9s\n", "discs", "order",
+                "pack_s", "steps", "rebuilds", "step_s", "ns/disc-step", "cpu_ns", "contacts",
+                "RSS_B/disc", "huge", "faults", "time_x", "mem_x");
     for (const auto& r : rows) {
       if (!r.ok) {
         std::printf("%9d %10s  failed\n", r.n, order_name(r.order));
@@ -567,15 +595,18 @@ int main(int argc, char** argv) {
       const Row* ref = nullptr;
       for (const auto& q : rows)
         if (q.ok && q.order == r.order && !ref) ref = &q;
-      std::printf("%9d %10s %8.1f %7d %9ld %9.3f %12.1f %10.3f %12.0f %10.2f %9.2f\n", r.n,
-                  order_name(r.order), r.pack_s, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step,
-                  r.contacts_per_disc, r.rss_per_disc, r.ns_per_disc_step / ref->ns_per_disc_step,
+      std::printf("%9d %10s %8.1f %7d %9ld %9.3f %12.1f %8.1f %10.3f %12.0f %6.2f %8ld %10.2f %9.2f\n",
+                  r.n, order_name(r.order), r.pack_s, r.steps, r.rebuilds, r.step_s,
+                  r.ns_per_disc_step, r.cpu_ns_per_disc_step, r.contacts_per_disc, r.rss_per_disc,
+                  r.huge_fraction, r.minor_faults, r.ns_per_disc_step / ref->ns_per_disc_step,
                   r.rss_per_disc / ref->rss_per_disc);
     }
     std::printf("(rebuilds: Verlet list rebuilds during the timed steps; contacts: engine's contacts "
                 "per disc after the run; RSS_B/disc: VmRSS growth from building the DemSystem to the "
-                "end of the run, per disc; time_x, mem_x: per disc, relative to the smallest size of "
-                "the same order)\n");
+                "end of the run, per disc; cpu_ns: CPU time per disc-step, less sensitive than the wall "
+                "clock to other jobs on the machine; huge: share of the RSS in transparent huge pages at "
+                "the end; faults: minor page faults in the timed steps; time_x, mem_x: per disc, "
+                "relative to the smallest size of the same order)\n");
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace iw {
 namespace {
@@ -296,18 +297,27 @@ void DemSystem::compute_forces() {
   const std::size_t n = d.size();
   const double dt = parameters_.dt;
   const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
-  d.clear_forces();
   // Spring energies summed in locals (kept in registers across the contact loops), stored at
   // the end.
   double spring_normal = 0.0, spring_tangential = 0.0;
-  if (parameters_.gravity) {
-    const Eigen::Vector2d g = *parameters_.gravity;
+  // The accumulators start from zero, plus the weight under gravity, in one pass over the discs
+  // (on threads above kParallelDiscs). "0.0 +" keeps the bits of zeroing and then adding.
+  {
     const long nd = static_cast<long>(n);
-    for_range(nd, nd > kParallelDiscs, [&](long k) {
-      const std::size_t i = static_cast<std::size_t>(k);
-      d.fx[i] += d.mass[i] * g.x();
-      d.fy[i] += d.mass[i] * g.y();
-    });
+    if (parameters_.gravity) {
+      const Eigen::Vector2d g = *parameters_.gravity;
+      for_range(nd, nd > kParallelDiscs, [&](long k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        d.fx[i] = 0.0 + d.mass[i] * g.x();
+        d.fy[i] = 0.0 + d.mass[i] * g.y();
+        d.torque[i] = 0.0;
+      });
+    } else {
+      for_range(nd, nd > kParallelDiscs, [&](long k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        d.fx[i] = d.fy[i] = d.torque[i] = 0.0;
+      });
+    }
   }
   if (parameters_.air_drag > 0.0) {
     const double c = parameters_.air_drag;
@@ -327,15 +337,22 @@ void DemSystem::compute_forces() {
   auto law = [k_n, k_t, dt](bool wall_contact, const PairLaw& pl, const DiscPairKinematics& kin,
                             double m_eff, double m_t, double r1, double r2, double i_eff,
                             double omega_rel, const Eigen::Vector2d& spring_prev,
-                            Eigen::Vector2d& spring_next, ContactRecord& rec, double& spring_n,
+                            Eigen::Vector2d& spring_next, auto& rec, double& spring_n,
                             double& spring_t) __attribute__((always_inline)) -> Contact {
+    // A wall, edge or pinball contact fills a ContactRecord, a disc-disc one a PairRecord.
+    constexpr bool full = std::is_same_v<std::remove_cvref_t<decltype(rec)>, ContactRecord>;
     const double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
     const double c_t = damping_coefficient(pl.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
     spring_n += 0.5 * k_n * kin.overlap * kin.overlap;
-    rec.normal = kin.normal;
-    rec.r1 = r1;
-    rec.r2 = r2;
+    if constexpr (full) {
+      rec.normal = kin.normal;
+      rec.r1 = r1;
+      rec.r2 = r2;
+    } else {
+      rec.nx = kin.normal.x();
+      rec.ny = kin.normal.y();
+    }
     rec.damping_normal = f_n - k_n * kin.overlap;
     Eigen::Vector2d force = f_n * kin.normal;
     if (pl.mu > 0.0 || k_t > 0.0) {
@@ -343,7 +360,12 @@ void DemSystem::compute_forces() {
           tangential_force(spring_prev, kin.normal, kin.tangential_velocity, dt, k_t, c_t,
                            pl.mu, f_n);
       spring_next = t.spring;
-      rec.tangential_force = t.force;
+      if constexpr (full) {
+        rec.tangential_force = t.force;
+      } else {
+        rec.tx = t.force.x();
+        rec.ty = t.force.y();
+      }
       rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
       rec.friction = t.friction_dissipation;
       spring_t += 0.5 * k_t * t.spring.squaredNorm();
@@ -358,7 +380,7 @@ void DemSystem::compute_forces() {
       roll_on_2 = -std::copysign(m_r, omega_rel);
     }
     rec.rolling_torque = roll_on_2;
-    rec.force = force;
+    if constexpr (full) rec.force = force;
     return {force, tq.on_1 - roll_on_2, tq.on_2 + roll_on_2};
   };
   // A wall, edge or pinball contact (serial): the law, its record, the force on the disc.
@@ -407,6 +429,7 @@ void DemSystem::compute_forces() {
   // pairs' forces in pair order, the same additions in the same order. Either way the result
   // is the same bits.
   records_.clear();
+  pair_records_.clear();
   released_spring_energy_ = 0.0;
   next_pair_history_.clear();
   const std::size_t n_pairs = pairs_.size();
@@ -463,9 +486,9 @@ void DemSystem::compute_forces() {
                                                      d.radius[j], d.inertia[i], d.inertia[j]);
         const double i_eff = d.inertia[i] * d.inertia[j] / (d.inertia[i] + d.inertia[j]);
         Eigen::Vector2d next = Eigen::Vector2d::Zero();
-        ContactRecord rec;
-        rec.i = i;
-        rec.j = j;
+        PairRecord rec;
+        rec.i = static_cast<std::uint32_t>(i);
+        rec.j = static_cast<std::uint32_t>(j);
         const Contact ct = law(false, pl, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
                                d.omega[j] - d.omega[i], prev, next, rec, s_normal,
                                s_tangential);
@@ -480,7 +503,7 @@ void DemSystem::compute_forces() {
       std::size_t from = 0;
       for (std::size_t c = 0; c < n_chunks; ++c) {
         run_chunk(c, chunks_[c], [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
-                                     const Contact& ct, const ContactRecord& rec) {
+                                     const Contact& ct, const PairRecord& rec) {
           const std::size_t i = pairs_[p].i, j = pairs_[p].j;
           d.fx[j] += ct.force.x();
           d.fy[j] += ct.force.y();
@@ -488,13 +511,13 @@ void DemSystem::compute_forces() {
           d.fx[i] -= ct.force.x();
           d.fy[i] -= ct.force.y();
           d.torque[i] += ct.torque_1;
-          records_.push_back(rec);
+          pair_records_.push_back(rec);
           next_pair_history_.push_back({key, next});
         }, [&](std::uint64_t key, const Eigen::Vector2d& spring) {
           next_pair_history_.push_back({key, spring});
         });
-        record_groups_.push_back({from, records_.size()});
-        from = records_.size();
+        record_groups_.push_back({from, pair_records_.size()});
+        from = pair_records_.size();
       }
     } else {
       touching_.resize(n_pairs);
@@ -511,7 +534,7 @@ void DemSystem::compute_forces() {
                   std::uint8_t{0});
         run_chunk(static_cast<std::size_t>(c), out,
                   [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
-                      const Contact& ct, const ContactRecord& rec) {
+                      const Contact& ct, const PairRecord& rec) {
                     touching_[p] = 1;
                     pair_force_[p] = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
                     out.records.push_back(rec);
@@ -888,10 +911,20 @@ void DemSystem::refresh_neighbours() {
 void DemSystem::remove_escaped() {
   Discs& d = discs_;
   const auto& box = parameters_.domain;
+  auto out = [&](std::size_t i) {
+    return !(d.x[i] >= box[0] && d.x[i] <= box[2] && d.y[i] >= box[1] && d.y[i] <= box[3]);
+  };
+  // Whether any disc left, on threads above kParallelDiscs (most steps none does); then which.
+  const long nd = static_cast<long>(d.size());
+  if (nd > kParallelDiscs && thread_count() > 1) {
+    int any = 0;
+#pragma omp parallel for schedule(static) reduction(| : any)
+    for (long k = 0; k < nd; ++k) any |= out(static_cast<std::size_t>(k)) ? 1 : 0;
+    if (any == 0) return;
+  }
   std::vector<std::size_t> gone;
   for (std::size_t i = 0; i < d.size(); ++i)
-    if (!(d.x[i] >= box[0] && d.x[i] <= box[2] && d.y[i] >= box[1] && d.y[i] <= box[3]))
-      gone.push_back(i);
+    if (out(i)) gone.push_back(i);
   if (gone.empty()) return;
   neighbours_stale_ = true;   // indices change
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
@@ -1142,25 +1175,40 @@ void DemSystem::account_dissipation() {
   auto contact_velocity = [&](std::size_t k, const Eigen::Vector2d& arm) {
     return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
   };
-  // The records in groups: one per chunk of listed pairs (in records_, or in the chunks when
-  // they ran on threads), then the wall, edge and pinball contacts (the rest of records_). Each
-  // group is summed in order and the groups joined in order.
+  // The records in groups: one per chunk of listed pairs (in pair_records_, or in the chunks
+  // when they ran on threads), then the wall, edge and pinball contacts (records_). Each group
+  // is summed in order and the groups joined in order.
   const std::size_t n_pair_groups = records_threaded_ ? (pairs_.size() + kPairChunk - 1) / kPairChunk
                                                       : record_groups_.size();
-  const std::size_t rest = records_threaded_ || record_groups_.empty() ? 0 : record_groups_.back().second;
-  auto group = [&](std::size_t g) -> std::pair<const ContactRecord*, std::size_t> {
-    if (g == n_pair_groups) return {records_.data() + rest, records_.size() - rest};
+  auto pair_group = [&](std::size_t g) -> std::pair<const PairRecord*, std::size_t> {
     if (records_threaded_) return {chunks_[g].records.data(), chunks_[g].records.size()};
-    return {records_.data() + record_groups_[g].first,
+    return {pair_records_.data() + record_groups_[g].first,
             record_groups_[g].second - record_groups_[g].first};
   };
   ledger_chunks_.assign(n_pair_groups + 1, LedgerSums{});
   const long groups = static_cast<long>(n_pair_groups + 1);
   for_range(groups, records_threaded_, [&](long c) {
     LedgerSums& e = ledger_chunks_[static_cast<std::size_t>(c)];
-    const auto [first, count] = group(static_cast<std::size_t>(c));
-    for (std::size_t r = 0; r < count; ++r) {
-      const ContactRecord& rec = first[r];
+    if (static_cast<std::size_t>(c) < n_pair_groups) {
+      // Disc-disc: disc 2 is j, the arms are the radii.
+      const auto [first, count] = pair_group(static_cast<std::size_t>(c));
+      for (std::size_t r = 0; r < count; ++r) {
+        const PairRecord& rec = first[r];
+        const Eigen::Vector2d normal(rec.nx, rec.ny);
+        Eigen::Vector2d v_rel = contact_velocity(rec.j, -d.radius[rec.j] * normal);
+        double omega_rel = d.omega[rec.j];
+        v_rel -= contact_velocity(rec.i, d.radius[rec.i] * normal);
+        omega_rel -= d.omega[rec.i];
+        const double overlap_rate = -v_rel.dot(normal);
+        e.damping_normal += rec.damping_normal * overlap_rate * dt;
+        const double lost_t = -Eigen::Vector2d(rec.tx, rec.ty).dot(v_rel) * dt - rec.spring_change;
+        e.friction += rec.friction;
+        e.damping_tangential += lost_t - rec.friction;
+        e.rolling -= rec.rolling_torque * omega_rel * dt;
+      }
+      return;
+    }
+    for (const ContactRecord& rec : records_) {
       if (rec.both_driven) {
         // Pinball-pinball: the contact's points move with their bodies; the work the pair of
         // forces does on the two bodies leaves the DEM for the FE.

@@ -241,6 +241,19 @@ class DemSystem {
     double rolling_torque = 0.0;     ///< on disc 2 [N m]
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
+  /// What a disc-disc contact did, for the ledger: the terms of ContactRecord that such a
+  /// contact needs (the arms along the normal are the two radii, which the ledger reads from
+  /// the discs). 72 bytes instead of 144: on a pile of a million discs every record is written
+  /// and read back from memory once per step.
+  struct PairRecord {
+    std::uint32_t i = 0, j = 0;
+    double nx = 0.0, ny = 0.0;             ///< normal, from i towards j
+    double damping_normal = 0.0;           ///< f_n - k_n delta [N]
+    double tx = 0.0, ty = 0.0;             ///< tangential force on j [N]
+    double spring_change = 0.0;            ///< change of the tangential spring energy [J]
+    double friction = 0.0;                 ///< sliding loss [J]
+    double rolling_torque = 0.0;           ///< on j [N m]
+  };
   /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
   /// (disc i takes the opposite), and the torques on i and j.
   struct PairForce {
@@ -248,7 +261,7 @@ class DemSystem {
   };
   /// What one chunk of listed pairs produced (see compute_forces).
   struct PairChunk {
-    std::vector<ContactRecord> records;
+    std::vector<PairRecord> records;
     std::vector<History> history;
     double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
   };
@@ -298,9 +311,9 @@ class DemSystem {
   std::vector<std::size_t> history_offset_;   ///< of each chunk's history in the joined list
   std::vector<LedgerSums> ledger_chunks_;
   std::vector<std::uint8_t> touching_;   ///< per listed pair: in contact (threaded evaluation)
-  /// [first, last) of each chunk's records in records_ (one-thread evaluation).
+  /// [first, last) of each chunk's records in pair_records_ (one-thread evaluation).
   std::vector<std::pair<std::size_t, std::size_t>> record_groups_;
-  bool records_threaded_ = false;   ///< the pair records are in chunks_, not in records_
+  bool records_threaded_ = false;   ///< the pair records are in chunks_, not in pair_records_
   /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
   std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
@@ -331,7 +344,8 @@ class DemSystem {
   std::vector<std::vector<Eigen::Vector2d>> edge_ref_;   ///< vertices at the last list build
   std::vector<double> px_ref_, py_ref_, cx_, cy_, cr_;
   std::vector<DiscPair> all_pairs_;
-  std::vector<ContactRecord> records_;
+  std::vector<ContactRecord> records_;   ///< wall, edge and pinball contacts
+  std::vector<PairRecord> pair_records_;  ///< disc-disc contacts (one-thread evaluation)
   double released_spring_energy_ = 0.0;
   /// Sleep state per disc (sized only when the rule is on): 0 awake, 1 asleep, 2 waking (only
   /// inside update_sleep); and the time each has been still [s].
