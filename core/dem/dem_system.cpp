@@ -41,6 +41,46 @@ double chunked_sum(std::size_t n, F&& f) {
   return s;
 }
 
+// Outside the domain box (xmin, ymin, xmax, ymax); NaN counts as outside.
+bool outside_domain(const std::array<double, 4>& box, double x, double y) {
+  return !(x >= box[0] && x <= box[2] && y >= box[1] && y <= box[3]);
+}
+
+// Two sums at once, each as chunked_sum forms it (the same bits), in one pass.
+template <class F>
+std::pair<double, double> chunked_sum_2(std::size_t n, F&& f) {
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
+  if (n_chunks <= 1) {
+    double s = 0.0, t = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [a, b] = f(i);
+      s += a;
+      t += b;
+    }
+    return {s, t};
+  }
+  std::vector<std::pair<double, double>> part(n_chunks, {0.0, 0.0});
+  const long chunks = static_cast<long>(n_chunks);
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < chunks; ++c) {
+    const std::size_t a = static_cast<std::size_t>(c) * kChunk, b = std::min(a + kChunk, n);
+    double s = 0.0, t = 0.0;
+    for (std::size_t i = a; i < b; ++i) {
+      const auto [u, v] = f(i);
+      s += u;
+      t += v;
+    }
+    part[static_cast<std::size_t>(c)] = {s, t};
+  }
+  double s = 0.0, t = 0.0;
+  for (const auto& [u, v] : part) {
+    s += u;
+    t += v;
+  }
+  return {s, t};
+}
+
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
@@ -523,7 +563,11 @@ void DemSystem::compute_forces() {
       touching_.resize(n_pairs);
       pair_force_.resize(n_pairs);
       const long chunks = static_cast<long>(n_chunks);
-#pragma omp parallel for schedule(static)
+      const long nd = static_cast<long>(n);
+      // One parallel region: the chunks, the join of their histories, the per-disc gather.
+#pragma omp parallel
+      {
+#pragma omp for schedule(static)
       for (long c = 0; c < chunks; ++c) {
         PairChunk& out = chunks_[static_cast<std::size_t>(c)];
         out.records.clear();
@@ -545,22 +589,24 @@ void DemSystem::compute_forces() {
                   });
       }
       // The chunks' histories joined in chunk order, each copied to its offset on threads.
-      std::size_t joined = 0;
-      history_offset_.resize(n_chunks + 1);
-      for (std::size_t c = 0; c < n_chunks; ++c) {
-        history_offset_[c] = joined;
-        joined += chunks_[c].history.size();
+#pragma omp single
+      {
+        std::size_t joined = 0;
+        history_offset_.resize(n_chunks + 1);
+        for (std::size_t c = 0; c < n_chunks; ++c) {
+          history_offset_[c] = joined;
+          joined += chunks_[c].history.size();
+        }
+        next_pair_history_.resize(joined);
       }
-      next_pair_history_.resize(joined);
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static) nowait
       for (long c = 0; c < chunks; ++c) {
         const auto k = static_cast<std::size_t>(c);
         std::copy(chunks_[k].history.begin(), chunks_[k].history.end(),
                   next_pair_history_.begin() + static_cast<std::ptrdiff_t>(history_offset_[k]));
       }
       // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j).
-      const long nd = static_cast<long>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
       for (long k = 0; k < nd; ++k) {
         const std::size_t i = static_cast<std::size_t>(k);
         double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
@@ -582,6 +628,7 @@ void DemSystem::compute_forces() {
         d.fy[i] = fy;
         d.torque[i] = t;
       }
+      }   // omp parallel
     }
     if (n_chunks == 0) release_rest(old, 0);
     for (std::size_t c = 0; c < n_chunks; ++c) {
@@ -834,10 +881,14 @@ void DemSystem::refresh_neighbours() {
   const Pinballs& pb = pinballs_;
   const std::size_t np = pb.size();
   bool rebuild = neighbours_stale_ || x_ref_.size() != n;
+  const int hint = moved_hint_;
+  moved_hint_ = -1;
   if (!rebuild) {
     const double limit = 0.25 * skin_ * skin_;
     const long nd = static_cast<long>(n);
-    if (nd > kParallelDiscs) {
+    if (hint >= 0) {
+      rebuild = hint != 0;   // asked in step()'s drift pass
+    } else if (nd > kParallelDiscs) {
       int moved = 0;
 #pragma omp parallel for schedule(static) reduction(| : moved)
       for (long k = 0; k < nd; ++k) {
@@ -911,20 +962,9 @@ void DemSystem::refresh_neighbours() {
 void DemSystem::remove_escaped() {
   Discs& d = discs_;
   const auto& box = parameters_.domain;
-  auto out = [&](std::size_t i) {
-    return !(d.x[i] >= box[0] && d.x[i] <= box[2] && d.y[i] >= box[1] && d.y[i] <= box[3]);
-  };
-  // Whether any disc left, on threads above kParallelDiscs (most steps none does); then which.
-  const long nd = static_cast<long>(d.size());
-  if (nd > kParallelDiscs && thread_count() > 1) {
-    int any = 0;
-#pragma omp parallel for schedule(static) reduction(| : any)
-    for (long k = 0; k < nd; ++k) any |= out(static_cast<std::size_t>(k)) ? 1 : 0;
-    if (any == 0) return;
-  }
   std::vector<std::size_t> gone;
   for (std::size_t i = 0; i < d.size(); ++i)
-    if (out(i)) gone.push_back(i);
+    if (outside_domain(box, d.x[i], d.y[i])) gone.push_back(i);
   if (gone.empty()) return;
   neighbours_stale_ = true;   // indices change
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
@@ -998,14 +1038,30 @@ void DemSystem::step() {
     d.vy[i] += half * d.fy[i] / d.mass[i];
     d.omega[i] += half * d.torque[i] / d.inertia[i];
   };
-  if (!sleep_on) {
-    for_range(nd, nd > kParallelDiscs, first_half);
+  // The drift and, in the same pass over the discs, the two questions asked of the new
+  // positions: did a disc leave the domain (remove_escaped), and did one move by more than half
+  // the skin since the list was built (refresh_neighbours). One parallel region, one pass.
+  const auto& box = parameters_.domain;
+  const double limit = 0.25 * skin_ * skin_;
+  const bool check_moved = !neighbours_stale_ && x_ref_.size() == d.size();
+  auto drift = [&](long k, int& escaped, int& moved) __attribute__((always_inline)) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (!sleep_on || asleep_[i] == 0) first_half(k);
+    escaped |= outside_domain(box, d.x[i], d.y[i]) ? 1 : 0;
+    if (check_moved) {
+      const double dx = d.x[i] - x_ref_[i], dy = d.y[i] - y_ref_[i];
+      moved |= dx * dx + dy * dy > limit ? 1 : 0;
+    }
+  };
+  int escaped = 0, moved = 0;
+  if (nd > kParallelDiscs) {
+#pragma omp parallel for schedule(static) reduction(| : escaped, moved)
+    for (long k = 0; k < nd; ++k) drift(k, escaped, moved);
   } else {
-    for_range(nd, nd > kParallelDiscs, [&](long k) {
-      if (asleep_[static_cast<std::size_t>(k)] == 0) first_half(k);
-    });
+    for (long k = 0; k < nd; ++k) drift(k, escaped, moved);
   }
-  remove_escaped();
+  if (escaped != 0) remove_escaped();
+  moved_hint_ = check_moved && escaped == 0 ? moved : -1;
   compute_forces();
   const long nk = static_cast<long>(d.size());
   if (!sleep_on) {
@@ -1263,12 +1319,11 @@ void DemSystem::account_dissipation() {
 void DemSystem::update_energy_after_step() {
   const Discs& d = discs_;
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
-  const double kinetic = chunked_sum(d.size(), [&](std::size_t i) {
-    return 0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
-           0.5 * d.inertia[i] * d.omega[i] * d.omega[i];
-  });
-  const double potential = chunked_sum(d.size(), [&](std::size_t i) {
-    return -d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]);
+  const auto [kinetic, potential] = chunked_sum_2(d.size(), [&](std::size_t i) {
+    return std::pair<double, double>(
+        0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+            0.5 * d.inertia[i] * d.omega[i] * d.omega[i],
+        -d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]));
   });
   if (steps_ == 0) initial_potential_ = potential;
   energy_.kinetic = kinetic;

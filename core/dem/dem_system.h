@@ -322,6 +322,9 @@ class DemSystem {
   std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
   double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
   bool neighbours_stale_ = true;
+  /// Set by step()'s drift pass for the next refresh_neighbours: 1 a disc moved by more than half
+  /// the skin, 0 none did, -1 not asked (refresh_neighbours then checks itself).
+  int moved_hint_ = -1;
   long neighbour_rebuilds_ = 0;
   std::vector<History> pair_history_, next_pair_history_;
   std::vector<History> wall_history_, next_wall_history_;
