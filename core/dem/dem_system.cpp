@@ -1065,14 +1065,21 @@ void DemSystem::step() {
   compute_forces();
   const long nk = static_cast<long>(d.size());
   if (!sleep_on) {
-    for_range(nk, nk > kParallelDiscs, second_half);
-  } else {
-    for_range(nk, nk > kParallelDiscs, [&](long k) {
-      if (asleep_[static_cast<std::size_t>(k)] == 0) second_half(k);
-    });
+    // Without the sleep rule nothing changes the velocities and positions after the second
+    // kick, so the kick and the kinetic and potential sums share one pass over the discs.
+    const std::pair<double, double> sums =
+        kick_and_sum([&](std::size_t i) { second_half(static_cast<long>(i)); });
+    account_dissipation();
+    time_ += dt;
+    ++steps_;
+    update_energy_after_step(&sums);
+    return;
   }
+  for_range(nk, nk > kParallelDiscs, [&](long k) {
+    if (asleep_[static_cast<std::size_t>(k)] == 0) second_half(k);
+  });
   account_dissipation();
-  if (sleep_on) update_sleep();
+  update_sleep();
   time_ += dt;
   ++steps_;
   update_energy_after_step();
@@ -1316,15 +1323,27 @@ void DemSystem::account_dissipation() {
   }
 }
 
-void DemSystem::update_energy_after_step() {
+std::pair<double, double> DemSystem::energy_terms(std::size_t i, const Eigen::Vector2d& g) const {
   const Discs& d = discs_;
+  return {0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
+              0.5 * d.inertia[i] * d.omega[i] * d.omega[i],
+          -d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i])};
+}
+
+template <class Kick>
+std::pair<double, double> DemSystem::kick_and_sum(Kick&& kick) {
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
-  const auto [kinetic, potential] = chunked_sum_2(d.size(), [&](std::size_t i) {
-    return std::pair<double, double>(
-        0.5 * d.mass[i] * (d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i]) +
-            0.5 * d.inertia[i] * d.omega[i] * d.omega[i],
-        -d.mass[i] * (g.x() * d.x[i] + g.y() * d.y[i]));
+  return chunked_sum_2(discs_.size(), [&](std::size_t i) {
+    kick(i);
+    return energy_terms(i, g);
   });
+}
+
+void DemSystem::update_energy_after_step(const std::pair<double, double>* sums) {
+  const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
+  const auto [kinetic, potential] =
+      sums ? *sums
+           : chunked_sum_2(discs_.size(), [&](std::size_t i) { return energy_terms(i, g); });
   if (steps_ == 0) initial_potential_ = potential;
   energy_.kinetic = kinetic;
   energy_.potential = potential - initial_potential_;

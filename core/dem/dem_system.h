@@ -288,7 +288,14 @@ class DemSystem {
   /// sleepers, skipped by the force evaluation, and marks them awake and not still.
   void wake_marked();
   void remove_escaped();
-  void update_energy_after_step();
+  /// Kinetic and potential energy from the discs, or from `sums` (kinetic, potential) when
+  /// step() has summed them in its second-kick pass.
+  void update_energy_after_step(const std::pair<double, double>* sums = nullptr);
+  /// Disc i's kinetic and potential energy (the terms update_energy_after_step sums).
+  std::pair<double, double> energy_terms(std::size_t i, const Eigen::Vector2d& g) const;
+  /// kick(i) for every disc and the sums of energy_terms after it, in one pass.
+  template <class Kick>
+  std::pair<double, double> kick_and_sum(Kick&& kick);
   PairLaw law_for_pair(int mat_a, int mat_b) const;
   PairLaw law_for_wall(int mat, int boundary) const;
   static PairLaw law_of_surface(const ContactProperties& surface);
