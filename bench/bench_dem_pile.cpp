@@ -27,7 +27,10 @@
 //     --scale-settle steps (5000: the list is then rebuilt a few times per 1000 steps), then
 //     clamp(2e7 / N, 100, 2000) steps timed on one thread, each in a forked child so that its
 //     VmRSS difference (before the DemSystem is built, after the timed steps) per disc is its
-//     own. One table with the list rebuilds in the timed steps and ratios to the smallest size.
+//     own. One table with the list rebuilds in the timed steps, the CPU time per disc-step
+//     (getrusage; less sensitive to other jobs than the wall clock), the share of the RSS in
+//     transparent huge pages, the minor page faults of the timed steps, and ratios to the
+//     smallest size.
 //  --order placement|spatial|auto: the disc order of the pile of sections 1 and 1b (auto: the
 //     packer's default, spatial from kSpatialOrderMin = 20,000 discs).
 //
