@@ -256,6 +256,19 @@ class DemSystem {
     double rolling_torque = 0.0;     ///< on disc 2 [N m]
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
+  /// What a disc-disc contact did, for the ledger: the terms of ContactRecord that such a
+  /// contact needs (the arms along the normal are the two radii, which the ledger reads from
+  /// the discs). 72 bytes instead of 144: on a pile of a million discs every record is written
+  /// and read back from memory once per step.
+  struct PairRecord {
+    std::uint32_t i = 0, j = 0;
+    double nx = 0.0, ny = 0.0;             ///< normal, from i towards j
+    double damping_normal = 0.0;           ///< f_n - k_n delta [N]
+    double tx = 0.0, ty = 0.0;             ///< tangential force on j [N]
+    double spring_change = 0.0;            ///< change of the tangential spring energy [J]
+    double friction = 0.0;                 ///< sliding loss [J]
+    double rolling_torque = 0.0;           ///< on j [N m]
+  };
   /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
   /// (disc i takes the opposite), and the torques on i and j.
   struct PairForce {
@@ -263,7 +276,7 @@ class DemSystem {
   };
   /// What one chunk of listed pairs produced (see compute_forces).
   struct PairChunk {
-    std::vector<ContactRecord> records;
+    std::vector<PairRecord> records;
     std::vector<History> history;
     double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
   };
@@ -290,7 +303,14 @@ class DemSystem {
   /// sleepers, skipped by the force evaluation, and marks them awake and not still.
   void wake_marked();
   void remove_escaped();
-  void update_energy_after_step();
+  /// Kinetic and potential energy from the discs, or from `sums` (kinetic, potential) when
+  /// step() has summed them in its second-kick pass.
+  void update_energy_after_step(const std::pair<double, double>* sums = nullptr);
+  /// Disc i's kinetic and potential energy (the terms update_energy_after_step sums).
+  std::pair<double, double> energy_terms(std::size_t i, const Eigen::Vector2d& g) const;
+  /// kick(i) for every disc and the sums of energy_terms after it, in one pass.
+  template <class Kick>
+  std::pair<double, double> kick_and_sum(Kick&& kick);
   PairLaw law_for_pair(int mat_a, int mat_b) const;
   PairLaw law_for_wall(int mat, int boundary) const;
   static PairLaw law_of_surface(const ContactProperties& surface);
@@ -313,9 +333,9 @@ class DemSystem {
   std::vector<std::size_t> history_offset_;   ///< of each chunk's history in the joined list
   std::vector<LedgerSums> ledger_chunks_;
   std::vector<std::uint8_t> touching_;   ///< per listed pair: in contact (threaded evaluation)
-  /// [first, last) of each chunk's records in records_ (one-thread evaluation).
+  /// [first, last) of each chunk's records in pair_records_ (one-thread evaluation).
   std::vector<std::pair<std::size_t, std::size_t>> record_groups_;
-  bool records_threaded_ = false;   ///< the pair records are in chunks_, not in records_
+  bool records_threaded_ = false;   ///< the pair records are in chunks_, not in pair_records_
   /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
   std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
@@ -324,6 +344,9 @@ class DemSystem {
   std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
   double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
   bool neighbours_stale_ = true;
+  /// Set by step()'s drift pass for the next refresh_neighbours: 1 a disc moved by more than half
+  /// the skin, 0 none did, -1 not asked (refresh_neighbours then checks itself).
+  int moved_hint_ = -1;
   long neighbour_rebuilds_ = 0;
   std::vector<History> pair_history_, next_pair_history_;
   std::vector<History> wall_history_, next_wall_history_;
@@ -346,7 +369,8 @@ class DemSystem {
   std::vector<std::vector<Eigen::Vector2d>> edge_ref_;   ///< vertices at the last list build
   std::vector<double> px_ref_, py_ref_, cx_, cy_, cr_;
   std::vector<DiscPair> all_pairs_;
-  std::vector<ContactRecord> records_;
+  std::vector<ContactRecord> records_;   ///< wall, edge and pinball contacts
+  std::vector<PairRecord> pair_records_;  ///< disc-disc contacts (one-thread evaluation)
   double released_spring_energy_ = 0.0;
   /// Sleep state per disc (sized only when the rule is on): 0 awake, 1 asleep, 2 waking (only
   /// inside update_sleep); and the time each has been still [s].
