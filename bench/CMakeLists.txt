@@ -10,6 +10,7 @@ iw_warnings(bench_dem_pile)
 
 add_executable(bench_coupling bench_coupling.cpp)
 target_link_libraries(bench_coupling PRIVATE iw_app)
+target_compile_definitions(bench_coupling PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
 iw_warnings(bench_coupling)
 
 add_executable(bench_fe_threads bench_fe_threads.cpp)

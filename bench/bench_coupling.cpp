@@ -22,59 +22,10 @@
 
 namespace {
 
-const char* kScene = R"(
-title = "one rock against the impact wall"
-[[materials]]
-name = "concrete"
-E = 30e9
-nu = 0.2
-rho = 2400.0
-[[bodies]]
-name = "wall"
-material = "concrete"
-plane = "strain"
-order = 1
-[bodies.geometry]
-type = "trapezoid"
-origin = [7.0, 0.0]
-height = 1.0
-base_width = 0.5
-top_width = 0.3
-vertical = "back"
-element_count = 240
-[[supports]]
-set = "base"
-fix = ["x", "y"]
-[dem]
-stiffness = "auto"
-max_overlap = 0.01
-[[dem.materials]]
-name = "rock"
-rho = 2600
-e_n = 0.5
-e_t = 0.9
-mu = 0.8
-[[dem.discs]]
-position = [6.9, 0.5]
-velocity = [5.0, 0.0]
-radius = 0.15
-[coupling]
-e_n = 0.5
-e_t = 0.9
-mu = 0.8
-critical_nodes = 1
-[analysis.transient]
-duration = 0.02
-dt = 1e-6
-[output]
-probe_every = 1
-[[output.probes]]
-name = "bottom_right"
-set = "bottom_right"
-[[output.sections]]
-name = "base"
-set = "base"
-)";
+#ifndef IW_SOURCE_SAMPLES
+#define IW_SOURCE_SAMPLES "samples"
+#endif
+const std::string kScene = std::string(IW_SOURCE_SAMPLES) + "/one_rock.toml";
 
 struct Row {
   std::string mode;
@@ -104,8 +55,7 @@ int main(int argc, char** argv) {
       quick ? std::vector<std::string>{"pinballs"} : std::vector<std::string>{"pinballs", "edges"};
   const std::vector<double> fractions = quick ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.25};
   for (const std::string& mode : modes) {
-    iw::Scene base = iw::load_scene_text(kScene, "bench_coupling.toml",
-                                         {"coupling.mode=\"" + mode + "\""});
+    iw::Scene base = iw::load_scene_file(kScene, {"coupling.mode=\"" + mode + "\""});
     const iw::FeMesh mesh = iw::mesh_scene_body(base);
     // The DEM step of n = 1 with auto substeps at a tiny DT: dt = safety x dt_crit, then fixed.
     double dt0 = 0.0, limit = 0.0;

@@ -203,6 +203,10 @@ void RunPage::start() {
                             .arg(QString::fromStdString(scene_path), out_->text()));
   wizard_->runner().start(scene_path, out);
   status_->setText(tr("Starting: packing the rocks, meshing the wall, static start..."));
+  lock_for_run();
+}
+
+void RunPage::lock_for_run() {
   start_->setEnabled(false);
   cancel_->setEnabled(true);
   resume_->setEnabled(false);
@@ -242,12 +246,7 @@ void RunPage::resume() {
   log_->appendPlainText(tr("          same as: impactwall design --resume %1").arg(out_->text()));
   wizard_->runner().start(scene_path, out, true);
   status_->setText(tr("Continuing from the checkpoint..."));
-  start_->setEnabled(false);
-  cancel_->setEnabled(true);
-  resume_->setEnabled(false);
-  out_->setEnabled(false);
-  emit completeChanged();
-  if (QAbstractButton* b = wizard_->button(QWizard::BackButton)) b->setEnabled(false);
+  lock_for_run();
 }
 
 void RunPage::on_finished() {

@@ -222,6 +222,8 @@ class RunPage : public QWizardPage {
   void on_finished();
   /// Continue run is offered when the folder holds a stopped run's checkpoint.
   void offer_resume();
+  /// While a run goes: only Stop is enabled (and the folder and Back are locked).
+  void lock_for_run();
   DesignWizard* wizard_;
   QLineEdit* out_ = nullptr;
   QPushButton *start_ = nullptr, *cancel_ = nullptr, *resume_ = nullptr;

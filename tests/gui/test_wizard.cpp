@@ -122,6 +122,30 @@ bool next(DesignWizard& w) {
   return w.currentId() == before + 1;
 }
 
+// Opens samples/impact_wall.toml, shortens its run to `duration` with `snapshots`, and goes on
+// to the run page with the results folder `out`: the run page, or null (with a warning) when a
+// step fails.
+iw::gui::RunPage* sample_at_run_page(DesignWizard& w, const QString& duration,
+                                     const QString& snapshots, const QString& out) {
+  w.confirm = [](const QString&) { return true; };
+  QString error;
+  if (!w.open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error)) {
+    qWarning() << "open:" << error;
+    return nullptr;
+  }
+  w.show();
+  if (!QTest::qWaitForWindowExposed(&w)) return nullptr;
+  for (int k = 0; k < 4; ++k)
+    if (!next(w)) return nullptr;
+  QWidget* p = w.currentPage();
+  if (!type(p, "analysis.transient.duration", duration) || !type(p, "output.snapshots", snapshots) ||
+      !next(w))
+    return nullptr;
+  auto* run = w.page_as<iw::gui::RunPage>(iw::gui::kRunPage);
+  run->out_dir()->setText(out);
+  return run;
+}
+
 /// Reads a 1D or 2D float64 dataset; false when it is missing or unreadable.
 bool read_h5(hid_t file, const std::string& path, std::vector<double>& out, hsize_t& rows) {
   if (H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) return false;
@@ -370,20 +394,10 @@ void WizardTest::walk_through_with_the_paper_values() {
 void WizardTest::stop_midway_keeps_valid_partial_results() {
   QTemporaryDir tmp;
   DesignWizard w;
-  w.confirm = [](const QString&) { return true; };
-  QString error;
-  QVERIFY2(w.open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error), qPrintable(error));
-  w.show();
-  QVERIFY(QTest::qWaitForWindowExposed(&w));
-  for (int k = 0; k < 4; ++k) QVERIFY(next(w));
   // A shorter run, with snapshots early enough to be written before the stop.
-  QWidget* p = w.currentPage();
-  QVERIFY(type(p, "analysis.transient.duration", "0.4"));
-  QVERIFY(type(p, "output.snapshots", "[0, 0.004, 0.008, 0.02, 0.4]"));
-  QVERIFY(next(w));
-  auto* run = w.page_as<iw::gui::RunPage>(iw::gui::kRunPage);
   const QString out = tmp.filePath("out");
-  run->out_dir()->setText(out);
+  auto* run = sample_at_run_page(w, "0.4", "[0, 0.004, 0.008, 0.02, 0.4]", out);
+  QVERIFY(run);
   QSignalSpy frames(&w.runner(), &iw::gui::RunController::frame);
   QTest::mouseClick(run->findChild<QPushButton*>("run.start"), Qt::LeftButton);
   QVERIFY(w.runner().running());
@@ -468,19 +482,9 @@ void WizardTest::stop_midway_keeps_valid_partial_results() {
 void WizardTest::stop_then_continue_runs_to_the_end() {
   QTemporaryDir tmp;
   DesignWizard w;
-  w.confirm = [](const QString&) { return true; };
-  QString error;
-  QVERIFY2(w.open_scene(QString::fromStdString(kSamples + "/impact_wall.toml"), &error), qPrintable(error));
-  w.show();
-  QVERIFY(QTest::qWaitForWindowExposed(&w));
-  for (int k = 0; k < 4; ++k) QVERIFY(next(w));
-  QWidget* p = w.currentPage();
-  QVERIFY(type(p, "analysis.transient.duration", "0.3"));
-  QVERIFY(type(p, "output.snapshots", "[0, 0.004, 0.1, 0.3]"));
-  QVERIFY(next(w));
-  auto* run = w.page_as<iw::gui::RunPage>(iw::gui::kRunPage);
   const QString out = tmp.filePath("out");
-  run->out_dir()->setText(out);
+  auto* run = sample_at_run_page(w, "0.3", "[0, 0.004, 0.1, 0.3]", out);
+  QVERIFY(run);
   auto* resume = run->findChild<QPushButton*>("run.continue");
   QVERIFY(!resume->isEnabled());   // nothing stopped in that folder yet
   QTest::mouseClick(run->findChild<QPushButton*>("run.start"), Qt::LeftButton);

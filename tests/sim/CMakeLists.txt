@@ -10,3 +10,4 @@ iw_add_test(test_accuracy LABEL unit SOURCES test_accuracy.cpp LIBS iw_app)
 iw_add_test(test_rest LABEL unit SOURCES test_rest.cpp LIBS iw_app)
 # Multi-rate stepping against lockstep on one rock striking the impact wall.
 iw_add_test(test_multirate LABEL validation SOURCES test_multirate.cpp LIBS iw_app)
+target_compile_definitions(test_multirate PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")

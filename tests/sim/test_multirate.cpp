@@ -20,53 +20,14 @@
 namespace iw {
 namespace {
 
-const char* kScene = R"(
-title = "one rock against the impact wall"
-[[materials]]
-name = "concrete"
-E = 30e9
-nu = 0.2
-rho = 2400.0
-[[bodies]]
-name = "wall"
-material = "concrete"
-plane = "strain"
-order = 1
-[bodies.geometry]
-type = "trapezoid"
-origin = [7.0, 0.0]
-height = 1.0
-base_width = 0.5
-top_width = 0.3
-vertical = "back"
-element_count = 240
-[[supports]]
-set = "base"
-fix = ["x", "y"]
-[dem]
-stiffness = "auto"
-max_overlap = 0.01
-[[dem.materials]]
-name = "rock"
-rho = 2600
-e_n = 0.5
-e_t = 0.9
-mu = 0.8
-[[dem.discs]]
-position = [6.9, 0.5]
-velocity = [5.0, 0.0]
-radius = 0.15
-[coupling]
-e_n = 0.5
-e_t = 0.9
-mu = 0.8
-critical_nodes = 1
-[analysis.transient]
-duration = 0.015
-dt = 1e-6
-[output]
-probe_every = 1
-)";
+#ifndef IW_SOURCE_SAMPLES
+#define IW_SOURCE_SAMPLES "samples"
+#endif
+// samples/one_rock.toml, cut to 0.015 s (the peak comes at about 0.01 s).
+Scene one_rock() {
+  return load_scene_file(std::string(IW_SOURCE_SAMPLES) + "/one_rock.toml",
+                         {"analysis.transient.duration=0.015"});
+}
 
 struct Outcome {
   double peak = 0.0, energy_error = 0.0;
@@ -83,7 +44,7 @@ Outcome run(const Scene& base, const FeMesh& mesh, double dt, int n) {
 }
 
 TEST(multirate, WithinTheInterfaceLimitKeepsTheCriticalPeakWithinOnePercent) {
-  const Scene base = load_scene_text(kScene, "multirate.toml");
+  const Scene base = one_rock();
   const FeMesh mesh = mesh_scene_body(base);
   // dt0: the DEM's own step (dem.safety x its critical step, the rock on the lightest node);
   // the interface limit on DT is dem.safety x the staggered limit.
