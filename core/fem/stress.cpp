@@ -5,6 +5,7 @@
 #include "core/fem/elements.h"
 #include "core/fem/fem_parallel.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace iw {
@@ -52,28 +53,8 @@ void average_at_nodes(const FeModel& model, const Eigen::MatrixX3d& at_nodes, St
 }  // namespace
 
 StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u) {
-  const FeMesh& mesh = model.mesh();
-  const int per = mesh.nodes_per_element();
-  const long n_el = mesh.n_elements(), n_nodes = mesh.n_nodes();
   StressField field;
-  field.element.resize(n_el, 3);
-  field.nodal.resize(n_nodes, 3);
-  field.von_mises_nodal.resize(n_nodes);
-  // Pass 1, per element (on threads for a large mesh): the stress at the centroid and at each
-  // of its nodes, into the element's own rows. A T3's B is constant, so its stress is the same
-  // (bit for bit: the same B from the same constant dN) at the centroid and at its nodes: one
-  // evaluation serves all four.
-  const bool t3 = mesh.order == 1;
-  Eigen::MatrixX3d at_nodes(t3 ? 0 : n_el * per, 3);   // T6: row e per + k = node k of e
-  for_range(n_el, fem_detail::run_parallel(n_el), [&](long e) {
-    const int el = static_cast<int>(e);
-    field.element.row(e) = element_stress(model, u, el, 1.0 / 3.0, 1.0 / 3.0).transpose();
-    for (int k = 0; !t3 && k < per; ++k) {
-      const auto r = node_natural_coordinates(mesh.order, k);
-      at_nodes.row(e * per + k) = element_stress(model, u, el, r[0], r[1]).transpose();
-    }
-  });
-  average_at_nodes(model, at_nodes, field);
+  StressRecovery(model).recover(u, field);
   return field;
 }
 
@@ -85,8 +66,10 @@ StressRecovery::StressRecovery(const FeModel& model)
   const int n_el = mesh.n_elements();
   const int per_element = t3_ ? 1 : 1 + per_;
   b_.resize(static_cast<std::size_t>(n_el * per_element));
-  dofs_.reserve(static_cast<std::size_t>(n_el * 2 * per_));
-  for (int e = 0; e < n_el; ++e) {
+  dofs_.resize(static_cast<std::size_t>(n_el * 2 * per_));
+  // Per element (on threads for a large mesh), into its own slots.
+  for_range(n_el, fem_detail::run_parallel(n_el), [&](long el) {
+    const int e = static_cast<int>(el);
     const Eigen::MatrixXd xy = model.element_coordinates(e);
     const std::size_t at = static_cast<std::size_t>(e * per_element);
     strain_displacement(xy, 1.0 / 3.0, 1.0 / 3.0, b_[at]);
@@ -94,8 +77,9 @@ StressRecovery::StressRecovery(const FeModel& model)
       const auto r = node_natural_coordinates(mesh.order, k);
       strain_displacement(xy, r[0], r[1], b_[at + 1 + static_cast<std::size_t>(k)]);
     }
-    for (int dof : model.element_dofs(e)) dofs_.push_back(dof);
-  }
+    const std::vector<int> dofs = model.element_dofs(e);
+    std::copy(dofs.begin(), dofs.end(), dofs_.begin() + static_cast<std::ptrdiff_t>(e) * 2 * per_);
+  });
   if (!t3_) at_nodes_.resize(n_el * per_, 3);
 }
 
@@ -107,7 +91,10 @@ void StressRecovery::recover(const Eigen::VectorXd& u, StressField& field) {
   field.von_mises_nodal.resize(n_nodes);
   const int per_element = t3_ ? 1 : 1 + per_;
   const int n_dofs = 2 * per_;
-  // As element_stress(): D (B u_e), B and u_e of the element's own size (at most T6's 12).
+  // Pass 1, per element (on threads for a large mesh): the stress at the centroid and (T6) at
+  // each of its nodes, into the element's own rows; a T3's B is constant, so its centroid
+  // stress serves its nodes too. As element_stress(): D (B u_e), with u_e of the element's own
+  // size (at most T6's 12) on the stack.
   auto stress = [&](long e, const Eigen::MatrixXd& b) {
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> ue(n_dofs);
     const int* dofs = dofs_.data() + e * n_dofs;

@@ -24,7 +24,7 @@ StressField recover_stress(const FeModel& model, const Eigen::VectorXd& u);
 
 /// recover_stress() over and over on one model (a run's stress records): each element's
 /// strain-displacement matrices and DOFs computed once, and nothing allocated per call once
-/// `out` has its sizes. The same arithmetic in the same order, so the same bits.
+/// `out` has its sizes. recover_stress() is one construction and one recover().
 class StressRecovery {
  public:
   explicit StressRecovery(const FeModel& model);

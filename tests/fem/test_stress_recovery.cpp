@@ -1,6 +1,7 @@
-// StressRecovery (core/fem/stress.h): the allocation-free recovery a run repeats at every stress
-// record gives the bits of recover_stress(), on T3 and T6, distorted meshes, and for a second
-// field into the same output (sizes kept, values replaced).
+// StressRecovery (core/fem/stress.h), which recover_stress() is built on: one object reused for
+// a second field into the same output (sizes kept, values replaced) gives the bits of a fresh
+// recovery, on T3 and T6 and distorted meshes. (The recovered values themselves are checked
+// against element_stress() by test_fe_model's probe test.)
 #include "core/fem/fe_model.h"
 #include "core/fem/stress.h"
 #include "tests/fem/test_meshes.h"
