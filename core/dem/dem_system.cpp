@@ -15,6 +15,11 @@
 namespace iw {
 namespace {
 
+/// Wall time since t0 [s] (the phase timers of set_phase_timing).
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Sum of f(i) over [0, n) in chunks of a fixed size, each summed in order and the chunks joined
@@ -444,8 +449,7 @@ void DemSystem::compute_forces() {
   if (time_phases_) {
     const auto t0 = std::chrono::steady_clock::now();
     refresh_neighbours();
-    phase_times_.detection +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    detection_s_ += seconds_since(t0);
   } else {
     refresh_neighbours();
   }
@@ -1025,15 +1029,13 @@ void DemSystem::remove_escaped() {
 }
 
 void DemSystem::step() {
-  std::chrono::steady_clock::time_point t_step;
-  const PhaseTimes before = phase_times_;
-  if (time_phases_) t_step = std::chrono::steady_clock::now();
-  step_parts();
-  if (time_phases_) {
-    const double all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_step).count();
-    phase_times_.integration += all - (phase_times_.detection - before.detection) -
-                                (phase_times_.forces - before.forces);
+  if (!time_phases_) {
+    step_parts();
+    return;
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  step_parts();
+  step_s_ += seconds_since(t0);
 }
 
 void DemSystem::step_parts() {
@@ -1082,15 +1084,12 @@ void DemSystem::step_parts() {
   }
   if (escaped != 0) remove_escaped();
   moved_hint_ = check_moved && escaped == 0 ? moved : -1;
-  std::chrono::steady_clock::time_point t_forces;
-  const double detection_before = phase_times_.detection;
-  if (time_phases_) t_forces = std::chrono::steady_clock::now();
-  compute_forces();
   if (time_phases_) {
-    // compute_forces() booked its detection part; the rest of it is the forces.
-    const double in_forces =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_forces).count();
-    phase_times_.forces += in_forces - (phase_times_.detection - detection_before);
+    const auto t0 = std::chrono::steady_clock::now();
+    compute_forces();
+    forces_s_ += seconds_since(t0);
+  } else {
+    compute_forces();
   }
   const long nk = static_cast<long>(d.size());
   if (!sleep_on) {

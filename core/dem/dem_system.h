@@ -178,9 +178,11 @@ class DemSystem {
   /// Off by default (then nothing is timed); turning it on or off resets the sums.
   void set_phase_timing(bool on) {
     time_phases_ = on;
-    phase_times_ = {};
+    step_s_ = forces_s_ = detection_s_ = 0.0;
   }
-  const PhaseTimes& phase_times() const { return phase_times_; }
+  PhaseTimes phase_times() const {
+    return {detection_s_, forces_s_ - detection_s_, step_s_ - forces_s_};
+  }
 
   /// Pinball kinematics, for the coupling to set before each step (sizes must not change).
   Pinballs& pinballs() { return pinballs_; }
@@ -383,7 +385,9 @@ class DemSystem {
   int removed_count_ = 0;
   DemEnergy energy_;
   bool time_phases_ = false;
-  PhaseTimes phase_times_;
+  /// With set_phase_timing: wall time in step(), in compute_forces() (with the detection) and
+  /// in refresh_neighbours() [s].
+  double step_s_ = 0.0, forces_s_ = 0.0, detection_s_ = 0.0;
   double initial_energy_ = 0.0;
   double energy_scale_ = 0.0;
   double initial_potential_ = 0.0;

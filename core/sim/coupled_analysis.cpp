@@ -451,7 +451,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     const Clock::time_point t_fe_done = Clock::now();
     r.phases.fe_solve += seconds(t_fe, t_fe_done);
     {
-      const DemSystem::PhaseTimes& p = sim.phase_times();
+      const DemSystem::PhaseTimes p = sim.phase_times();
       const double dem_now = p.detection + p.forces + p.integration;
       r.phases.coupling += seconds(t_step, t_fe) - (dem_now - dem_timed);
       dem_timed = dem_now;
@@ -493,7 +493,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     ++r.phases.steps;
   }
   {
-    const DemSystem::PhaseTimes& p = sim.phase_times();
+    const DemSystem::PhaseTimes p = sim.phase_times();
     r.phases.detection = p.detection;
     r.phases.contact_forces = p.forces;
     r.phases.dem_integration = p.integration;
