@@ -26,7 +26,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // in order: the same bits on any number of threads.
 template <class F>
 double chunked_sum(std::size_t n, F&& f) {
-  constexpr std::size_t kChunk = 4096;
+  constexpr std::size_t kChunk = 1024;
   const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
   if (n_chunks <= 1) {
     double s = 0.0;
@@ -55,7 +55,7 @@ bool outside_domain(const std::array<double, 4>& box, double x, double y) {
 // Two sums at once, each as chunked_sum forms it (the same bits), in one pass.
 template <class F>
 std::pair<double, double> chunked_sum_2(std::size_t n, F&& f) {
-  constexpr std::size_t kChunk = 4096;
+  constexpr std::size_t kChunk = 1024;
   const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
   if (n_chunks <= 1) {
     double s = 0.0, t = 0.0;
