@@ -483,7 +483,6 @@ void DemSystem::compute_forces() {
   records_.clear();
   pair_records_.clear();
   released_spring_energy_ = 0.0;
-  next_pair_history_.clear();
   const std::size_t n_pairs = pairs_.size();
   const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
   const bool threaded = n_chunks > 1 && thread_count() > 1;
@@ -552,6 +551,7 @@ void DemSystem::compute_forces() {
       out.released = released;
     };
     if (!threaded) {
+      next_pair_history_.clear();
       std::size_t from = 0;
       for (std::size_t c = 0; c < n_chunks; ++c) {
         run_chunk(c, chunks_[c], [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
@@ -572,7 +572,6 @@ void DemSystem::compute_forces() {
         from = pair_records_.size();
       }
     } else {
-      touching_.resize(n_pairs);
       pair_force_.resize(n_pairs);
       const long chunks = static_cast<long>(n_chunks);
       const long nd = static_cast<long>(n);
@@ -584,23 +583,31 @@ void DemSystem::compute_forces() {
         PairChunk& out = chunks_[static_cast<std::size_t>(c)];
         out.records.clear();
         out.history.clear();
+        // Pairs apart (or both asleep) get a zero force, so that the gather below adds every
+        // listed pair without a branch: adding +0 leaves a sum as it is (it is never -0: it
+        // starts at +0 or a weight, and exact cancellation gives +0), so the bits are those
+        // of the one-thread path, which skips them.
         const std::size_t p0 = static_cast<std::size_t>(c) * kPairChunk;
-        std::fill(touching_.begin() + static_cast<std::ptrdiff_t>(p0),
-                  touching_.begin() + static_cast<std::ptrdiff_t>(std::min(p0 + kPairChunk, n_pairs)),
-                  std::uint8_t{0});
+        const std::size_t p1 = std::min(p0 + kPairChunk, n_pairs);
+        std::size_t zeroed = p0;   // pairs [p0, zeroed) written
         run_chunk(static_cast<std::size_t>(c), out,
                   [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
                       const Contact& ct, const PairRecord& rec) {
-                    touching_[p] = 1;
-                    pair_force_[p] = {ct.force.x(), ct.force.y(), ct.torque_1, ct.torque_2};
+                    std::fill(pair_force_.begin() + static_cast<std::ptrdiff_t>(zeroed),
+                              pair_force_.begin() + static_cast<std::ptrdiff_t>(p), PairForce{});
+                    pair_force_[p] = {ct.force.x(), ct.force.y(), {ct.torque_1, ct.torque_2}};
+                    zeroed = p + 1;
                     out.records.push_back(rec);
                     out.history.push_back({key, next});
                   },
                   [&](std::uint64_t key, const Eigen::Vector2d& spring) {
                     out.history.push_back({key, spring});
                   });
+        std::fill(pair_force_.begin() + static_cast<std::ptrdiff_t>(zeroed),
+                  pair_force_.begin() + static_cast<std::ptrdiff_t>(p1), PairForce{});
       }
-      // The chunks' histories joined in chunk order, each copied to its offset on threads.
+      // The chunks' histories joined in chunk order, each copied to its offset on threads
+      // (the joined list keeps its old elements as storage: no zero-filling pass).
 #pragma omp single
       {
         std::size_t joined = 0;
@@ -617,24 +624,19 @@ void DemSystem::compute_forces() {
         std::copy(chunks_[k].history.begin(), chunks_[k].history.end(),
                   next_pair_history_.begin() + static_cast<std::ptrdiff_t>(history_offset_[k]));
       }
-      // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j).
+      // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j):
+      // + the force where it is j, - where it is i (x + (-1) f is x - f exactly).
 #pragma omp for schedule(static)
       for (long k = 0; k < nd; ++k) {
         const std::size_t i = static_cast<std::size_t>(k);
         double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
         for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
           const std::uint32_t e = disc_pairs_[q];
-          if (!touching_[e >> 1]) continue;
           const PairForce& pf = pair_force_[e >> 1];
-          if (e & 1u) {
-            fx += pf.fx;
-            fy += pf.fy;
-            t += pf.torque_j;
-          } else {
-            fx -= pf.fx;
-            fy -= pf.fy;
-            t += pf.torque_i;
-          }
+          const double sign = 2.0 * static_cast<double>(e & 1u) - 1.0;
+          fx += sign * pf.fx;
+          fy += sign * pf.fy;
+          t += pf.torque[e & 1u];
         }
         d.fx[i] = fx;
         d.fy[i] = fy;

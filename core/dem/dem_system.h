@@ -272,9 +272,10 @@ class DemSystem {
     double rolling_torque = 0.0;           ///< on j [N m]
   };
   /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
-  /// (disc i takes the opposite), and the torques on i and j.
+  /// (disc i takes the opposite), and the torques on i (torque[0]) and j (torque[1]).
   struct PairForce {
-    double fx = 0.0, fy = 0.0, torque_i = 0.0, torque_j = 0.0;
+    double fx = 0.0, fy = 0.0;
+    double torque[2] = {0.0, 0.0};
   };
   /// What one chunk of listed pairs produced (see compute_forces).
   struct PairChunk {
@@ -334,7 +335,6 @@ class DemSystem {
   std::vector<PairChunk> chunks_;
   std::vector<std::size_t> history_offset_;   ///< of each chunk's history in the joined list
   std::vector<LedgerSums> ledger_chunks_;
-  std::vector<std::uint8_t> touching_;   ///< per listed pair: in contact (threaded evaluation)
   /// [first, last) of each chunk's records in pair_records_ (one-thread evaluation).
   std::vector<std::pair<std::size_t, std::size_t>> record_groups_;
   bool records_threaded_ = false;   ///< the pair records are in chunks_, not in pair_records_
