@@ -25,7 +25,8 @@
 //     1e6 with --large), packed in each order of --scale-orders (default spatial; e.g.
 //     placement,spatial for an A/B, the orders in turn within each size), settled for
 //     --scale-settle steps (5000: the list is then rebuilt a few times per 1000 steps), then
-//     clamp(2e7 / N, 100, 2000) steps timed on one thread, each in a forked child so that its
+//     clamp(2e7 / N, 100, 2000) steps (or --scale-steps T for every size) timed on one thread,
+//     each in a forked child so that its
 //     VmRSS difference (before the DemSystem is built, after the timed steps) per disc is its
 //     own. One table with the list rebuilds in the timed steps, the CPU time per disc-step
 //     (getrusage; less sensitive to other jobs than the wall clock), the share of the RSS in
@@ -44,7 +45,7 @@
 // clipped at zero force.)
 //
 // Usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] [--large]
-//                       [--scale-settle S] [--order O] [--scale-orders O1,O2]
+//                       [--scale-settle S] [--scale-steps T] [--order O] [--scale-orders O1,O2]
 //                       [--thread-repeats R] [--no-lammps] [--no-scaling] [--keep-lammps DIR]
 //                       [--no-threads] [--no-sleep] [--sleep-warm W] [--sleep-rounds R]
 // Timings are the wall clock of one run on the machine it runs on.
@@ -308,7 +309,7 @@ iw::PackingOrder parse_order(const std::string& s) {
   std::exit(2);
 }
 
-Row scaling_row(int n, int settle, iw::PackingOrder order) {
+Row scaling_row(int n, int settle, int steps, iw::PackingOrder order) {
   Row row;
   row.n = n;
   row.order = order;
@@ -322,7 +323,7 @@ Row scaling_row(int n, int settle, iw::PackingOrder order) {
   iw::DemSystem sys = make_system(p, width);
   row.settle = settle;
   time_steps(sys, settle);
-  row.steps = std::clamp(static_cast<int>(2e7 / n), 100, 2000);
+  row.steps = steps > 0 ? steps : std::clamp(static_cast<int>(2e7 / n), 100, 2000);
   const long rebuilds0 = sys.neighbour_rebuilds();
   const auto cpu0 = cpu_and_faults();
   row.step_s = time_steps(sys, row.steps);
@@ -340,7 +341,7 @@ Row scaling_row(int n, int settle, iw::PackingOrder order) {
 }
 
 /// Runs scaling_row in a child process (its own address space, so VmRSS is its own).
-Row scaling_row_forked(int n, int settle, iw::PackingOrder order) {
+Row scaling_row_forked(int n, int settle, int steps, iw::PackingOrder order) {
   int fd[2];
   Row row;
   row.n = n;
@@ -351,7 +352,7 @@ Row scaling_row_forked(int n, int settle, iw::PackingOrder order) {
     close(fd[0]);
     Row r;
     try {
-      r = scaling_row(n, settle, order);
+      r = scaling_row(n, settle, steps, order);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "  n = %d failed: %s\n", n, e.what());
     }
@@ -367,6 +368,42 @@ Row scaling_row_forked(int n, int settle, iw::PackingOrder order) {
   }
   close(fd[0]);
   return row;
+}
+
+/// The machine's own ceiling for two threads: `copies` forked copies of the system (each its own
+/// process, one thread) run `steps` steps at the same time; returns the slowest copy's seconds
+/// (< 0 when a child failed). Two copies in the time of one would be a ceiling of 2.
+double copies_step_seconds(iw::DemSystem& sys, int steps, int copies) {
+  std::vector<std::pair<pid_t, int>> kids;
+  for (int c = 0; c < copies; ++c) {
+    int fd[2];
+    if (pipe(fd) != 0) return -1.0;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(fd[0]);
+      iw::set_thread_count(1);
+      const double s = time_steps(sys, steps);   // the child's own copy of the pages
+      const ssize_t w = write(fd[1], &s, sizeof s);
+      close(fd[1]);
+      _exit(w == static_cast<ssize_t>(sizeof s) ? 0 : 1);
+    }
+    close(fd[1]);
+    if (pid < 0) {
+      close(fd[0]);
+      return -1.0;
+    }
+    kids.emplace_back(pid, fd[0]);
+  }
+  double slowest = 0.0;
+  for (const auto& [pid, fd] : kids) {
+    double s = -1.0;
+    if (read(fd, &s, sizeof s) != static_cast<ssize_t>(sizeof s)) s = -1.0;
+    close(fd);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    slowest = s < 0.0 || slowest < 0.0 ? -1.0 : std::max(slowest, s);
+  }
+  return slowest;
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -390,7 +427,7 @@ std::vector<int> parse_sizes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 5000;
+  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 5000, scale_steps = 0;
   std::vector<int> sizes = {1000, 10000, 100000};
   bool large = false, lammps = true, scaling = true, threads = true, sleep = true;
   int sleep_warm = 6000, sleep_rounds = 2;
@@ -411,6 +448,7 @@ int main(int argc, char** argv) {
     else if (arg == "--settle") settle = std::stoi(value());
     else if (arg == "--steps") steps = std::stoi(value());
     else if (arg == "--scale-settle") scale_settle = std::stoi(value());
+    else if (arg == "--scale-steps") scale_steps = std::stoi(value());
     else if (arg == "--sizes") sizes = parse_sizes(value());
     else if (arg == "--large") large = true;
     else if (arg == "--order") pile_order = parse_order(value());
@@ -428,7 +466,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] "
-                   "[--large] [--scale-settle S] [--order placement|spatial|auto] "
+                   "[--large] [--scale-settle S] [--scale-steps T] [--order placement|spatial|auto] "
                    "[--scale-orders o1,o2] [--thread-repeats R] [--no-lammps] [--no-scaling] "
                    "[--keep-lammps DIR] [--no-threads] [--no-sleep] [--sleep-warm W] "
                    "[--sleep-rounds R]\n");
@@ -498,6 +536,23 @@ int main(int argc, char** argv) {
     std::sort(ups.begin(), ups.end());
     std::printf("  speed-up on 2 threads: min %.2f, median %.2f, max %.2f over %zu pairs\n", ups.front(),
                 ups[ups.size() / 2], ups.back(), ups.size());
+    // What the machine gives two jobs: one copy of the pile alone, then two at once (separate
+    // processes, one thread each), in turn. Two copies in the time of one make a ceiling of 2;
+    // less is the cores' shared cache and memory (and the VM's neighbours), not the code.
+    std::vector<double> ceilings;
+    for (int rep = 0; rep < thread_repeats; ++rep) {
+      const double alone = copies_step_seconds(sys, steps, 1);
+      const double both = copies_step_seconds(sys, steps, 2);
+      if (alone > 0.0 && both > 0.0) ceilings.push_back(2.0 * alone / both);
+      std::printf("  copies of the one-thread run: alone %.3f s, two at once %.3f s (slower), ceiling %.2f\n",
+                  alone, both, alone > 0.0 && both > 0.0 ? 2.0 * alone / both : 0.0);
+    }
+    if (!ceilings.empty()) {
+      std::sort(ceilings.begin(), ceilings.end());
+      std::printf("  ceiling for 2 threads (two one-thread copies at once): median %.2f over %zu rounds; "
+                  "2-thread speed-up / ceiling %.2f\n",
+                  ceilings[ceilings.size() / 2], ceilings.size(), ups[ups.size() / 2] / ceilings[ceilings.size() / 2]);
+    }
     iw::set_thread_count(1);
   } else {
     std::printf("threads: built without OpenMP (skipped)\n");
@@ -577,7 +632,7 @@ int main(int argc, char** argv) {
     for (int n : sizes)
       for (iw::PackingOrder o : scale_orders) {
         std::fprintf(stderr, "  scaling: n = %d, %s order\n", n, order_name(o));
-        rows.push_back(scaling_row_forked(n, scale_settle, o));
+        rows.push_back(scaling_row_forked(n, scale_settle, scale_steps, o));
         const Row& r = rows.back();   // as it comes (a long run may be stopped before the table)
         std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step (CPU %.1f), "
                      "%.0f B/disc\n",
