@@ -346,32 +346,6 @@ void DemSystem::compute_forces() {
   // Spring energies summed in locals (kept in registers across the contact loops), stored at
   // the end.
   double spring_normal = 0.0, spring_tangential = 0.0;
-  // The accumulators start from zero, plus the weight under gravity, in one pass over the discs
-  // (on threads above kParallelDiscs). "0.0 +" keeps the bits of zeroing and then adding.
-  {
-    const long nd = static_cast<long>(n);
-    if (parameters_.gravity) {
-      const Eigen::Vector2d g = *parameters_.gravity;
-      for_range(nd, nd > kParallelDiscs, [&](long k) {
-        const std::size_t i = static_cast<std::size_t>(k);
-        d.fx[i] = 0.0 + d.mass[i] * g.x();
-        d.fy[i] = 0.0 + d.mass[i] * g.y();
-        d.torque[i] = 0.0;
-      });
-    } else {
-      for_range(nd, nd > kParallelDiscs, [&](long k) {
-        const std::size_t i = static_cast<std::size_t>(k);
-        d.fx[i] = d.fy[i] = d.torque[i] = 0.0;
-      });
-    }
-  }
-  if (parameters_.air_drag > 0.0) {
-    const double c = parameters_.air_drag;
-    for (std::size_t i = 0; i < n; ++i) {
-      d.fx[i] -= c * d.mass[i] * d.vx[i];
-      d.fy[i] -= c * d.mass[i] * d.vy[i];
-    }
-  }
   const std::size_t nm = materials_.size();
 
   // One contact: force on disc 2, torques on both, rolling resistance, energy terms, history.
@@ -454,6 +428,36 @@ void DemSystem::compute_forces() {
     refresh_neighbours();
   }
 
+  // The accumulators start from zero, plus the weight under gravity, in one pass over the discs
+  // (on threads above kParallelDiscs). "0.0 +" keeps the bits of zeroing and then adding. On
+  // threads without air drag the pass is folded into the per-disc gather of the pair forces
+  // below (the same values, one parallel loop fewer).
+  const std::optional<Eigen::Vector2d> gravity = parameters_.gravity;
+  auto init_forces = [&] {
+    const long nd = static_cast<long>(n);
+    if (gravity) {
+      const Eigen::Vector2d g = *gravity;
+      for_range(nd, nd > kParallelDiscs, [&](long k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        d.fx[i] = 0.0 + d.mass[i] * g.x();
+        d.fy[i] = 0.0 + d.mass[i] * g.y();
+        d.torque[i] = 0.0;
+      });
+    } else {
+      for_range(nd, nd > kParallelDiscs, [&](long k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        d.fx[i] = d.fy[i] = d.torque[i] = 0.0;
+      });
+    }
+    if (parameters_.air_drag > 0.0) {
+      const double c = parameters_.air_drag;
+      for (std::size_t i = 0; i < n; ++i) {
+        d.fx[i] -= c * d.mass[i] * d.vx[i];
+        d.fy[i] -= c * d.mass[i] * d.vy[i];
+      }
+    }
+  };
+
   // Contact history: the previous step's list is sorted by key and each loop below meets its
   // keys in ascending order, so the lookup is a merge (linear, no hashing). `spring_of` returns
   // the spring of `key` (zero for a new contact), releasing the contacts skipped over: those
@@ -486,6 +490,8 @@ void DemSystem::compute_forces() {
   const std::size_t n_pairs = pairs_.size();
   const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
   const bool threaded = n_chunks > 1 && thread_count() > 1;
+  const bool fold_init = threaded && !(parameters_.air_drag > 0.0);
+  if (!fold_init) init_forces();
   if (chunks_.size() < n_chunks) chunks_.resize(n_chunks);
   record_groups_.clear();
   {
@@ -629,7 +635,18 @@ void DemSystem::compute_forces() {
 #pragma omp for schedule(static)
       for (long k = 0; k < nd; ++k) {
         const std::size_t i = static_cast<std::size_t>(k);
-        double fx = d.fx[i], fy = d.fy[i], t = d.torque[i];
+        double fx, fy, t;
+        if (!fold_init) {
+          fx = d.fx[i];
+          fy = d.fy[i];
+          t = d.torque[i];
+        } else if (gravity) {   // as init_forces() sets them
+          fx = 0.0 + d.mass[i] * gravity->x();
+          fy = 0.0 + d.mass[i] * gravity->y();
+          t = 0.0;
+        } else {
+          fx = fy = t = 0.0;
+        }
         for (std::uint32_t q = disc_pairs_start_[i]; q < disc_pairs_start_[i + 1]; ++q) {
           const std::uint32_t e = disc_pairs_[q];
           const PairForce& pf = pair_force_[e >> 1];
