@@ -73,6 +73,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -340,33 +341,66 @@ Row scaling_row(int n, int settle, int steps, iw::PackingOrder order) {
   return row;
 }
 
+/// A forked child that computes one trivially copyable value and sends it back through a pipe.
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;   // the pipe's read end
+};
+
+/// Forks a child that runs f() (in its own copy of the address space) and writes the value it
+/// returns to a pipe; pid < 0 when the pipe or the fork failed.
+template <class F>
+Child start_child(F&& f) {
+  using T = decltype(f());
+  static_assert(std::is_trivially_copyable_v<T>, "the value goes through a pipe as bytes");
+  int fd[2];
+  if (pipe(fd) != 0) return {};
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fd[0]);
+    close(fd[1]);
+    return {};
+  }
+  if (pid == 0) {
+    close(fd[0]);
+    const T value = f();
+    const ssize_t w = write(fd[1], &value, sizeof value);
+    close(fd[1]);
+    _exit(w == static_cast<ssize_t>(sizeof value) ? 0 : 1);
+  }
+  close(fd[1]);
+  return {pid, fd[0]};
+}
+
+/// Reads a started child's value into out and reaps the child; false when no whole value came
+/// (out is then left as it was) or the child was never started.
+template <class T>
+bool finish_child(const Child& child, T& out) {
+  if (child.pid < 0) return false;
+  T value{};
+  const bool whole = read(child.fd, &value, sizeof value) == static_cast<ssize_t>(sizeof value);
+  close(child.fd);
+  int status = 0;
+  waitpid(child.pid, &status, 0);
+  if (whole) out = value;
+  return whole;
+}
+
 /// Runs scaling_row in a child process (its own address space, so VmRSS is its own).
 Row scaling_row_forked(int n, int settle, int steps, iw::PackingOrder order) {
-  int fd[2];
   Row row;
   row.n = n;
   row.order = order;
-  if (pipe(fd) != 0) return row;
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
+  const Child child = start_child([&] {
     Row r;
     try {
       r = scaling_row(n, settle, steps, order);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "  n = %d failed: %s\n", n, e.what());
     }
-    const ssize_t w = write(fd[1], &r, sizeof r);
-    close(fd[1]);
-    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
-  }
-  close(fd[1]);
-  if (pid > 0) {
-    if (read(fd[0], &row, sizeof row) != static_cast<ssize_t>(sizeof row)) row.ok = 0;
-    int status = 0;
-    waitpid(pid, &status, 0);
-  }
-  close(fd[0]);
+    return r;
+  });
+  if (!finish_child(child, row)) row.ok = 0;
   return row;
 }
 
@@ -374,33 +408,20 @@ Row scaling_row_forked(int n, int settle, int steps, iw::PackingOrder order) {
 /// process, one thread) run `steps` steps at the same time; returns the slowest copy's seconds
 /// (< 0 when a child failed). Two copies in the time of one would be a ceiling of 2.
 double copies_step_seconds(iw::DemSystem& sys, int steps, int copies) {
-  std::vector<std::pair<pid_t, int>> kids;
-  for (int c = 0; c < copies; ++c) {
-    int fd[2];
-    if (pipe(fd) != 0) return -1.0;
-    const pid_t pid = fork();
-    if (pid == 0) {
-      close(fd[0]);
+  std::vector<Child> kids;
+  bool started = true;
+  for (int c = 0; c < copies && started; ++c) {
+    kids.push_back(start_child([&] {
       iw::set_thread_count(1);
-      const double s = time_steps(sys, steps);   // the child's own copy of the pages
-      const ssize_t w = write(fd[1], &s, sizeof s);
-      close(fd[1]);
-      _exit(w == static_cast<ssize_t>(sizeof s) ? 0 : 1);
-    }
-    close(fd[1]);
-    if (pid < 0) {
-      close(fd[0]);
-      return -1.0;
-    }
-    kids.emplace_back(pid, fd[0]);
+      return time_steps(sys, steps);   // the child's own copy of the pages
+    }));
+    started = kids.back().pid >= 0;
   }
-  double slowest = 0.0;
-  for (const auto& [pid, fd] : kids) {
+  // Every started child is reaped, also when a later one could not start.
+  double slowest = started ? 0.0 : -1.0;
+  for (const Child& kid : kids) {
     double s = -1.0;
-    if (read(fd, &s, sizeof s) != static_cast<ssize_t>(sizeof s)) s = -1.0;
-    close(fd);
-    int status = 0;
-    waitpid(pid, &status, 0);
+    if (!finish_child(kid, s)) s = -1.0;
     slowest = s < 0.0 || slowest < 0.0 ? -1.0 : std::max(slowest, s);
   }
   return slowest;
