@@ -22,11 +22,15 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The size of every chunk of a threaded DEM loop: listed pairs, disc sums, the candidate scan.
+// Chunks are summed in order and joined in order, so results do not depend on the thread count;
+// 1024 splits a 20,000-disc pile evenly over two threads (a few chunks of 4096 did not).
+constexpr std::size_t kChunk = 1024;
+
 // Sum of f(i) over [0, n) in chunks of a fixed size, each summed in order and the chunks joined
 // in order: the same bits on any number of threads.
 template <class F>
 double chunked_sum(std::size_t n, F&& f) {
-  constexpr std::size_t kChunk = 1024;
   const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
   if (n_chunks <= 1) {
     double s = 0.0;
@@ -55,7 +59,6 @@ bool outside_domain(const std::array<double, 4>& box, double x, double y) {
 // Two sums at once, each as chunked_sum forms it (the same bits), in one pass.
 template <class F>
 std::pair<double, double> chunked_sum_2(std::size_t n, F&& f) {
-  constexpr std::size_t kChunk = 1024;
   const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
   if (n_chunks <= 1) {
     double s = 0.0, t = 0.0;
@@ -477,7 +480,7 @@ void DemSystem::compute_forces() {
     while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
   };
 
-  // Disc-disc contacts from the NBS grid. The listed pairs are cut into chunks of kPairChunk, a
+  // Disc-disc contacts from the NBS grid. The listed pairs are cut into chunks of kChunk, a
   // split fixed by the list and not by the threads; each chunk merges its own key range of the
   // history and sums its own energy terms, and the chunks are joined in order. On one thread
   // (or one chunk) each contact adds its force to its two discs at once, in pair order; on
@@ -488,7 +491,7 @@ void DemSystem::compute_forces() {
   pair_records_.clear();
   released_spring_energy_ = 0.0;
   const std::size_t n_pairs = pairs_.size();
-  const std::size_t n_chunks = (n_pairs + kPairChunk - 1) / kPairChunk;
+  const std::size_t n_chunks = (n_pairs + kChunk - 1) / kChunk;
   const bool threaded = n_chunks > 1 && thread_count() > 1;
   const bool fold_init = threaded && !(parameters_.air_drag > 0.0);
   if (!fold_init) init_forces();
@@ -510,7 +513,7 @@ void DemSystem::compute_forces() {
                          __attribute__((always_inline)) {
       // Sums in locals (registers across the loop), stored at the end.
       double s_normal = 0.0, s_tangential = 0.0, released = 0.0;
-      const std::size_t p0 = c * kPairChunk, p1 = std::min(p0 + kPairChunk, n_pairs);
+      const std::size_t p0 = c * kChunk, p1 = std::min(p0 + kChunk, n_pairs);
       std::size_t cursor = c == 0 ? 0 : history_at(p0);
       const std::size_t end = c + 1 == n_chunks ? old.size() : history_at(p1);
       for (std::size_t p = p0; p < p1; ++p) {
@@ -593,8 +596,8 @@ void DemSystem::compute_forces() {
         // listed pair without a branch: adding +0 leaves a sum as it is (it is never -0: it
         // starts at +0 or a weight, and exact cancellation gives +0), so the bits are those
         // of the one-thread path, which skips them.
-        const std::size_t p0 = static_cast<std::size_t>(c) * kPairChunk;
-        const std::size_t p1 = std::min(p0 + kPairChunk, n_pairs);
+        const std::size_t p0 = static_cast<std::size_t>(c) * kChunk;
+        const std::size_t p1 = std::min(p0 + kChunk, n_pairs);
         std::size_t zeroed = p0;   // pairs [p0, zeroed) written
         run_chunk(static_cast<std::size_t>(c), out,
                   [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
@@ -947,7 +950,7 @@ void DemSystem::refresh_neighbours() {
   px_ref_ = pb.x;
   py_ref_ = pb.y;
   // Disc-polyline couples within the skin, rigid boundaries and driven edges alike, in (disc,
-  // line) order. Above kParallelDiscs discs on threads: the discs in chunks of kPairChunk, each
+  // line) order. Above kParallelDiscs discs on threads: the discs in chunks of kChunk, each
   // chunk's couples in a list of its own, the lists joined in chunk order (the same list on any
   // number of threads).
   auto candidates = [&](const std::vector<RigidPolyline>& lines,
@@ -963,7 +966,7 @@ void DemSystem::refresh_neighbours() {
           if (!scratch.empty()) to.emplace_back(i, l);
         }
     };
-    const std::size_t n_chunks = (n + kPairChunk - 1) / kPairChunk;
+    const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
     if (static_cast<long>(n) <= kParallelDiscs || thread_count() <= 1) {
       scan(0, n, wall_contacts_, out);
       return;
@@ -975,7 +978,7 @@ void DemSystem::refresh_neighbours() {
       const auto k = static_cast<std::size_t>(c);
       std::vector<BoundaryContact> scratch;
       candidate_chunks_[k].clear();
-      scan(k * kPairChunk, std::min((k + 1) * kPairChunk, n), scratch, candidate_chunks_[k]);
+      scan(k * kChunk, std::min((k + 1) * kChunk, n), scratch, candidate_chunks_[k]);
     }
     for (std::size_t k = 0; k < n_chunks; ++k)
       out.insert(out.end(), candidate_chunks_[k].begin(), candidate_chunks_[k].end());
@@ -1288,7 +1291,7 @@ void DemSystem::account_dissipation() {
   // The records in groups: one per chunk of listed pairs (in pair_records_, or in the chunks
   // when they ran on threads), then the wall, edge and pinball contacts (records_). Each group
   // is summed in order and the groups joined in order.
-  const std::size_t n_pair_groups = records_threaded_ ? (pairs_.size() + kPairChunk - 1) / kPairChunk
+  const std::size_t n_pair_groups = records_threaded_ ? (pairs_.size() + kChunk - 1) / kChunk
                                                       : record_groups_.size();
   auto pair_group = [&](std::size_t g) -> std::pair<const PairRecord*, std::size_t> {
     if (records_threaded_) return {chunks_[g].records.data(), chunks_[g].records.size()};

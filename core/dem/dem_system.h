@@ -283,7 +283,6 @@ class DemSystem {
     std::vector<History> history;
     double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
   };
-  static constexpr std::size_t kPairChunk = 1024;
   /// Loops over discs run on threads only above this many discs (below, a parallel region
   /// costs more than it saves; the results are the same either way).
   static constexpr long kParallelDiscs = 4096;
