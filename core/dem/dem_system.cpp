@@ -361,7 +361,8 @@ void DemSystem::compute_forces() {
                             double m_eff, double m_t, double r1, double r2, double i_eff,
                             double omega_rel, const Eigen::Vector2d& spring_prev,
                             Eigen::Vector2d& spring_next, auto& rec, double& spring_n,
-                            double& spring_t) __attribute__((always_inline)) -> Contact {
+                            double& spring_t, double& friction, double& tangential_fixed)
+                            __attribute__((always_inline)) -> Contact {
     // A wall, edge or pinball contact fills a ContactRecord, a disc-disc one a PairRecord.
     constexpr bool full = std::is_same_v<std::remove_cvref_t<decltype(rec)>, ContactRecord>;
     const double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
@@ -389,8 +390,17 @@ void DemSystem::compute_forces() {
         rec.tx = t.force.x();
         rec.ty = t.force.y();
       }
-      rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
-      rec.friction = t.friction_dissipation;
+      const double spring_change =
+          0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
+      if constexpr (full) {
+        rec.spring_change = spring_change;
+        rec.friction = t.friction_dissipation;
+      } else {
+        // The parts of the tangential ledger that do not need the full-step velocities are
+        // summed here (the disc-disc record keeps only what account_dissipation needs).
+        friction += t.friction_dissipation;
+        tangential_fixed -= spring_change + t.friction_dissipation;
+      }
       spring_t += 0.5 * k_t * t.spring.squaredNorm();
       force += t.force;
     }
@@ -414,8 +424,10 @@ void DemSystem::compute_forces() {
     ContactRecord rec;
     rec.i = i;
     rec.j = kNoDisc;
+    double unused_friction = 0.0, unused_fixed = 0.0;   // the record holds them
     const Contact c = law(true, pl, kin, m_eff, m_t, r1, r2, i_eff, omega_rel, spring_prev,
-                          spring_next, rec, spring_normal, spring_tangential);
+                          spring_next, rec, spring_normal, spring_tangential, unused_friction,
+                          unused_fixed);
     records_.push_back(rec);
     d.fx[i] += c.force.x();
     d.fy[i] += c.force.y();
@@ -512,7 +524,7 @@ void DemSystem::compute_forces() {
     auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit, auto&& keep)
                          __attribute__((always_inline)) {
       // Sums in locals (registers across the loop), stored at the end.
-      double s_normal = 0.0, s_tangential = 0.0, released = 0.0;
+      double s_normal = 0.0, s_tangential = 0.0, released = 0.0, friction = 0.0, fixed = 0.0;
       const std::size_t p0 = c * kChunk, p1 = std::min(p0 + kChunk, n_pairs);
       std::size_t cursor = c == 0 ? 0 : history_at(p0);
       const std::size_t end = c + 1 == n_chunks ? old.size() : history_at(p1);
@@ -551,13 +563,15 @@ void DemSystem::compute_forces() {
         rec.j = static_cast<std::uint32_t>(j);
         const Contact ct = law(false, pl, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
                                d.omega[j] - d.omega[i], prev, next, rec, s_normal,
-                               s_tangential);
+                               s_tangential, friction, fixed);
         emit(p, key, next, ct, rec);
       }
       while (cursor < end) released += 0.5 * k_t * old[cursor++].spring.squaredNorm();
       out.spring_normal = s_normal;
       out.spring_tangential = s_tangential;
       out.released = released;
+      out.friction = friction;
+      out.tangential_fixed = fixed;
     };
     if (!threaded) {
       next_pair_history_.clear();
@@ -1314,11 +1328,13 @@ void DemSystem::account_dissipation() {
         omega_rel -= d.omega[rec.i];
         const double overlap_rate = -v_rel.dot(normal);
         e.damping_normal += rec.damping_normal * overlap_rate * dt;
-        const double lost_t = -Eigen::Vector2d(rec.tx, rec.ty).dot(v_rel) * dt - rec.spring_change;
-        e.friction += rec.friction;
-        e.damping_tangential += lost_t - rec.friction;
+        e.damping_tangential -= Eigen::Vector2d(rec.tx, rec.ty).dot(v_rel) * dt;
         e.rolling -= rec.rolling_torque * omega_rel * dt;
       }
+      // What the chunk summed as it ran: sliding, and the change of the tangential springs.
+      const PairChunk& chunk = chunks_[static_cast<std::size_t>(c)];
+      e.friction += chunk.friction;
+      e.damping_tangential += chunk.tangential_fixed;
       return;
     }
     for (const ContactRecord& rec : records_) {

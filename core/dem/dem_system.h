@@ -260,15 +260,14 @@ class DemSystem {
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   /// What a disc-disc contact did, for the ledger: the terms of ContactRecord that such a
   /// contact needs (the arms along the normal are the two radii, which the ledger reads from
-  /// the discs). 72 bytes instead of 144: on a pile of a million discs every record is written
-  /// and read back from memory once per step.
+  /// the discs; the sliding loss and the spring change, which need no velocity, are summed per
+  /// chunk as the contacts are evaluated). 56 bytes instead of 144: on a pile of a million discs
+  /// every record is written and read back from memory once per step.
   struct PairRecord {
     std::uint32_t i = 0, j = 0;
     double nx = 0.0, ny = 0.0;             ///< normal, from i towards j
     double damping_normal = 0.0;           ///< f_n - k_n delta [N]
     double tx = 0.0, ty = 0.0;             ///< tangential force on j [N]
-    double spring_change = 0.0;            ///< change of the tangential spring energy [J]
-    double friction = 0.0;                 ///< sliding loss [J]
     double rolling_torque = 0.0;           ///< on j [N m]
   };
   /// The force of one listed disc pair in the last evaluation (zero when apart): on disc j
@@ -282,6 +281,9 @@ class DemSystem {
     std::vector<PairRecord> records;
     std::vector<History> history;
     double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
+    /// The chunk's sliding loss [J] and its share of the tangential dashpot's loss that does not
+    /// need the full-step velocities: -(change of spring energy + sliding loss) [J].
+    double friction = 0.0, tangential_fixed = 0.0;
   };
   /// Loops over discs run on threads only above this many discs (below, a parallel region
   /// costs more than it saves; the results are the same either way).
