@@ -28,10 +28,14 @@
 //     clamp(2e7 / N, 100, 2000) steps (or --scale-steps T for every size) timed on one thread,
 //     each in a forked child so that its
 //     VmRSS difference (before the DemSystem is built, after the timed steps) per disc is its
-//     own. One table with the list rebuilds in the timed steps, the CPU time per disc-step
-//     (getrusage; less sensitive to other jobs than the wall clock), the share of the RSS in
-//     transparent huge pages, the minor page faults of the timed steps, and ratios to the
-//     smallest size.
+//     own. --scale-repeats R times the window R times, each from the same settled state (saved
+//     and restored, so the same steps bit for bit), and the ratios use the minimum: this VM's
+//     speed drifts by up to 1.5x within minutes, which a single 0.3 s window of the smallest
+//     size does not average out. --scale-lammps runs LAMMPS (as in 2.) on the same settled
+//     strip, as many times, for its own growth with size side by side. One table with the list
+//     rebuilds in the timed steps, the CPU time per disc-step (getrusage; less sensitive to
+//     other jobs than the wall clock), the share of the RSS in transparent huge pages, the
+//     minor page faults of the timed steps, and ratios to the smallest size.
 //  --order placement|spatial|auto: the disc order of the pile of sections 1 and 1b (auto: the
 //     packer's default, spatial from kSpatialOrderMin = 20,000 discs).
 //
@@ -45,7 +49,8 @@
 // clipped at zero force.)
 //
 // Usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] [--large]
-//                       [--scale-settle S] [--scale-steps T] [--order O] [--scale-orders O1,O2]
+//                       [--scale-settle S] [--scale-steps T] [--scale-repeats R] [--scale-lammps]
+//                       [--order O] [--scale-orders O1,O2]
 //                       [--thread-repeats R] [--no-lammps] [--no-scaling] [--keep-lammps DIR]
 //                       [--no-threads] [--no-sleep] [--sleep-warm W] [--sleep-rounds R]
 // Timings are the wall clock of one run on the machine it runs on.
@@ -73,6 +78,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -266,6 +272,16 @@ LammpsResult run_lammps(const iw::Discs& d, double width, double mean_top, int s
   return r;
 }
 
+/// LAMMPS's gamma_n, gamma_t [1/s] for impactwall's dashpots, from m_eff of two discs of the
+/// mean disc mass (see "Damping mapping" at the top).
+std::pair<double, double> lammps_gammas() {
+  const double m_mean = kRho * mean_disc_area();
+  const double m_eff = 0.5 * m_mean, m_t = m_eff / 3.0;
+  const double c_n = iw::damping_coefficient(iw::clipped_damping_ratio_for_restitution(kEn), m_eff, kKn);
+  const double c_t = iw::damping_coefficient(iw::damping_ratio_from_restitution(kEt), m_t, kKt);
+  return {c_n / m_eff, c_t / m_eff};
+}
+
 // ------------------------------------------------------------------------------- scaling
 
 struct Row {
@@ -278,8 +294,27 @@ struct Row {
   double cpu_ns_per_disc_step = 0;   // CPU time (user + system) of the timed steps
   double huge_fraction = 0;          // AnonHugePages / RSS at the end of the run
   long minor_faults = 0;             // page faults during the timed steps
+  int repeats = 1;                   // timed windows, each from the same settled state
+  double ns_min = 0, ns_median = 0;  // over the windows [ns per disc-step]
+  // LAMMPS on the same settled strip (--scale-lammps): its loop time per atom-step over as many
+  // runs as impactwall's windows, and its coordination number (disc-disc) at the end.
+  int lmp_runs = 0;
+  double lmp_ns_min = 0, lmp_ns_median = 0, lmp_coordination = 0;
   int ok = 0;
 };
+
+/// How the scaling rows are run.
+struct ScaleOptions {
+  int settle = 5000, steps = 0;   // steps 0: clamp(2e7 / N, 100, 2000)
+  int repeats = 1;                // timed windows per size, each from the settled state
+  bool lammps = false;            // run LAMMPS on the same settled strip as well
+  double gamma_n = 0, gamma_t = 0;
+};
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
 
 /// CPU time of this process, user + system [s], and its minor page faults so far.
 std::pair<double, long> cpu_and_faults() {
@@ -310,7 +345,7 @@ iw::PackingOrder parse_order(const std::string& s) {
   std::exit(2);
 }
 
-Row scaling_row(int n, int settle, int steps, iw::PackingOrder order) {
+Row scaling_row(int n, const ScaleOptions& opt, iw::PackingOrder order) {
   Row row;
   row.n = n;
   row.order = order;
@@ -322,9 +357,25 @@ Row scaling_row(int n, int settle, int steps, iw::PackingOrder order) {
   malloc_trim(0);
   const long rss0 = vm_rss_bytes();
   iw::DemSystem sys = make_system(p, width);
-  row.settle = settle;
-  time_steps(sys, settle);
-  row.steps = steps > 0 ? steps : std::clamp(static_cast<int>(2e7 / n), 100, 2000);
+  row.settle = opt.settle;
+  time_steps(sys, opt.settle);
+  row.steps = opt.steps > 0 ? opt.steps : std::clamp(static_cast<int>(2e7 / n), 100, 2000);
+  row.repeats = std::max(1, opt.repeats);
+  // The settled state, for the further windows and for LAMMPS (its bytes are taken out of the
+  // memory per disc below).
+  iw::StateOut settled;
+  long rss_state = 0;   // what saving it added to the RSS (its bytes and the heap it left)
+  if (row.repeats > 1 || opt.lammps) {
+    const long before = vm_rss_bytes();
+    sys.save_state(settled);
+    rss_state = vm_rss_bytes() - before;
+  }
+  auto from_settled = [&] {
+    iw::DemSystem copy = make_system(p, width);
+    iw::StateIn in(settled.bytes(), "settled strip");
+    copy.restore_state(in);
+    return copy;
+  };
   const long rebuilds0 = sys.neighbour_rebuilds();
   const auto cpu0 = cpu_and_faults();
   row.step_s = time_steps(sys, row.steps);
@@ -333,10 +384,40 @@ Row scaling_row(int n, int settle, int steps, iw::PackingOrder order) {
   const long rss1 = vm_rss_bytes();
   row.huge_fraction = static_cast<double>(anon_huge_bytes()) / static_cast<double>(std::max(rss1, 1L));
   row.minor_faults = cpu1.second - cpu0.second;
-  row.cpu_ns_per_disc_step = 1e9 * (cpu1.first - cpu0.first) / (static_cast<double>(row.steps) * n);
-  row.ns_per_disc_step = 1e9 * row.step_s / (static_cast<double>(row.steps) * n);
+  const double disc_steps = static_cast<double>(row.steps) * n;
+  row.cpu_ns_per_disc_step = 1e9 * (cpu1.first - cpu0.first) / disc_steps;
+  row.ns_per_disc_step = 1e9 * row.step_s / disc_steps;
   row.contacts_per_disc = static_cast<double>(sys.n_contacts()) / n;
-  row.rss_per_disc = static_cast<double>(rss1 - rss0) / n;
+  row.rss_per_disc =
+      static_cast<double>(rss1 - rss0 - rss_state) / n;
+  // The further windows, each on a copy of the settled state (the same steps, bit for bit).
+  std::vector<double> windows = {row.ns_per_disc_step};
+  for (int r = 1; r < row.repeats; ++r) {
+    iw::DemSystem copy = from_settled();
+    windows.push_back(1e9 * time_steps(copy, row.steps) / disc_steps);
+  }
+  row.ns_min = *std::min_element(windows.begin(), windows.end());
+  row.ns_median = median_of(windows);
+  if (opt.lammps) {
+    const iw::DemSystem start = from_settled();
+    const double top = pile_stats(start.discs(), width).mean_top;
+    std::vector<double> lmp;
+    for (int r = 0; r < row.repeats; ++r) {
+      const LammpsResult lr =
+          run_lammps(start.discs(), width, top, row.steps, opt.gamma_n, opt.gamma_t, "");
+      if (!lr.ran) {
+        std::fprintf(stderr, "  n = %d: LAMMPS failed (%s)\n", n, lr.error.c_str());
+        break;
+      }
+      lmp.push_back(1e9 * lr.loop_s / (static_cast<double>(lr.atoms) * lr.steps));
+      row.lmp_coordination = lr.coordination;
+    }
+    row.lmp_runs = static_cast<int>(lmp.size());
+    if (!lmp.empty()) {
+      row.lmp_ns_min = *std::min_element(lmp.begin(), lmp.end());
+      row.lmp_ns_median = median_of(lmp);
+    }
+  }
   row.ok = 1;
   return row;
 }
@@ -387,14 +468,14 @@ bool finish_child(const Child& child, T& out) {
 }
 
 /// Runs scaling_row in a child process (its own address space, so VmRSS is its own).
-Row scaling_row_forked(int n, int settle, int steps, iw::PackingOrder order) {
+Row scaling_row_forked(int n, const ScaleOptions& opt, iw::PackingOrder order) {
   Row row;
   row.n = n;
   row.order = order;
   const Child child = start_child([&] {
     Row r;
     try {
-      r = scaling_row(n, settle, steps, order);
+      r = scaling_row(n, opt, order);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "  n = %d failed: %s\n", n, e.what());
     }
@@ -448,7 +529,8 @@ std::vector<int> parse_sizes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pile_n = 20000, settle = 30000, steps = 2000, scale_settle = 5000, scale_steps = 0;
+  int pile_n = 20000, settle = 30000, steps = 2000;
+  ScaleOptions scale;
   std::vector<int> sizes = {1000, 10000, 100000};
   bool large = false, lammps = true, scaling = true, threads = true, sleep = true;
   int sleep_warm = 6000, sleep_rounds = 2;
@@ -468,8 +550,10 @@ int main(int argc, char** argv) {
     if (arg == "--pile") pile_n = static_cast<int>(std::stod(value()));
     else if (arg == "--settle") settle = std::stoi(value());
     else if (arg == "--steps") steps = std::stoi(value());
-    else if (arg == "--scale-settle") scale_settle = std::stoi(value());
-    else if (arg == "--scale-steps") scale_steps = std::stoi(value());
+    else if (arg == "--scale-settle") scale.settle = std::stoi(value());
+    else if (arg == "--scale-steps") scale.steps = std::stoi(value());
+    else if (arg == "--scale-repeats") scale.repeats = std::max(1, std::stoi(value()));
+    else if (arg == "--scale-lammps") scale.lammps = true;
     else if (arg == "--sizes") sizes = parse_sizes(value());
     else if (arg == "--large") large = true;
     else if (arg == "--order") pile_order = parse_order(value());
@@ -487,7 +571,8 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: bench_dem_pile [--pile N] [--settle S] [--steps T] [--sizes a,b,c] "
-                   "[--large] [--scale-settle S] [--scale-steps T] [--order placement|spatial|auto] "
+                   "[--large] [--scale-settle S] [--scale-steps T] [--scale-repeats R] [--scale-lammps] "
+                   "[--order placement|spatial|auto] "
                    "[--scale-orders o1,o2] [--thread-repeats R] [--no-lammps] [--no-scaling] "
                    "[--keep-lammps DIR] [--no-threads] [--no-sleep] [--sleep-warm W] "
                    "[--sleep-rounds R]\n");
@@ -495,6 +580,12 @@ int main(int argc, char** argv) {
     }
   }
   if (large && std::find(sizes.begin(), sizes.end(), 1000000) == sizes.end()) sizes.push_back(1000000);
+  const bool have_lmp = std::system("command -v lmp >/dev/null 2>&1") == 0;
+  if (scale.lammps && !have_lmp) {
+    std::printf("scaling: LAMMPS asked for (--scale-lammps) but lmp is not installed (skipped)\n");
+    scale.lammps = false;
+  }
+  std::tie(scale.gamma_n, scale.gamma_t) = lammps_gammas();
 
   // ---- 1. the pile (one thread, as LAMMPS runs; threads in section 1b)
   iw::set_thread_count(1);
@@ -620,14 +711,11 @@ int main(int argc, char** argv) {
 
   // ---- 2. LAMMPS
   if (lammps) {
-    if (std::system("command -v lmp >/dev/null 2>&1") != 0) {
+    if (!have_lmp) {
       std::printf("LAMMPS: not installed (skipped)\n");
     } else {
-      const double m_mean = kRho * mean_disc_area();
-      const double m_eff = 0.5 * m_mean, m_t = m_eff / 3.0;
-      const double c_n = iw::damping_coefficient(iw::clipped_damping_ratio_for_restitution(kEn), m_eff, kKn);
-      const double c_t = iw::damping_coefficient(iw::damping_ratio_from_restitution(kEt), m_t, kKt);
-      const double gamma_n = c_n / m_eff, gamma_t = c_t / m_eff;
+      const double m_eff = 0.5 * kRho * mean_disc_area();
+      const auto [gamma_n, gamma_t] = lammps_gammas();
       std::fprintf(stderr, "  LAMMPS: running %d + 200 steps\n", steps);
       const LammpsResult lr = run_lammps(sys.discs(), width, st.mean_top, steps, gamma_n, gamma_t, keep_dir);
       if (!lr.ran) {
@@ -653,18 +741,22 @@ int main(int argc, char** argv) {
     for (int n : sizes)
       for (iw::PackingOrder o : scale_orders) {
         std::fprintf(stderr, "  scaling: n = %d, %s order\n", n, order_name(o));
-        rows.push_back(scaling_row_forked(n, scale_settle, scale_steps, o));
+        rows.push_back(scaling_row_forked(n, scale, o));
         const Row& r = rows.back();   // as it comes (a long run may be stopped before the table)
-        std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step (CPU %.1f), "
-                     "%.0f B/disc\n",
+        std::fprintf(stderr, "    n = %d: %d steps, %ld rebuilds, %.3f s, %.1f ns/disc-step (CPU %.1f; "
+                     "min %.1f over %d), %.0f B/disc; LAMMPS %.1f ns (%d runs)\n",
                      r.n, r.steps, r.rebuilds, r.step_s, r.ns_per_disc_step, r.cpu_ns_per_disc_step,
-                     r.rss_per_disc);
+                     r.ns_min, r.repeats, r.rss_per_disc, r.lmp_ns_min, r.lmp_runs);
       }
     std::printf("scaling (strips 5 m high, %d settling steps, each size in its own process, on 1 "
-                "thread):\n", scale_settle);
-    std::printf("%9s %10s %8s %7s %9s %9s %12s %8s %10s %12s %6s %8s %10s %9s\n", "discs", "order",
-                "pack_s", "steps", "rebuilds", "step_s", "ns/disc-step", "cpu_ns", "contacts",
-                "RSS_B/disc", "huge", "faults", "time_x", "mem_x");
+                "thread, %d timed window(s) per size from the same settled state%s):\n",
+                scale.settle, std::max(1, scale.repeats),
+                scale.lammps ? ", LAMMPS on the same strip as often" : "");
+    std::printf("%9s %10s %8s %7s %9s %9s %12s %8s %8s %10s %12s %6s %8s %10s %9s", "discs", "order",
+                "pack_s", "steps", "rebuilds", "step_s", "ns/disc-step", "min_ns", "cpu_ns",
+                "contacts", "RSS_B/disc", "huge", "faults", "time_x", "mem_x");
+    if (scale.lammps) std::printf(" %8s %8s %7s %7s", "lmp_ns", "lmp_x", "lmp_z", "iw/lmp");
+    std::printf("\n");
     for (const auto& r : rows) {
       if (!r.ok) {
         std::printf("%9d %10s  failed\n", r.n, order_name(r.order));
@@ -674,18 +766,33 @@ int main(int argc, char** argv) {
       const Row* ref = nullptr;
       for (const auto& q : rows)
         if (q.ok && q.order == r.order && !ref) ref = &q;
-      std::printf("%9d %10s %8.1f %7d %9ld %9.3f %12.1f %8.1f %10.3f %12.0f %6.2f %8ld %10.2f %9.2f\n",
+      std::printf("%9d %10s %8.1f %7d %9ld %9.3f %12.1f %8.1f %8.1f %10.3f %12.0f %6.2f %8ld %10.2f %9.2f",
                   r.n, order_name(r.order), r.pack_s, r.steps, r.rebuilds, r.step_s,
-                  r.ns_per_disc_step, r.cpu_ns_per_disc_step, r.contacts_per_disc, r.rss_per_disc,
-                  r.huge_fraction, r.minor_faults, r.ns_per_disc_step / ref->ns_per_disc_step,
+                  r.ns_median, r.ns_min, r.cpu_ns_per_disc_step, r.contacts_per_disc,
+                  r.rss_per_disc, r.huge_fraction, r.minor_faults, r.ns_min / ref->ns_min,
                   r.rss_per_disc / ref->rss_per_disc);
+      if (scale.lammps) {
+        if (r.lmp_runs > 0 && ref->lmp_runs > 0)
+          std::printf(" %8.1f %8.2f %7.3f %7.2f", r.lmp_ns_min, r.lmp_ns_min / ref->lmp_ns_min,
+                      r.lmp_coordination, r.ns_min / r.lmp_ns_min);
+        else
+          std::printf(" %8s", r.lmp_runs > 0 ? "no ref" : "failed");
+      }
+      std::printf("\n");
     }
-    std::printf("(rebuilds: Verlet list rebuilds during the timed steps; contacts: engine's contacts "
-                "per disc after the run; RSS_B/disc: VmRSS growth from building the DemSystem to the "
-                "end of the run, per disc; cpu_ns: CPU time per disc-step, less sensitive than the wall "
-                "clock to other jobs on the machine; huge: share of the RSS in transparent huge pages at "
-                "the end; faults: minor page faults in the timed steps; time_x, mem_x: per disc, "
-                "relative to the smallest size of the same order)\n");
+    std::printf("(rebuilds: Verlet list rebuilds during the first timed window; ns/disc-step: median "
+                "over the windows, min_ns: their minimum (other jobs and the VM's drift only add "
+                "time); cpu_ns: CPU time per disc-step of the first window; contacts: engine's "
+                "contacts per disc after it; RSS_B/disc: VmRSS growth from building the DemSystem to "
+                "the end of the first window, per disc, less the saved settled state; huge: share of "
+                "the RSS in transparent huge pages then; faults: minor page faults in the first "
+                "window; time_x, mem_x: min_ns and memory per disc, relative to the smallest size of "
+                "the same order%s)\n",
+                scale.lammps ? "; lmp_ns: LAMMPS loop time per atom-step on the same settled strip "
+                               "(1 thread, the same steps after 200 warm-up steps), minimum over "
+                               "its runs; lmp_x: relative to the smallest size; lmp_z: its "
+                               "disc-disc coordination number at the end; iw/lmp: min_ns / lmp_ns"
+                             : "");
   }
   return 0;
 }
