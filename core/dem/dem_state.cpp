@@ -89,7 +89,13 @@ void DemSystem::save_state(StateOut& out) const {
       out.put(e.spring);
     }
   };
-  put_history(pair_history_);
+  if (history_keyed_) {
+    put_history(pair_history_);
+  } else {
+    std::vector<History> keyed;
+    keyed_pair_history(keyed);
+    put_history(keyed);
+  }
   put_history(wall_history_);
   // Pinballs: kinematics, candidates, histories and the forces of the last evaluation.
   const Pinballs& p = pinballs_;
@@ -169,7 +175,8 @@ void DemSystem::restore_state(StateIn& in) {
       in.get(e.spring);
     }
   };
-  get_history(pair_history_);
+  get_history(pair_history_);   // placed into the list at the next force evaluation
+  history_keyed_ = true;
   get_history(wall_history_);
   Pinballs& p = pinballs_;
   for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) in.get(*v);

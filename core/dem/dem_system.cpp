@@ -435,6 +435,9 @@ void DemSystem::compute_forces() {
     return c.force;
   };
 
+  // The energy of the tangential springs of contacts that ended (booked as friction by
+  // account_dissipation); a list rebuild adds that of pairs it drops.
+  released_spring_energy_ = 0.0;
   if (time_phases_) {
     const auto t0 = std::chrono::steady_clock::now();
     refresh_neighbours();
@@ -473,35 +476,31 @@ void DemSystem::compute_forces() {
     }
   };
 
-  // Contact history: the previous step's list is sorted by key and each loop below meets its
-  // keys in ascending order, so the lookup is a merge (linear, no hashing). `spring_of` returns
-  // the spring of `key` (zero for a new contact), releasing the contacts skipped over: those
-  // ended. A contact that ended takes its tangential spring energy with it: released by sliding
-  // as the normal force (and so the Coulomb cap) went to zero.
-  auto spring_of_into = [k_t](const std::vector<History>& h, std::size_t& cursor,
-                              std::uint64_t key, double& released) {
+  // Contact history of the wall, edge and pinball contacts: the previous step's list is sorted
+  // by key and each loop below meets its keys in ascending order, so the lookup is a merge
+  // (linear, no hashing). `spring_of` returns the spring of `key` (zero for a new contact),
+  // releasing the contacts skipped over: those ended. A contact that ended takes its tangential
+  // spring energy with it: released by sliding as the normal force (and so the Coulomb cap) went
+  // to zero. (The disc-disc springs are kept in place along the Verlet list instead.)
+  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
     while (cursor < h.size() && h[cursor].key < key)
-      released += 0.5 * k_t * h[cursor++].spring.squaredNorm();
+      released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
     if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
     return Eigen::Vector2d(Eigen::Vector2d::Zero());
-  };
-  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
-    return spring_of_into(h, cursor, key, released_spring_energy_);
   };
   auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
     while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
   };
 
   // Disc-disc contacts from the NBS grid. The listed pairs are cut into chunks of kChunk, a
-  // split fixed by the list and not by the threads; each chunk merges its own key range of the
-  // history and sums its own energy terms, and the chunks are joined in order. On one thread
-  // (or one chunk) each contact adds its force to its two discs at once, in pair order; on
-  // threads each chunk writes its pairs' forces to pair_force_ and then each disc gathers its
-  // pairs' forces in pair order, the same additions in the same order. Either way the result
-  // is the same bits.
+  // split fixed by the list and not by the threads; each chunk reads and writes the tangential
+  // springs of its own pairs in place (pair_spring_, in list order), and sums its own energy
+  // terms, and the chunks are joined in order. On one thread (or one chunk) each contact adds
+  // its force to its two discs at once, in pair order; on threads each chunk writes its pairs'
+  // forces to pair_force_ and then each disc gathers its pairs' forces in pair order, the same
+  // additions in the same order. Either way the result is the same bits.
   records_.clear();
   pair_records_.clear();
-  released_spring_energy_ = 0.0;
   const std::size_t n_pairs = pairs_.size();
   const std::size_t n_chunks = (n_pairs + kChunk - 1) / kChunk;
   const bool threaded = n_chunks > 1 && thread_count() > 1;
@@ -510,47 +509,55 @@ void DemSystem::compute_forces() {
   if (chunks_.size() < n_chunks) chunks_.resize(n_chunks);
   record_groups_.clear();
   {
-    const std::vector<History>& old = pair_history_;
-    auto history_at = [&](std::size_t p) {
-      const std::uint64_t key = pair_key(pairs_[p].i, pairs_[p].j);
-      return static_cast<std::size_t>(
-          std::lower_bound(old.begin(), old.end(), key,
-                           [](const History& h, std::uint64_t k) { return h.key < k; }) -
-          old.begin());
-    };
-    // One chunk: `emit(p, key, next, contact, record)` takes each contact, `keep(key, spring)`
-    // each contact of two sleeping discs (not evaluated: its history carries over as it is).
+    // One chunk: `emit(p, contact, record)` takes each contact evaluated. A pair of two
+    // sleeping discs is not evaluated: its spring stays as it is.
     const bool sleep_on = !asleep_.empty();
-    auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit, auto&& keep)
+    Eigen::Vector2d* const spring = pair_spring_.data();
+    std::uint8_t* const touching = pair_touching_.data();
+    auto run_chunk = [&](std::size_t c, PairChunk& out, auto&& emit)
                          __attribute__((always_inline)) {
       // Sums in locals (registers across the loop), stored at the end.
       double s_normal = 0.0, s_tangential = 0.0, released = 0.0, friction = 0.0, fixed = 0.0;
+      std::size_t contacts = 0;
       const std::size_t p0 = c * kChunk, p1 = std::min(p0 + kChunk, n_pairs);
-      std::size_t cursor = c == 0 ? 0 : history_at(p0);
-      const std::size_t end = c + 1 == n_chunks ? old.size() : history_at(p1);
+      // A contact that ended takes its tangential spring energy with it: released by sliding as
+      // the normal force (and so the Coulomb cap) went to zero.
+      auto end_contact = [&](std::size_t p) {
+        if (touching[p] == 0) return;   // its spring is zero
+        released += 0.5 * k_t * spring[p].squaredNorm();
+        spring[p].setZero();
+        touching[p] = 0;
+      };
       for (std::size_t p = p0; p < p1; ++p) {
         const std::size_t i = pairs_[p].i, j = pairs_[p].j;
         // Most listed pairs of a settled pile are in contact, but not all (the list has a
         // skin): reject on the squared distance before any square root.
         const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
-        if (dx * dx + dy * dy >= reach * reach) continue;
+        if (dx * dx + dy * dy >= reach * reach) {
+          end_contact(p);
+          continue;
+        }
         if (sleep_on && asleep_[i] != 0 && asleep_[j] != 0) {
-          // Both frozen: the spring energies stay in the ledger, the history as it is.
+          // Both frozen: the spring energies stay in the ledger, the spring as it is.
           const double overlap = reach - std::sqrt(dx * dx + dy * dy);
-          if (overlap <= 0.0) continue;
-          const std::uint64_t key = pair_key(i, j);
-          const Eigen::Vector2d prev = spring_of_into(old, cursor, key, released);
+          if (overlap <= 0.0) {
+            end_contact(p);
+            continue;
+          }
           s_normal += 0.5 * k_n * overlap * overlap;
-          s_tangential += 0.5 * k_t * prev.squaredNorm();
-          keep(key, prev);
+          s_tangential += 0.5 * k_t * spring[p].squaredNorm();
+          touching[p] = 1;
+          ++contacts;
           continue;
         }
         const DiscPairKinematics kin = disc_pair_kinematics(
             {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i], {d.x[j], d.y[j]},
             {d.vx[j], d.vy[j]}, d.omega[j], d.radius[j]);
-        if (kin.overlap <= 0.0) continue;
-        const std::uint64_t key = pair_key(i, j);
-        const Eigen::Vector2d prev = spring_of_into(old, cursor, key, released);
+        if (kin.overlap <= 0.0) {
+          end_contact(p);
+          continue;
+        }
+        const Eigen::Vector2d prev = spring[p];   // zero for a new contact
         const PairLaw& pl = pair_laws_[static_cast<std::size_t>(d.material[i]) * nm +
                                        static_cast<std::size_t>(d.material[j])];
         const double m_eff = effective_mass(d.mass[i], d.mass[j]);
@@ -564,21 +571,22 @@ void DemSystem::compute_forces() {
         const Contact ct = law(false, pl, kin, m_eff, m_t, d.radius[i], d.radius[j], i_eff,
                                d.omega[j] - d.omega[i], prev, next, rec, s_normal,
                                s_tangential, friction, fixed);
-        emit(p, key, next, ct, rec);
+        spring[p] = next;
+        touching[p] = 1;
+        ++contacts;
+        emit(p, ct, rec);
       }
-      while (cursor < end) released += 0.5 * k_t * old[cursor++].spring.squaredNorm();
       out.spring_normal = s_normal;
       out.spring_tangential = s_tangential;
       out.released = released;
       out.friction = friction;
       out.tangential_fixed = fixed;
+      out.contacts = contacts;
     };
     if (!threaded) {
-      next_pair_history_.clear();
       std::size_t from = 0;
       for (std::size_t c = 0; c < n_chunks; ++c) {
-        run_chunk(c, chunks_[c], [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
-                                     const Contact& ct, const PairRecord& rec) {
+        run_chunk(c, chunks_[c], [&](std::size_t p, const Contact& ct, const PairRecord& rec) {
           const std::size_t i = pairs_[p].i, j = pairs_[p].j;
           d.fx[j] += ct.force.x();
           d.fy[j] += ct.force.y();
@@ -587,9 +595,6 @@ void DemSystem::compute_forces() {
           d.fy[i] -= ct.force.y();
           d.torque[i] += ct.torque_1;
           pair_records_.push_back(rec);
-          next_pair_history_.push_back({key, next});
-        }, [&](std::uint64_t key, const Eigen::Vector2d& spring) {
-          next_pair_history_.push_back({key, spring});
         });
         record_groups_.push_back({from, pair_records_.size()});
         from = pair_records_.size();
@@ -598,14 +603,13 @@ void DemSystem::compute_forces() {
       pair_force_.resize(n_pairs);
       const long chunks = static_cast<long>(n_chunks);
       const long nd = static_cast<long>(n);
-      // One parallel region: the chunks, the join of their histories, the per-disc gather.
+      // One parallel region: the chunks, then the per-disc gather.
 #pragma omp parallel
       {
 #pragma omp for schedule(static)
       for (long c = 0; c < chunks; ++c) {
         PairChunk& out = chunks_[static_cast<std::size_t>(c)];
         out.records.clear();
-        out.history.clear();
         // Pairs apart (or both asleep) get a zero force, so that the gather below adds every
         // listed pair without a branch: adding +0 leaves a sum as it is (it is never -0: it
         // starts at +0 or a weight, and exact cancellation gives +0), so the bits are those
@@ -614,38 +618,15 @@ void DemSystem::compute_forces() {
         const std::size_t p1 = std::min(p0 + kChunk, n_pairs);
         std::size_t zeroed = p0;   // pairs [p0, zeroed) written
         run_chunk(static_cast<std::size_t>(c), out,
-                  [&](std::size_t p, std::uint64_t key, const Eigen::Vector2d& next,
-                      const Contact& ct, const PairRecord& rec) {
+                  [&](std::size_t p, const Contact& ct, const PairRecord& rec) {
                     std::fill(pair_force_.begin() + static_cast<std::ptrdiff_t>(zeroed),
                               pair_force_.begin() + static_cast<std::ptrdiff_t>(p), PairForce{});
                     pair_force_[p] = {ct.force.x(), ct.force.y(), {ct.torque_1, ct.torque_2}};
                     zeroed = p + 1;
                     out.records.push_back(rec);
-                    out.history.push_back({key, next});
-                  },
-                  [&](std::uint64_t key, const Eigen::Vector2d& spring) {
-                    out.history.push_back({key, spring});
                   });
         std::fill(pair_force_.begin() + static_cast<std::ptrdiff_t>(zeroed),
                   pair_force_.begin() + static_cast<std::ptrdiff_t>(p1), PairForce{});
-      }
-      // The chunks' histories joined in chunk order, each copied to its offset on threads
-      // (the joined list keeps its old elements as storage: no zero-filling pass).
-#pragma omp single
-      {
-        std::size_t joined = 0;
-        history_offset_.resize(n_chunks + 1);
-        for (std::size_t c = 0; c < n_chunks; ++c) {
-          history_offset_[c] = joined;
-          joined += chunks_[c].history.size();
-        }
-        next_pair_history_.resize(joined);
-      }
-#pragma omp for schedule(static) nowait
-      for (long c = 0; c < chunks; ++c) {
-        const auto k = static_cast<std::size_t>(c);
-        std::copy(chunks_[k].history.begin(), chunks_[k].history.end(),
-                  next_pair_history_.begin() + static_cast<std::ptrdiff_t>(history_offset_[k]));
       }
       // Each disc gathers its pairs' forces (disc_pairs_: pair index x 2, + 1 where it is j):
       // + the force where it is j, - where it is i (x + (-1) f is x - f exactly).
@@ -678,15 +659,15 @@ void DemSystem::compute_forces() {
       }
       }   // omp parallel
     }
-    if (n_chunks == 0) release_rest(old, 0);
+    pair_contacts_ = 0;
     for (std::size_t c = 0; c < n_chunks; ++c) {
       spring_normal += chunks_[c].spring_normal;
       spring_tangential += chunks_[c].spring_tangential;
       released_spring_energy_ += chunks_[c].released;
+      pair_contacts_ += chunks_[c].contacts;
     }
   }
   records_threaded_ = threaded;
-  std::swap(pair_history_, next_pair_history_);
 
   // Disc-polyline contacts: rigid boundaries (at rest) and, in the smooth coupling mode, the
   // driven edges of an FE body (each vertex with its velocity, interpolated along a segment).
@@ -920,6 +901,36 @@ void DemSystem::index_pairs_by_disc() {
   }
 }
 
+void DemSystem::keyed_pair_history(std::vector<History>& out) const {
+  out.clear();
+  for (std::size_t p = 0; p < pairs_.size(); ++p)
+    if (pair_touching_[p] != 0) out.push_back({pair_key(pairs_[p].i, pairs_[p].j), pair_spring_[p]});
+}
+
+void DemSystem::place_pair_history() {
+  // pairs_ and pair_history_ are both in ascending (i, j) order: a merge.
+  const double k_t = parameters_.tangential_stiffness;
+  const std::size_t n_pairs = pairs_.size();
+  pair_spring_.assign(n_pairs, Eigen::Vector2d::Zero());
+  pair_touching_.assign(n_pairs, 0);
+  pair_contacts_ = 0;
+  std::size_t h = 0;
+  const std::vector<History>& old = pair_history_;
+  for (std::size_t p = 0; p < n_pairs; ++p) {
+    const std::uint64_t key = pair_key(pairs_[p].i, pairs_[p].j);
+    while (h < old.size() && old[h].key < key)
+      released_spring_energy_ += 0.5 * k_t * old[h++].spring.squaredNorm();
+    if (h < old.size() && old[h].key == key) {
+      pair_spring_[p] = old[h++].spring;
+      pair_touching_[p] = 1;
+      ++pair_contacts_;
+    }
+  }
+  while (h < old.size()) released_spring_energy_ += 0.5 * k_t * old[h++].spring.squaredNorm();
+  pair_history_.clear();
+  history_keyed_ = false;
+}
+
 void DemSystem::refresh_neighbours() {
   // Verlet list on top of the NBS grid: the grid finds every pair (and every disc-boundary
   // couple) closer than the skin, and the list serves until some disc has moved by half the
@@ -959,8 +970,15 @@ void DemSystem::refresh_neighbours() {
       for (std::size_t v = 0; v < edges_.lines[l].points.size() && !rebuild; ++v)
         rebuild = (edges_.lines[l].points[v] - edge_ref_[l][v]).squaredNorm() > limit;
   }
-  if (!rebuild) return;
+  if (!rebuild) {
+    if (history_keyed_) place_pair_history();   // a restored state on its saved list
+    return;
+  }
+  // The disc-disc springs follow their pairs into the new list (by key; a dropped pair's
+  // spring energy is released).
+  if (!history_keyed_) keyed_pair_history(pair_history_);
   find_neighbours(skin_);
+  place_pair_history();
   px_ref_ = pb.x;
   py_ref_ = pb.y;
   // Disc-polyline couples within the skin, rigid boundaries and driven edges alike, in (disc,
@@ -1015,6 +1033,11 @@ void DemSystem::remove_escaped() {
     if (outside_domain(box, d.x[i], d.y[i])) gone.push_back(i);
   if (gone.empty()) return;
   neighbours_stale_ = true;   // indices change
+  // The disc-disc springs by key, renamed below and placed in the list at its rebuild.
+  if (!history_keyed_) {
+    keyed_pair_history(pair_history_);
+    history_keyed_ = true;
+  }
   const Eigen::Vector2d g = parameters_.gravity.value_or(Eigen::Vector2d::Zero());
   // Remove from the highest index down, moving the last disc into the hole; rename its
   // history entries and drop those of the removed disc.
@@ -1198,11 +1221,7 @@ void DemSystem::wake_marked() {
           {d.x[a], d.y[a]}, {0.0, 0.0}, 0.0, d.radius[a], {d.x[b], d.y[b]}, {0.0, 0.0}, 0.0,
           d.radius[b]);
       if (kin.overlap <= 0.0) continue;
-      const std::uint64_t key = pair_key(a, b);
-      const auto h = std::lower_bound(pair_history_.begin(), pair_history_.end(), key,
-                                      [](const History& x, std::uint64_t k) { return x.key < k; });
-      const Eigen::Vector2d prev =
-          h != pair_history_.end() && h->key == key ? h->spring : Eigen::Vector2d::Zero();
+      const Eigen::Vector2d prev = pair_spring_[e >> 1];   // zero when not in contact
       const PairLaw& pl = pair_laws_[static_cast<std::size_t>(d.material[a]) * nm +
                                      static_cast<std::size_t>(d.material[b])];
       const double f_n = k_n * kin.overlap;

@@ -205,8 +205,8 @@ class DemSystem {
   double energy_scale() const { return energy_scale_; }   ///< denominator of the error [J]
   int removed_count() const { return removed_count_; }
   std::size_t n_contacts() const {
-    return pair_history_.size() + wall_history_.size() + pin_history_.size() +
-           pin_pin_history_.size();
+    return (history_keyed_ ? pair_history_.size() : pair_contacts_) + wall_history_.size() +
+           pin_history_.size() + pin_pin_history_.size();
   }
   double max_speed() const;   ///< [m/s] of the discs in the domain
   long neighbour_rebuilds() const { return neighbour_rebuilds_; }   ///< grid searches so far
@@ -279,7 +279,7 @@ class DemSystem {
   /// What one chunk of listed pairs produced (see compute_forces).
   struct PairChunk {
     std::vector<PairRecord> records;
-    std::vector<History> history;
+    std::size_t contacts = 0;   ///< pairs in contact
     double spring_normal = 0.0, spring_tangential = 0.0, released = 0.0;
     /// The chunk's sliding loss [J] and its share of the tangential dashpot's loss that does not
     /// need the full-step velocities: -(change of spring energy + sliding loss) [J].
@@ -294,6 +294,11 @@ class DemSystem {
   };
   /// Fills disc_pairs_start_ / disc_pairs_ from pairs_.
   void index_pairs_by_disc();
+  /// The disc-disc history of the list, by key (the pairs in contact).
+  void keyed_pair_history(std::vector<History>& out) const;
+  /// Places pair_history_ into the list just built (pair_spring_, pair_touching_), releasing the
+  /// spring energy of keys no longer listed; pair_history_ is then empty.
+  void place_pair_history();
   void compute_forces();
   /// Pinball-pinball contacts between bodies (part of compute_forces).
   [[gnu::noinline]] void body_contacts(double& spring_normal, double& spring_tangential);
@@ -334,7 +339,6 @@ class DemSystem {
   std::vector<DiscPair> pairs_;   ///< Verlet list: pairs closer than the skin at the last build
   std::vector<PairForce> pair_force_;   ///< per listed pair
   std::vector<PairChunk> chunks_;
-  std::vector<std::size_t> history_offset_;   ///< of each chunk's history in the joined list
   std::vector<LedgerSums> ledger_chunks_;
   /// [first, last) of each chunk's records in pair_records_ (one-thread evaluation).
   std::vector<std::pair<std::size_t, std::size_t>> record_groups_;
@@ -351,7 +355,16 @@ class DemSystem {
   /// the skin, 0 none did, -1 not asked (refresh_neighbours then checks itself).
   int moved_hint_ = -1;
   long neighbour_rebuilds_ = 0;
-  std::vector<History> pair_history_, next_pair_history_;
+  /// Disc-disc contact history in place along the Verlet list: the tangential spring of each
+  /// listed pair (zero when it is not in contact) and whether it was in contact at the last
+  /// evaluation; pair_contacts_ of them were.
+  std::vector<Eigen::Vector2d> pair_spring_;
+  std::vector<std::uint8_t> pair_touching_;
+  std::size_t pair_contacts_ = 0;
+  /// The same history by key (pair_key, ascending), while the list cannot hold it: from the
+  /// start, or a restored state, or discs removed (indices renamed), to the next list build.
+  std::vector<History> pair_history_;
+  bool history_keyed_ = true;
   std::vector<History> wall_history_, next_wall_history_;
   std::vector<BoundaryContact> wall_contacts_;
   Pinballs pinballs_;
