@@ -1019,8 +1019,8 @@ void DemSystem::refresh_neighbours() {
   candidates(edges_.lines, edge_candidates_);
   edge_ref_.resize(edges_.size());
   for (std::size_t l = 0; l < edges_.size(); ++l) edge_ref_[l] = edges_.lines[l].points;
-  x_ref_ = d.x;
-  y_ref_ = d.y;
+  x_ref_.assign(d.x.begin(), d.x.end());
+  y_ref_.assign(d.y.begin(), d.y.end());
   neighbours_stale_ = false;
   ++neighbour_rebuilds_;
 }

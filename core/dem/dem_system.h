@@ -348,7 +348,7 @@ class DemSystem {
   std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
   /// Per chunk of discs: the (disc, polyline) couples of the threaded candidate search.
   std::vector<std::vector<std::pair<std::size_t, std::size_t>>> candidate_chunks_;
-  std::vector<double> x_ref_, y_ref_;   ///< positions at the last build
+  DiscArray<double> x_ref_, y_ref_;   ///< positions at the last build
   double skin_ = 0.0;                   ///< [m], a quarter of the smallest radius
   bool neighbours_stale_ = true;
   /// Set by step()'s drift pass for the next refresh_neighbours: 1 a disc moved by more than half

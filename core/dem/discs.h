@@ -4,28 +4,70 @@
 // A disc is a cylinder of thickness t seen end-on: m = rho pi r^2 t, I = m r^2 / 2.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
+#include <new>
 #include <vector>
 
 namespace iw {
+
+/// Allocator of the disc arrays: a large array starts at an offset of its own within a page.
+/// Large blocks come from mmap, page-aligned, so a dozen arrays of one size would all start at
+/// the same offset within a page, and the same element of each would fall in the same set of
+/// the 8-way L1 and L2 caches: the drift's and the kick's passes over 13 arrays then evict one
+/// another. Measured on a strip of a million discs: 221 against 172 ns per disc-step
+/// (bench/README.md). Below kStaggerBytes the plain allocator is used.
+template <class T>
+struct StaggeredAllocator {
+  using value_type = T;
+  static constexpr std::size_t kStaggerBytes = 64 * 1024;
+  static constexpr std::size_t kLine = 64, kSlots = 32;   // offsets 64, 128, ..., 2048 B
+  StaggeredAllocator() = default;
+  template <class U>
+  StaggeredAllocator(const StaggeredAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kStaggerBytes) return static_cast<T*>(::operator new(bytes));
+    static std::atomic<unsigned> next{0};
+    const std::size_t offset = kLine * (1 + next.fetch_add(1, std::memory_order_relaxed) % kSlots);
+    auto* base = static_cast<std::byte*>(::operator new(bytes + offset, std::align_val_t{kLine}));
+    std::byte* p = base + offset;
+    reinterpret_cast<std::byte**>(p)[-1] = base;   // the block's start, in the padding
+    return reinterpret_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < kStaggerBytes) {
+      ::operator delete(p);
+      return;
+    }
+    ::operator delete(reinterpret_cast<std::byte**>(p)[-1], std::align_val_t{kLine});
+  }
+  template <class U>
+  bool operator==(const StaggeredAllocator<U>&) const noexcept { return true; }
+};
+
+/// One per-disc array.
+template <class T>
+using DiscArray = std::vector<T, StaggeredAllocator<T>>;
 
 /// All discs of a scene, one entry per disc in every array (same index = same disc).
 /// Angles are counter-clockwise positive; forces and torques are the accumulators of the current
 /// step (the integrator zeroes them with clear_forces()).
 struct Discs {
-  std::vector<double> x;        ///< centre x [m]
-  std::vector<double> y;        ///< centre y [m]
-  std::vector<double> vx;       ///< centre velocity x [m/s]
-  std::vector<double> vy;       ///< centre velocity y [m/s]
-  std::vector<double> theta;    ///< rotation angle, counter-clockwise [rad]
-  std::vector<double> omega;    ///< angular velocity, counter-clockwise [rad/s]
-  std::vector<double> fx;       ///< force accumulator x [N]
-  std::vector<double> fy;       ///< force accumulator y [N]
-  std::vector<double> torque;   ///< torque accumulator about the centre, counter-clockwise [N m]
-  std::vector<double> radius;   ///< radius [m]
-  std::vector<double> mass;     ///< mass, rho pi r^2 t [kg]
-  std::vector<double> inertia;  ///< polar moment of inertia about the centre, m r^2 / 2 [kg m^2]
-  std::vector<int> material;    ///< index into the scene's material table [-]
+  DiscArray<double> x;        ///< centre x [m]
+  DiscArray<double> y;        ///< centre y [m]
+  DiscArray<double> vx;       ///< centre velocity x [m/s]
+  DiscArray<double> vy;       ///< centre velocity y [m/s]
+  DiscArray<double> theta;    ///< rotation angle, counter-clockwise [rad]
+  DiscArray<double> omega;    ///< angular velocity, counter-clockwise [rad/s]
+  DiscArray<double> fx;       ///< force accumulator x [N]
+  DiscArray<double> fy;       ///< force accumulator y [N]
+  DiscArray<double> torque;   ///< torque accumulator about the centre, counter-clockwise [N m]
+  DiscArray<double> radius;   ///< radius [m]
+  DiscArray<double> mass;     ///< mass, rho pi r^2 t [kg]
+  DiscArray<double> inertia;  ///< polar moment of inertia about the centre, m r^2 / 2 [kg m^2]
+  DiscArray<int> material;    ///< index into the scene's material table [-]
 
   /// Appends a disc at rest with centre (x, y) [m], radius r [m], density rho [kg/m^3],
   /// thickness t [m] and a material index; returns its index. Throws InputError if r, rho or t

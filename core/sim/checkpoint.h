@@ -30,9 +30,9 @@ class StateOut {
     put<std::uint64_t>(s.size());
     bytes_.append(s);
   }
-  template <class T>
+  template <class T, class A>
     requires std::is_arithmetic_v<T>
-  void put(const std::vector<T>& v) {
+  void put(const std::vector<T, A>& v) {
     put<std::uint64_t>(v.size());
     if (!v.empty()) bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
@@ -82,9 +82,9 @@ class StateIn {
     s.assign(bytes_.data() + pos_, n);
     pos_ += n;
   }
-  template <class T>
+  template <class T, class A>
     requires std::is_arithmetic_v<T>
-  void get(std::vector<T>& v) {
+  void get(std::vector<T, A>& v) {
     const std::uint64_t n = count(sizeof(T));
     v.resize(n);
     if (n > 0) std::memcpy(v.data(), bytes_.data() + pos_, n * sizeof(T));

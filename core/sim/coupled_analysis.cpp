@@ -246,9 +246,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     CoupledSnapshot snap;
     snap.t = static_cast<double>(step) * big;
     const Discs& d = sim.discs();
-    snap.x = d.x;
-    snap.y = d.y;
-    snap.radius = d.radius;
+    snap.x.assign(d.x.begin(), d.x.end());
+    snap.y.assign(d.y.begin(), d.y.end());
+    snap.radius.assign(d.radius.begin(), d.radius.end());
     snap.displacement = fe_->displacement();
     snap.von_mises = recover_stress(model, snap.displacement).von_mises_nodal;
     r.snapshots.push_back(std::move(snap));

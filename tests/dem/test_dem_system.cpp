@@ -12,8 +12,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace iw {
 namespace {
@@ -39,6 +41,28 @@ DemParameters params(double k_n, double dt, bool gravity, double kt_ratio = 2.0 
   p.dt = dt;
   if (gravity) p.gravity = Eigen::Vector2d(0.0, -kG);
   return p;
+}
+
+// The disc arrays of a large scene must not all start at one offset within a page (the cache
+// sets they would share made the drift and kick passes of a million discs 25 % slower), and
+// they must hold and free their elements like any vector (ASan checks the frees in CI).
+TEST(dem_system, LargeDiscArraysStartAtDistinctOffsetsWithinAPage) {
+  constexpr std::size_t n = 100000;   // 800 kB per array, far above the malloc mmap threshold
+  std::vector<DiscArray<double>> arrays(13);
+  std::vector<std::uintptr_t> offsets;
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    arrays[a].assign(n, static_cast<double>(a));
+    offsets.push_back(reinterpret_cast<std::uintptr_t>(arrays[a].data()) % 4096);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(arrays[a].data()) % 64, 0u);   // whole lines
+  }
+  std::sort(offsets.begin(), offsets.end());
+  EXPECT_EQ(std::adjacent_find(offsets.begin(), offsets.end()), offsets.end())
+      << "two of 13 arrays start at the same offset within a page";
+  arrays[3].resize(2 * n, -1.0);   // a reallocation keeps the elements
+  EXPECT_EQ(arrays[3][n - 1], 3.0);
+  EXPECT_EQ(arrays[3][2 * n - 1], -1.0);
+  DiscArray<double> copy = arrays[5];
+  EXPECT_EQ(copy[n / 2], 5.0);
 }
 
 TEST(dem_system, FreeFallIsExactUnderVelocityVerlet) {
@@ -192,7 +216,7 @@ TEST(dem_system, SettledPileLeftTenSecondsDecaysCreatesNoEnergyAndDoesNotCreep) 
   DemSystem sim(discs, {props(0.5, 0.9, 0.5)}, {line(box)}, {props(0.5, 0.9, 0.5)},
                 params(k, dt, true));
   double peak_kinetic = 0.0;
-  std::vector<double> x5, y5;
+  DiscArray<double> x5, y5;
   while (sim.time() < 10.0) {
     sim.step();
     peak_kinetic = std::max(peak_kinetic, sim.energy().kinetic);

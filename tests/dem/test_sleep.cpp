@@ -73,7 +73,7 @@ double pile_top(const DemSystem& s, std::size_t n) {
   return sum / used;
 }
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+bool same_bits(const DiscArray<double>& a, const DiscArray<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
@@ -99,7 +99,7 @@ TEST(dem_sleep, SettledPileFallsAsleepStaysPutAndTheLedgerCloses) {
 
   // Asleep, the pile carries its weight: 0.2 s on, no sleeping disc has moved and none woke
   // (a wake's force fix-up that let a spurious impulse through would start a cascade).
-  const std::vector<double> x = with.discs().x, y = with.discs().y;
+  const DiscArray<double> x = with.discs().x, y = with.discs().y;
   const std::size_t asleep = with.sleeping_count();
   std::vector<std::size_t> sleepers;
   for (std::size_t i = 0; i < n; ++i)

@@ -58,7 +58,7 @@ DemSystem column(bool leave_and_sleep = false) {
   return DemSystem(discs, {{0.5, 0.9, 0.6, 0.05}}, {box}, {{0.5, 0.9, 0.6, 0.0}}, p);
 }
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+bool same_bits(const DiscArray<double>& a, const DiscArray<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
