@@ -27,6 +27,22 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // 1024 splits a 20,000-disc pile evenly over two threads (a few chunks of 4096 did not).
 constexpr std::size_t kChunk = 1024;
 
+// How far ahead of disc i the loops over listed pairs ask for the disc arrays: 512 discs, a
+// 4 KiB page of an array of doubles. The pairs of disc i reach discs a little after i in the
+// spatial order, so each array is met as a stream with gaps, which the hardware prefetch alone
+// does not keep ahead of once the arrays outgrow the caches. Measured on a settled strip of a
+// million discs, one thread: 172-173 against 160-162 ns per disc-step (the force accumulators
+// asked for to be written: without that hint, no gain); 128, 256 and 768 to 2048 discs ahead
+// gained less. Below the cache sizes it changes nothing measurable.
+constexpr std::size_t kFetchAhead = 512;
+
+// Asks for element i of each array, to be read (Write = 0) or written (Write = 1): a cache hint,
+// no effect on results.
+template <int Write, class... A>
+void prefetch_at(std::size_t i, const A&... arrays) {
+  (__builtin_prefetch(arrays.data() + i, Write), ...);
+}
+
 // Sum of f(i) over [0, n) in chunks of a fixed size, each summed in order and the chunks joined
 // in order: the same bits on any number of threads.
 template <class F>
@@ -528,8 +544,16 @@ void DemSystem::compute_forces() {
         spring[p].setZero();
         touching[p] = 0;
       };
+      std::size_t fetched = 0;   // disc arrays asked for up to disc fetched + kFetchAhead
       for (std::size_t p = p0; p < p1; ++p) {
         const std::size_t i = pairs_[p].i, j = pairs_[p].j;
+        if (i >= fetched) {   // once per half cache line of doubles
+          const std::size_t f = std::min(i + kFetchAhead, n - 1);
+          prefetch_at<0>(f, d.x, d.y, d.vx, d.vy, d.omega, d.radius, d.mass, d.inertia,
+                         d.material);
+          prefetch_at<1>(f, d.fx, d.fy, d.torque);
+          fetched = i + 4;
+        }
         // Most listed pairs of a settled pile are in contact, but not all (the list has a
         // skin): reject on the squared distance before any square root.
         const double dx = d.x[j] - d.x[i], dy = d.y[j] - d.y[i], reach = d.radius[i] + d.radius[j];
