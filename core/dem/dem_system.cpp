@@ -106,6 +106,37 @@ std::pair<double, double> chunked_sum_2(std::size_t n, F&& f) {
   return {s, t};
 }
 
+// A walk along a contact history sorted by key, for a loop that meets its keys in ascending
+// order: the lookup is a merge (linear, no hashing). `find(key)` gives the entry's spring, or
+// null for a new contact; every entry passed over belongs to a contact that ended, and adds its
+// tangential spring energy 0.5 k_t |s|^2 to `released` (spent by sliding as the normal force,
+// and with it the Coulomb cap, went to zero). `finish()` releases the entries left.
+template <class History>
+class HistoryWalk {
+ public:
+  HistoryWalk(const std::vector<History>& history, double k_t, double& released)
+      : h_(history), k_t_(k_t), released_(released) {}
+  const Eigen::Vector2d* find(std::uint64_t key) {
+    while (at_ < h_.size() && h_[at_].key < key) release(h_[at_++]);
+    if (at_ < h_.size() && h_[at_].key == key) return &h_[at_++].spring;
+    return nullptr;
+  }
+  Eigen::Vector2d spring_of(std::uint64_t key) {
+    const Eigen::Vector2d* s = find(key);
+    return s ? *s : Eigen::Vector2d(Eigen::Vector2d::Zero());
+  }
+  void finish() {
+    while (at_ < h_.size()) release(h_[at_++]);
+  }
+
+ private:
+  void release(const History& e) { released_ += 0.5 * k_t_ * e.spring.squaredNorm(); }
+  const std::vector<History>& h_;
+  double k_t_;
+  double& released_;
+  std::size_t at_ = 0;
+};
+
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
@@ -406,17 +437,12 @@ void DemSystem::compute_forces() {
         rec.tx = t.force.x();
         rec.ty = t.force.y();
       }
+      // The parts of the tangential ledger that do not need the full-step velocities are
+      // summed here (the record keeps only what account_dissipation needs).
       const double spring_change =
           0.5 * k_t * (t.spring.squaredNorm() - spring_prev.squaredNorm());
-      if constexpr (full) {
-        rec.spring_change = spring_change;
-        rec.friction = t.friction_dissipation;
-      } else {
-        // The parts of the tangential ledger that do not need the full-step velocities are
-        // summed here (the disc-disc record keeps only what account_dissipation needs).
-        friction += t.friction_dissipation;
-        tangential_fixed -= spring_change + t.friction_dissipation;
-      }
+      friction += t.friction_dissipation;
+      tangential_fixed -= spring_change + t.friction_dissipation;
       spring_t += 0.5 * k_t * t.spring.squaredNorm();
       force += t.force;
     }
@@ -440,10 +466,9 @@ void DemSystem::compute_forces() {
     ContactRecord rec;
     rec.i = i;
     rec.j = kNoDisc;
-    double unused_friction = 0.0, unused_fixed = 0.0;   // the record holds them
     const Contact c = law(true, pl, kin, m_eff, m_t, r1, r2, i_eff, omega_rel, spring_prev,
-                          spring_next, rec, spring_normal, spring_tangential, unused_friction,
-                          unused_fixed);
+                          spring_next, rec, spring_normal, spring_tangential, records_friction_,
+                          records_fixed_);
     records_.push_back(rec);
     d.fx[i] += c.force.x();
     d.fy[i] += c.force.y();
@@ -493,20 +518,8 @@ void DemSystem::compute_forces() {
   };
 
   // Contact history of the wall, edge and pinball contacts: the previous step's list is sorted
-  // by key and each loop below meets its keys in ascending order, so the lookup is a merge
-  // (linear, no hashing). `spring_of` returns the spring of `key` (zero for a new contact),
-  // releasing the contacts skipped over: those ended. A contact that ended takes its tangential
-  // spring energy with it: released by sliding as the normal force (and so the Coulomb cap) went
-  // to zero. (The disc-disc springs are kept in place along the Verlet list instead.)
-  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
-    while (cursor < h.size() && h[cursor].key < key)
-      released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
-    if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
-    return Eigen::Vector2d(Eigen::Vector2d::Zero());
-  };
-  auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
-    while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
-  };
+  // by key and each loop below meets its keys in ascending order (HistoryWalk). (The disc-disc
+  // springs are kept in place along the Verlet list instead.)
 
   // Disc-disc contacts from the NBS grid. The listed pairs are cut into chunks of kChunk, a
   // split fixed by the list and not by the threads; each chunk reads and writes the tangential
@@ -516,6 +529,7 @@ void DemSystem::compute_forces() {
   // forces to pair_force_ and then each disc gathers its pairs' forces in pair order, the same
   // additions in the same order. Either way the result is the same bits.
   records_.clear();
+  records_friction_ = records_fixed_ = 0.0;
   pair_records_.clear();
   const std::size_t n_pairs = pairs_.size();
   const std::size_t n_chunks = (n_pairs + kChunk - 1) / kChunk;
@@ -702,7 +716,7 @@ void DemSystem::compute_forces() {
                            std::vector<History>& history, std::vector<History>& next_history,
                            auto&& law_of, std::vector<EdgeForce>* forces) {
     next_history.clear();
-    std::size_t cursor = 0;
+    HistoryWalk walk(history, k_t, released_spring_energy_);
     for (const auto& [i, l] : candidates) {
       const RigidPolyline& line = lines[l];
       const Eigen::Vector2d c(d.x[i], d.y[i]);
@@ -722,7 +736,7 @@ void DemSystem::compute_forces() {
             bc.point, v_surface, 0.0, 0.0, c, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
         if (kin.overlap <= 0.0) continue;
         const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
-        const Eigen::Vector2d prev = spring_of(history, cursor, key);
+        const Eigen::Vector2d prev = walk.spring_of(key);
         const double m = d.mass[i];
         const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
         Eigen::Vector2d next = Eigen::Vector2d::Zero();
@@ -737,7 +751,7 @@ void DemSystem::compute_forces() {
         next_history.push_back({key, next});
       }
     }
-    release_rest(history, cursor);
+    walk.finish();
     std::swap(history, next_history);
   };
   const std::size_t nb = boundaries_.size();
@@ -761,7 +775,7 @@ void DemSystem::compute_forces() {
   pinball_forces_.clear();
   {
     const Pinballs& pb = pinballs_;
-    std::size_t cursor = 0;
+    HistoryWalk walk(pin_history_, k_t, released_spring_energy_);
     for (const auto& [i, k] : pin_pairs_) {
       const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k], reach = d.radius[i] + pb.radius[k];
       if (dx * dx + dy * dy >= reach * reach) continue;
@@ -770,7 +784,7 @@ void DemSystem::compute_forces() {
           {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, k);
-      const Eigen::Vector2d prev = spring_of(pin_history_, cursor, key);
+      const Eigen::Vector2d prev = walk.spring_of(key);
       const PairLaw& pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
       const double m = d.mass[i];
       const double m_t =
@@ -791,7 +805,7 @@ void DemSystem::compute_forces() {
                                      rec.rolling_torque});
       next_pin_history_.push_back({key, next});
     }
-    release_rest(pin_history_, cursor);
+    walk.finish();
   }
   std::swap(pin_history_, next_pin_history_);
 
@@ -805,21 +819,12 @@ void DemSystem::compute_forces() {
 void DemSystem::body_contacts(double& spring_normal, double& spring_tangential) {
   const double dt = parameters_.dt;
   const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
-  auto spring_of = [&](const std::vector<History>& h, std::size_t& cursor, std::uint64_t key) {
-    while (cursor < h.size() && h[cursor].key < key)
-      released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
-    if (cursor < h.size() && h[cursor].key == key) return h[cursor++].spring;
-    return Eigen::Vector2d(Eigen::Vector2d::Zero());
-  };
-  auto release_rest = [&](const std::vector<History>& h, std::size_t cursor) {
-    while (cursor < h.size()) released_spring_energy_ += 0.5 * k_t * h[cursor++].spring.squaredNorm();
-  };
   // Pinball-pinball contacts between two FE bodies: both pinballs are driven, no disc takes a
   // force; each pinball's force and moment about its centre go to its body.
     next_pin_pin_history_.clear();
     const Pinballs& pb = pinballs_;
     const std::size_t nbody = surfaces_.size();
-    std::size_t cursor = 0;
+    HistoryWalk walk(pin_pin_history_, k_t, released_spring_energy_);
     for (const auto& [a, b] : pin_pin_pairs_) {
       const double dx = pb.x[b] - pb.x[a], dy = pb.y[b] - pb.y[a], reach = pb.radius[a] + pb.radius[b];
       if (dx * dx + dy * dy >= reach * reach) continue;
@@ -828,7 +833,7 @@ void DemSystem::body_contacts(double& spring_normal, double& spring_tangential) 
           {pb.vx[b], pb.vy[b]}, pb.omega[b], pb.radius[b]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(a, b);
-      const Eigen::Vector2d prev = spring_of(pin_pin_history_, cursor, key);
+      const Eigen::Vector2d prev = walk.spring_of(key);
       const PairLaw& pl = body_pair_laws_[static_cast<std::size_t>(pb.body[a]) * nbody +
                                           static_cast<std::size_t>(pb.body[b])];
       // The pinballs' spin is their elements' rigid rotation, not a degree of freedom of its
@@ -853,8 +858,10 @@ void DemSystem::body_contacts(double& spring_normal, double& spring_tangential) 
                              damping_coefficient(pl.zeta_t, m_eff, k_t), pl.mu, f_n);
         next = t.spring;
         rec.tangential_force = t.force;
-        rec.spring_change = 0.5 * k_t * (t.spring.squaredNorm() - prev.squaredNorm());
-        rec.friction = t.friction_dissipation;
+        const double spring_change =
+            0.5 * k_t * (t.spring.squaredNorm() - prev.squaredNorm());
+        records_friction_ += t.friction_dissipation;
+        records_fixed_ -= spring_change + t.friction_dissipation;
         spring_tangential += 0.5 * k_t * t.spring.squaredNorm();
         force += t.force;
       }
@@ -870,7 +877,7 @@ void DemSystem::body_contacts(double& spring_normal, double& spring_tangential) 
       pinball_forces_.push_back({b, Eigen::Vector2d(pb.x[b], pb.y[b]) + arm_b, force, tq.on_2});
       next_pin_pin_history_.push_back({key, next});
     }
-    release_rest(pin_pin_history_, cursor);
+    walk.finish();
     std::swap(pin_pin_history_, next_pin_pin_history_);
   }
 
@@ -932,25 +939,21 @@ void DemSystem::keyed_pair_history(std::vector<History>& out) const {
 }
 
 void DemSystem::place_pair_history() {
-  // pairs_ and pair_history_ are both in ascending (i, j) order: a merge.
+  // pairs_ and pair_history_ are both in ascending (i, j) order: a merge (HistoryWalk).
   const double k_t = parameters_.tangential_stiffness;
   const std::size_t n_pairs = pairs_.size();
   pair_spring_.assign(n_pairs, Eigen::Vector2d::Zero());
   pair_touching_.assign(n_pairs, 0);
   pair_contacts_ = 0;
-  std::size_t h = 0;
-  const std::vector<History>& old = pair_history_;
+  HistoryWalk walk(pair_history_, k_t, released_spring_energy_);
   for (std::size_t p = 0; p < n_pairs; ++p) {
-    const std::uint64_t key = pair_key(pairs_[p].i, pairs_[p].j);
-    while (h < old.size() && old[h].key < key)
-      released_spring_energy_ += 0.5 * k_t * old[h++].spring.squaredNorm();
-    if (h < old.size() && old[h].key == key) {
-      pair_spring_[p] = old[h++].spring;
+    if (const Eigen::Vector2d* spring = walk.find(pair_key(pairs_[p].i, pairs_[p].j))) {
+      pair_spring_[p] = *spring;
       pair_touching_[p] = 1;
       ++pair_contacts_;
     }
   }
-  while (h < old.size()) released_spring_energy_ += 0.5 * k_t * old[h++].spring.squaredNorm();
+  walk.finish();
   pair_history_.clear();
   history_keyed_ = false;
 }
@@ -1387,9 +1390,7 @@ void DemSystem::account_dissipation() {
         const Eigen::Vector2d& v_rel = rec.surface_velocity;
         e.transferred += rec.force.dot(v_rel) * dt;
         e.damping_normal += rec.damping_normal * -v_rel.dot(rec.normal) * dt;
-        const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
-        e.friction += rec.friction;
-        e.damping_tangential += lost_t - rec.friction;
+        e.damping_tangential -= rec.tangential_force.dot(v_rel) * dt;
         continue;
       }
       const bool wall = rec.j == kNoDisc;
@@ -1409,11 +1410,12 @@ void DemSystem::account_dissipation() {
       }
       const double overlap_rate = -v_rel.dot(rec.normal);
       e.damping_normal += rec.damping_normal * overlap_rate * dt;
-      const double lost_t = -rec.tangential_force.dot(v_rel) * dt - rec.spring_change;
-      e.friction += rec.friction;
-      e.damping_tangential += lost_t - rec.friction;
+      e.damping_tangential -= rec.tangential_force.dot(v_rel) * dt;
       e.rolling -= rec.rolling_torque * omega_rel * dt;
     }
+    // What the evaluation summed as it went: sliding, and the change of the tangential springs.
+    e.friction += records_friction_;
+    e.damping_tangential += records_fixed_;
   });
   for (const LedgerSums& e : ledger_chunks_) {
     energy_.transferred += e.transferred;

@@ -253,16 +253,13 @@ class DemSystem {
     double r1 = 0.0, r2 = 0.0;       ///< contact arms along the normal [m]
     double damping_normal = 0.0;     ///< f_n - k_n delta [N]
     Eigen::Vector2d tangential_force = Eigen::Vector2d::Zero();   ///< on disc 2 [N]
-    double spring_change = 0.0;      ///< change of the tangential spring energy [J]
-    double friction = 0.0;           ///< sliding loss [J]
     double rolling_torque = 0.0;     ///< on disc 2 [N m]
   };
   static constexpr std::size_t kNoDisc = static_cast<std::size_t>(-1);
   /// What a disc-disc contact did, for the ledger: the terms of ContactRecord that such a
   /// contact needs (the arms along the normal are the two radii, which the ledger reads from
-  /// the discs; the sliding loss and the spring change, which need no velocity, are summed per
-  /// chunk as the contacts are evaluated). 56 bytes instead of 144: on a pile of a million discs
-  /// every record is written and read back from memory once per step.
+  /// the discs). 56 bytes instead of 160: on a pile of a million discs every record is written
+  /// and read back from memory once per step.
   struct PairRecord {
     std::uint32_t i = 0, j = 0;
     double nx = 0.0, ny = 0.0;             ///< normal, from i towards j
@@ -385,6 +382,10 @@ class DemSystem {
   std::vector<std::vector<Eigen::Vector2d>> edge_ref_;   ///< vertices at the last list build
   std::vector<double> px_ref_, py_ref_, cx_, cy_, cr_;
   std::vector<DiscPair> all_pairs_;
+  /// The parts of the records' tangential ledger that need no velocity, summed as the
+  /// contacts are evaluated (as each chunk of disc pairs sums its own): sliding loss, and
+  /// -(change of the tangential spring energy + sliding loss) [J].
+  double records_friction_ = 0.0, records_fixed_ = 0.0;
   std::vector<ContactRecord> records_;   ///< wall, edge and pinball contacts
   std::vector<PairRecord> pair_records_;  ///< disc-disc contacts (one-thread evaluation)
   double released_spring_energy_ = 0.0;
