@@ -1161,8 +1161,8 @@ void ResultsWriter::close() {
 // ---- discs (DEM) ----------------------------------------------------------------------------
 
 void ResultsWriter::write_discs_initial(const std::vector<int>& ids,
-                                        const std::vector<double>& radius,
-                                        const std::vector<int>& material,
+                                        std::span<const double> radius,
+                                        std::span<const int> material,
                                         const std::vector<std::string>& material_names,
                                         double thickness) {
   Impl& d = *impl_;
@@ -1218,13 +1218,11 @@ void ResultsWriter::write_discs_initial(const std::vector<int>& ids,
 }
 
 void ResultsWriter::write_disc_snapshot(double time, const std::vector<int>& ids,
-                                        const std::vector<double>& x,
-                                        const std::vector<double>& y,
-                                        const std::vector<double>& vx,
-                                        const std::vector<double>& vy,
-                                        const std::vector<double>& theta,
-                                        const std::vector<double>& omega,
-                                        const std::vector<double>& radius) {
+                                        std::span<const double> x, std::span<const double> y,
+                                        std::span<const double> vx, std::span<const double> vy,
+                                        std::span<const double> theta,
+                                        std::span<const double> omega,
+                                        std::span<const double> radius) {
   Impl& d = *impl_;
   d.require_open("write_disc_snapshot");
   const std::string where = "results file '" + d.h5_path + "': write_disc_snapshot: ";

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -91,8 +92,8 @@ class ResultsWriter {
   /// Also creates /disc_snapshots and /disc_time. Call once, before any disc snapshot
   /// (std::logic_error otherwise). Throws std::invalid_argument on unequal lengths, repeated
   /// ids, a material index outside material_names, a radius or thickness not finite and > 0.
-  void write_discs_initial(const std::vector<int>& ids, const std::vector<double>& radius,
-                           const std::vector<int>& material,
+  void write_discs_initial(const std::vector<int>& ids, std::span<const double> radius,
+                           std::span<const int> material,
                            const std::vector<std::string>& material_names, double thickness);
 
   /// /disc_snapshots/K (K = 0, 1, ...): attribute time [s]; id [m] int32 (the discs still in
@@ -100,10 +101,10 @@ class ResultsWriter {
   /// [rad], omega [m] [rad/s], radius [m] [m], vertex [m] int32 (0..m-1, XDMF connectivity).
   /// Appends t to /disc_time, flushes the file and rewrites the discs XDMF. Throws
   /// std::invalid_argument when the vectors differ in length from `ids`.
-  void write_disc_snapshot(double time, const std::vector<int>& ids, const std::vector<double>& x,
-                           const std::vector<double>& y, const std::vector<double>& vx,
-                           const std::vector<double>& vy, const std::vector<double>& theta,
-                           const std::vector<double>& omega, const std::vector<double>& radius);
+  void write_disc_snapshot(double time, const std::vector<int>& ids, std::span<const double> x,
+                           std::span<const double> y, std::span<const double> vx,
+                           std::span<const double> vy, std::span<const double> theta,
+                           std::span<const double> omega, std::span<const double> radius);
 
   /// /dem_energy/{t, NAME...} [s], [J]: extendible 1D datasets, buffered like the other series.
   /// The first call creates the group and fixes the column names (valid HDF5 names, unique,

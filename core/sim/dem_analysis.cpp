@@ -209,26 +209,18 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
 
 DemAnalysis::~DemAnalysis() = default;
 
-namespace {
-/// A disc array as a plain vector, for the results writer (a copy per snapshot).
-template <class T>
-std::vector<T> plain(const DiscArray<T>& a) {
-  return {a.begin(), a.end()};
-}
-}  // namespace
-
 void DemAnalysis::write_initial(ResultsWriter& writer) const {
   const DemSystem& sim = *system_;
   const Discs& d = sim.discs();
-  writer.write_discs_initial(sim.ids(), plain(d.radius), plain(d.material), material_names_,
+  writer.write_discs_initial(sim.ids(), d.radius, d.material, material_names_,
                              scene_.dem.thickness);
 }
 
 void DemAnalysis::write_snapshot(ResultsWriter& writer) const {
   const DemSystem& sim = *system_;
   const Discs& d = sim.discs();
-  writer.write_disc_snapshot(sim.time(), sim.ids(), plain(d.x), plain(d.y), plain(d.vx),
-                             plain(d.vy), plain(d.theta), plain(d.omega), plain(d.radius));
+  writer.write_disc_snapshot(sim.time(), sim.ids(), d.x, d.y, d.vx, d.vy, d.theta, d.omega,
+                             d.radius);
 }
 
 void DemAnalysis::write_energy(ResultsWriter& writer, double coupled_balance_error) const {

@@ -77,7 +77,8 @@ Written write_sample(const std::string& path) {
     writer.append_section("base", t, 100.0 + r, 200.0 - r, 1.0 / (r + 1.0));
     writer.append_energy(t, 1.0 * r, 2.0 * r, 3.0 * r, 0.1 * r);
   }
-  writer.write_discs_initial({7, 3, 5}, {0.1, 0.2, 0.15}, {0, 1, 0}, {"rock", "boulder"}, 0.5);
+  writer.write_discs_initial({7, 3, 5}, std::vector<double>{0.1, 0.2, 0.15},
+                             std::vector<int>{0, 1, 0}, {"rock", "boulder"}, 0.5);
   for (std::size_t k = 0; k < w.disc_times.size(); ++k) {
     std::vector<int> ids = k < 2 ? std::vector<int>{7, 3, 5} : std::vector<int>{7, 5};
     std::vector<double> x, y, vx, vy, th, om, rad;

@@ -24,6 +24,10 @@
 namespace iw {
 namespace {
 
+// The disc arrays of write_discs_initial, spelt out in the tests.
+using Radii = std::vector<double>;
+using Materials = std::vector<int>;
+
 namespace fs = std::filesystem;
 
 // ---- fixtures -------------------------------------------------------------------------------
@@ -676,8 +680,8 @@ std::vector<double> interleave(const std::vector<double>& a, const std::vector<d
 
 void write_initial_discs(ResultsWriter& writer) {
   // ids deliberately not 0..n-1 and not sorted.
-  writer.write_discs_initial({7, 3, 11, 5}, {0.4, 0.2, 0.6, 0.3}, {1, 0, 1, 0},
-                             {"granite", "limestone"}, 0.8);
+  writer.write_discs_initial({7, 3, 11, 5}, Radii{0.4, 0.2, 0.6, 0.3},
+                             Materials{1, 0, 1, 0}, {"granite", "limestone"}, 0.8);
 }
 
 void expect_disc_snapshot(const File& f, int k, const DiscSnapshot& s) {
@@ -868,17 +872,18 @@ TEST(results_writer_discs, RejectsDiscMisuse) {
   EXPECT_THROW(write(writer, s), std::logic_error);  // before write_discs_initial
 
   const std::vector<std::string> materials{"granite"};
-  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1}, {0, 0}, materials, 1.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, Radii{0.1}, Materials{0, 0}, materials, 1.0),
                std::invalid_argument);
-  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0}, materials, 1.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, Radii{0.1, 0.2}, Materials{0}, materials, 1.0),
                std::invalid_argument);
-  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0, 1}, materials, 1.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, Radii{0.1, 0.2}, Materials{0, 1}, materials, 1.0),
                std::invalid_argument);  // material 1 not in the list
-  EXPECT_THROW(writer.write_discs_initial({1, 1}, {0.1, 0.2}, {0, 0}, materials, 1.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 1}, Radii{0.1, 0.2}, Materials{0, 0}, materials, 1.0),
                std::invalid_argument);  // repeated id
-  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, -0.2}, {0, 0}, materials, 1.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, Radii{0.1, -0.2}, Materials{0, 0}, materials,
+                                          1.0),
                std::invalid_argument);
-  EXPECT_THROW(writer.write_discs_initial({1, 2}, {0.1, 0.2}, {0, 0}, materials, 0.0),
+  EXPECT_THROW(writer.write_discs_initial({1, 2}, Radii{0.1, 0.2}, Materials{0, 0}, materials, 0.0),
                std::invalid_argument);
   write_initial_discs(writer);  // the failed calls wrote nothing
   EXPECT_THROW(write_initial_discs(writer), std::logic_error);
