@@ -31,9 +31,10 @@ constexpr std::size_t kChunk = 1024;
 // 4 KiB page of an array of doubles. The pairs of disc i reach discs a little after i in the
 // spatial order, so each array is met as a stream with gaps, which the hardware prefetch alone
 // does not keep ahead of once the arrays outgrow the caches. Measured on a settled strip of a
-// million discs, one thread: 172-173 against 160-162 ns per disc-step (the force accumulators
-// asked for to be written: without that hint, no gain); 128, 256 and 768 to 2048 discs ahead
-// gained less. Below the cache sizes it changes nothing measurable.
+// million discs, one thread: 169-177 against 158-166 ns per disc-step, mostly 159-162 (the
+// force accumulators asked for to be written: without that hint, no gain); 128, 256 and 768 to
+// 2048 discs ahead gained less (bench/README.md). Below the cache sizes it changes nothing
+// measurable.
 constexpr std::size_t kFetchAhead = 512;
 
 // Asks for element i of each array, to be read (Write = 0) or written (Write = 1): a cache hint,
