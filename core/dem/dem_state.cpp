@@ -175,7 +175,7 @@ void DemSystem::restore_state(StateIn& in) {
       in.get(e.spring);
     }
   };
-  get_history(pair_history_);   // placed into the list at the next force evaluation
+  get_history(pair_history_);   // placed into the list below
   history_keyed_ = true;
   get_history(wall_history_);
   Pinballs& p = pinballs_;
@@ -245,6 +245,10 @@ void DemSystem::restore_state(StateIn& in) {
       in.damaged("a disc refers to a material the scene does not have");
   // The per-disc index of the pair list is derived from it.
   index_pairs_by_disc();
+  // The disc-disc springs go into the restored list now, so that whatever reads them before the
+  // next step (set_sleep waking sleepers, n_contacts) finds them in place. A list marked stale
+  // does not match the discs: its springs stay by key until the rebuild.
+  if (!neighbours_stale_) place_pair_history();
 }
 
 }  // namespace iw

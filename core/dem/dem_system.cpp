@@ -999,7 +999,7 @@ void DemSystem::refresh_neighbours() {
         rebuild = (edges_.lines[l].points[v] - edge_ref_[l][v]).squaredNorm() > limit;
   }
   if (!rebuild) {
-    if (history_keyed_) place_pair_history();   // a restored state on its saved list
+    if (history_keyed_) place_pair_history();   // springs by key on a list still valid
     return;
   }
   // The disc-disc springs follow their pairs into the new list (by key; a dropped pair's

@@ -231,6 +231,29 @@ TEST(dem_sleep, CheckpointWithSleepingDiscsResumesBitwise) {
   EXPECT_EQ(std::memcmp(&straight.energy().kinetic, &resumed.energy().kinetic, sizeof(double)), 0);
 }
 
+TEST(dem_sleep, PileWokenRightAfterARestoreTakesTheForcesOfThePileNeverStopped) {
+  // A sleeping pile saved, restored into a system built from the same scene, and woken whole
+  // (set_sleep off) before any step: each waking disc adds the forces of its frozen contacts,
+  // tangential springs included, so the restored pile must hold the saved springs in its list
+  // at once. Reference: the same wake on the pile that was never stopped, the same bits.
+  DemSystem first = pile(20, 12, true);
+  for (int k = 0; k < 7000; ++k) first.step();
+  ASSERT_GT(first.sleeping_count(), first.discs().size() * 9 / 10);
+  StateOut out;
+  first.save_state(out);
+  DemSystem resumed = pile(20, 12, true);
+  StateIn in(out.take(), "memory");
+  resumed.restore_state(in);
+  first.set_sleep(SleepParameters{});
+  resumed.set_sleep(SleepParameters{});
+  const Discs& a = first.discs();
+  const Discs& b = resumed.discs();
+  EXPECT_TRUE(same_bits(a.fx, b.fx));
+  EXPECT_TRUE(same_bits(a.fy, b.fy));
+  EXPECT_TRUE(same_bits(a.torque, b.torque));
+  EXPECT_EQ(first.n_contacts(), resumed.n_contacts());
+}
+
 TEST(dem_sleep, BadThresholdsAreRefused) {
   DemSystem s = pile(4, 4, false);
   SleepParameters bad = sleep_rule();
