@@ -389,7 +389,107 @@ double DemSystem::critical_time_step(const Discs& discs,
   return dt;
 }
 
-void DemSystem::compute_forces() {
+template <class Law>
+void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_normal,
+                                 double& spring_tangential) {
+  Discs& d = discs_;
+  const double dt = parameters_.dt;
+  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  // Disc-pinball contacts: the pinball is disc 1, driven with the FE body; as against a
+  // boundary, the dashpots are sized on the rock's mass. A rock pressing on several pinballs of
+  // one body meets one surface: its dashpots share the damping of one contact whose stiffness
+  // is the sum of theirs (docs/design.md, "FE-DEM coupling"): pinball k takes the damping ratio
+  // zeta w_k with w_k = delta_k / sqrt(sum_j delta_j^2) over the rock's pinballs of that body.
+  // One pinball: w = 1; N equal overlaps: N dashpots of c / sqrt(N), the damping ratio zeta of
+  // the N springs together, so the restitution does not depend on how finely the pinballs are
+  // laid; a pinball entering contact enters with weight 0.
+  if (commit) {
+    next_pin_history_.clear();
+    pinball_forces_.clear();
+  }
+  pin_trial_.clear();
+  {
+    const Pinballs& pb = pinballs_;
+    // Pass 1: the overlaps, and per (rock, body) the sum of their squares. pin_pairs_ is in
+    // ascending (rock, pinball) order, so a rock's pairs are consecutive.
+    pin_overlap_.resize(pin_pairs_.size());
+    pin_share_.resize(pin_pairs_.size());
+    for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
+      const auto [i, k] = pin_pairs_[q];
+      const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k],
+                   reach = d.radius[i] + pb.radius[k];
+      const double r2 = dx * dx + dy * dy;
+      pin_overlap_[q] = r2 >= reach * reach ? 0.0 : reach - std::sqrt(r2);
+    }
+    for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
+      std::size_t q1 = q0 + 1;
+      while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == pin_pairs_[q0].i) ++q1;
+      for (std::size_t q = q0; q < q1; ++q) {
+        if (!(pin_overlap_[q] > 0.0)) continue;
+        const int body = pb.body[pin_pairs_[q].j];
+        double sum2 = 0.0;
+        for (std::size_t p = q0; p < q1; ++p)
+          if (pb.body[pin_pairs_[p].j] == body) sum2 += pin_overlap_[p] * pin_overlap_[p];
+        pin_share_[q] = pin_overlap_[q] / std::sqrt(sum2);
+      }
+      q0 = q1;
+    }
+    // A trial reads the springs without passing the walk's end (which would release those of
+    // the contacts it did not meet): released energy is booked by the committed evaluation.
+    double released_unused = 0.0;
+    HistoryWalk walk(pin_history_, k_t, commit ? released_spring_energy_ : released_unused);
+    for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
+      if (!(pin_overlap_[q] > 0.0)) continue;
+      const auto [i, k] = pin_pairs_[q];
+      const DiscPairKinematics kin = disc_pair_kinematics(
+          {pb.x[k], pb.y[k]}, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k], {d.x[i], d.y[i]},
+          {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+      if (kin.overlap <= 0.0) continue;
+      const std::uint64_t key = pair_key(i, k);
+      const Eigen::Vector2d prev = walk.spring_of(key);
+      PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
+      pl.zeta_n *= pin_share_[q];
+      pl.zeta_t *= pin_share_[q];
+      const double m = d.mass[i];
+      const double m_t =
+          tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+      Eigen::Vector2d next = Eigen::Vector2d::Zero();
+      ContactRecord rec;
+      rec.i = i;
+      rec.j = kNoDisc;
+      double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
+      const auto c = law(true, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
+                         d.omega[i] - pb.omega[k], prev, next, rec, commit ? spring_normal : s_n,
+                         commit ? spring_tangential : s_t, commit ? records_friction_ : fr,
+                         commit ? records_fixed_ : fixed);
+      const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
+      const Eigen::Vector2d on_body = -c.force;
+      const double moment = arm.x() * on_body.y() - arm.y() * on_body.x() - rec.rolling_torque;
+      // The slope of the normal force on the body against the pinball's end-of-step position
+      // along the normal (spring, and the dashpot through the path velocity), for the coupled
+      // interface solve; 0 where the dashpot clip holds the force at 0.
+      const double f_n = rec.damping_normal + k_n * kin.overlap;
+      const double slope =
+          f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
+      pin_trial_.push_back({k, on_body, moment, kin.normal, slope});
+      if (!commit) continue;
+      d.fx[i] += c.force.x();
+      d.fy[i] += c.force.y();
+      d.torque[i] += c.torque_2;
+      rec.driven = true;
+      rec.surface_velocity = Eigen::Vector2d(pb.vx[k] - pb.omega[k] * arm.y(),
+                                             pb.vy[k] + pb.omega[k] * arm.x());
+      rec.surface_omega = pb.omega[k];
+      records_.push_back(rec);
+      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, on_body, moment});
+      next_pin_history_.push_back({key, next});
+    }
+    if (commit) walk.finish();
+  }
+  if (commit) std::swap(pin_history_, next_pin_history_);
+}
+
+void DemSystem::compute_forces(bool trial) {
   Discs& d = discs_;
   const std::size_t n = d.size();
   const double dt = parameters_.dt;
@@ -478,14 +578,24 @@ void DemSystem::compute_forces() {
   };
 
   // The energy of the tangential springs of contacts that ended (booked as friction by
-  // account_dissipation); a list rebuild adds that of pairs it drops.
-  released_spring_energy_ = 0.0;
+  // account_dissipation); a list rebuild adds that of pairs it drops (a rebuild made by a
+  // trial evaluation of this step included).
+  released_spring_energy_ = trial ? 0.0 : trial_released_;
+  trial_released_ = 0.0;
   if (time_phases_) {
     const auto t0 = std::chrono::steady_clock::now();
     refresh_neighbours();
     detection_s_ += seconds_since(t0);
   } else {
     refresh_neighbours();
+  }
+  if (trial) {
+    // Only the disc-pinball contacts, into pin_trial_: nothing else is changed (the list
+    // refreshed above serves the evaluation that follows).
+    trial_released_ = released_spring_energy_;
+    released_spring_energy_ = 0.0;
+    pinball_contacts(law, false, spring_normal, spring_tangential);
+    return;
   }
 
   // The accumulators start from zero, plus the weight under gravity, in one pass over the discs
@@ -770,45 +880,7 @@ void DemSystem::compute_forces() {
                 },
                 &edge_forces_);
 
-  // Disc-pinball contacts: the pinball is disc 1, driven with the FE body; as against a
-  // boundary, the dashpots are sized on the rock's mass.
-  next_pin_history_.clear();
-  pinball_forces_.clear();
-  {
-    const Pinballs& pb = pinballs_;
-    HistoryWalk walk(pin_history_, k_t, released_spring_energy_);
-    for (const auto& [i, k] : pin_pairs_) {
-      const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k], reach = d.radius[i] + pb.radius[k];
-      if (dx * dx + dy * dy >= reach * reach) continue;
-      const DiscPairKinematics kin = disc_pair_kinematics(
-          {pb.x[k], pb.y[k]}, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k], {d.x[i], d.y[i]},
-          {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
-      if (kin.overlap <= 0.0) continue;
-      const std::uint64_t key = pair_key(i, k);
-      const Eigen::Vector2d prev = walk.spring_of(key);
-      const PairLaw& pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
-      const double m = d.mass[i];
-      const double m_t =
-          tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
-      Eigen::Vector2d next = Eigen::Vector2d::Zero();
-      const Eigen::Vector2d force =
-          apply(i, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
-                d.omega[i] - pb.omega[k], prev, next);
-      const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
-      ContactRecord& rec = records_.back();
-      rec.driven = true;
-      rec.surface_velocity = Eigen::Vector2d(pb.vx[k] - pb.omega[k] * arm.y(),
-                                             pb.vy[k] + pb.omega[k] * arm.x());
-      rec.surface_omega = pb.omega[k];
-      const Eigen::Vector2d on_body = -force;
-      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, on_body,
-                                 arm.x() * on_body.y() - arm.y() * on_body.x() -
-                                     rec.rolling_torque});
-      next_pin_history_.push_back({key, next});
-    }
-    walk.finish();
-  }
-  std::swap(pin_history_, next_pin_history_);
+  pinball_contacts(law, true, spring_normal, spring_tangential);
 
   // Pinball-pinball contacts between two FE bodies (a function of its own: inlined here it
   // made the compiler stop inlining the disc-disc laws, 40 % slower on a pile).
@@ -1125,7 +1197,45 @@ void DemSystem::step() {
   step_s_ += seconds_since(t0);
 }
 
+void DemSystem::begin_step() {
+  if (!time_phases_) {
+    step_begin_parts();
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  step_begin_parts();
+  step_s_ += seconds_since(t0);
+}
+
+void DemSystem::end_step() {
+  if (!time_phases_) {
+    step_end_parts();
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  step_end_parts();
+  step_s_ += seconds_since(t0);
+}
+
+const std::vector<DemSystem::PinballTrial>& DemSystem::trial_pinball_forces() {
+  if (!time_phases_) {
+    compute_forces(true);
+    return pin_trial_;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  compute_forces(true);
+  const double s = seconds_since(t0);
+  forces_s_ += s;
+  step_s_ += s;
+  return pin_trial_;
+}
+
 void DemSystem::step_parts() {
+  step_begin_parts();
+  step_end_parts();
+}
+
+void DemSystem::step_begin_parts() {
   Discs& d = discs_;
   const double dt = parameters_.dt, half = 0.5 * dt;
   const long nd = static_cast<long>(d.size());
@@ -1140,12 +1250,6 @@ void DemSystem::step_parts() {
     d.x[i] += dt * d.vx[i];
     d.y[i] += dt * d.vy[i];
     d.theta[i] += dt * d.omega[i];
-  };
-  auto second_half = [&](long k) {
-    const std::size_t i = static_cast<std::size_t>(k);
-    d.vx[i] += half * d.fx[i] / d.mass[i];
-    d.vy[i] += half * d.fy[i] / d.mass[i];
-    d.omega[i] += half * d.torque[i] / d.inertia[i];
   };
   // The drift and, in the same pass over the discs, the two questions asked of the new
   // positions: did a disc leave the domain (remove_escaped), and did one move by more than half
@@ -1171,6 +1275,18 @@ void DemSystem::step_parts() {
   }
   if (escaped != 0) remove_escaped();
   moved_hint_ = check_moved && escaped == 0 ? moved : -1;
+}
+
+void DemSystem::step_end_parts() {
+  Discs& d = discs_;
+  const double dt = parameters_.dt, half = 0.5 * dt;
+  const bool sleep_on = !asleep_.empty();
+  auto second_half = [&](long k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    d.vx[i] += half * d.fx[i] / d.mass[i];
+    d.vy[i] += half * d.fy[i] / d.mass[i];
+    d.omega[i] += half * d.torque[i] / d.inertia[i];
+  };
   if (time_phases_) {
     const auto t0 = std::chrono::steady_clock::now();
     compute_forces();

@@ -167,6 +167,28 @@ class DemSystem {
   /// One step of dt: kick, drift, remove what left the domain, forces, kick. Pinballs must hold
   /// their kinematics at the end of the step (t + dt) when it is called.
   void step();
+  /// step() in two parts, for a coupling that solves the interface between them: begin_step()
+  /// kicks by half a step, drifts and removes what left the domain (the discs' positions at
+  /// t + dt are then final); trial_pinball_forces() may then be called any number of times for
+  /// trial pinball kinematics; end_step() evaluates every force with the pinballs as they are
+  /// set, kicks and books the ledger. begin_step(); end_step(); is step().
+  void begin_step();
+  void end_step();
+  /// The disc-pinball contacts evaluated at the discs' current positions (between begin_step()
+  /// and end_step()) and the pinballs' current kinematics, changing nothing of the state: one
+  /// entry per contact. Its forces are those end_step() will apply for the same kinematics.
+  struct PinballTrial {
+    std::size_t pinball;
+    Eigen::Vector2d force;   ///< on the pinball, i.e. on the FE body [N]
+    double moment;           ///< about the pinball's centre [N m]
+    Eigen::Vector2d normal;  ///< from the pinball towards the disc
+    /// d|normal force| / d(pinball end position along -normal) [N/m]: k_n + c_n / dt, 0 where
+    /// the dashpot clip holds the force at 0.
+    double slope;
+  };
+  const std::vector<PinballTrial>& trial_pinball_forces();
+  /// The entries of the last evaluation (trial or end_step()), one per disc-pinball contact.
+  const std::vector<PinballTrial>& pinball_contacts_evaluated() const { return pin_trial_; }
 
   /// Wall time spent in the parts of step() [s], summed over the steps since timing was turned
   /// on: the contact detection (the neighbour lists: their checks every step and the NBS grid
@@ -233,6 +255,8 @@ class DemSystem {
 
  private:
   void step_parts();   ///< the body of step()
+  void step_begin_parts();
+  void step_end_parts();
   struct PairLaw {
     double zeta_n, zeta_t, mu, mu_r;
   };
@@ -296,7 +320,11 @@ class DemSystem {
   /// Places pair_history_ into the list just built (pair_spring_, pair_touching_), releasing the
   /// spring energy of keys no longer listed; pair_history_ is then empty.
   void place_pair_history();
-  void compute_forces();
+  /// All forces; `trial`: only the disc-pinball contacts into pin_trial_, nothing changed.
+  void compute_forces(bool trial = false);
+  template <class Law>
+  void pinball_contacts(const Law& law, bool commit, double& spring_normal,
+                        double& spring_tangential);
   /// Pinball-pinball contacts between bodies (part of compute_forces).
   [[gnu::noinline]] void body_contacts(double& spring_normal, double& spring_tangential);
   void refresh_neighbours();
@@ -369,6 +397,9 @@ class DemSystem {
   std::vector<PairLaw> surface_laws_;   ///< per FE body
   std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
   std::vector<History> pin_history_, next_pin_history_;
+  std::vector<double> pin_overlap_, pin_share_;   ///< per listed disc-pinball pair, scratch
+  std::vector<PinballTrial> pin_trial_;
+  double trial_released_ = 0.0;   ///< released by a trial's list rebuild, booked at end_step
   std::vector<PinballForce> pinball_forces_;
   bool multi_body_ = false;             ///< pinballs of more than one body: they touch
   std::vector<double> pinball_mass_;

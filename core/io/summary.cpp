@@ -181,6 +181,9 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     j["energy"]["fe_relative_balance_error"] = r.max_relative_energy_error;
     j["energy"]["dem_relative_balance_error"] = in.coupled->dem.max_relative_energy_error;
     j["energy"]["coupled_relative_balance_error"] = in.coupled->max_relative_energy_error;
+    j["energy"]["wall_relative_balance_error"] = in.coupled->wall_relative_energy_error;
+    j["energy"]["wall_relative_balance_error_max"] = in.coupled->wall_relative_energy_error_max;
+    j["energy"]["fe_numerical_dissipation_J"] = in.coupled->fe_numerical_dissipation;
   }
   j["results_file"] = in.results_file;
   j["warnings"] = warnings;

@@ -24,6 +24,9 @@ namespace {
 // The work and dissipation integrals are accumulated every step, so the ledger is exact at
 // every evaluation; the max error reported samples it every kEnergyEvery steps.
 constexpr long kEnergyEvery = 16;
+// The wall's ledger (work of the rocks on the wall against the work the wall received, over the
+// wall's own energy) warns above this at the end of a run.
+constexpr double kWallLedgerWarn = 0.01;
 
 }  // namespace
 
@@ -187,6 +190,18 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         std::max({sim.energy_scale(), fe_->kinetic_energy() + fe_->strain_energy(), 1e-300});
     return std::abs(energy - e0) / scale;
   };
+  // Wall ledger: the work the rocks did on the wall (the DEM's booking) against the work the
+  // coupling load did on it (the FE's), relative to the wall's own energy: the largest kinetic
+  // plus strain energy it has had (above a static start) plus the largest work it had received
+  // (docs/design.md, "FE-DEM coupling").
+  double wall_energy_peak = 0.0, wall_work_peak = 0.0;
+  auto wall_error = [&]() {
+    wall_energy_peak = std::max(wall_energy_peak, fe_->kinetic_energy() + fe_->strain_energy() -
+                                                      fe_->initial_strain_energy());
+    wall_work_peak = std::max(wall_work_peak, std::abs(fe_->extra_work()));
+    const double scale = std::max(wall_energy_peak + wall_work_peak, 1e-300);
+    return std::abs(sim.energy().transferred - fe_->extra_work()) / scale;
+  };
 
   // Nodal stress histories, to find the critical nodes at the end (float: 16 B per node and
   // record).
@@ -295,7 +310,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       out.put(c.displacement);
       out.put(c.von_mises);
     }
-    for (double x : {e0, r.highest_at_wall, r.max_tension, r.max_tension_time, r.max_compression,
+    for (double x : {e0, wall_energy_peak, wall_work_peak, r.wall_relative_energy_error_max,
+                     r.highest_at_wall, r.max_tension, r.max_tension_time, r.max_compression,
                      r.max_compression_time, r.max_relative_energy_error, r.dem.max_speed,
                      r.dem.max_relative_energy_error})
       out.put(x);
@@ -342,7 +358,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       resume->get(c.displacement);
       resume->get(c.von_mises);
     }
-    for (double* x : {&e0, &r.highest_at_wall, &r.max_tension, &r.max_tension_time,
+    for (double* x : {&e0, &wall_energy_peak, &wall_work_peak, &r.wall_relative_energy_error_max,
+                      &r.highest_at_wall, &r.max_tension, &r.max_tension_time,
                       &r.max_compression, &r.max_compression_time, &r.max_relative_energy_error,
                       &r.dem.max_speed, &r.dem.max_relative_energy_error})
       resume->get(*x);
@@ -469,6 +486,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
                           ": the coupled state became NaN or infinite at t = " +
                           std::to_string(fe_->transient_time()) + " s");
       r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
+      r.wall_relative_energy_error = wall_error();
+      r.wall_relative_energy_error_max =
+          std::max(r.wall_relative_energy_error_max, r.wall_relative_energy_error);
       if (energy > e0 && error > scene_.dem.energy_tolerance) {
         std::ostringstream msg;
         msg.precision(3);
@@ -561,7 +581,18 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   r.dem.initial_energy = sim.initial_energy();
   r.transferred = sim.energy().transferred;
   r.received = fe_->extra_work();
+  r.fe_numerical_dissipation = fe_->numerical_dissipation();
+  r.wall_relative_energy_error = wall_error();
   r.warnings = warnings_;
+  if (r.wall_relative_energy_error > kWallLedgerWarn) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "the wall's ledger is off by " << 100.0 * r.wall_relative_energy_error
+        << " % at the end (work of the rocks on the wall " << r.transferred
+        << " J, work the wall received " << r.received << " J): the wall's stresses carry an "
+        << "error of that order; lower analysis.transient.dt (now " << big << " s)";
+    r.warnings.push_back(msg.str());
+  }
   r.staggered_limit = staggered_limit_;
   for (const auto& w : r.fe.warnings) r.warnings.push_back(w);
   for (const auto& w : r.dem.warnings) r.warnings.push_back(w);

@@ -69,6 +69,11 @@ struct CoupledRunResult {
   CoupledPhases phases;               ///< wall time by phase (this process's steps)
   double transferred = 0.0;           ///< work of the discs on the body [J]
   double received = 0.0;              ///< work of the averaged coupling load on the body [J]
+  /// |transferred - received| over the wall's own energy (its largest kinetic + strain energy
+  /// above a static start, plus the largest work it had received): at the end, and the largest
+  /// at the ledger's evaluations.
+  double wall_relative_energy_error = 0.0, wall_relative_energy_error_max = 0.0;
+  double fe_numerical_dissipation = 0.0;   ///< SS22's (theta > 1/2) [J]
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
   std::vector<CoupledSnapshot> snapshots;   ///< at the scene's snapshot times
   // Principal stresses over every node and record (nodal averaged stresses, at probe steps).

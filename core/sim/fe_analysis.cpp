@@ -57,6 +57,11 @@ struct FeAnalysis::Transient {
   double dt = 0.0;
   long n_steps = 0, step = 0;
   double work = 0.0, extra_work = 0.0, dissipated = 0.0, strain0 = 0.0;
+  // SS22's numerical dissipation (theta1 or theta2 above 1/2; docs/design.md, "Time
+  // integration"), accumulated every step from its closed form.
+  double numerical = 0.0;
+  double theta1 = 0.5, theta2 = 0.5;
+  bool numerically_damped = false;
   // Energies of the current state, evaluated when asked for (or every energy_every steps):
   // `energy_step` is the step they belong to.
   mutable double kinetic = 0.0, strain = 0.0;
@@ -64,7 +69,7 @@ struct FeAnalysis::Transient {
   mutable Eigen::VectorXd product;   // M v, K u, C v buffer
   SnapshotSchedule snapshots;
   std::vector<Eigen::VectorXd> load_free;   // each scene load's force at the free DOFs
-  Eigen::VectorXd u_old, v_old, f_avg, f_total, v_mid, extra;
+  Eigen::VectorXd u_old, v_old, f_avg, f_total, v_mid, extra, lag;
   Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
   // Rest: the body starts in equilibrium (a static start, or no load and no motion) and stays
   // there while every load's step average equals `rest_factor` bit for bit and no extra load
@@ -376,6 +381,9 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   if (s.damped) s.c_ff = model_->restrict_to_free(damping_full_);
   s.integrator = std::make_unique<Ss22>(s.m_ff, s.damped ? &s.c_ff : nullptr, s.k_ff, s.dt,
                                         spec.theta1, spec.theta2, ss22_path_);
+  s.theta1 = spec.theta1;
+  s.theta2 = spec.theta2;
+  s.numerically_damped = spec.theta1 != 0.5 || spec.theta2 != 0.5;
   const int n_free = model_->n_free();
   for (const Load& l : loads_) s.load_free.push_back(model_->restrict_to_free(l.force));
   s.factor.resize(loads_.size());
@@ -430,25 +438,42 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
     for (std::size_t l = 0; l < loads_.size(); ++l) s.f_avg += s.factor[l] * s.load_free[l];
     s.u_old = s.u;
     s.v_old = s.v;
+    const Eigen::VectorXd* alpha = nullptr;
     if (extra_average) {
       model_->restrict_into(*extra_average, s.extra);
       s.f_total = s.f_avg + s.extra;
-      s.integrator->step(s.u, s.v, s.f_total);
+      alpha = &s.integrator->step(s.u, s.v, s.f_total);
       s.extra_work += s.extra.dot(s.u - s.u_old);
     } else {
-      s.integrator->step(s.u, s.v, s.f_avg);
+      alpha = &s.integrator->step(s.u, s.v, s.f_avg);
     }
     s.work += s.f_avg.dot(s.u - s.u_old);
+    if (s.damped || s.numerically_damped) s.v_mid = 0.5 * (s.v + s.v_old);
     if (s.damped) {
-      s.v_mid = 0.5 * (s.v + s.v_old);
       s.product.noalias() = s.c_ff * s.v_mid;
       s.dissipated += s.dt * s.v_mid.dot(s.product);
+    }
+    if (s.numerically_damped) {
+      // The step's equation of motion taken on du = u_{n+1} - u_n splits exactly into the
+      // changes of kinetic and strain energy, the Rayleigh dissipation dt v_mid' C v_mid, and
+      // what SS22 evaluates away from the midpoint: du' K [(theta1 - 1/2) dt v_n +
+      // (theta2 - 1/2) dt^2/2 alpha] + (theta1 - 1/2) dt^2 v_mid' C alpha. That is its
+      // numerical dissipation (zero for theta1 = theta2 = 1/2).
+      const double dt = s.dt;
+      s.lag = (s.theta1 - 0.5) * dt * s.v_old + (s.theta2 - 0.5) * 0.5 * dt * dt * *alpha;
+      s.product.noalias() = s.k_ff * s.lag;
+      s.u_old = s.u - s.u_old;   // du (u_old is not read again this step)
+      s.numerical += s.u_old.dot(s.product);
+      if (s.damped) {
+        s.product.noalias() = s.c_ff * *alpha;
+        s.numerical += (s.theta1 - 0.5) * dt * dt * s.v_mid.dot(s.product);
+      }
     }
   }
   ++s.step;
   // A NaN or infinity anywhere in u reaches the work sums (0 x NaN is NaN): checked every step
   // without the energies.
-  if (!std::isfinite(s.work + s.extra_work + s.dissipated))
+  if (!std::isfinite(s.work + s.extra_work + s.dissipated + s.numerical))
     throw SolverError("transient: the solution became NaN or infinite at t = " +
                       std::to_string(t1) + " s; check loads and material values");
   // Energy ledger: kinetic + strain + dissipated = external work. For theta1 = theta2 = 1/2
@@ -465,7 +490,8 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
     const double work = s.work + s.extra_work;
     // Relative to the energy in the body (strain of a static start included) or the work done.
     const double scale = std::max({std::abs(work), kinetic + strain, 1e-30});
-    const double error = std::abs(kinetic + strain - s.strain0 + s.dissipated - work) / scale;
+    const double error =
+        std::abs(kinetic + strain - s.strain0 + s.dissipated + s.numerical - work) / scale;
     result.max_relative_energy_error = std::max(result.max_relative_energy_error, error);
     if (recorded) {
       record(t1, model_->expand(s.u, true), transient_reactions(t1), result, writer);
@@ -510,7 +536,8 @@ void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const 
   out.put(s.a);
   out.put(s.extra);
   out.put<std::int64_t>(s.step);
-  for (double x : {s.work, s.extra_work, s.dissipated, s.strain0, s.kinetic, s.strain}) out.put(x);
+  for (double x : {s.work, s.extra_work, s.dissipated, s.numerical, s.strain0, s.kinetic, s.strain})
+    out.put(x);
   out.put<std::uint8_t>(s.at_rest ? 1 : 0);
   out.put<std::int64_t>(s.steps_at_rest);
   out.put<std::uint64_t>(s.snapshots.taken());
@@ -541,7 +568,8 @@ void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
                std::to_string(n_free));
   s.step = static_cast<long>(in.get<std::int64_t>());
   if (s.step < 0 || s.step > s.n_steps) in.damaged("its FE step is outside the scene's run");
-  for (double* x : {&s.work, &s.extra_work, &s.dissipated, &s.strain0, &s.kinetic, &s.strain})
+  for (double* x : {&s.work, &s.extra_work, &s.dissipated, &s.numerical, &s.strain0, &s.kinetic,
+                    &s.strain})
     in.get(*x);
   s.at_rest = in.get<std::uint8_t>() != 0;
   s.steps_at_rest = static_cast<long>(in.get<std::int64_t>());
@@ -581,8 +609,12 @@ double FeAnalysis::strain_energy() const {
   return tr_->strain;
 }
 double FeAnalysis::extra_work() const { return tr_->extra_work; }
+double FeAnalysis::numerical_dissipation() const { return tr_->numerical; }
+double FeAnalysis::initial_strain_energy() const { return tr_->strain0; }
+double FeAnalysis::rayleigh_dissipation() const { return tr_->dissipated; }
 double FeAnalysis::transient_energy_without_extra() const {
-  return kinetic_energy() + strain_energy() - tr_->strain0 + tr_->dissipated - tr_->work;
+  return kinetic_energy() + strain_energy() - tr_->strain0 + tr_->dissipated + tr_->numerical -
+         tr_->work;
 }
 
 }  // namespace iw

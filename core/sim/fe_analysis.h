@@ -120,11 +120,19 @@ class FeAnalysis {
   [[nodiscard]] Eigen::VectorXd acceleration() const;
   [[nodiscard]] double transient_time() const;
   [[nodiscard]] long transient_steps() const;   ///< steps the scene's duration needs
-  /// Energy of the FE body [J]: kinetic + strain - initial strain + Rayleigh dissipated - work of
+  /// Energy of the FE body [J]: kinetic + strain - initial strain + Rayleigh and SS22's
+  /// numerical dissipation - work of
   /// the scene's loads (constant when the scheme conserves energy), and the work of the extra
   /// loads alone.
   [[nodiscard]] double transient_energy_without_extra() const;
   [[nodiscard]] double extra_work() const;
+  /// SS22's numerical dissipation so far [J]: what theta1, theta2 > 1/2 take out of the body
+  /// (a named term of the FE ledger; 0 for theta1 = theta2 = 1/2).
+  [[nodiscard]] double numerical_dissipation() const;
+  /// Rayleigh (structural) damping's dissipation so far [J].
+  [[nodiscard]] double rayleigh_dissipation() const;
+  /// Strain energy of the static start [J] (0 without one).
+  [[nodiscard]] double initial_strain_energy() const;
   /// v'Mv/2 and u'Ku/2 of the current state, evaluated on first use after a step.
   [[nodiscard]] double kinetic_energy() const;
   [[nodiscard]] double strain_energy() const;

@@ -11,3 +11,6 @@ iw_add_test(test_rest LABEL unit SOURCES test_rest.cpp LIBS iw_app)
 # Multi-rate stepping against lockstep on one rock striking the impact wall.
 iw_add_test(test_multirate LABEL validation SOURCES test_multirate.cpp LIBS iw_app)
 target_compile_definitions(test_multirate PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+# A rock rebounding off a near-rigid FE block returns the requested restitution.
+iw_add_test(test_wall_rebound LABEL validation SOURCES test_wall_rebound.cpp LIBS iw_app)
+target_compile_definitions(test_wall_rebound PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
