@@ -260,6 +260,7 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
   d.eq("coupling.mu", c.friction, e.friction);
   d.eq("coupling.rolling_resistance", c.rolling_resistance, e.rolling_resistance);
   d.eq("coupling.critical_nodes", c.critical_nodes, e.critical_nodes);
+  d.eq("coupling.interface", c.interface_solve, e.interface_solve);
 }
 
 void design(Diff& d, const DesignSpec& g, const DesignSpec& h) {

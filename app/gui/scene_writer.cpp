@@ -284,6 +284,7 @@ void write_dem(Writer& w, const Scene& s) {
     w.num("mu", c.friction);
     w.num("rolling_resistance", c.rolling_resistance);
     w.integer("critical_nodes", c.critical_nodes);
+    if (!c.interface_solve) w.str("interface", "predicted");
   }
 }
 

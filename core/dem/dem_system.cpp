@@ -421,6 +421,9 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       const double r2 = dx * dx + dy * dy;
       pin_overlap_[q] = r2 >= reach * reach ? 0.0 : reach - std::sqrt(r2);
     }
+    for (std::uint64_t key : pin_excluded_)
+      for (std::size_t q = 0; q < pin_pairs_.size(); ++q)
+        if (pair_key(pin_pairs_[q].i, pin_pairs_[q].j) == key) pin_overlap_[q] = 0.0;
     for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
       std::size_t q1 = q0 + 1;
       while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == pin_pairs_[q0].i) ++q1;
@@ -471,7 +474,10 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       const double f_n = rec.damping_normal + k_n * kin.overlap;
       const double slope =
           f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
-      pin_trial_.push_back({k, on_body, moment, kin.normal, slope});
+      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
+                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
+      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+      pin_trial_.push_back({k, i, on_body, moment, kin.normal, slope, slope_t});
       if (!commit) continue;
       d.fx[i] += c.force.x();
       d.fy[i] += c.force.y();
@@ -1210,11 +1216,16 @@ void DemSystem::begin_step() {
 void DemSystem::end_step() {
   if (!time_phases_) {
     step_end_parts();
-    return;
+  } else {
+    const auto t0 = std::chrono::steady_clock::now();
+    step_end_parts();
+    step_s_ += seconds_since(t0);
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  step_end_parts();
-  step_s_ += seconds_since(t0);
+  pin_excluded_.clear();
+}
+
+void DemSystem::exclude_pinball_pair(std::size_t disc, std::size_t pinball) {
+  pin_excluded_.push_back(pair_key(disc, pinball));
 }
 
 const std::vector<DemSystem::PinballTrial>& DemSystem::trial_pinball_forces() {

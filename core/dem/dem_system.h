@@ -179,14 +179,22 @@ class DemSystem {
   /// entry per contact. Its forces are those end_step() will apply for the same kinematics.
   struct PinballTrial {
     std::size_t pinball;
+    std::size_t disc;
     Eigen::Vector2d force;   ///< on the pinball, i.e. on the FE body [N]
     double moment;           ///< about the pinball's centre [N m]
     Eigen::Vector2d normal;  ///< from the pinball towards the disc
     /// d|normal force| / d(pinball end position along -normal) [N/m]: k_n + c_n / dt, 0 where
     /// the dashpot clip holds the force at 0.
     double slope;
+    /// The same for the tangential force along the tangent (-n_y, n_x) while the contact
+    /// sticks: k_t + c_t / dt; 0 while it slides.
+    double slope_t;
   };
   const std::vector<PinballTrial>& trial_pinball_forces();
+  /// Disc-pinball pairs (disc, pinball) that the evaluations until end_step() treat as apart
+  /// (the interface solve's way out of a contact that appears and vanishes from one trial to
+  /// the next: it then starts at the next step). Cleared by end_step().
+  void exclude_pinball_pair(std::size_t disc, std::size_t pinball);
   /// The entries of the last evaluation (trial or end_step()), one per disc-pinball contact.
   const std::vector<PinballTrial>& pinball_contacts_evaluated() const { return pin_trial_; }
 
@@ -399,6 +407,7 @@ class DemSystem {
   std::vector<History> pin_history_, next_pin_history_;
   std::vector<double> pin_overlap_, pin_share_;   ///< per listed disc-pinball pair, scratch
   std::vector<PinballTrial> pin_trial_;
+  std::vector<std::uint64_t> pin_excluded_;   ///< pair keys, until end_step()
   double trial_released_ = 0.0;   ///< released by a trial's list rebuild, booked at end_step
   std::vector<PinballForce> pinball_forces_;
   bool multi_body_ = false;             ///< pinballs of more than one body: they touch

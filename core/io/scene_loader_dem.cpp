@@ -325,7 +325,7 @@ void read_coupling(const Tbl& root, Scene& s) {
     root.fail("coupling", "only allowed in a scene with both [[bodies]] and discs "
                           "([[dem.discs]] or [[dem.sources]])");
   c->only({"mode", "pinballs_per_edge", "substeps", "e_n", "e_t", "mu", "rolling_resistance",
-           "critical_nodes"});
+           "critical_nodes", "interface"});
   cs.mode = c->choice_or("mode", {"pinballs", "edges"}, 0) == 0 ? CouplingMode::pinballs
                                                                  : CouplingMode::edges;
   if (cs.mode == CouplingMode::edges && c->has("pinballs_per_edge"))
@@ -342,6 +342,7 @@ void read_coupling(const Tbl& root, Scene& s) {
   cs.friction = k.mu;
   cs.rolling_resistance = k.mu_r;
   cs.critical_nodes = static_cast<int>(c->integer_or("critical_nodes", 0, 100, 3));
+  cs.interface_solve = c->choice_or("interface", {"solved", "predicted"}, 0) == 0;
 }
 
 void check_dem_against_analysis(const Tbl& root, const Scene& s) {

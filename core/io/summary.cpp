@@ -117,6 +117,15 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                      {"work_on_fe_J", c.transferred},
                      {"work_received_by_fe_J", c.received},
                      {"max_relative_balance_error", c.max_relative_energy_error}};
+    j["coupling"]["interface"] = c.interface_solved ? "solved" : "predicted";
+    if (c.interface_solved)
+      j["coupling"]["interface_solve"] = {{"steps", c.interface.solves},
+                                          {"trials", c.interface.iterations},
+                                          {"max_trials_in_a_step", c.interface.max_iterations},
+                                          {"steps_unconverged", c.interface.unconverged},
+                                          {"max_residual_m", c.interface.max_residual},
+                                          {"pinballs_with_columns", c.interface.columns},
+                                          {"contacts_deferred", c.interface.deferred}};
     json critical = json::array();
     for (std::size_t q = 0; q < c.critical.size(); ++q) {
       const NodeHistory& h = c.critical[q];

@@ -231,6 +231,10 @@ struct CouplingSpec {
   double friction = 0.5;
   double rolling_resistance = 0.0;
   int critical_nodes = 3;           ///< K nodes with the highest peak von Mises, reported
+  /// Lockstep pinball coupling: the interface solved within each step ("solved", the default)
+  /// or the pinballs' end predicted from the FE state at its start ("predicted", the scheme
+  /// the substeps and the edge mode use; docs/design.md, "FE-DEM coupling").
+  bool interface_solve = true;
 };
 
 // ------------------------------------------------------------------------------ design

@@ -5,6 +5,7 @@
 #include "core/fem/stress.h"
 #include "core/io/results_writer.h"
 #include "core/sim/checkpoint.h"
+#include "core/sim/pinball_interface.h"
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
@@ -271,6 +272,10 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   auto maybe_disc_snapshot = [&](long step) {
     if (schedule.due(step)) disc_snapshot(step);
   };
+  // The interface solved within the step: lockstep (one DEM step per FE step) with pinballs.
+  std::unique_ptr<PinballInterface> interface;
+  if (n_sub == 1 && !loops_ && scene_.coupling.interface_solve)
+    interface = std::make_unique<PinballInterface>(*fe_, *layout_);
   // Checkpoint: everything the loop carries from one FE step to the next.
   auto save_state = [&](long next_step) {
     StateOut out;
@@ -317,6 +322,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       out.put(x);
     out.put(r.max_tension_node);
     out.put(r.max_compression_node);
+    if (interface) interface->save(out);
     out.tag("coupled_run_end");
     return out.take();
   };
@@ -365,6 +371,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       resume->get(*x);
     resume->get(r.max_tension_node);
     resume->get(r.max_compression_node);
+    if (interface) interface->restore(*resume);
     resume->tag("coupled_run_end");
   } else {
     if (writer) {
@@ -379,6 +386,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
 
   Pinballs& pins = sim.pinballs();
   Pinballs base = pins;   // kinematics at the start of the FE step
+
   DrivenEdges& edges = sim.driven_edges();
   DrivenEdges edge_base = edges, edge_start = edges, edge_rate = edges;
   // Buffers of the loop, sized once: no heap allocation per step.
@@ -428,18 +436,27 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
         }
     }
 
-    // Each pinball moves on a straight path from where the DEM last had it to the FE
-    // prediction for the end of the step, x_n + DT v_n: its path is continuous and its velocity
-    // is its actual rate, so the DEM ledger sees no jumps; the prediction error of the previous
-    // step (second order in DT) is spread over this one.
-    for (std::size_t q = 0; q < pins.size(); ++q) {
+    impulse.setZero();
+    if (interface) {
+      // Lockstep with pinballs: the interface is solved within the step, so that the pinballs
+      // end where the FE step under their forces ends (pinball_interface.h).
+      sim.begin_step();
+      interface->solve(sim, u_n, big);
+      sim.end_step();
+      for (const PinballForce& f : sim.pinball_forces())
+        layout_->scatter_force(f.pinball, dt * f.force, dt * f.moment, impulse);
+    }
+    // Otherwise (substeps, or the edge mode) each pinball moves on a straight path from where
+    // the DEM last had it to the FE prediction for the end of the step, x_n + DT v_n: its path
+    // is continuous and its velocity is its actual rate, so the DEM ledger sees no jumps; the
+    // prediction error of the previous step (second order in DT) is spread over this one.
+    for (std::size_t q = 0; !interface && q < pins.size(); ++q) {
       start_x[q] = pins.x[q];
       start_y[q] = pins.y[q];
       rate_x[q] = (base.x[q] + big * base.vx[q] - start_x[q]) / big;
       rate_y[q] = (base.y[q] + big * base.vy[q] - start_y[q]) / big;
     }
-    impulse.setZero();
-    for (int k = 1; k <= n_sub; ++k) {
+    for (int k = 1; !interface && k <= n_sub; ++k) {
       const double s = k * dt;
       for (std::size_t q = 0; q < pins.size(); ++q) {
         pins.x[q] = start_x[q] + s * rate_x[q];
@@ -475,8 +492,11 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     }
     dem_->check(r.dem);
     watch_rocks();
-    const bool write_energy = writer && (step % energy_every == 0 || step == n_steps);
-    if (write_energy || step % kEnergyEvery == 0 || step == n_steps) {
+    // The ledger is evaluated on the same steps with or without a results file, so that its
+    // largest error does not depend on what is written.
+    const bool energy_step = step % energy_every == 0 || step == n_steps;
+    const bool write_energy = writer && energy_step;
+    if (energy_step || step % kEnergyEvery == 0) {
       // The ledger (between evaluations NaN still stops the run at once: step_transient checks
       // the FE state through its work sums every step).
       const double energy = coupled_energy();
@@ -582,6 +602,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   r.transferred = sim.energy().transferred;
   r.received = fe_->extra_work();
   r.fe_numerical_dissipation = fe_->numerical_dissipation();
+  r.interface_solved = interface != nullptr;
+  if (interface) r.interface = interface->stats();
   r.wall_relative_energy_error = wall_error();
   r.warnings = warnings_;
   if (r.wall_relative_energy_error > kWallLedgerWarn) {

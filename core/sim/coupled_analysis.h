@@ -1,7 +1,12 @@
 // FE-DEM coupled run (seed section 4; ARCHITECTURE.md, sim/): one FE body (SS22 at DT) and the
 // discs (velocity Verlet at dt = DT / n) meet through pinballs.
 //
-// Multi-rate step over [t, t + DT]:
+// Lockstep with pinballs (one DEM step per FE step, the default coupling.interface = "solved"):
+// the DEM kicks and drifts, the pinballs' end positions are solved so that they are where the FE
+// step under their forces ends (pinball_interface.h), then the DEM evaluates its forces there and
+// the FE takes its step with their impulse: the rocks' work on the wall is the wall's.
+//
+// Otherwise, multi-rate step over [t, t + DT]:
 //   1. the FE state (u_n, v_n) at t predicts the pinballs at t + DT, x_n + DT v_n (the FE
 //      velocity over the step is not known before the FE solve: the explicit predictor of a
 //      staggered scheme); each pinball goes there on a straight path from where the DEM last had
@@ -18,6 +23,7 @@
 #include "core/coupling/pinballs.h"
 #include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
+#include "core/sim/pinball_interface.h"
 
 #include <memory>
 #include <vector>
@@ -74,6 +80,8 @@ struct CoupledRunResult {
   /// at the ledger's evaluations.
   double wall_relative_energy_error = 0.0, wall_relative_energy_error_max = 0.0;
   double fe_numerical_dissipation = 0.0;   ///< SS22's (theta > 1/2) [J]
+  bool interface_solved = false;   ///< the lockstep interface solve ran (pinball_interface.h)
+  InterfaceSolveStats interface;
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
   std::vector<CoupledSnapshot> snapshots;   ///< at the scene's snapshot times
   // Principal stresses over every node and record (nodal averaged stresses, at probe steps).

@@ -70,6 +70,7 @@ struct FeAnalysis::Transient {
   SnapshotSchedule snapshots;
   std::vector<Eigen::VectorXd> load_free;   // each scene load's force at the free DOFs
   Eigen::VectorXd u_old, v_old, f_avg, f_total, v_mid, extra, lag;
+  mutable Eigen::VectorXd pred_f, pred_w, pred_rhs, pred_alpha;   // predict_free, load_response
   Eigen::SimplicialLDLT<SparseMatrix> mass_solver;
   // Rest: the body starts in equilibrium (a static start, or no load and no motion) and stays
   // there while every load's step average equals `rest_factor` bit for bit and no extra load
@@ -500,6 +501,37 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
   }
   if (s.snapshots.due(s.step))
     snapshot(t1, model_->expand(s.u, true), model_->expand(s.v, true), writer);
+}
+
+void FeAnalysis::predict_free(Eigen::VectorXd& u_full) const {
+  const Transient& s = *tr_;
+  const double t0 = static_cast<double>(s.step) * s.dt, t1 = t0 + s.dt;
+  bool resting = s.at_rest;
+  for (std::size_t l = 0; l < loads_.size() && resting; ++l)
+    resting = loads_[l].time.average(t0, t1) == s.rest_factor[l];
+  if (resting) {   // the step would hand back the state (step_transient skips it)
+    model_->expand_into(s.u, true, u_full);
+    return;
+  }
+  // Eq. (4) without the extra load: S alpha = F_avg - C v_n - K (u_n + theta1 dt v_n).
+  s.pred_f.setZero(s.u.size());
+  for (std::size_t l = 0; l < loads_.size(); ++l)
+    s.pred_f += loads_[l].time.average(t0, t1) * s.load_free[l];
+  s.pred_w = s.u + (s.theta1 * s.dt) * s.v;
+  s.pred_rhs = s.pred_f;
+  s.pred_rhs.noalias() -= s.k_ff * s.pred_w;
+  if (s.damped) s.pred_rhs.noalias() -= s.c_ff * s.v;
+  s.integrator->solve_effective(s.pred_rhs, s.pred_alpha);
+  s.pred_w = s.u + s.dt * s.v + (0.5 * s.dt * s.dt) * s.pred_alpha;
+  model_->expand_into(s.pred_w, true, u_full);
+}
+
+void FeAnalysis::load_response(const Eigen::VectorXd& f_full, Eigen::VectorXd& du_full) const {
+  const Transient& s = *tr_;
+  model_->restrict_into(f_full, s.pred_rhs);
+  s.integrator->solve_effective(s.pred_rhs, s.pred_alpha);
+  s.pred_alpha *= 0.5 * s.dt * s.dt;
+  model_->expand_into(s.pred_alpha, true, du_full);
 }
 
 void FeAnalysis::refresh_energies() const {

@@ -126,6 +126,13 @@ class FeAnalysis {
   /// loads alone.
   [[nodiscard]] double transient_energy_without_extra() const;
   [[nodiscard]] double extra_work() const;
+  /// The full displacement vector at the end of the next transient step under the scene's
+  /// loads alone (no extra load): the step is linear, so with an extra step-averaged load f it
+  /// ends at this plus load_response(f).
+  void predict_free(Eigen::VectorXd& u_full) const;
+  /// The change of the end-of-step displacement that a step-averaged load `f_full` adds:
+  /// dt^2 / 2 S^-1 f (full vectors; 0 at the supported DOFs).
+  void load_response(const Eigen::VectorXd& f_full, Eigen::VectorXd& du_full) const;
   /// SS22's numerical dissipation so far [J]: what theta1, theta2 > 1/2 take out of the body
   /// (a named term of the FE ledger; 0 for theta1 = theta2 = 1/2).
   [[nodiscard]] double numerical_dissipation() const;

@@ -14,3 +14,6 @@ target_compile_definitions(test_multirate PRIVATE IW_SOURCE_SAMPLES="${PROJECT_S
 # A rock rebounding off a near-rigid FE block returns the requested restitution.
 iw_add_test(test_wall_rebound LABEL validation SOURCES test_wall_rebound.cpp LIBS iw_app)
 target_compile_definitions(test_wall_rebound PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+# The work the rocks do on the wall equals the work the wall receives (the interface solve).
+iw_add_test(test_wall_ledger LABEL validation SOURCES test_wall_ledger.cpp LIBS iw_app)
+target_compile_definitions(test_wall_ledger PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")

@@ -1,0 +1,287 @@
+// The interface solve of the lockstep coupled step (see pinball_interface.h).
+#include "core/sim/pinball_interface.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace iw {
+namespace {
+
+// Newton's method on x = x_free + H F(x): the law is piecewise linear in x (spring and dashpot;
+// geometry and the Coulomb cap bend it slightly), so two or three trials meet this.
+constexpr int kMaxIterations = 12;
+// Residual tolerance [m, rad]: a few hundred times the round-off of a coordinate of 10 m.
+constexpr double kTolerance = 1e-12;
+
+}  // namespace
+
+PinballInterface::PinballInterface(const FeAnalysis& fe, const PinballLayout& layout)
+    : fe_(fe), layout_(layout), n_(layout.size()) {
+  const Pinballs initial = layout.initial();
+  ref_x_ = initial.x;
+  ref_y_ = initial.y;
+  columns_.resize(n_);
+  has_column_.assign(n_, 0);
+  free_ = start_ = scratch_ = initial;
+  for (std::vector<double>* v : {&start_x_, &start_y_, &ex_, &ey_, &et_, &tx_, &ty_, &tt_,
+                                 &load_[0], &load_[1], &load_[2]})
+    v->assign(n_, 0.0);
+  is_loaded_.assign(n_, 0);
+}
+
+const PinballInterface::Column& PinballInterface::column(std::size_t p) {
+  Column& c = columns_[p];
+  if (has_column_[p] != 0) return c;
+  const Eigen::Index n_dofs = fe_.model().n_dofs();
+  for (int load = 0; load < 3; ++load) {
+    f_unit_.setZero(n_dofs);
+    const Eigen::Vector2d force(load == 0 ? 1.0 : 0.0, load == 1 ? 1.0 : 0.0);
+    layout_.scatter_force(p, force, load == 2 ? 1.0 : 0.0, f_unit_);
+    fe_.load_response(f_unit_, du_);
+    // Positions and rotations are linear in u: the kinematics of du give the change (the
+    // "velocity" slot gives 1/2 curl du, the rotation).
+    layout_.kinematics(du_, du_, scratch_);
+    c.x[load].resize(n_);
+    c.y[load].resize(n_);
+    c.theta[load].resize(n_);
+    for (std::size_t q = 0; q < n_; ++q) {
+      c.x[load][q] = scratch_.x[q] - ref_x_[q];
+      c.y[load][q] = scratch_.y[q] - ref_y_[q];
+      c.theta[load][q] = scratch_.omega[q];
+    }
+  }
+  has_column_[p] = 1;
+  ++stats_.columns;
+  return c;
+}
+
+void PinballInterface::save(StateOut& out) const {
+  out.tag("pinball_interface");
+  for (const std::vector<double>& l : load_) out.put(l);
+  std::vector<std::uint64_t> loaded(loaded_.begin(), loaded_.end());
+  out.put(loaded);
+  for (long x : {stats_.solves, stats_.iterations, stats_.unconverged, stats_.deferred})
+    out.put<std::int64_t>(x);
+  out.put<std::int32_t>(stats_.max_iterations);
+  out.put(stats_.max_residual);
+  out.put(has_column_);
+}
+
+void PinballInterface::restore(StateIn& in) {
+  in.tag("pinball_interface");
+  for (std::vector<double>& l : load_) {
+    in.get(l);
+    if (l.size() != n_) in.damaged("its pinball loads do not fit the scene's pinballs");
+  }
+  std::vector<std::uint64_t> loaded;
+  in.get(loaded);
+  loaded_.clear();
+  is_loaded_.assign(n_, 0);
+  for (std::uint64_t p : loaded) {
+    if (p >= n_) in.damaged("it names a pinball the scene does not have");
+    loaded_.push_back(static_cast<std::size_t>(p));
+    is_loaded_[static_cast<std::size_t>(p)] = 1;
+  }
+  for (long* x : {&stats_.solves, &stats_.iterations, &stats_.unconverged, &stats_.deferred})
+    *x = static_cast<long>(in.get<std::int64_t>());
+  stats_.max_iterations = in.get<std::int32_t>();
+  in.get(stats_.max_residual);
+  // The response columns of the pinballs touched so far, computed again (the same factor, the
+  // same values), so that the count goes on as in an uninterrupted run.
+  std::vector<char> touched;
+  in.get(touched);
+  if (touched.size() != n_) in.damaged("its pinball set does not fit the scene's pinballs");
+  for (std::size_t p = 0; p < n_; ++p)
+    if (touched[p] != 0 && has_column_[p] == 0) column(p);
+}
+
+void PinballInterface::set_kinematics(DemSystem& sim, double dt) {
+  Pinballs& pins = sim.pinballs();
+  for (std::size_t q = 0; q < n_; ++q) {
+    pins.x[q] = ex_[q];
+    pins.y[q] = ey_[q];
+    pins.vx[q] = (ex_[q] - start_x_[q]) / dt;
+    pins.vy[q] = (ey_[q] - start_y_[q]) / dt;
+    pins.omega[q] = (et_[q] - start_.omega[q]) / dt;
+  }
+}
+
+void PinballInterface::target_from(const std::vector<DemSystem::PinballTrial>& trial) {
+  for (std::size_t p : loaded_) {
+    load_[0][p] = load_[1][p] = load_[2][p] = 0.0;
+    is_loaded_[p] = 0;
+  }
+  loaded_.clear();
+  for (const DemSystem::PinballTrial& t : trial) {
+    const std::size_t p = t.pinball;
+    if (is_loaded_[p] == 0) {
+      is_loaded_[p] = 1;
+      loaded_.push_back(p);
+    }
+    load_[0][p] += t.force.x();
+    load_[1][p] += t.force.y();
+    load_[2][p] += t.moment;
+  }
+  tx_ = free_.x;
+  ty_ = free_.y;
+  tt_ = free_.omega;
+  for (std::size_t p : loaded_) {
+    const Column& c = column(p);
+    for (int l = 0; l < 3; ++l) {
+      const double f = load_[l][p];
+      const double* cx = c.x[l].data();
+      const double* cy = c.y[l].data();
+      const double* ct = c.theta[l].data();
+      for (std::size_t q = 0; q < n_; ++q) {
+        tx_[q] += cx[q] * f;
+        ty_[q] += cy[q] * f;
+        tt_[q] += ct[q] * f;
+      }
+    }
+  }
+}
+
+void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double dt) {
+  // Where the DEM has the pinballs (the start of their paths), the rotation at the start, and
+  // the end of the step under the scene's loads alone.
+  const Pinballs& pins = sim.pinballs();
+  start_x_ = pins.x;
+  start_y_ = pins.y;
+  layout_.kinematics(u_n, u_n, start_);
+  fe_.predict_free(u_free_);
+  layout_.kinematics(u_free_, u_free_, free_);
+  // First estimate: the last step's loads on this step's free end.
+  {
+    std::vector<DemSystem::PinballTrial> last;
+    last.reserve(loaded_.size());
+    for (std::size_t p : loaded_)
+      last.push_back({p, 0, Eigen::Vector2d(load_[0][p], load_[1][p]), load_[2][p],
+                      Eigen::Vector2d::Zero(), 0.0, 0.0});
+    target_from(last);
+    ex_ = tx_;
+    ey_ = ty_;
+    et_ = tt_;
+  }
+  int it = 0;
+  double residual = 0.0;
+  seen_.clear();
+  std::vector<std::size_t> contact_pinball;
+  std::vector<Eigen::Vector2d> contact_normal;
+  std::vector<double> contact_slope;
+  Eigen::MatrixXd b;
+  Eigen::VectorXd rhs;
+  for (;;) {
+    set_kinematics(sim, dt);
+    const std::vector<DemSystem::PinballTrial>*
+        trial_ptr = &sim.trial_pinball_forces();
+    ++it;
+    // A contact present in one trial, gone in a later one and back again has no fixed point
+    // (the dashpot's force at first touch pushes the light node out of reach of the disc): it
+    // is left out of this step and starts at the next, a step deeper.
+    {
+      bool excluded = false;
+      for (Seen& e : seen_) e.now = false;
+      for (const DemSystem::PinballTrial& t : *trial_ptr) {
+        const std::uint64_t key = (static_cast<std::uint64_t>(t.disc) << 32) | t.pinball;
+        auto at = std::find_if(seen_.begin(), seen_.end(), [&](const Seen& e) { return e.key == key; });
+        if (at == seen_.end()) {
+          seen_.push_back({key, true, false});
+          continue;
+        }
+        at->now = true;
+        if (at->left) {
+          sim.exclude_pinball_pair(t.disc, t.pinball);
+          ++stats_.deferred;
+          excluded = true;
+        }
+      }
+      for (Seen& e : seen_)
+        if (!e.now) e.left = true;
+      if (excluded) trial_ptr = &sim.trial_pinball_forces();
+    }
+    const std::vector<DemSystem::PinballTrial>& trial = *trial_ptr;
+    if (trial.empty() && loaded_.empty()) {
+      // Nothing touches the body: the estimate is the free end (loaded_ was empty before).
+      residual = 0.0;
+      for (std::size_t q = 0; q < n_; ++q)
+        residual = std::max({residual, std::abs(ex_[q] - free_.x[q]),
+                             std::abs(ey_[q] - free_.y[q])});
+      if (residual <= kTolerance) break;
+    }
+    target_from(trial);
+    residual = 0.0;
+    for (std::size_t q = 0; q < n_; ++q)
+      residual = std::max({residual, std::abs(tx_[q] - ex_[q]), std::abs(ty_[q] - ey_[q]),
+                           std::abs(tt_[q] - et_[q])});
+    if (residual <= kTolerance || it >= kMaxIterations) break;
+    // Newton step on R(x) = x_free + H F(x) - x with dF/dx = -sum_c slope_c n_c n_c' (the normal
+    // spring-dashpot of each contact): (I + H E K E') dx = R, by Woodbury:
+    // dx = R - H E (K^-1 + E' H E)^-1 E' R.
+    contact_pinball.clear();
+    contact_normal.clear();
+    contact_slope.clear();
+    for (const DemSystem::PinballTrial& t : trial) {
+      if (t.slope > 0.0) {
+        contact_pinball.push_back(t.pinball);
+        contact_normal.push_back(t.normal);
+        contact_slope.push_back(t.slope);
+      }
+      if (t.slope_t > 0.0) {   // a sticking contact: its tangential spring-dashpot as well
+        contact_pinball.push_back(t.pinball);
+        contact_normal.push_back(Eigen::Vector2d(-t.normal.y(), t.normal.x()));
+        contact_slope.push_back(t.slope_t);
+      }
+    }
+    const std::size_t m = contact_pinball.size();
+    std::vector<double> rx(n_), ry(n_), rt(n_);
+    for (std::size_t q = 0; q < n_; ++q) {
+      rx[q] = tx_[q] - ex_[q];
+      ry[q] = ty_[q] - ey_[q];
+      rt[q] = tt_[q] - et_[q];
+    }
+    for (std::size_t q = 0; q < n_; ++q) {
+      ex_[q] += rx[q];
+      ey_[q] += ry[q];
+      et_[q] += rt[q];
+    }
+    if (m == 0) continue;
+    b.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+    rhs.resize(static_cast<Eigen::Index>(m));
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::size_t q = contact_pinball[c];
+      const Eigen::Vector2d& nc = contact_normal[c];
+      rhs[static_cast<Eigen::Index>(c)] = nc.x() * rx[q] + nc.y() * ry[q];
+      for (std::size_t e = 0; e < m; ++e) {
+        const Column& col = column(contact_pinball[e]);
+        const Eigen::Vector2d& ne = contact_normal[e];
+        // Response of q's position to a unit force along n_e at pinball p_e, along n_c.
+        const double hx = col.x[0][q] * ne.x() + col.x[1][q] * ne.y();
+        const double hy = col.y[0][q] * ne.x() + col.y[1][q] * ne.y();
+        b(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(e)) =
+            nc.x() * hx + nc.y() * hy + (c == e ? 1.0 / contact_slope[c] : 0.0);
+      }
+    }
+    const Eigen::VectorXd z = b.partialPivLu().solve(rhs);
+    for (std::size_t e = 0; e < m; ++e) {
+      const Column& col = column(contact_pinball[e]);
+      const Eigen::Vector2d& ne = contact_normal[e];
+      const double ze = z[static_cast<Eigen::Index>(e)];
+      for (std::size_t q = 0; q < n_; ++q) {
+        ex_[q] -= (col.x[0][q] * ne.x() + col.x[1][q] * ne.y()) * ze;
+        ey_[q] -= (col.y[0][q] * ne.x() + col.y[1][q] * ne.y()) * ze;
+        et_[q] -= (col.theta[0][q] * ne.x() + col.theta[1][q] * ne.y()) * ze;
+      }
+    }
+  }
+  if (!loaded_.empty() || it > 1) {
+    ++stats_.solves;
+    stats_.iterations += it;
+  }
+  stats_.max_iterations = std::max(stats_.max_iterations, it);
+  if (residual > kTolerance) ++stats_.unconverged;
+  stats_.max_residual = std::max(stats_.max_residual, residual);
+}
+
+}  // namespace iw
