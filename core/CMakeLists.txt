@@ -19,6 +19,7 @@ add_library(iw_core STATIC
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
+  sim/interface_record.cpp
   sim/checkpoint.cpp
   dem/dem_state.cpp
   sim/accuracy.cpp

@@ -162,6 +162,8 @@ void analysis(Diff& d, const Scene& a, const Scene& b) {
   const auto &o = a.output, &r = b.output;
   d.eq("output.snapshots", o.snapshots, r.snapshots);
   d.eq("output.probe_every", o.probe_every, r.probe_every);
+  d.eq("output.interface_loads", o.interface_loads, r.interface_loads);
+  d.eq("output.interface_loads_every", o.interface_loads_every, r.interface_loads_every);
   if (d.sizes("output.probes", o.probes.size(), r.probes.size()))
     for (std::size_t i = 0; i < o.probes.size(); ++i) {
       const std::string k = at("output.probes", i);

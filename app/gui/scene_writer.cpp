@@ -330,6 +330,10 @@ void write_analysis_output(Writer& w, const Scene& s) {
   w.header("[output]");
   if (s.transient.enabled) w.key("snapshots", numbers(o.snapshots));
   w.integer("probe_every", o.probe_every);
+  if (o.interface_loads) {
+    w.boolean("interface_loads", true);
+    w.integer("interface_loads_every", o.interface_loads_every);
+  }
   for (const ProbeSpec& p : o.probes) {
     w.header("[[output.probes]]");
     w.str("name", p.name);

@@ -393,6 +393,33 @@ StoredResults read_results(const std::string& path) {
                   {&r.dem_energy.back().second});
     }
   }
+  if (f.exists("/interface_loads")) {
+    const std::string g = "/interface_loads";
+    StoredInterfaceLoads il;
+    il.every = f.attr_int(g, "every");
+    il.dt = f.attr_double(g, "dt");
+    if (il.every < 1 || !(il.dt > 0.0)) f.fail(g, "every must be >= 1 and dt > 0");
+    il.nodes = f.ints(g + "/nodes");
+    for (std::size_t i = 0; i < il.nodes.size(); ++i)
+      if (il.nodes[i] < 0 || il.nodes[i] >= r.mesh.n_nodes() ||
+          (i > 0 && il.nodes[i] <= il.nodes[i - 1]))
+        f.fail(g + "/nodes", "not ascending node indices of the mesh");
+    il.t_start = f.doubles(g + "/t_start");
+    il.t_end = f.doubles(g + "/t_end");
+    same_length(f, g, il.t_start.size(), {&il.t_end});
+    std::vector<hsize_t> dims;
+    const std::vector<double> v =
+        f.read<double>(g + "/force", 3, dims, H5T_FLOAT, H5T_NATIVE_DOUBLE);
+    if (dims[0] != il.t_start.size() || dims[1] != il.nodes.size() || dims[2] != 2)
+      f.fail(g + "/force", "shape " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+                               " x " + std::to_string(dims[2]) + ", expected " +
+                               std::to_string(il.t_start.size()) + " x " +
+                               std::to_string(il.nodes.size()) + " x 2");
+    il.force = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                              Eigen::RowMajor>>(
+        v.data(), static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(2 * dims[1]));
+    r.interface_loads = std::move(il);
+  }
   return r;
 }
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,17 @@ struct StoredEnergy {
   std::vector<double> t, kinetic, strain, external_work, damping_dissipated;   ///< [s], [J]
 };
 
+/// /interface_loads: the coupling load of an FE-DEM run with output.interface_loads.
+struct StoredInterfaceLoads {
+  int every = 1;                 ///< FE steps per row
+  double dt = 0.0;               ///< the FE step [s]
+  std::vector<int> nodes;        ///< the P recorded nodes, ascending
+  std::vector<double> t_start, t_end;   ///< interval of each row [s]
+  /// R x 2P: row r holds the mean load over [t_start[r], t_end[r]] [N], x then y of each node
+  /// in `nodes` order.
+  Eigen::MatrixXd force;
+};
+
 struct StoredResults {
   std::string path;     ///< the file read
   ResultsMeta meta;     ///< /meta (scene_text, program_version, scene_sha256, scene_path, ...)
@@ -57,6 +69,8 @@ struct StoredResults {
   std::vector<StoredDiscSnapshot> disc_snapshots;   ///< in /disc_time order
   /// /dem_energy columns, "t" first, then the others in name order (empty when absent).
   std::vector<std::pair<std::string, std::vector<double>>> dem_energy;
+  /// /interface_loads (present only when the run recorded them).
+  std::optional<StoredInterfaceLoads> interface_loads;
 
   const ProbeHistory* probe(const std::string& name) const;
   const SectionHistory* section(const std::string& name) const;

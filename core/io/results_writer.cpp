@@ -179,6 +179,7 @@ const std::vector<std::string> kEnergyColumns{"t", "kinetic", "strain", "externa
                                               "damping_dissipated"};
 const std::vector<std::string> kProbeColumns{"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"};
 const std::vector<std::string> kSectionColumns{"t", "N", "V", "M"};
+const std::vector<std::string> kInterfaceColumns{"t_start", "t_end"};
 
 struct ResultsWriter::Impl {
   // Declared first so that it is destroyed last, after every dataset handle.
@@ -214,6 +215,13 @@ struct ResultsWriter::Impl {
   bool dem_energy_started = false;
   std::vector<std::string> dem_energy_names;
   Series dem_energy;
+  // /interface_loads: created by start_interface_loads. The times are a Series; the force rows
+  // (2 P values each) are buffered beside them and written with them.
+  bool interface_started = false;
+  hsize_t interface_nodes = 0;   // P
+  Series interface_times;        // t_start, t_end
+  Hid interface_force;           // R x P x 2
+  std::vector<double> interface_buffer;
 
   // Paths of the file and its XDMF companions (both constructors).
   void set_paths(const std::string& path_text) {
@@ -426,7 +434,35 @@ struct ResultsWriter::Impl {
     for (auto& column : series.columns) column.clear();
   }
 
+  // The buffered rows of /interface_loads: force first, then the times (which count the rows).
+  void flush_interface() {
+    const hsize_t count = interface_times.rows_buffered();
+    if (!interface_started || count == 0) return;
+    const std::string path = "/interface_loads/force";
+    const hsize_t start = interface_times.rows_written;
+    const hsize_t size[3] = {start + count, interface_nodes, 2};
+    check_status(H5Dset_extent(interface_force.get(), size), "cannot extend dataset", path);
+    Hid file_space(check_id(H5Dget_space(interface_force.get()), "cannot get dataspace of", path),
+                   H5Sclose);
+    const hsize_t offset[3] = {start, 0, 0};
+    const hsize_t block[3] = {count, interface_nodes, 2};
+    check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset, nullptr, block,
+                                     nullptr),
+                 "cannot select rows of", path);
+    Hid memory_space(check_id(H5Screate_simple(3, block, nullptr), "cannot create dataspace for",
+                              path),
+                     H5Sclose);
+    check_status(H5Dwrite(interface_force.get(), H5T_NATIVE_DOUBLE, memory_space.get(),
+                          file_space.get(), H5P_DEFAULT, interface_buffer.data()),
+                 "cannot append to dataset", path);
+    close(memory_space, path);
+    close(file_space, path);
+    interface_buffer.clear();
+    flush_series(interface_times);
+  }
+
   void flush_buffers() {
+    flush_interface();
     flush_series(time_series);
     flush_series(energy);
     for (auto& [name, series] : probes) flush_series(series);
@@ -849,6 +885,13 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
       else if (group == "/dem_energy") {
         columns = {"t"};
         columns.insert(columns.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
+      } else if (group == "/interface_loads") {
+        columns = kInterfaceColumns;
+        const std::string force = group + "/force";
+        if (!d.exists(force)) refuse(force + " is missing");
+        const std::vector<hsize_t> dims = d.dims_of(force);
+        if (dims.size() != 3 || dims[0] < rows)
+          refuse(force + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
       } else if (group != "/time" && group != "/disc_time") {
         refuse("the checkpoint names an unknown series " + group);
       }
@@ -939,6 +982,20 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   } else if (d.exists("/dem_energy")) {
     d.remove_link("/dem_energy");
   }
+  if (rows_of.count("/interface_loads") != 0) {
+    const hsize_t kept = rows("/interface_loads");
+    d.interface_times = d.open_series("/interface_loads", kInterfaceColumns, kept);
+    const std::string path = "/interface_loads/force";
+    d.interface_nodes = d.dims_of(path).at(1);
+    d.interface_force = Hid(d.check_id(H5Dopen2(d.file.get(), path.c_str(), H5P_DEFAULT),
+                                       "cannot open", path),
+                            H5Dclose);
+    const hsize_t size[3] = {kept, d.interface_nodes, 2};
+    d.check_status(H5Dset_extent(d.interface_force.get(), size), "cannot cut dataset", path);
+    d.interface_started = true;
+  } else if (d.exists("/interface_loads")) {
+    d.remove_link("/interface_loads");
+  }
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
   if (d.has_mesh) d.write_xdmf();
   else d.xdmf_path.clear();
@@ -968,6 +1025,8 @@ ResultsPosition ResultsWriter::position() {
     p.series.emplace_back("/sections/" + name, series.rows_written);
   if (d.discs_written) p.series.emplace_back("/disc_time", d.disc_time.rows_written);
   if (d.dem_energy_started) p.series.emplace_back("/dem_energy", d.dem_energy.rows_written);
+  if (d.interface_started)
+    p.series.emplace_back("/interface_loads", d.interface_times.rows_written);
   return p;
 }
 
@@ -1151,6 +1210,8 @@ void ResultsWriter::close() {
     for (auto& [name, series] : d.sections) d.close_series(series);
     d.close_series(d.disc_time);
     d.close_series(d.dem_energy);
+    d.close_series(d.interface_times);
+    d.close(d.interface_force, "/interface_loads/force");
     d.close(d.file, "/");
   } catch (...) {
     if (!first_error) first_error = std::current_exception();
@@ -1328,6 +1389,78 @@ void ResultsWriter::append_dem_energy(double time,
     series.columns[i + 1].push_back(columns[i].second);
   }
   if (series.rows_buffered() >= kFlushRows) d.flush_series(series);
+}
+
+// ---- interface loads (FE-DEM coupling) ------------------------------------------------------
+
+void ResultsWriter::start_interface_loads(const std::vector<int>& nodes, int every, double dt) {
+  Impl& d = *impl_;
+  d.require_open("start_interface_loads");
+  d.require_mesh("start_interface_loads");
+  const std::string where = "results file '" + d.h5_path + "': start_interface_loads: ";
+  if (d.interface_started) throw std::logic_error(where + "called twice");
+  if (nodes.empty()) throw std::invalid_argument(where + "no nodes to record");
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i] < 0 || nodes[i] >= d.n_nodes || (i > 0 && nodes[i] <= nodes[i - 1]))
+      throw std::invalid_argument(where + "the nodes must be ascending mesh nodes (node " +
+                                  std::to_string(nodes[i]) + " at position " +
+                                  std::to_string(i) + ")");
+  if (every < 1) throw std::invalid_argument(where + "every must be >= 1");
+  if (!(std::isfinite(dt) && dt > 0))
+    throw std::invalid_argument(where + "dt " + format_double(dt) + " is not a finite value > 0");
+
+  const std::string group = "/interface_loads";
+  d.create_group(group);
+  {
+    Hid g = d.open_object(group);
+    d.write_attribute(g.get(), group, "every", every);
+    d.write_attribute(g.get(), group, "dt", dt);
+    d.close(g, group);
+  }
+  const hsize_t p = nodes.size();
+  d.write_ints(group + "/nodes", {p}, nodes.data());
+  d.interface_times = d.create_series(group, kInterfaceColumns);
+  // R x P x 2, extendible in R, in chunks of about 256 KiB.
+  const std::string path = group + "/force";
+  const hsize_t initial[3] = {0, p, 2};
+  const hsize_t maximum[3] = {H5S_UNLIMITED, p, 2};
+  const hsize_t chunk[3] = {std::max<hsize_t>(1, 32768 / (2 * p)), p, 2};
+  Hid space(d.check_id(H5Screate_simple(3, initial, maximum), "cannot create dataspace for", path),
+            H5Sclose);
+  Hid properties(d.check_id(H5Pcreate(H5P_DATASET_CREATE),
+                            "cannot create creation properties for", path),
+                 H5Pclose);
+  d.check_status(H5Pset_chunk(properties.get(), 3, chunk), "cannot set chunking for", path);
+  if (d.deflate)
+    d.check_status(H5Pset_deflate(properties.get(), kDeflateLevel), "cannot set deflate for", path);
+  d.interface_force = Hid(d.check_id(H5Dcreate2(d.file.get(), path.c_str(), H5T_IEEE_F64LE,
+                                                space.get(), H5P_DEFAULT, properties.get(),
+                                                H5P_DEFAULT),
+                                     "cannot create dataset", path),
+                          H5Dclose);
+  d.close(properties, path);
+  d.close(space, path);
+  d.interface_nodes = p;
+  d.interface_started = true;
+}
+
+void ResultsWriter::append_interface_loads(double t_start, double t_end,
+                                           std::span<const double> force) {
+  Impl& d = *impl_;
+  d.require_open("append_interface_loads");
+  const std::string where = "results file '" + d.h5_path + "': append_interface_loads: ";
+  if (!d.interface_started) throw std::logic_error(where + "call start_interface_loads first");
+  if (force.size() != 2 * d.interface_nodes)
+    throw std::invalid_argument(where + std::to_string(force.size()) + " values, expected " +
+                                std::to_string(2 * d.interface_nodes) +
+                                " (x and y of each recorded node)");
+  if (!(t_end > t_start))
+    throw std::invalid_argument(where + "t_end " + format_double(t_end) + " is not after t_start " +
+                                format_double(t_start));
+  d.interface_times.columns[0].push_back(t_start);
+  d.interface_times.columns[1].push_back(t_end);
+  d.interface_buffer.insert(d.interface_buffer.end(), force.begin(), force.end());
+  if (d.interface_times.rows_buffered() >= kFlushRows) d.flush_interface();
 }
 
 const std::string& ResultsWriter::h5_path() const { return impl_->h5_path; }

@@ -29,7 +29,7 @@ struct ResultsMeta {
 
 /// What a writer has put in its file, for a checkpoint: the number of FE and disc snapshots and
 /// the rows of every appended series, named by group ("/time", "/energy", "/probes/NAME",
-/// "/sections/NAME", "/disc_time", "/dem_energy").
+/// "/sections/NAME", "/disc_time", "/dem_energy", "/interface_loads").
 struct ResultsPosition {
   std::uint64_t snapshots = 0;
   std::uint64_t disc_snapshots = 0;
@@ -111,6 +111,18 @@ class ResultsWriter {
   /// not "t"); every later call must pass the same names in the same order, else
   /// std::invalid_argument.
   void append_dem_energy(double time, const std::vector<std::pair<std::string, double>>& columns);
+
+  /// /interface_loads: the FE-DEM coupling load (docs/results-format.md). nodes [P] int32 (the
+  /// nodes recorded, ascending), t_start, t_end [R] [s] and force [R x P x 2] [N] (extendible,
+  /// buffered like the other series): row r is the mean load on each node and direction over
+  /// [t_start[r], t_end[r]]; attributes every (int32, FE steps per row) and dt (float64, the
+  /// FE step [s]). Call once (std::logic_error otherwise); std::invalid_argument on nodes not
+  /// ascending or outside the mesh, every < 1, dt not finite and > 0.
+  void start_interface_loads(const std::vector<int>& nodes, int every, double dt);
+  /// One row: `force` holds 2 P values (x, y of each recorded node, in their order). Throws
+  /// std::logic_error before start_interface_loads, std::invalid_argument on a size mismatch or
+  /// t_end <= t_start.
+  void append_interface_loads(double t_start, double t_end, std::span<const double> force);
 
   /// Flushes buffered appends to the file (called at snapshots and at close).
   void flush();

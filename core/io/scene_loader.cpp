@@ -483,7 +483,8 @@ void read_analysis(const Tbl& root, Scene& s) {
 void read_output(const Tbl& root, Scene& s) {
   const std::optional<Tbl> t = root.table("output");
   if (!t) return;
-  t->only({"snapshots", "probe_every", "probes", "sections"});
+  t->only({"snapshots", "probe_every", "probes", "sections", "interface_loads",
+           "interface_loads_every"});
   OutputSpec& out = s.output;
   if (t->has("snapshots")) {
     if (!s.transient.enabled) t->fail("snapshots", "only allowed with an [analysis.transient]");
@@ -500,6 +501,15 @@ void read_output(const Tbl& root, Scene& s) {
                         out.snapshots.end());
   }
   out.probe_every = static_cast<int>(t->integer_or("probe_every", 1, 1000000000, 1));
+  out.interface_loads = t->flag_or("interface_loads", false);
+  if (out.interface_loads && !s.coupling.enabled)
+    t->fail("interface_loads",
+            "only for a scene with an FE body ([[bodies]]) and rocks ([[dem.discs]] or "
+            "[[dem.sources]]): it records the load the rocks put on the body");
+  out.interface_loads_every =
+      static_cast<int>(t->integer_or("interface_loads_every", 1, 1000000000, 1));
+  if (t->has("interface_loads_every") && !out.interface_loads)
+    t->fail("interface_loads_every", "only with interface_loads = true");
   UniqueNames probe_names, section_names;
   t->each("probes", [&](const Tbl& p) {
     p.only({"name", "body", "set", "at"});

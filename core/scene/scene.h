@@ -135,6 +135,10 @@ struct OutputSpec {
   std::vector<ProbeSpec> probes;
   std::vector<SectionSpec> sections;
   int probe_every = 1;             ///< record probes every N steps
+  /// FE-DEM scenes: record the coupling load on the wall (/interface_loads in results.h5), the
+  /// mean over every `interface_loads_every` FE steps.
+  bool interface_loads = false;
+  int interface_loads_every = 1;
 };
 
 // ------------------------------------------------------------------------------ DEM (rocks)

@@ -5,6 +5,7 @@
 #include "core/fem/stress.h"
 #include "core/io/results_writer.h"
 #include "core/sim/checkpoint.h"
+#include "core/sim/interface_record.h"
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
@@ -237,6 +238,15 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     }
   };
 
+  // output.interface_loads: the coupling load of every FE step (core/sim/interface_record.h).
+  std::unique_ptr<InterfaceRecord> interface_record;
+  if (scene_.output.interface_loads) {
+    interface_record = std::make_unique<InterfaceRecord>(
+        InterfaceRecord::reachable_nodes(mesh, *layout_), model.n_dofs(),
+        scene_.output.interface_loads_every, big);
+    if (writer && !resume) interface_record->start(*writer);
+  }
+
   SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);
   long last_snapshot = -1;
   auto disc_snapshot = [&](long step) {
@@ -301,6 +311,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       out.put(x);
     out.put(r.max_tension_node);
     out.put(r.max_compression_node);
+    if (interface_record) interface_record->save(out);
     out.tag("coupled_run_end");
     return out.take();
   };
@@ -348,6 +359,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       resume->get(*x);
     resume->get(r.max_tension_node);
     resume->get(r.max_compression_node);
+    if (interface_record) interface_record->restore(*resume);
     resume->tag("coupled_run_end");
   } else {
     if (writer) {
@@ -386,6 +398,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       // Stopped: the state reached closes every series and is the last snapshot.
       r.cancelled = true;
       fe_->stop_transient(r.fe, writer);
+      if (interface_record) interface_record->close(writer);
       dem_->check(r.dem);
       if ((step - 1) % probe_every != 0) record_nodes(fe_->transient_time(), fe_->displacement());
       if (writer) dem_->write_energy(*writer, r.max_relative_energy_error);
@@ -446,6 +459,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     const Clock::time_point t_fe = Clock::now();
     const long rested = r.fe.steps_at_rest;
     fe_->step_transient(&load, r.fe, writer);
+    if (interface_record) interface_record->add(step, load, writer, step == n_steps);
     fe_moved = r.fe.steps_at_rest == rested;
     if (fe_moved) stress_current = false;
     const Clock::time_point t_fe_done = Clock::now();

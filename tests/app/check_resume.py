@@ -31,8 +31,11 @@ CASES = [
     ("dem", "run", "pile.toml",
      ["analysis.transient.duration=6.0", "output.snapshots=[0.0, 0.25, 0.5, 3.0, 6.0]"],
      ("disc_time", 3)),
+    # With the interface load recorded every 7 FE steps: the stop falls inside a row, whose
+    # sums the checkpoint carries.
     ("coupled", "run", "beam_impact.toml",
-     ["analysis.transient.duration=0.1", "output.snapshots=[0.0, 0.002, 0.004, 0.05, 0.1]"],
+     ["analysis.transient.duration=0.1", "output.snapshots=[0.0, 0.002, 0.004, 0.05, 0.1]",
+      "output.interface_loads=true", "output.interface_loads_every=7"],
      ("disc_time", 3)),
     ("design", "design", "impact_wall.toml",
      ["analysis.transient.duration=0.15", "output.snapshots=[0.0, 0.01, 0.02, 0.15]"],

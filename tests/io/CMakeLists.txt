@@ -17,6 +17,9 @@ iw_add_test(test_results_reader LABEL unit SOURCES test_results_reader.cpp
   LIBS iw_test_meshes ${HDF5_C_LIBRARIES})
 target_include_directories(test_results_reader SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 
+# /interface_loads: the coupling load's record, written, read back and resumed.
+iw_add_test(test_interface_loads LABEL unit SOURCES test_interface_loads.cpp LIBS iw_test_meshes)
+
 add_executable(write_sample_results write_sample_results.cpp)
 target_link_libraries(write_sample_results PRIVATE iw_core iw_test_meshes)
 iw_warnings(write_sample_results)

@@ -192,7 +192,36 @@ def check_h5(c, f, args):
     if args.expect_modes is not None:
         c.expect(m == args.expect_modes, f"/modes: {m} modes, expected {args.expect_modes}")
 
+    check_interface_loads(c, f, n)
     return n, e, npe, times, nodes[()], conn
+
+
+def check_interface_loads(c, f, n):
+    """/interface_loads (only with output.interface_loads): ascending nodes of the mesh, rows of
+    intervals that follow each other from 0, force R x P x 2, extendible."""
+    if "interface_loads" not in f:
+        return
+    attrs = f["interface_loads"].attrs
+    every, dt = attrs.get("every"), attrs.get("dt")
+    c.expect(every is not None and int(every) >= 1, f"/interface_loads: every {every!r}")
+    c.expect(dt is not None and math.isfinite(float(dt)) and dt > 0,
+             f"/interface_loads: dt {dt!r}")
+    nodes = c.dataset(f, "/interface_loads/nodes", [None], "i4")
+    rows = c.series(f, "/interface_loads", ["t_start", "t_end"])
+    if nodes is None or rows is None:
+        return
+    ids = nodes[()]
+    c.expect(ids.size > 0 and np.all(np.diff(ids) > 0) and ids.min() >= 0 and ids.max() < n,
+             "/interface_loads/nodes: not ascending node indices of the mesh")
+    force = c.dataset(f, "/interface_loads/force", [rows, ids.size, 2])
+    c.expect(force is None or force.chunks is not None,
+             "/interface_loads/force: not chunked (must be extendible)")
+    t0, t1 = f["interface_loads/t_start"][()], f["interface_loads/t_end"][()]
+    if rows:
+        c.expect(t0[0] == 0.0, f"/interface_loads/t_start[0] = {t0[0]!r}, expected 0")
+        c.expect(np.all(t1 > t0), "/interface_loads: an interval with t_end <= t_start")
+        c.expect(np.array_equal(t0[1:], t1[:-1]),
+                 "/interface_loads: the intervals do not follow each other")
 
 
 def check_cells(c, where, cells, e, npe, conn):
