@@ -4,6 +4,7 @@
 // SIGTERM, the results then ending where the run stopped).
 #include "app/design.h"
 #include "app/ensemble_command.h"
+#include "app/export_calculix.h"
 #include "app/pipeline.h"
 #include "app/study.h"
 #include "app/validation.h"
@@ -429,6 +430,31 @@ int study_command(const std::string& scene_path, const std::vector<std::string>&
   return 0;
 }
 
+int export_command(const std::string& run_dir, const std::string& format,
+                   const std::string& out_dir, const iw::CalculixOptions& options, bool quiet) {
+  const iw::CalculixDeck d = iw::export_run(run_dir, format, out_dir, options);
+  if (quiet) return 0;
+  const std::string deck = (std::filesystem::path(out_dir) / "wall.inp").string();
+  std::printf("deck      %s: %d nodes, %d %s elements, section %.4g m\n", deck.c_str(), d.nodes,
+              d.elements, d.element_type.c_str(), d.thickness);
+  if (options.static_step) {
+    std::printf("step      *STATIC: the scene's loads at full magnitude\n");
+  } else {
+    std::printf("step      *DYNAMIC, DIRECT, ALPHA=0: %ld increments of %.6g s from run time "
+                "%.6g s (%.6g s)\n",
+                d.increments, d.dt, d.origin, d.duration);
+    std::printf("load      interface load on %d nodes, %d amplitude tables (%ld points), impulse "
+                "%.6g, %.6g N s (x, y)\n",
+                d.loaded_nodes, d.amplitudes, d.amplitude_points, d.impulse_x, d.impulse_y);
+  }
+  std::printf("printed   %zu elements (stresses) and %zu nodes (displacements) in wall.dat%s\n",
+              d.printed_elements.size(), d.printed_nodes.size(),
+              options.static_step || options.frd ? ", the fields in wall.frd" : "");
+  for (const std::string& n : d.notes) std::printf("note      %s\n", n.c_str());
+  std::printf("next      cd %s && ccx -i wall   (docs/calculix.md)\n", out_dir.c_str());
+  return 0;
+}
+
 int validate_command(bool quick, bool json, const std::string& samples) {
   iw::ValidationOptions options;
   options.quick = quick;
@@ -613,6 +639,70 @@ int main(int argc, char** argv) {
       "  impactwall study samples/impact_wall.toml -o out/dt --set analysis.transient.duration=1.2\n"
       "      --set \"output.snapshots=[0.0, 1.2]\" --vary analysis.transient.dt=1.6e-5,8e-6,4e-6");
 
+  std::string export_dir, export_format;
+  iw::CalculixOptions export_options;
+  auto* export_cmd = app.add_subcommand(
+      "export", "write the wall of a run as a CalculiX deck (DIR/wall.inp) with the interface\n"
+                "load the run recorded, to check its stresses in an independent FE code");
+  export_cmd->add_option("run_dir", export_dir, "output folder of `impactwall run` or `design`")
+      ->required();
+  export_cmd->add_option("--format", export_format, "the deck's format: calculix")->required();
+  export_cmd->add_option("-o,--output", out_dir, "folder for wall.inp (created if missing)")
+      ->required();
+  export_cmd->add_flag("--static", export_options.static_step,
+                       "one *STATIC step with the scene's loads at full magnitude (impactwall's "
+                       "static analysis) instead of the transient; needs no interface load");
+  export_cmd
+      ->add_option("--print-elements", export_options.print_elements,
+                   "elements (0-based, as in results.h5) whose stresses go to wall.dat at every "
+                   "increment, e.g. 12,40 (default: the elements at the scene's probes)")
+      ->delimiter(',');
+  export_cmd
+      ->add_option("--print-nodes", export_options.print_nodes,
+                   "nodes (0-based) whose displacements go to wall.dat at every increment "
+                   "(default: the scene's probe nodes)")
+      ->delimiter(',');
+  export_cmd->add_flag("--frd", export_options.frd,
+                       "also write the fields (displacements U, stresses S) to wall.frd, at the "
+                       "output increments (large: pair it with --every)");
+  export_cmd
+      ->add_option("--every", export_options.every,
+                   "write the outputs (wall.dat and wall.frd) every N increments (default 1; "
+                   "CalculiX has one output frequency for both)")
+      ->check(CLI::Range(1, 1000000000));
+  export_cmd->add_flag("--exact", export_options.exact,
+                       "T3 meshes: CalculiX solves impactwall's own discrete model: each T3 as a "
+                       "CPE6/CPS6 with its mid-edge nodes tied to the corners (CalculiX then "
+                       "integrates the T3's consistent mass exactly; a CPE3 uses one point, "
+                       "another mass matrix), plane stress as plane strain with the equivalent "
+                       "material; slower to run");
+  export_cmd
+      ->add_option("--plane-stress-section", export_options.plane_stress_thickness,
+                   "plane stress: the section CalculiX gets [m] (default 0.01; every force is "
+                   "scaled by it over the scene's thickness): its 2D elements are a layer of 3D "
+                   "ones, not quite in plane stress when thick (docs/calculix.md)")
+      ->check(CLI::PositiveNumber);
+  export_cmd->add_flag("--from-zero", export_options.from_zero,
+                       "start the step at t = 0 even when the wall rests, unloaded, until the "
+                       "first interface load (default: start there)");
+  export_cmd->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  export_cmd->footer(
+      "The run must have recorded its interface load: the load the rocks put on the wall at\n"
+      "every FE step (scene option output.interface_loads, results.h5 /interface_loads). The\n"
+      "deck holds the mesh (CalculiX numbers = impactwall's + 1), the material, the section, the\n"
+      "supports, the scene's own loads, Rayleigh damping, one *AMPLITUDE per loaded node and\n"
+      "direction and a *DYNAMIC step with ALPHA=0 (the average acceleration rule SS22 uses with\n"
+      "theta1 = theta2 = 1/2) at the run's DT. Units SI. Plane stress gets a 0.01 m section and\n"
+      "forces scaled to it (CalculiX's 2D elements are a layer of 3D ones). Exit 2 when RUN_DIR\n"
+      "has no results.h5 or no interface load, or the format is unknown.\n"
+      "Examples:\n"
+      "  impactwall run samples/one_rock.toml -o out/rock --set output.interface_loads=true\n"
+      "  impactwall export out/rock --format calculix -o out/rock/ccx\n"
+      "  cd out/rock/ccx && ccx -i wall     (wall.dat: the printed stresses, every increment)\n"
+      "  impactwall export out/rock --format calculix -o out/rock/ccx --print-elements 12,40\n"
+      "  impactwall export out/rock --format calculix -o out/rock/ccx --frd --every 20\n"
+      "See docs/calculix.md for the checks and the agreement measured.");
+
   iw::EnsembleCommand ensemble_cmd;
   auto* ensemble = iw::add_ensemble_command(app, ensemble_cmd);
 
@@ -649,6 +739,8 @@ int main(int argc, char** argv) {
     if (*modes) return modes_command(scene_path, overrides, count);
     if (*mesh) return mesh_command(scene_path, overrides, out_file);
     if (*validate) return validate_command(quick, json, samples);
+    if (*export_cmd)
+      return export_command(export_dir, export_format, out_dir, export_options, quiet);
     if (*study) return study_command(scene_path, vary, overrides, reference, out_dir, quiet);
     if (*ensemble) return install_stop_handlers(), iw::ensemble_command(ensemble_cmd, &g_stop, &g_signal);
   } catch (const iw::InputError& e) {

@@ -3,6 +3,9 @@ iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw
 iw_add_test(test_ensemble LABEL unit SOURCES test_ensemble.cpp LIBS iw_app)
 iw_add_test(test_design_corners LABEL unit SOURCES test_design_corners.cpp
   LIBS iw_app iw_test_meshes)
+# The CalculiX deck writer of `impactwall export` on hand-made runs.
+iw_add_test(test_export_calculix LABEL unit SOURCES test_export_calculix.cpp
+  LIBS iw_app iw_test_meshes)
 
 add_test(NAME cli_run_beam_sample
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_run.py $<TARGET_FILE:impactwall>
@@ -116,3 +119,4 @@ if(IW_HAVE_MPI AND NOT IW_SANITIZE)
   set_tests_properties(cli_ensemble_mpi PROPERTIES LABELS regression
     FIXTURES_REQUIRED ensemble_threads)
 endif()
+
