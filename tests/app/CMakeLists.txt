@@ -120,3 +120,12 @@ if(IW_HAVE_MPI AND NOT IW_SANITIZE)
     FIXTURES_REQUIRED ensemble_threads)
 endif()
 
+# `impactwall export --format calculix` against CalculiX (ccx) on samples/one_rock.toml: the
+# refusals, a static load case to 1e-5, and the impact's stress history at two elements over the
+# contact window (docs/calculix.md). Without ccx on PATH it is skipped (exit 77) after the
+# refusals.
+add_test(NAME cli_export_calculix
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_calculix_export.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples ${CMAKE_CURRENT_BINARY_DIR}/out_calculix)
+set_tests_properties(cli_export_calculix PROPERTIES LABELS regression SKIP_RETURN_CODE 77
+  TIMEOUT 600)
