@@ -279,9 +279,12 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
       throw InputError(results.path + ": /interface_loads is zero over the whole run (no rock "
                        "touched the wall in [0, " + num(il->t_end.back()) + "] s): nothing to "
                        "check; run longer or aim a rock at the wall");
-    // Without loads of its own the wall rests, unloaded, until the first interface load (the
-    // transient starts at rest, or in equilibrium under no load): the step may start there.
-    const bool rests = scene.loads.empty();
+    // The wall rests until the first interface load when it has no loads of its own, or starts
+    // in equilibrium under loads that do not change (FeAnalysis skips those steps, the state
+    // being the equilibrium itself): the step may start there, in the same state.
+    bool constant_loads = true;
+    for (const SceneLoad& s : loads) constant_loads = constant_loads && s.constant;
+    const bool rests = scene.loads.empty() || (scene.transient.static_start && constant_loads);
     r0 = (rests && !options.from_zero) ? static_cast<std::size_t>(first) : 0;
     r1 = static_cast<std::size_t>(rows);
     deck.dt = il->dt;
@@ -421,8 +424,11 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
                       "DT does not resolve; ALPHA=0 does not: expect the high modes to differ");
     if (deck.origin > 0.0)
       notes.push_back("the step starts at run time " + short_num(deck.origin) + " s, the first "
-                      "interface load: the wall has no loads of its own and rests until then; "
-                      "CalculiX's step time is the run time minus " + short_num(deck.origin) + " s");
+                      "interface load: until then the wall rests (" +
+                      (scene.loads.empty() ? std::string("it has no loads of its own")
+                                           : std::string("in equilibrium under constant loads")) +
+                      "); CalculiX's step time is the run time minus " + short_num(deck.origin) +
+                      " s");
     if (il != nullptr)
       notes.push_back("interface load (output.interface_loads): the mean of each recorded "
                       "interval of " + std::to_string(il->every) + " FE step(s) as a table "
@@ -431,26 +437,29 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
     else
       notes.push_back("an FE-only run: the scene's loads only");
   }
-  int exported_loads = 0;
-  for (const SceneLoad& s : loads) exported_loads += s.force.size() > 0 ? 1 : 0;
-  if (exported_loads > 0)
-    notes.push_back(
-        std::to_string(exported_loads) + " load(s) of the scene: " +
-        (gravity_loads == 1 ? std::string("gravity as *DLOAD GRAV, ") : std::string()) +
-        "the others as impactwall's nodal forces (*CLOAD)" +
-        (options.static_step ? ", at full magnitude (time functions not applied, as "
-                               "impactwall's static analysis)"
-                             : ", time functions as each interval's mean"));
-  else
+  int gravity_cards = 0, nodal_loads = 0;
+  for (const SceneLoad& s : loads) (s.as_gravity ? gravity_cards : nodal_loads) += 1;
+  if (!loads.empty()) {
+    std::string what = std::to_string(loads.size()) + " load(s) of the scene:";
+    if (gravity_cards > 0) what += " gravity as *DLOAD GRAV";
+    if (gravity_cards > 0 && nodal_loads > 0) what += ",";
+    if (nodal_loads > 0)
+      what += " " + std::to_string(nodal_loads) + " as impactwall's nodal forces (*CLOAD)";
+    what += options.static_step ? ", at full magnitude (time functions not applied, as "
+                                  "impactwall's static analysis)"
+                                : ", a time function as each interval's mean";
+    notes.push_back(what);
+  } else {
     notes.push_back("the scene has no loads on the wall (no gravity on it): only the interface "
                     "load is exported");
+  }
   if (scene.damping.enabled && (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0))
     notes.push_back("Rayleigh damping C = " + short_num(scene.damping.a0) + " M + " +
                     short_num(scene.damping.a1) + " K (*DAMPING)");
   if (!options.static_step && scene.transient.static_start)
     notes.push_back("analysis.transient.initial = \"static\": a *STATIC step under the loads at "
                     "t = 0 comes first (its period is 1: the .dat gives the transient's times "
-                    "as 1 + the run time)");
+                    "as 1 + the step time)");
 
   // ---- the deck ---------------------------------------------------------------------------------
   std::ostringstream out;

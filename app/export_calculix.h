@@ -29,8 +29,9 @@ struct CalculixOptions {
   bool frd = false;
   /// Output every N increments: CalculiX has one output frequency for the .dat and the .frd.
   int every = 1;
-  /// Start the transient step at t = 0 even when the wall rests, unloaded, until the first
-  /// interface load (otherwise the deck starts at that load: the same state, fewer increments).
+  /// Start the transient step at t = 0 even when the wall rests until the first interface load
+  /// (no loads of its own, or a static start under constant ones); otherwise the deck starts
+  /// at that load: the same state, fewer increments.
   bool from_zero = false;
   /// CalculiX solves impactwall's own discrete model (T3 meshes only; InputError on T6):
   /// - each T3 is a CPE6 / CPS6 whose mid-edge nodes are tied to its corners (*EQUATION,

@@ -483,6 +483,7 @@ int main(int argc, char** argv) {
       "  impactwall run samples/beam_modes.toml -o out/t3 --set bodies[0].order=1\n"
       "  impactwall modes samples/beam_modes.toml --count 6\n"
       "  impactwall mesh samples/beam_modes.toml -o beam.msh\n"
+      "  impactwall export out/wall --format calculix -o out/wall/ccx --exact\n"
       "  impactwall validate --quick\n"
       "  impactwall study samples/beam_modes.toml -o out/study --vary bodies[0].order=1,2\n"
       "      --vary bodies[0].geometry.element_size=0.5,0.25,0.125\n"
@@ -683,8 +684,9 @@ int main(int argc, char** argv) {
                    "ones, not quite in plane stress when thick (docs/calculix.md)")
       ->check(CLI::PositiveNumber);
   export_cmd->add_flag("--from-zero", export_options.from_zero,
-                       "start the step at t = 0 even when the wall rests, unloaded, until the "
-                       "first interface load (default: start there)");
+                       "start the step at t = 0 even when the wall rests until the first "
+                       "interface load (no loads of its own, or static equilibrium under "
+                       "constant ones; default: start there, in the same state)");
   export_cmd->add_flag("-q,--quiet", quiet, "print nothing but errors");
   export_cmd->footer(
       "The run must have recorded its interface load: the load the rocks put on the wall at\n"
@@ -695,11 +697,16 @@ int main(int argc, char** argv) {
       "theta1 = theta2 = 1/2) at the run's DT. Units SI. Plane stress gets a 0.01 m section and\n"
       "forces scaled to it (CalculiX's 2D elements are a layer of 3D ones). Exit 2 when RUN_DIR\n"
       "has no results.h5 or no interface load, or the format is unknown.\n"
+      "Which deck: --exact (T3 meshes) makes CalculiX solve impactwall's own discrete model\n"
+      "(the T3's consistent mass, plane stress as plane strain with the equivalent material):\n"
+      "the stresses then agree within 0.03 % of the peak on the one-rock impact (what the\n"
+      "load's table does in time). The default CPE3 deck keeps CalculiX's one-point mass: the\n"
+      "same impact's stress histories differ by 15-18 % of the peak, its peaks by 1.5 % at most.\n"
       "Examples:\n"
       "  impactwall run samples/one_rock.toml -o out/rock --set output.interface_loads=true\n"
       "  impactwall export out/rock --format calculix -o out/rock/ccx\n"
       "  cd out/rock/ccx && ccx -i wall     (wall.dat: the printed stresses, every increment)\n"
-      "  impactwall export out/rock --format calculix -o out/rock/ccx --print-elements 12,40\n"
+      "  impactwall export out/rock --format calculix -o out/rock/exact --exact --print-elements 196,111\n"
       "  impactwall export out/rock --format calculix -o out/rock/ccx --frd --every 20\n"
       "See docs/calculix.md for the checks and the agreement measured.");
 

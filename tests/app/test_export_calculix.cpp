@@ -211,6 +211,18 @@ TEST(CalculixDeck, StartsAtTheFirstLoadWhenTheWallRests) {
   const CalculixDeck w = calculix_deck(loaded, run, {});
   EXPECT_EQ(w.origin, 0.0);
   EXPECT_NE(w.text.find("*DLOAD\nEALL, GRAV, 9.81, 0., -1., 0.\n"), std::string::npos);
+  EXPECT_EQ(w.text.find("*STATIC"), std::string::npos);
+  // Starting in equilibrium under a constant load it rests again: a *STATIC step, then the
+  // transient from the first interface load.
+  loaded.transient.static_start = true;
+  const CalculixDeck e = calculix_deck(loaded, run, {});
+  EXPECT_DOUBLE_EQ(e.origin, 120e-6);
+  EXPECT_NE(e.text.find("*STEP\n*STATIC\n*DLOAD\nEALL, GRAV, 9.81, 0., -1., 0.\n"),
+            std::string::npos);
+  // A load that changes in time keeps t = 0.
+  loaded.loads[0].time.type = TimeFunctionType::ramp;
+  loaded.loads[0].time.duration = 1e-5;
+  EXPECT_EQ(calculix_deck(loaded, run, {}).origin, 0.0);
 }
 
 TEST(CalculixDeck, PlaneStressThinSectionScalesTheForces) {
