@@ -20,6 +20,7 @@ add_library(iw_core STATIC
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
   sim/pinball_interface.cpp
+  sim/interface_record.cpp
   sim/checkpoint.cpp
   dem/dem_state.cpp
   sim/accuracy.cpp
