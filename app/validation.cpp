@@ -127,7 +127,8 @@ std::vector<double> spectral_peaks(const std::vector<double>& signal, double dt,
 }
 
 bool ValidationReport::all_pass() const {
-  return std::all_of(rows.begin(), rows.end(), [](const ValidationRow& r) { return r.pass; });
+  return std::all_of(rows.begin(), rows.end(),
+                     [](const ValidationRow& r) { return r.indicative || r.pass; });
 }
 
 std::string ValidationReport::table() const {
@@ -146,11 +147,15 @@ std::string ValidationReport::table() const {
                   (fmt(r.value, 3) + " " + r.unit).c_str(), err(r.value, r.euler_bernoulli).c_str(),
                   err(r.value, r.timoshenko).c_str(), err(r.value, r.converged).c_str(),
                   err(r.value, r.analytic).c_str(),
-                  fmt(r.tolerance_percent, 2).c_str(), r.pass ? "pass" : "FAIL", r.note.c_str());
+                  r.indicative ? "-" : fmt(r.tolerance_percent, 2).c_str(),
+                  r.indicative ? "info" : r.pass ? "pass" : "FAIL", r.note.c_str());
     s << line;
   }
-  const auto failed = std::count_if(rows.begin(), rows.end(), [](auto& r) { return !r.pass; });
-  s << (rows.size() - static_cast<std::size_t>(failed)) << " passed, " << failed << " failed\n";
+  const auto failed = std::count_if(rows.begin(), rows.end(),
+                                    [](auto& r) { return !r.indicative && !r.pass; });
+  const auto info = std::count_if(rows.begin(), rows.end(), [](auto& r) { return r.indicative; });
+  s << (rows.size() - static_cast<std::size_t>(failed + info)) << " passed, " << failed
+    << " failed, " << info << " for information only (not in the verdict)\n";
   return s.str();
 }
 
@@ -162,7 +167,7 @@ std::string ValidationReport::json() const {
                  {"euler_bernoulli", r.euler_bernoulli}, {"timoshenko", r.timoshenko},
                  {"converged", r.converged}, {"analytic", r.analytic}, {"versus", r.versus},
                  {"error_percent", r.error_percent}, {"tolerance_percent", r.tolerance_percent},
-                 {"pass", r.pass}, {"note", r.note}});
+                 {"pass", r.pass}, {"indicative", r.indicative}, {"note", r.note}});
   return nlohmann::json{{"rows", j}, {"all_pass", all_pass()}}.dump(2);
 }
 
@@ -299,11 +304,13 @@ ValidationReport run_validation(const ValidationOptions& options) {
             row.note = "error must shrink on refinement";
           }
         } else {
-          // Point supports: compared with Timoshenko; the drift per halving is reported and
-          // must stay small (below 0.5 %) for the sample mesh to be usable.
+          // Point supports: compared with Timoshenko for information only (a point support
+          // has no mesh-converged limit, so no reference the row could be held to); the
+          // drift per halving is reported in the note.
           row.versus = "timoshenko";
           row.error_percent = 100.0 * (l.f[k] - tim[k]) / tim[k];
           row.tolerance_percent = 0.5;
+          row.indicative = true;
           if (i > 0) {
             const double drift = 100.0 * (l.f[k] - levels[s][i - 1].f[k]) / levels[s][i - 1].f[k];
             row.pass = std::abs(drift) <= 0.5;

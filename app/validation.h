@@ -21,6 +21,10 @@ struct ValidationRow {
   std::string versus;               ///< which reference the pass/fail compares with
   double tolerance_percent = 0.0;
   bool pass = false;
+  /// Shown for information and kept out of the verdict (all_pass): a row without a reference it
+  /// can be held to within its tolerance (e.g. point supports, which have no mesh-converged
+  /// limit). Its `pass` then only tells whether the row's own condition (in `note`) holds.
+  bool indicative = false;
   std::string note;
 };
 

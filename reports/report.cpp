@@ -634,7 +634,7 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
     for (const auto& r : in.validation->rows)
       vrows.push_back({r.case_name, r.quantity, r.element + " " + r.mesh,
                        num(r.value, 6) + " " + r.unit, num(r.error_percent, 3) + " % vs " + r.versus,
-                       r.pass ? "pass" : "FAIL"});
+                       r.indicative ? "info" : r.pass ? "pass" : "FAIL"});
     doc.line("The method against analytic answers (impactwall validate --quick; docs/validation.md "
              "has the full tables).");
     doc.table({"case", "quantity", "element, mesh", "value", "error", ""}, vrows,

@@ -29,6 +29,10 @@ constexpr long kEnergyEvery = 16;
 // The wall's ledger (work of the rocks on the wall against the work the wall received, over the
 // wall's own energy) warns above this at the end of a run.
 constexpr double kWallLedgerWarn = 0.01;
+// ... and stops the run above this, once the wall's energy scale is at least kWallShareFloor of
+// the rocks' (before, the ratio of two small numbers says nothing).
+constexpr double kWallLedgerStop = 0.05;
+constexpr double kWallShareFloor = 1e-4;
 
 }  // namespace
 
@@ -532,6 +536,23 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
             << "lightest node (staggered limit " << staggered_limit_
             << " s); lower analysis.transient.dt to " << scene_.dem.safety * staggered_limit_
             << " s or below, or soften dem.stiffness";
+        throw SolverError(msg.str());
+      }
+      // With the interface solved the wall ledger is exact to the solve's tolerance: once the
+      // wall holds a share of the rocks' energy worth the name, a wall ledger off by more than
+      // kWallLedgerStop means the solve failed, and the run stops (its stresses would carry
+      // that error). The predicted interface lags by a step at every contact onset, so its
+      // ledger is only reported (and warned about at the end).
+      if (interface && r.wall_relative_energy_error > kWallLedgerStop &&
+          wall_energy_peak + wall_work_peak > kWallShareFloor * sim.energy_scale()) {
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << scene_.source_path << ": the wall's ledger is off by "
+            << 100.0 * r.wall_relative_energy_error << " % by t = " << fe_->transient_time()
+            << " s (work of the rocks on the wall " << sim.energy().transferred
+            << " J, work the wall received " << fe_->extra_work() << " J; interface solve: "
+            << interface->stats().unconverged << " steps unconverged): lower "
+            << "analysis.transient.dt (now " << big << " s)";
         throw SolverError(msg.str());
       }
       if (write_energy) dem_->write_energy(*writer, error);
