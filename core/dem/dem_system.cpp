@@ -6,6 +6,7 @@
 #include "core/parallel.h"
 
 #include <algorithm>
+#include <initializer_list>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -18,6 +19,19 @@ namespace {
 /// Wall time since t0 [s] (the phase timers of set_phase_timing).
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Runs `f`, adding its wall time to every sum in `sums` when phase timing is on.
+template <class F>
+void timed_into(bool on, std::initializer_list<double*> sums, F&& f) {
+  if (!on) {
+    f();
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  const double s = seconds_since(t0);
+  for (double* sum : sums) *sum += s;
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -1193,34 +1207,12 @@ void DemSystem::remove_escaped() {
   }
 }
 
-void DemSystem::step() {
-  if (!time_phases_) {
-    step_parts();
-    return;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  step_parts();
-  step_s_ += seconds_since(t0);
-}
+void DemSystem::step() { timed_into(time_phases_, {&step_s_}, [&] { step_parts(); }); }
 
-void DemSystem::begin_step() {
-  if (!time_phases_) {
-    step_begin_parts();
-    return;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  step_begin_parts();
-  step_s_ += seconds_since(t0);
-}
+void DemSystem::begin_step() { timed_into(time_phases_, {&step_s_}, [&] { step_begin_parts(); }); }
 
 void DemSystem::end_step() {
-  if (!time_phases_) {
-    step_end_parts();
-  } else {
-    const auto t0 = std::chrono::steady_clock::now();
-    step_end_parts();
-    step_s_ += seconds_since(t0);
-  }
+  timed_into(time_phases_, {&step_s_}, [&] { step_end_parts(); });
   pin_excluded_.clear();
 }
 
@@ -1229,15 +1221,7 @@ void DemSystem::exclude_pinball_pair(std::size_t disc, std::size_t pinball) {
 }
 
 const std::vector<DemSystem::PinballTrial>& DemSystem::trial_pinball_forces() {
-  if (!time_phases_) {
-    compute_forces(true);
-    return pin_trial_;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  compute_forces(true);
-  const double s = seconds_since(t0);
-  forces_s_ += s;
-  step_s_ += s;
+  timed_into(time_phases_, {&forces_s_, &step_s_}, [&] { compute_forces(true); });
   return pin_trial_;
 }
 
