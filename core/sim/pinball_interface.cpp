@@ -1,7 +1,6 @@
 // The interface solve of the lockstep coupled step (see pinball_interface.h).
 #include "core/sim/pinball_interface.h"
 
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +13,35 @@ namespace {
 constexpr int kMaxIterations = 12;
 // Residual tolerance [m, rad]: a few hundred times the round-off of a coordinate of 10 m.
 constexpr double kTolerance = 1e-12;
+
+// Solves the m x m system a z = b in place (a row-major, overwritten; z into b) by Gaussian
+// elimination with partial pivoting. (Written here rather than taken from Eigen's dense LU:
+// its instantiation in this library would interpose on the one inside libgmsh, which allocates
+// differently; under AddressSanitizer that mismatch crashed Gmsh's own inverse.)
+void solve_dense(std::vector<double>& a, std::vector<double>& b, std::size_t m) {
+  for (std::size_t k = 0; k < m; ++k) {
+    std::size_t pivot = k;
+    for (std::size_t i = k + 1; i < m; ++i)
+      if (std::abs(a[i * m + k]) > std::abs(a[pivot * m + k])) pivot = i;
+    if (pivot != k) {
+      for (std::size_t j = 0; j < m; ++j) std::swap(a[k * m + j], a[pivot * m + j]);
+      std::swap(b[k], b[pivot]);
+    }
+    const double d = a[k * m + k];
+    if (d == 0.0) continue;   // singular (cannot happen: 1/slope > 0 on the diagonal)
+    for (std::size_t i = k + 1; i < m; ++i) {
+      const double f = a[i * m + k] / d;
+      if (f == 0.0) continue;
+      for (std::size_t j = k; j < m; ++j) a[i * m + j] -= f * a[k * m + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (std::size_t k = m; k-- > 0;) {
+    double sum = b[k];
+    for (std::size_t j = k + 1; j < m; ++j) sum -= a[k * m + j] * b[j];
+    b[k] = a[k * m + k] != 0.0 ? sum / a[k * m + k] : 0.0;
+  }
+}
 
 }  // namespace
 
@@ -170,8 +198,7 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
   std::vector<std::size_t> contact_pinball;
   std::vector<Eigen::Vector2d> contact_normal;
   std::vector<double> contact_slope;
-  Eigen::MatrixXd b;
-  Eigen::VectorXd rhs;
+  std::vector<double> b, rhs;
   for (;;) {
     set_kinematics(sim, dt);
     const std::vector<DemSystem::PinballTrial>*
@@ -247,27 +274,28 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       et_[q] += rt[q];
     }
     if (m == 0) continue;
-    b.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-    rhs.resize(static_cast<Eigen::Index>(m));
+    b.assign(m * m, 0.0);
+    rhs.assign(m, 0.0);
     for (std::size_t c = 0; c < m; ++c) {
       const std::size_t q = contact_pinball[c];
       const Eigen::Vector2d& nc = contact_normal[c];
-      rhs[static_cast<Eigen::Index>(c)] = nc.x() * rx[q] + nc.y() * ry[q];
+      rhs[c] = nc.x() * rx[q] + nc.y() * ry[q];
       for (std::size_t e = 0; e < m; ++e) {
         const Column& col = column(contact_pinball[e]);
         const Eigen::Vector2d& ne = contact_normal[e];
         // Response of q's position to a unit force along n_e at pinball p_e, along n_c.
         const double hx = col.x[0][q] * ne.x() + col.x[1][q] * ne.y();
         const double hy = col.y[0][q] * ne.x() + col.y[1][q] * ne.y();
-        b(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(e)) =
+        b[c * m + e] =
             nc.x() * hx + nc.y() * hy + (c == e ? 1.0 / contact_slope[c] : 0.0);
       }
     }
-    const Eigen::VectorXd z = b.partialPivLu().solve(rhs);
+    solve_dense(b, rhs, m);
+    const std::vector<double>& z = rhs;
     for (std::size_t e = 0; e < m; ++e) {
       const Column& col = column(contact_pinball[e]);
       const Eigen::Vector2d& ne = contact_normal[e];
-      const double ze = z[static_cast<Eigen::Index>(e)];
+      const double ze = z[e];
       for (std::size_t q = 0; q < n_; ++q) {
         ex_[q] -= (col.x[0][q] * ne.x() + col.x[1][q] * ne.y()) * ze;
         ey_[q] -= (col.y[0][q] * ne.x() + col.y[1][q] * ne.y()) * ze;
