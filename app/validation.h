@@ -36,7 +36,7 @@ struct ValidationReport {
 };
 
 /// Euler-Bernoulli and Timoshenko (kappa) natural frequencies of a simply supported beam,
-/// mode n, in Hz (validation-cases.md, case 3).
+/// mode n, in Hz (docs/validation.md, "Beam modes").
 double euler_bernoulli_frequency(int n, double length, double depth, double e, double rho);
 double timoshenko_frequency(int n, double length, double depth, double e, double nu, double rho,
                             double kappa);

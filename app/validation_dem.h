@@ -1,4 +1,4 @@
-// DEM validation cases (validation-cases.md 7 and 8) as functions returning the measured
+// DEM validation cases (docs/validation.md, "Rocks (DEM)") as functions returning the measured
 // figure, shared by `impactwall validate` and the tests.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Design codes (see design_code.h). Values and their status follow
-// shared/reference/standards-notes.md; every unconfirmed value is marked in its check.
+// standards/README.md; every unconfirmed value is marked in its check.
 #include "standards/design_code.h"
 
 #include "core/error.h"

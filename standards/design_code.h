@@ -1,7 +1,7 @@
 // Design codes: a code takes the design inputs (from the scene and the user) and the figures a
 // run produced, and returns checks. Each check states its demand, capacity, utilization,
 // verdict, unit and the clause or source it comes from; values a code gives but the sources
-// could not confirm (shared/reference/standards-notes.md) are editable defaults, marked so.
+// could not confirm (standards/README.md) are editable defaults, marked so.
 // Plain data and pure functions: no scene parsing, no FE types, so each check is testable by
 // hand.
 #pragma once
@@ -33,7 +33,7 @@ Check make_check(std::string name, double demand, double capacity, std::string u
 enum class Risk { high, medium, low };
 Risk risk_from_name(const std::string& name);   ///< "high" | "medium" | "low"; InputError else
 const char* risk_name(Risk r);
-/// NBR 11682 (1991) degree of safety, in words (secondary source, standards-notes.md).
+/// NBR 11682 (1991) degree of safety, in words (secondary source, standards/README.md).
 const char* nbr11682_degree_of_safety(Risk r);
 
 /// Concrete strength class after EN 1992-1-1 table 3.1.
@@ -60,7 +60,7 @@ struct DesignInputs {
   double design_volume = 0.0;      ///< rock volume the zone must hold [m^3 per m of wall]
   double storage_factor = 1.0;     ///< NBR 11682 total storage factor (user input) [-]
   double service_life_years = 50.0;
-  // UNI 11211-4 partial factors (standards-notes.md, UNCONFIRMED exact form)
+  // UNI 11211-4 partial factors (standards/README.md, UNCONFIRMED exact form)
   double gamma_dp = 1.10, gamma_vol = 1.10, gamma_gamma = 1.0, gamma_tr = 1.10;
   double design_block_volume = 0.0;   ///< [m^3]
   double block_unit_weight = 26e3;     ///< [N/m^3]

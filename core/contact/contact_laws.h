@@ -1,4 +1,4 @@
-// Contact laws of the DEM as pure functions of kinematics, parameters and history (ARCHITECTURE.md,
+// Contact laws of the DEM as pure functions of kinematics, parameters and history (docs/design.md,
 // contact/): no particle or wall pointers, so each law is testable alone.
 //  - normal spring-dashpot, seed eq. 5, never tensile; damping from the restitution coefficient,
 //    both the classical unclipped relation and its inverse for the clipped force (Schwager &

@@ -1,4 +1,4 @@
-// Discs: structure-of-arrays storage of the DEM particles (ARCHITECTURE.md, dem/).
+// Discs: structure-of-arrays storage of the DEM particles (docs/design.md, dem/).
 #include "core/dem/discs.h"
 
 #include <algorithm>

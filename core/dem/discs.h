@@ -1,4 +1,4 @@
-// Discs: the particles of the DEM half, held as a structure of arrays (ARCHITECTURE.md, dem/;
+// Discs: the particles of the DEM half, held as a structure of arrays (docs/design.md, dem/;
 // seed section 3). Every other part refers to a disc by its index, never by pointer, so that the
 // arrays can grow and be handed whole to the contact search (CellGrid) and to the integrator.
 // A disc is a cylinder of thickness t seen end-on: m = rho pi r^2 t, I = m r^2 / 2.

@@ -1,5 +1,5 @@
 // The validation suite as tests: the analytic references reproduce the figures quoted in
-// ARCHITECTURE.md, Richardson extrapolation and the spectral peak finder recover known
+// docs/design.md, Richardson extrapolation and the spectral peak finder recover known
 // answers, and the quick beam-mode validation passes every row (T6 within 0.5 % of the
 // mesh-converged 2D value, transient spectrum within 0.5 % of the modal frequencies).
 #include "app/validation.h"
@@ -14,7 +14,7 @@ namespace iw {
 namespace {
 
 TEST(BeamReferences, EulerBernoulliAndTimoshenkoMatchThePublishedFigures) {
-  // L = 10, h = b = 1, E = 200 GPa, rho = 1000, nu = 0.3 (validation-cases.md case 3).
+  // L = 10, h = b = 1, E = 200 GPa, rho = 1000, nu = 0.3 (docs/validation.md case 3).
   EXPECT_NEAR(euler_bernoulli_frequency(1, 10, 1, 200e9, 1000), 64.13, 0.005);
   EXPECT_NEAR(euler_bernoulli_frequency(2, 10, 1, 200e9, 1000), 256.51, 0.005);
   EXPECT_NEAR(timoshenko_frequency(1, 10, 1, 200e9, 0.3, 1000, 5.0 / 6.0), 63.07, 0.005);

@@ -1,5 +1,5 @@
-// Physics outcomes of the contact laws integrated in time (validation-cases.md 7 and 9, and the
-// critical step of ARCHITECTURE.md sim/): binary-collision restitution with the clipped normal
+// Physics outcomes of the contact laws integrated in time (docs/validation.md, and the
+// critical step of docs/design.md, sim/): binary-collision restitution with the clipped normal
 // law, contact duration of the unclipped model, stability of the explicit step, oblique impact
 // of a disc on a rigid wall in the gross-slip regime.
 //
@@ -124,7 +124,7 @@ TEST(contact_time_step, StabilityProbe) {
   }
 }
 
-// Oblique impact of a solid disc on the rigid half-plane y < 0 (validation-cases.md 9): normal
+// Oblique impact of a solid disc on the rigid half-plane y < 0 (docs/validation.md, "Rocks (DEM)"): normal
 // speed vn, tangential speed vt, no spin. Disc is "1", the wall "2", so n = (0, -1).
 struct ObliqueOutcome {
   double vx, vy, omega;

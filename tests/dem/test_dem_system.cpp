@@ -1,4 +1,4 @@
-// The DEM engine's physics outcomes (validation-cases.md 7, 8, 10, 11): free fall exact under
+// The DEM engine's physics outcomes (docs/validation.md): free fall exact under
 // velocity Verlet, second-order convergence, requested restitution on a floor and head on with
 // momentum conserved, rolling and sliding on a 30 degree incline, rolling resistance stopping
 // distance, a smooth pass over polyline joints, energy conservation of an elastic box, a
@@ -241,7 +241,7 @@ TEST(dem_system, SettledPileLeftTenSecondsDecaysCreatesNoEnergyAndDoesNotCreep) 
 }
 
 TEST(dem_system, ObliqueImpactInGrossSlipMatchesTheRigidBodyPrediction) {
-  // validation-cases.md 9: normal speed v_n, tangential v_t, no spin, |v_t| > 3 mu (1 + e_n) v_n:
+  // docs/validation.md (oblique impact): normal speed v_n, tangential v_t, no spin, |v_t| > 3 mu (1 + e_n) v_n:
   // the disc slides throughout and leaves with v_t' = v_t - mu (1 + e_n) v_n and
   // omega' r = -2 mu (1 + e_n) v_n (clockwise for motion to +x on a floor below).
   const double r = 0.1, e_n = 0.5, mu = 0.3, v_n = 1.0, v_t = 3.0, k = 1e8;
@@ -265,7 +265,7 @@ TEST(dem_system, ObliqueImpactInGrossSlipMatchesTheRigidBodyPrediction) {
 }
 
 TEST(dem_system, ObliqueImpactInStickFollowsTheSpringModelsOwnPrediction) {
-  // validation-cases.md 9, stick branch: with e_n = e_t = 1 (no dashpots) and friction high
+  // docs/validation.md (oblique impact), stick branch: with e_n = e_t = 1 (no dashpots) and friction high
   // enough to stick, the contact point moves tangentially as an oscillator of frequency
   // w_t = sqrt(k_t / m_t), m_t = m / 3, during the normal contact of duration pi / w_n,
   // w_n = sqrt(k_n / m): it leaves with v_t' = v_t cos(pi w_t / w_n) (Maw, Barber & Fawcett

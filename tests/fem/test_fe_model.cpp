@@ -1,4 +1,4 @@
-// Verification of the assembled FE model: patch test (validation-cases.md 1), cantilever
+// Verification of the assembled FE model: patch test (docs/validation.md, "Verification tests"), cantilever
 // convergence against the 2D elasticity solution (case 2), equilibrium of reactions and loads,
 // total mass, stress recovery.
 #include "core/error.h"
@@ -122,7 +122,7 @@ struct Cantilever {
 
 TEST(Cantilever, TipDeflectionConvergesAtTheExpectedRates) {
   // Pointwise displacement converges at twice the energy-norm rate: O(h^2) for T3, O(h^4) for
-  // T6 (validation-cases.md case 2). Accept the observed order within 0.3 of the theory over
+  // T6 (docs/validation.md case 2). Accept the observed order within 0.3 of the theory over
   // the last two refinements.
   const Cantilever beam;
   const double exact = beam.exact(beam.length, 0.0)(1);

@@ -1,5 +1,5 @@
 // SS22 on a single degree of freedom m x'' + c x' + k x = F(t) against the exact solutions
-// (validation-cases.md 4-6): period error O(dt^2) matching (w dt)^2 / 12, exact energy
+// (docs/validation.md): period error O(dt^2) matching (w dt)^2 / 12, exact energy
 // conservation without damping, no growth for any dt, dynamic amplification 2 for a sudden
 // load, Rayleigh damping decaying at the requested ratio; time functions' exact averages. The
 // blocked implementation (the default) against the reference one (Eigen's sparse LDL') on a
