@@ -133,17 +133,23 @@ bool ValidationReport::all_pass() const {
 
 std::string ValidationReport::table() const {
   std::ostringstream s;
-  char line[512];
-  std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %9s %8s %-9s %s\n",
-                "case", "quantity", "el", "mesh", "value", "EB err%", "Tim err%", "conv err%",
-                "ana err%", "tol%", "result", "note");
+  char line[768];
+  // The case and quantity columns as wide as their longest entry.
+  int wc = 11, wq = 14;
+  for (const auto& r : rows) {
+    wc = std::max(wc, static_cast<int>(r.case_name.size()));
+    wq = std::max(wq, static_cast<int>(r.quantity.size()));
+  }
+  const char* format = "%-*s %-*s %-3s %-26s %10s %9s %9s %9s %9s %8s %-9s %s\n";
+  std::snprintf(line, sizeof line, format, wc, "case", wq, "quantity", "el", "mesh", "value",
+                "EB err%", "Tim err%", "conv err%", "ana err%", "tol%", "result", "note");
   s << line;
   auto err = [](double v, double ref) {
     return ref != 0.0 ? fmt(100.0 * (v - ref) / ref, 3) : std::string("-");
   };
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%-11s %-14s %-3s %-26s %10s %9s %9s %9s %9s %8s %-9s %s\n",
-                  r.case_name.c_str(), r.quantity.c_str(), r.element.c_str(), r.mesh.c_str(),
+    std::snprintf(line, sizeof line, format, wc, r.case_name.c_str(), wq, r.quantity.c_str(),
+                  r.element.c_str(), r.mesh.c_str(),
                   (fmt(r.value, 3) + " " + r.unit).c_str(), err(r.value, r.euler_bernoulli).c_str(),
                   err(r.value, r.timoshenko).c_str(), err(r.value, r.converged).c_str(),
                   err(r.value, r.analytic).c_str(),
@@ -418,7 +424,7 @@ ValidationReport run_validation(const ValidationOptions& options) {
     report.rows.push_back(row);
   }
   if (options.log) options.log("dem: restitution, incline, rolling resistance");
-  append_dem_validation(report);
+  append_dem_validation(report, options.samples_dir);
   return report;
 }
 

@@ -4,8 +4,13 @@
 
 #include "core/contact/contact_laws.h"
 #include "core/dem/dem_system.h"
+#include "core/error.h"
+#include "core/io/scene_loader.h"
+#include "core/sim/dem_analysis.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -39,17 +44,65 @@ RigidPolyline segment(Eigen::Vector2d a, Eigen::Vector2d b) {
 
 }  // namespace
 
-double dem_floor_restitution(double e_n, double dt_fraction) {
-  Discs discs;
-  discs.add_disc(0.0, 0.2, 0.1, kRho, kThick, 0);
-  discs.vy[0] = -2.0;
+double dem_floor_restitution(double e_n, double dt_fraction, double phase) {
   const double k = 1e7;
-  const ContactProperties props{e_n, 0.9, 0.0, 0.0};
+  const double mass = kRho * std::numbers::pi * 0.1 * 0.1 * kThick;
   const double dt =
-      dt_fraction * critical_time_step(k, discs.mass[0], clipped_damping_ratio_for_restitution(e_n));
+      dt_fraction * critical_time_step(k, mass, clipped_damping_ratio_for_restitution(e_n));
+  Discs discs;
+  discs.add_disc(0.0, 0.2 + phase * 2.0 * dt, 0.1, kRho, kThick, 0);
+  discs.vy[0] = -2.0;
+  const ContactProperties props{e_n, 0.9, 0.0, 0.0};
   DemSystem sim(discs, {props}, {segment({-1, 0}, {1, 0})}, {props}, parameters(k, dt, false));
   while (sim.discs().vy[0] < 0.0 || sim.n_contacts() > 0) sim.step();
   return sim.discs().vy[0] / 2.0;
+}
+
+RestitutionRange dem_floor_restitution_range(double e_n, double dt_fraction, int phases) {
+  RestitutionRange r{1e300, -1e300};
+  for (int j = 0; j < phases; ++j) {
+    const double e = dem_floor_restitution(e_n, dt_fraction, (j + 0.5) / phases);
+    r.lowest = std::min(r.lowest, e);
+    r.highest = std::max(r.highest, e);
+  }
+  return r;
+}
+
+DropRebound sample_drop_rebound(const std::string& scene_path) {
+  const Scene scene = load_scene_file(scene_path);
+  if (scene.dem.discs.size() != 1 || scene.dem.boundaries.size() != 1 || !scene.gravity ||
+      !scene.transient.enabled)
+    throw InputError(scene_path + ": the drop rebound needs one disc, one boundary, gravity and "
+                     "a transient");
+  DemAnalysis analysis(scene, scene.dem.discs);
+  DemSystem& sim = analysis.system();
+  const double g = scene.gravity->norm(), r = sim.discs().radius[0];
+  DropRebound out;
+  out.requested = scene.dem.boundaries[0].restitution_normal;
+  out.dt_fraction = analysis.setup().dt / analysis.setup().dt_critical;
+  // The floor is the line y = y_floor (the sample's is horizontal); the disc meets it at
+  // y = y_floor + r. Free flight keeps v^2 / 2 + g y exactly in the scheme (constant force).
+  const double y_floor = scene.dem.boundaries[0].points.front().y();
+  const double y_touch = y_floor + r;
+  auto speed_at_touch = [&] {
+    const double vx = sim.discs().vx[0], vy = sim.discs().vy[0];
+    return std::sqrt(vx * vx + vy * vy + 2.0 * g * (sim.discs().y[0] - y_touch));
+  };
+  bool touched = false;
+  const double end = scene.transient.duration;
+  while (sim.time() < end) {
+    const double before = speed_at_touch();
+    sim.step();
+    if (!touched && sim.n_contacts() > 0) {
+      touched = true;
+      out.impact_speed = before;
+    }
+    if (touched && sim.n_contacts() == 0 && sim.discs().y[0] > y_touch) {
+      out.rebound_speed = speed_at_touch();
+      return out;
+    }
+  }
+  throw InputError(scene_path + ": the disc did not rebound within the transient");
 }
 
 HeadOnOutcome dem_head_on(double e_n, double dt_fraction) {
@@ -118,7 +171,7 @@ double dem_rolling_stop_distance(double mu_r, double v0, double* balance_error) 
   return sim.discs().x[0];
 }
 
-void append_dem_validation(ValidationReport& report) {
+void append_dem_validation(ValidationReport& report, const std::string& samples_dir) {
   auto row = [&](const std::string& c, const std::string& q, double value, double reference,
                  const std::string& unit, double tol_percent, const std::string& note) {
     ValidationRow r;
@@ -138,11 +191,40 @@ void append_dem_validation(ValidationReport& report) {
   };
   for (double e : {0.1, 0.5, 0.9}) {
     row("restitution", "e_n floor", dem_floor_restitution(e), e, "-", 1.0,
-        "requested " + fmt(e));
+        "requested " + fmt(e) + "; dt 0.005 dt_crit");
     const HeadOnOutcome h = dem_head_on(e);
     row("restitution", "e_n head-on", h.restitution, e, "-", 1.0,
-        "momentum drift " + fmt(h.momentum_drift));
+        "momentum drift " + fmt(h.momentum_drift) + "; dt 0.005 dt_crit");
     if (!(h.momentum_drift <= 1e-12)) report.rows.back().pass = false;
+  }
+  // At the step a user gets: dt = the default safety times dt_crit (docs/validation.md,
+  // "Restitution at the user's step").
+  const double user = DemSpec{}.safety;
+  const std::string at_user = "dt " + fmt(user) + " dt_crit (the default)";
+  for (double e : {0.1, 0.5, 0.9}) {
+    row("restitution", "e_n floor, user dt", dem_floor_restitution(e, user), e, "-", 1.0,
+        at_user);
+    const HeadOnOutcome h = dem_head_on(e, user);
+    row("restitution", "e_n head-on, user dt", h.restitution, e, "-", 1.0,
+        at_user + "; momentum drift " + fmt(h.momentum_drift));
+    if (!(h.momentum_drift <= 1e-12)) report.rows.back().pass = false;
+  }
+  {
+    // The worst of 16 onset phases, the row's value the one farther from e.
+    const double e = 0.5;
+    const RestitutionRange range = dem_floor_restitution_range(e, user, 16);
+    const double worst =
+        std::abs(range.lowest - e) > std::abs(range.highest - e) ? range.lowest : range.highest;
+    row("restitution", "e_n floor, worst phase", worst, e, "-", 1.5,
+        at_user + "; 16 onset phases: " + fmt(range.lowest) + " to " + fmt(range.highest));
+  }
+  {
+    const std::string path = (std::filesystem::path(samples_dir) / "disc_drop.toml").string();
+    const DropRebound drop = sample_drop_rebound(path);
+    row("disc_drop", "e_n rebound", drop.rebound_speed / drop.impact_speed, drop.requested, "-",
+        1.0,
+        "samples/disc_drop.toml as run (dt " + fmt(drop.dt_fraction) + " dt_crit): " +
+            fmt(drop.impact_speed) + " m/s in, " + fmt(drop.rebound_speed) + " m/s out");
   }
   const double theta = std::numbers::pi / 6.0;
   const InclineOutcome roll = dem_incline(0.5);

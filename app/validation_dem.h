@@ -4,11 +4,33 @@
 
 #include "app/validation.h"
 
+#include <string>
+
 namespace iw {
 
 /// Rebound speed ratio of a disc (r = 0.1 m, granite) thrown at a rigid floor at 2 m/s, no
-/// gravity, k_n = 1e7 N/m, dt = `dt_fraction` of the critical step.
-double dem_floor_restitution(double e_n, double dt_fraction = 0.005);
+/// gravity, k_n = 1e7 N/m, dt = `dt_fraction` of the critical step. `phase` in [0, 1) moves the
+/// start up by that fraction of the distance one step covers, which moves the touch within a
+/// step by as much.
+double dem_floor_restitution(double e_n, double dt_fraction = 0.005, double phase = 0.0);
+
+/// The smallest and largest dem_floor_restitution() over `phases` evenly spread onset phases.
+struct RestitutionRange {
+  double lowest = 0.0, highest = 0.0;
+};
+RestitutionRange dem_floor_restitution_range(double e_n, double dt_fraction, int phases);
+
+/// The first rebound of a disc dropped on a floor, run as a user runs the scene (its own
+/// stiffness and time step, through DemAnalysis): the speeds just before the touch and just
+/// after the parting, taken from the run's disc states and carried ballistically (exact for the
+/// scheme under constant gravity) to the height where the disc meets the floor.
+struct DropRebound {
+  double impact_speed = 0.0, rebound_speed = 0.0;   ///< [m/s]
+  double requested = 0.0;   ///< the floor's e_n (a boundary's properties govern its contacts)
+  double dt_fraction = 0.0; ///< the run's dt / dt_crit
+};
+/// Throws InputError when the scene is not one disc dropped on one boundary under gravity.
+DropRebound sample_drop_rebound(const std::string& scene_path);
 
 /// Two equal discs head on at 3 m/s each: measured restitution, and the largest drift of the
 /// total linear momentum during the impact relative to one disc's momentum.
@@ -31,8 +53,10 @@ InclineOutcome dem_incline(double mu);
 double dem_rolling_stop_distance(double mu_r, double v0, double* balance_error = nullptr);
 
 /// Appends the DEM rows to `report`: restitution (floor, head on) for e_n = 0.1, 0.5, 0.9
-/// within 1 %, momentum to 1e-12, incline rolling and sliding within 1 %, rolling-resistance
-/// stopping distance within 1 %.
-void append_dem_validation(ValidationReport& report);
+/// within 1 %, momentum to 1e-12, at 0.005 dt_crit and at the step a user gets (the default
+/// safety times dt_crit); the floor's worst onset phase at that step within 1.5 %; the
+/// rebound of the disc_drop sample from `samples_dir` within 1 %; incline rolling and sliding
+/// within 1 %, rolling-resistance stopping distance within 1 %.
+void append_dem_validation(ValidationReport& report, const std::string& samples_dir);
 
 }  // namespace iw

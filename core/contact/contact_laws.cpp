@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -98,6 +100,100 @@ double unclipped_contact_duration(double k, double m_eff, double c) {
     throw std::invalid_argument("unclipped_contact_duration: contact is not under-damped");
   }
   return std::numbers::pi / std::sqrt(omega2 - beta * beta);
+}
+
+double discrete_restitution(double zeta, double omega_dt, double phase) {
+  if (!(zeta >= 0.0) || !(omega_dt > 0.0) || !(phase >= 0.0 && phase < 1.0)) {
+    throw std::invalid_argument(
+        "discrete_restitution: needs zeta >= 0, omega dt > 0 and phase in [0, 1)");
+  }
+  // x: the gap (> 0 apart), v its rate; the surface is at x = 0, approached at speed 1.
+  const double dt = omega_dt, c = 2.0 * zeta;
+  double x = phase * dt, v = -1.0, a = 0.0;
+  bool touched = false;
+  const long max_steps = 1000 + static_cast<long>(1000.0 / omega_dt);
+  for (long it = 0; it < max_steps; ++it) {
+    const double vh = v + 0.5 * dt * a;
+    x += dt * vh;
+    const double delta = -x, rate = -vh;
+    double f = 0.0;
+    if (delta > 0.0) {
+      f = normal_force(1.0, c * onset_damping_share(delta, rate, dt), delta, rate);
+      touched = true;
+    } else if (touched) {
+      return vh;   // apart again: no force, the velocity is final
+    }
+    a = f;
+    v = vh + 0.5 * dt * a;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+// Halfway between the extremes of the scheme's restitution over the onset phases.
+double discrete_restitution_midrange(double zeta, double omega_dt) {
+  constexpr int kPhases = 16;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int j = 0; j < kPhases; ++j) {
+    const double e = discrete_restitution(zeta, omega_dt, (j + 0.5) / kPhases);
+    lo = std::min(lo, e);
+    hi = std::max(hi, e);
+  }
+  return 0.5 * (lo + hi);
+}
+
+DiscreteDamping fit_discrete_damping(double e) {
+  const double zeta0 = clipped_damping_ratio_for_restitution(e);
+  if (zeta0 == 0.0) return {};
+  const double w_crit = 2.0 * (std::sqrt(1.0 + zeta0 * zeta0) - zeta0);
+  double s11 = 0.0, s12 = 0.0, s22 = 0.0, b1 = 0.0, b2 = 0.0;
+  DiscreteDamping fit;
+  int points = 0;
+  for (double f : {0.075, 0.15, 0.225, 0.3}) {
+    const double w = f * w_crit;
+    // The scheme's restitution falls as zeta grows near zeta0: bracket e in [zeta0/2, 3 zeta0/2].
+    double lo = 0.5 * zeta0, hi = 1.5 * zeta0;
+    if (!(discrete_restitution_midrange(lo, w) > e && discrete_restitution_midrange(hi, w) < e))
+      break;
+    for (int it = 0; it < 40; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (discrete_restitution_midrange(mid, w) > e ? lo : hi) = mid;
+    }
+    const double r = 0.5 * (lo + hi) / zeta0 - 1.0;   // = a1 w + a2 w^2
+    s11 += w * w;
+    s12 += w * w * w;
+    s22 += w * w * w * w;
+    b1 += w * r;
+    b2 += w * w * r;
+    fit.w_max = w;
+    ++points;
+  }
+  if (points == 0) return {};
+  if (points == 1) {
+    fit.a1 = b1 / s11;
+    return fit;
+  }
+  const double det = s11 * s22 - s12 * s12;
+  fit.a1 = (b1 * s22 - b2 * s12) / det;
+  fit.a2 = (s11 * b2 - s12 * b1) / det;
+  return fit;
+}
+
+}  // namespace
+
+DiscreteDamping discrete_damping_for_restitution(double e) {
+  require_restitution(e, "discrete_damping_for_restitution");
+  static std::mutex mutex;
+  static std::map<double, DiscreteDamping> memo;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = memo.find(e); it != memo.end()) return it->second;
+  }
+  const DiscreteDamping fit = fit_discrete_damping(e);
+  const std::lock_guard<std::mutex> lock(mutex);
+  memo.emplace(e, fit);
+  return fit;
 }
 
 double critical_time_step(double k, double m, double zeta) {

@@ -98,6 +98,59 @@ namespace iw {
 /// (Belytschko, Liu & Moran, Nonlinear FE, sec. 6.3). k [N/m], m [kg], zeta >= 0.
 [[nodiscard]] double critical_time_step(double k, double m, double zeta);
 
+// ------------------------------------------------------------- the normal law, discretized
+// docs/design.md, "Restitution at the user's step": the dashpot above, evaluated at the step's
+// force evaluation with the half-step rate, returns a restitution that depends on where in a
+// step the contact began (+-8 % at 8 steps per contact) and lies about 2 % low on average. Two
+// corrections bring it within about 1 % at the default step:
+//  - onset_damping_share(): the first evaluation of a contact credits its force over a whole
+//    step, but the dashpot's force jumps at the touch, so it takes the share of the step the
+//    contact really spans;
+//  - DiscreteDamping: the damping ratio for which the scheme itself (not the continuous ODE)
+//    returns e, as a function of omega dt.
+
+/// Share of the dashpot in a contact's first force evaluation, from the overlap delta [m], its
+/// rate delta_dot [m/s] (the half-step rate, with which the positions moved) and the step dt [s].
+/// The pair was apart at the previous step when delta <= delta_dot dt; the touch was then
+/// phi = delta / (delta_dot dt) of a step ago, and the impulse this evaluation stands for spans
+/// 1/2 + phi of a step of the dashpot's force. Otherwise (an established contact) 1.
+[[nodiscard, gnu::always_inline]] inline double onset_damping_share(double delta,
+                                                                    double delta_dot,
+                                                                    double dt) {
+  const double step = delta_dot * dt;
+  if (delta > 0.0 && step > 0.0 && delta <= step) {
+    return 0.5 + delta / step;
+  }
+  return 1.0;
+}
+
+/// Restitution of one binary collision under the discrete scheme: velocity Verlet on
+/// m x'' = -F_n, F_n = normal_force(k, c share, delta, rate at the half step), share from
+/// onset_damping_share(). Normalized to m = k = 1 and an approach speed of 1; omega_dt is
+/// omega dt = dt sqrt(k / m_eff), phase in [0, 1) the fraction of a step between the last
+/// evaluation apart and the touch. The scheme's result, not a closed form.
+[[nodiscard]] double discrete_restitution(double zeta, double omega_dt, double phase);
+
+/// The damping ratio the discrete scheme needs for a restitution: zeta(omega dt) =
+/// zeta0 (1 + a1 w + a2 w^2), w = min(omega dt, w_max), zeta0 the continuous
+/// clipped_damping_ratio_for_restitution(). a1 = a2 = 0 is the continuous law.
+struct DiscreteDamping {
+  double a1 = 0.0, a2 = 0.0;
+  double w_max = 0.0;   ///< fitted up to here, held beyond
+  [[nodiscard, gnu::always_inline]] double ratio(double omega_dt) const {
+    const double w = std::min(omega_dt, w_max);
+    return 1.0 + w * (a1 + a2 * w);
+  }
+};
+
+/// Fits DiscreteDamping for restitution e in (0, 1]. With w_c = omega dt_crit (the
+/// critical_time_step() of zeta0), at w = 0.075, 0.15, 0.225 and 0.3 w_c (the default step,
+/// 0.2 dt_crit on the lightest pair, is 0.2 w_c there and less elsewhere) it finds by bisection
+/// the ratio for which the scheme's restitution, halfway between its extremes over 16 onset
+/// phases, is e; then a1, a2 by least squares, w_max = 0.3 w_c. Where the scheme cannot return
+/// e at a point the fit stops at the points before it (none: the continuous law). Memoized.
+[[nodiscard]] DiscreteDamping discrete_damping_for_restitution(double e);
+
 // -------------------------------------------------------------------------- kinematics
 
 /// Relative kinematics of two discs.

@@ -228,7 +228,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
                 std::sqrt(pa.restitution_normal * pb.restitution_normal)),
             damping_ratio_from_restitution(
                 std::sqrt(pa.restitution_tangential * pb.restitution_tangential)),
-            std::min(pa.friction, pb.friction), 0.0};
+            std::min(pa.friction, pb.friction), 0.0, false, {}};
         friction_on_ |= body_pair_laws_[a * nbody + b].mu > 0.0;
       }
   }
@@ -348,7 +348,8 @@ DemSystem::PairLaw DemSystem::law_for_pair(int a, int b) const {
   const double e_t = std::sqrt(pa.restitution_tangential * pb.restitution_tangential);
   return {clipped_damping_ratio_for_restitution(e_n), damping_ratio_from_restitution(e_t),
           std::min(pa.friction, pb.friction),
-          std::min(pa.rolling_resistance, pb.rolling_resistance)};
+          std::min(pa.rolling_resistance, pb.rolling_resistance), true,
+          discrete_damping_for_restitution(e_n)};
 }
 
 DemSystem::PairLaw DemSystem::law_for_wall(int a, int b) const {
@@ -360,7 +361,7 @@ DemSystem::PairLaw DemSystem::law_for_wall(int a, int b) const {
 DemSystem::PairLaw DemSystem::law_of_surface(const ContactProperties& pb) {
   return {clipped_damping_ratio_for_restitution(pb.restitution_normal),
           damping_ratio_from_restitution(pb.restitution_tangential), pb.friction,
-          pb.rolling_resistance};
+          pb.rolling_resistance, true, discrete_damping_for_restitution(pb.restitution_normal)};
 }
 
 double DemSystem::critical_time_step(const Discs& discs,
@@ -467,6 +468,7 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
       pl.zeta_n *= pin_share_[q];
       pl.zeta_t *= pin_share_[q];
+      pl.discrete = false;
       const double m = d.mass[i];
       const double m_t =
           tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
@@ -533,7 +535,12 @@ void DemSystem::compute_forces(bool trial) {
                             __attribute__((always_inline)) -> Contact {
     // A wall, edge or pinball contact fills a ContactRecord, a disc-disc one a PairRecord.
     constexpr bool full = std::is_same_v<std::remove_cvref_t<decltype(rec)>, ContactRecord>;
-    const double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
+    double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
+    if (pl.discrete && c_n > 0.0) {
+      // omega dt = dt sqrt(k / m) = 2 zeta k dt / c.
+      c_n *= pl.damping.ratio(2.0 * pl.zeta_n * k_n * dt / c_n) *
+             onset_damping_share(kin.overlap, kin.overlap_rate, dt);
+    }
     const double c_t = damping_coefficient(pl.zeta_t, m_t, k_t);
     const double f_n = normal_force(k_n, c_n, kin.overlap, kin.overlap_rate);
     spring_n += 0.5 * k_n * kin.overlap * kin.overlap;

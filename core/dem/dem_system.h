@@ -5,6 +5,7 @@
 // order; forces use the half-step velocity, which the critical-step formula assumes).
 #pragma once
 
+#include "core/contact/contact_laws.h"
 #include "core/contact/boundary_contact.h"
 #include "core/dem/cell_grid.h"
 #include "core/dem/discs.h"
@@ -267,6 +268,10 @@ class DemSystem {
   void step_end_parts();
   struct PairLaw {
     double zeta_n, zeta_t, mu, mu_r;
+    /// The normal dashpot as the discrete scheme needs it (contact_laws.h, DiscreteDamping and
+    /// onset_damping_share); off for the disc-pinball contacts, which the interface solve takes.
+    bool discrete = false;
+    DiscreteDamping damping{};
   };
   struct History {
     std::uint64_t key;

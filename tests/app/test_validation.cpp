@@ -68,7 +68,9 @@ TEST(Validation, QuickBeamModesPassEveryRow) {
   EXPECT_GE(point_rows, 6);
   const auto dem_rows = std::count_if(report.rows.begin(), report.rows.end(),
                                       [](const ValidationRow& r) { return r.element == "DEM"; });
-  EXPECT_EQ(dem_rows, 9);
+  // Restitution 6 at 0.005 dt_crit, 6 at the user's step, the worst phase, disc_drop's
+  // rebound; incline 2, rolling resistance 1.
+  EXPECT_EQ(dem_rows, 17);
 }
 
 }  // namespace

@@ -3,8 +3,10 @@
 // third law), effective masses, damping formulas.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/contact/contact_laws.h"
 
@@ -90,6 +92,63 @@ TEST(contact_normal, DampingRatioFormulas) {
   }
   EXPECT_EQ(clipped_damping_ratio_for_restitution(1.0), 0.0);
   EXPECT_DOUBLE_EQ(damping_coefficient(0.25, 4.0, 9.0), 2.0 * 0.25 * 6.0);
+}
+
+TEST(contact_discrete, OnsetShareCreditsTheStepTheContactSpans) {
+  // Touch a quarter step ago (delta = 0.25 delta_dot dt): the evaluation stands for 1/2 + 1/4
+  // of a step of the dashpot's force. Established (delta > delta_dot dt: in contact at the
+  // previous step), separating or apart: the whole dashpot.
+  EXPECT_DOUBLE_EQ(onset_damping_share(0.25, 1.0, 1.0), 0.75);
+  EXPECT_DOUBLE_EQ(onset_damping_share(1.0, 1.0, 1.0), 1.5);
+  EXPECT_DOUBLE_EQ(onset_damping_share(1.5, 1.0, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(onset_damping_share(0.25, -1.0, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(onset_damping_share(0.0, 1.0, 1.0), 1.0);
+}
+
+TEST(contact_discrete, SchemeTendsToTheClippedLawAsTheStepShrinks) {
+  // Reference: the closed form clipped_restitution(zeta). At omega dt = 5e-4 (6,000 steps per
+  // contact) the scheme is within 0.1 % of it at any onset phase (the error is first order:
+  // 0.18 % at 0.002 for e = 0.1); at omega dt = 0.3 without the fitted ratio it is 0.5 % or
+  // more off at some phase.
+  for (double e : {0.1, 0.5, 0.9}) {
+    const double zeta = clipped_damping_ratio_for_restitution(e);
+    for (double phase : {0.0, 0.3, 0.7})
+      EXPECT_NEAR(discrete_restitution(zeta, 5e-4, phase), e, 1e-3 * e) << e << " " << phase;
+    double worst = 0.0;
+    for (int j = 0; j < 16; ++j)
+      worst = std::max(worst, std::abs(discrete_restitution(zeta, 0.3, (j + 0.5) / 16) / e - 1));
+    EXPECT_GT(worst, 0.005) << e;
+  }
+  EXPECT_THROW((void)discrete_restitution(0.1, 0.1, 1.0), std::invalid_argument);
+}
+
+TEST(contact_discrete, FittedRatioReturnsTheRestitutionAtTheDefaultStep) {
+  // The default step is 0.2 dt_crit on the lightest pair: omega dt = 0.2 w_c, w_c =
+  // 2 (sqrt(1 + zeta^2) - zeta). Reference: the requested e. Over 64 onset phases the scheme
+  // with the fitted ratio stays within 1.5 % of e there (the linear spring's kinks alone give
+  // +-1.3 % near e = 1) and within 0.7 % at 0.1 w_c; its midrange within 0.6 %.
+  for (double e : {0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 0.99}) {
+    const double zeta0 = clipped_damping_ratio_for_restitution(e);
+    const DiscreteDamping fit = discrete_damping_for_restitution(e);
+    const double w_c = 2.0 * (std::sqrt(1.0 + zeta0 * zeta0) - zeta0);
+    // Fitted to 0.3 w_c, or to 0.225 w_c where the scheme cannot return e at 0.3 w_c (e = 0.1).
+    EXPECT_GE(fit.w_max, 0.225 * w_c - 1e-12) << e;
+    EXPECT_LE(fit.w_max, 0.3 * w_c + 1e-12) << e;
+    for (const auto& [f, tol] : {std::pair{0.1, 0.007}, std::pair{0.2, 0.015}}) {
+      const double w = f * w_c;
+      double lo = 1e300, hi = -1e300;
+      for (int j = 0; j < 64; ++j) {
+        const double r = discrete_restitution(zeta0 * fit.ratio(w), w, (j + 0.5) / 64);
+        lo = std::min(lo, r);
+        hi = std::max(hi, r);
+      }
+      EXPECT_NEAR(lo, e, tol * e) << e << " at " << f;
+      EXPECT_NEAR(hi, e, tol * e) << e << " at " << f;
+      EXPECT_NEAR(0.5 * (lo + hi), e, 0.006 * e) << e << " at " << f;
+    }
+  }
+  // e = 1 has no dashpot to fit; the ratio is 1 at every step.
+  EXPECT_DOUBLE_EQ(discrete_damping_for_restitution(1.0).ratio(0.3), 1.0);
 }
 
 TEST(contact_masses, EffectiveAndTangentialMass) {

@@ -50,7 +50,8 @@ TEST(dem_analysis, StiffHeadOnAt30MpsWithAutoStiffnessNeitherTunnelsNorBlowsUp) 
   EXPECT_LT(d.vx[0], 0.0);
   EXPECT_GT(d.vx[1], 0.0);
   // At the default dt (0.2 of the critical step, ~10 steps per contact) the restitution is
-  // within a few per cent (docs/validation.md, DEM time step); this case is about stability.
+  // within a few per cent (docs/validation.md, "Restitution at the user's step"); this case is
+  // about stability.
   EXPECT_NEAR((d.vx[1] - d.vx[0]) / 60.0, 0.5, 0.05);
   EXPECT_TRUE(std::isfinite(d.x[0] + d.x[1] + d.vx[0] + d.vx[1]));
   EXPECT_LT(r.max_relative_energy_error, 0.02);

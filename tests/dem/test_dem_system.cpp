@@ -83,6 +83,19 @@ TEST(dem_system, FloorReturnsTheRequestedRestitution) {
   for (double e : {0.1, 0.5, 0.9}) EXPECT_NEAR(dem_floor_restitution(e), e, 0.01 * e) << e;
 }
 
+TEST(dem_system, RestitutionAtTheDefaultStepWithinOnePerCent) {
+  // docs/validation.md, "Restitution at the user's step": at 0.2 dt_crit (about 8 steps per
+  // contact) the floor and the head-on pair return the requested e within 1 %; before the
+  // onset share and the fitted dashpot the floor gave 0.456 for 0.5 (disc_drop).
+  for (double e : {0.1, 0.5, 0.9}) {
+    EXPECT_NEAR(dem_floor_restitution(e, 0.2), e, 0.01 * e) << e;
+    EXPECT_NEAR(dem_head_on(e, 0.2).restitution, e, 0.01 * e) << e;
+  }
+  const RestitutionRange r = dem_floor_restitution_range(0.5, 0.2, 16);
+  EXPECT_NEAR(r.lowest, 0.5, 0.015 * 0.5);
+  EXPECT_NEAR(r.highest, 0.5, 0.015 * 0.5);
+}
+
 TEST(dem_system, HeadOnReturnsTheRequestedRestitutionAndKeepsMomentum) {
   for (double e : {0.1, 0.5, 0.9}) {
     const HeadOnOutcome h = dem_head_on(e);

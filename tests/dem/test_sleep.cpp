@@ -119,11 +119,12 @@ TEST(dem_sleep, SettledPileFallsAsleepStaysPutAndTheLedgerCloses) {
 TEST(dem_sleep, WokenPileStartsFromRestWithoutAKick) {
   // The settled, sleeping pile woken whole (set_sleep off): each disc starts from rest with the
   // force of its frozen contacts added back. Without them (the force of its awake contacts and
-  // gravity alone) a disc would get the half kick of its weight at once. The frozen state is
-  // not in perfect balance either (discs fell asleep at up to v_s while neighbours still
-  // moved), so the pile relaxes; reference: no former sleeper reaches the wake speed v_w
-  // (0.02 m/s) in the next 50 steps, so a wake does not feed itself (without the added
-  // forces the fastest reaches 0.0203 m/s, with them 0.0134 m/s).
+  // gravity alone) a disc gets the half kick of its weight and of the contacts that appear at
+  // once in its first step. Reference: the speed of the fastest former sleeper after that
+  // first step stays below half the wake speed v_w (0.02 m/s). Measured: 7.2e-3 m/s with the
+  // frozen forces added back, 1.9e-2 m/s without them. (Later the pile relaxes, since discs
+  // fell asleep at up to v_s while neighbours still moved: within 50 steps the fastest
+  // reaches about v_w with or without the added forces, so that is no measure of the kick.)
   DemSystem s = pile(20, 12, true);
   for (int k = 0; k < 7000; ++k) s.step();
   const std::size_t n = s.discs().size();
@@ -133,14 +134,12 @@ TEST(dem_sleep, WokenPileStartsFromRestWithoutAKick) {
     if (s.asleep(i)) sleepers.push_back(i);
   s.set_sleep(SleepParameters{});
   EXPECT_EQ(s.sleeping_count(), 0u);
+  s.step();
   double fastest = 0.0;
-  for (int k = 0; k < 50; ++k) {
-    s.step();
-    for (std::size_t i : sleepers)
-      fastest = std::max(fastest, std::hypot(s.discs().vx[i], s.discs().vy[i]));
-  }
-  std::printf("woken pile: fastest former sleeper in 50 steps %.3e m/s\n", fastest);
-  EXPECT_LT(fastest, sleep_rule().wake_speed);
+  for (std::size_t i : sleepers)
+    fastest = std::max(fastest, std::hypot(s.discs().vx[i], s.discs().vy[i]));
+  std::printf("woken pile: fastest former sleeper after one step %.3e m/s\n", fastest);
+  EXPECT_LT(fastest, 0.5 * sleep_rule().wake_speed);
 }
 
 TEST(dem_sleep, DriftingDiscSleepsWithItsEnergyBookedAndWakesForACollision) {

@@ -152,7 +152,10 @@ TEST(hard_dem, VeryStiffContactSettlesOnTheGround) {
   // k_n = 1e11 N/m: dt_crit = 2 sqrt(m / k_n) = 5.7e-5 s for the 82 kg rock.
   DemCase c = run_dem(drop_scene(1e11, 0.5, 0.5, 2.0 * kLong), "stiff.toml", below_ground);
   const Discs& d = c.analysis->system().discs();
-  EXPECT_LT(c.result.max_relative_energy_error, 0.02);
+  // The ledger books each bounce to about 1.6 % of the energy it starts with at the default
+  // step (measured on the first bounce); the series of bounces at e_n = 0.5 adds up to
+  // 1 / (1 - e_n^2) = 4/3 of that: 2.1 %. An unstable step would create energy without bound.
+  EXPECT_LT(c.result.max_relative_energy_error, 0.025);
   EXPECT_EQ(c.result.discs_removed, 0);
   if (kLong == 1.0) {
     // At rest on the ground after the bounces: overlap = m g / k_n = 8e-9 m.
