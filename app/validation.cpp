@@ -423,6 +423,60 @@ ValidationReport run_validation(const ValidationOptions& options) {
                "; coupled energy error " + fmt(100.0 * r.max_relative_energy_error, 2) + " %";
     report.rows.push_back(row);
   }
+  // One rock against the paper's wall (samples/one_rock.toml): where the energy the rock loses
+  // went (docs/validation.md, "The wall's side"). Parts: the rock's dashpots and sliding (the
+  // DEM ledger), the wall's vibration at the end (kinetic + strain) and what the wall itself
+  // dissipated (Rayleigh damping, SS22's numerical dissipation), and the interface error (work
+  // of the rocks on the wall less the work the wall received). Reference: they add up to the
+  // rock's loss; tolerance 1 %.
+  {
+    const std::string path =
+        (std::filesystem::path(options.samples_dir) / "one_rock.toml").string();
+    if (options.log) options.log("one_rock: where the rock's energy goes (coupled run)");
+    const Scene scene = load_scene_file(path);
+    CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
+    const CoupledRunResult r = analysis.run(nullptr);
+    const DemEnergy& e = r.dem.final_energy;
+    const double loss = r.dem.initial_energy - e.kinetic - e.potential - e.spring_normal -
+                        e.spring_tangential;
+    const double rock = e.damping_normal + e.damping_tangential;
+    const double sliding = e.friction + e.rolling + e.drag;
+    const FeAnalysis& fe = analysis.fe();
+    const double vibration = fe.kinetic_energy() + fe.strain_energy() - fe.initial_strain_energy();
+    const double wall_loss = fe.rayleigh_dissipation() + fe.numerical_dissipation();
+    const double interface = r.transferred - r.received;
+    const double parts = rock + sliding + vibration + wall_loss + interface;
+    ValidationRow row;
+    row.case_name = "one_rock";
+    row.quantity = "energy split";
+    row.element = scene.bodies.at(0).order == 2 ? "T6" : "T3";
+    row.mesh = "sample mesh";
+    row.value = parts / loss;
+    row.unit = "-";
+    row.versus = "analytic";
+    row.analytic = 1.0;
+    row.error_percent = 100.0 * (row.value - 1.0);
+    row.tolerance_percent = 1.0;
+    row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
+    auto share = [&](double x) { return fmt(x, 1) + " J (" + fmt(100.0 * x / loss, 1) + " %)"; };
+    // The rebound along the impact face's normal (the rock's path is fixed by the scene).
+    const Discs& d = analysis.dem().system().discs();
+    const Eigen::Vector2d v0 = scene.dem.discs.at(0).velocity;
+    // The impact face's outward normal: the batter (base - top) over the height when the back
+    // is vertical, half of it each side otherwise.
+    const GeometrySpec& g = scene.bodies.at(0).geometry;
+    double batter = 0.0;
+    if (g.type == GeometryType::trapezoid && g.vertical != VerticalFace::impact)
+      batter = (g.base_width - g.top_width) * (g.vertical == VerticalFace::back ? 1.0 : 0.5);
+    const Eigen::Vector2d n =
+        Eigen::Vector2d(-(g.height > 0.0 ? g.height : 1.0), batter).normalized();
+    const double e_n = -(d.vx[0] * n.x() + d.vy[0] * n.y()) / v0.dot(n);
+    row.note = "rebound e_n " + fmt(e_n, 3) + " (asked 0.5 against a rigid surface); the rock lost " +
+               fmt(loss, 1) + " J: its dashpots " + share(rock) +
+               ", sliding " + share(sliding) + ", wall vibration " + share(vibration) +
+               ", wall damping " + share(wall_loss) + ", interface error " + share(interface);
+    report.rows.push_back(row);
+  }
   if (options.log) options.log("dem: restitution, incline, rolling resistance");
   append_dem_validation(report, options.samples_dir);
   return report;

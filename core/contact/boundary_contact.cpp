@@ -42,6 +42,7 @@ void polyline_contacts(const RigidPolyline& line, const Eigen::Vector2d& c, doub
     if (s < 0 || s >= n_seg) return false;
     return kind[static_cast<std::size_t>(s)] == 0;
   };
+  const std::size_t first = out.size();
   auto prev = [&](int s) { return s > 0 ? s - 1 : (line.closed ? n_seg - 1 : -1); };
   auto next = [&](int s) { return s + 1 < n_seg ? s + 1 : (line.closed ? 0 : -1); };
   for (int s = 0; s < n_seg; ++s) {
@@ -59,6 +60,27 @@ void polyline_contacts(const RigidPolyline& line, const Eigen::Vector2d& c, doub
     if (k == 1 && neighbour >= 0 && kind[static_cast<std::size_t>(neighbour)] == 2) continue;
     out.push_back(found[static_cast<std::size_t>(s)]);
   }
+  // One contact patch, one contact: two contacts closer than the patch's half-width merge
+  // into one with the deeper overlap (the segment, for the history, of the deeper), the
+  // overlap-weighted normal and point. The weights keep the merged contact continuous as the
+  // second one appears (overlap 0), and a disc pressing a node dented symmetrically keeps a
+  // symmetric force.
+  for (std::size_t a = first; a < out.size(); ++a)
+    for (std::size_t b = a + 1; b < out.size();) {
+      const BoundaryContact& p = out[a];
+      const BoundaryContact& q = out[b];
+      const double deeper = std::max(p.overlap, q.overlap);
+      if ((p.point - q.point).squaredNorm() < 2.0 * r * deeper) {
+        BoundaryContact m = p.overlap >= q.overlap ? p : q;
+        const double w = p.overlap + q.overlap;
+        m.normal = (p.overlap * p.normal + q.overlap * q.normal).normalized();
+        m.point = (p.overlap * p.point + q.overlap * q.point) / w;
+        out[a] = m;
+        out.erase(out.begin() + static_cast<std::ptrdiff_t>(b));
+      } else {
+        ++b;
+      }
+    }
 }
 
 bool inside_closed_polyline(const RigidPolyline& line, const Eigen::Vector2d& p) {

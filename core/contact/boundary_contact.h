@@ -37,7 +37,12 @@ struct BoundaryContact {
 /// contact (closest point strictly inside the segment) always counts; a vertex contact counts
 /// only if no segment meeting at that vertex has a face contact with the disc, and once per
 /// vertex. At a concave joint the disc then touches both faces; at a convex joint it slides from
-/// one face to the vertex to the next face with a continuous normal.
+/// one face to the vertex to the next face with a continuous normal. Two contacts of the line
+/// whose points lie closer than the contact's half-width sqrt(2 r delta) (delta the deeper
+/// overlap) are one contact, with the deeper overlap and the overlap-weighted normal: at a joint that is nearly flat (a straight face split
+/// into mesh edges, dented where a rock presses a node) the two faces' contacts would otherwise
+/// both count, doubling the stiffness and the damping there; in a corner the disc touches the
+/// two faces about r apart, and both count.
 void polyline_contacts(const RigidPolyline& line, const Eigen::Vector2d& c, double r,
                        std::vector<BoundaryContact>& out);
 

@@ -130,6 +130,7 @@ void DemSystem::save_state(StateOut& out) const {
   out.put(px_ref_);
   out.put(py_ref_);
   out.put(released_spring_energy_);
+  out.put(damping_normal_last_);
   // Clock, counters and the ledger.
   out.put(time_);
   out.put<std::int64_t>(steps_);
@@ -212,6 +213,7 @@ void DemSystem::restore_state(StateIn& in) {
   in.get(px_ref_);
   in.get(py_ref_);
   in.get(released_spring_energy_);
+  in.get(damping_normal_last_);
   in.get(time_);
   steps_ = static_cast<long>(in.get<std::int64_t>());
   in.get(removed_count_);

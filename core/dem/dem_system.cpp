@@ -1536,13 +1536,22 @@ void DemSystem::account_dissipation() {
     e.friction += records_friction_;
     e.damping_tangential += records_fixed_;
   });
+  double damping_normal = 0.0;
   for (const LedgerSums& e : ledger_chunks_) {
     energy_.transferred += e.transferred;
-    energy_.damping_normal += e.damping_normal;
+    damping_normal += e.damping_normal;
     energy_.friction += e.friction;
     energy_.damping_tangential += e.damping_tangential;
     energy_.rolling += e.rolling;
   }
+  // The normal dashpot by the trapezoid rule in its power: the force of this evaluation acts
+  // over the half kick that ends the step and the half kick that starts the next, so the
+  // kinetic energy at the end of the step holds only the first half of its work. Booked whole
+  // now, its jump at a contact's first touch (c v) showed in the ledger as a spike of
+  // c dt / m = 2 zeta omega dt of the energy in motion (16 % at the default step) until the
+  // next step; booked by halves the ledger follows the kinetic energy through the contact.
+  energy_.damping_normal += 0.5 * (damping_normal_last_ + damping_normal);
+  damping_normal_last_ = damping_normal;
   energy_.friction += released_spring_energy_;
   released_spring_energy_ = 0.0;
   if (parameters_.air_drag > 0.0) {

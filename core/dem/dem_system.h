@@ -434,6 +434,9 @@ class DemSystem {
   std::vector<ContactRecord> records_;   ///< wall, edge and pinball contacts
   std::vector<PairRecord> pair_records_;  ///< disc-disc contacts (one-thread evaluation)
   double released_spring_energy_ = 0.0;
+  /// The normal dashpots' work of the last step, dt times their power at its end: half of it is
+  /// booked with that step, half with the next (account_dissipation).
+  double damping_normal_last_ = 0.0;
   /// Sleep state per disc (sized only when the rule is on): 0 awake, 1 asleep, 2 waking (only
   /// inside update_sleep); and the time each has been still [s].
   std::vector<std::uint8_t> asleep_;

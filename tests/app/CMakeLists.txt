@@ -56,6 +56,20 @@ add_test(NAME cli_run_impact_wall
 set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
   FIXTURES_SETUP impact_wall_design)
 
+# A rock hitting a near-rigid FE block head on, smooth edge mode: the peak contact force and
+# the contact duration against the closed form of the clipped spring-dashpot (2 %), at a face
+# node (where the dented node once made two face contacts) and between nodes.
+foreach(case IN ITEMS "node;0.0" "between;0.013")
+  list(GET case 0 name)
+  list(GET case 1 offset)
+  add_test(NAME cli_contact_force_edges_${name}
+    COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_contact_force.py
+            $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
+            ${CMAKE_CURRENT_BINARY_DIR}/out_contact_force_${name} ${offset}
+            --set "coupling.mode=\"edges\"")
+  set_tests_properties(cli_contact_force_edges_${name} PROPERTIES LABELS validation)
+endforeach()
+
 # An accuracy preset on the same scene (its own DT and safety taken out): summary.json and the
 # report state the preset, the DT it resolved to and the preset's measured figures.
 add_test(NAME cli_design_accuracy_preset
