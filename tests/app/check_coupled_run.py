@@ -23,7 +23,8 @@ exe, scene, out, duration = sys.argv[1:5]
 expect_report = "--expect-report" in sys.argv[5:]
 half = float(duration) / 2
 cmd = [exe, "design", scene, "-o", out, "--quiet", "--set", "analysis.transient.duration=" + duration,
-       "--set", "output.snapshots=[0.0, %g, %s]" % (half, duration)]
+       "--set", "output.snapshots=[0.0, %g, %s]" % (half, duration),
+       "--set", "output.interface_loads=true", "--set", "output.interface_loads_every=25"]
 proc = subprocess.run(cmd, capture_output=True, text=True)
 if proc.returncode != 0:
     fail("exit code %d: %s" % (proc.returncode, proc.stderr.strip()))
@@ -89,6 +90,49 @@ with h5py.File(out + "/results.h5", "r") as h:
             fail("probe %s has %d records" % (name, len(vm)))
     if "transferred_to_fe" not in h["dem_energy"]:
         fail("/dem_energy has no transferred_to_fe")
+    # Newton's second law on the wall (docs/validation.md, "The wall's side"): the impulse of
+    # the base reactions (the base section's N and V, trapezoid rule over its records), of the
+    # rocks (the recorded interface load, every row's mean times its interval) and of the
+    # wall's weight (rho g times the mesh area) add up to the wall's momentum, which stays near
+    # zero (it starts at rest and only rings). Tolerance: 1 % of the rocks' impulse in x, and
+    # of the weight's in y; a 10 % error in the section forces or the loads breaks it.
+    import tomllib
+    import numpy as np
+    scene_data = tomllib.loads(h["meta/scene_text"].asstr()[()])
+    rho = scene_data["materials"][0]["rho"]
+    g = 9.81
+    nodes = h["mesh/nodes"][()]
+    area = 0.0
+    for e in h["mesh/elements"][()]:
+        (x0, y0), (x1, y1), (x2, y2) = nodes[e[0]], nodes[e[1]], nodes[e[2]]
+        area += 0.5 * abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0))
+    thickness = h["meta"].attrs["thickness"]
+    weight = rho * g * area * thickness
+    base = h["sections/base"]
+    t = base["t"][()]
+    reaction = (np.trapz(base["V"][()], t), np.trapz(base["N"][()], t))
+    loads = h["interface_loads"]
+    dt_rows = loads["t_end"][()] - loads["t_start"][()]
+    total = loads["force"][()].sum(axis=1)
+    rocks = ((total[:, 0] * dt_rows).sum(), (total[:, 1] * dt_rows).sum())
+    gravity = (0.0, -weight * (t[-1] - t[0]))
+    scale = (abs(rocks[0]), abs(gravity[1]))
+    if not scale[0] > 0.1 * scale[1]:
+        fail("the rocks' impulse on the wall in x is %g N s: the rocks did not load it" % rocks[0])
+    for k, axis in enumerate("xy"):
+        residual = reaction[k] + rocks[k] + gravity[k]
+        if not abs(residual) <= 0.01 * scale[k]:
+            fail("wall impulse in %s: base %g + rocks %g + weight %g = %g N s (tolerance %g)"
+                 % (axis, reaction[k], rocks[k], gravity[k], residual, 0.01 * scale[k]))
+    impulse_note = "impulse balance %.2f %% / %.2f %%" % tuple(
+        100 * abs(reaction[k] + rocks[k] + gravity[k]) / scale[k] for k in range(2))
+# The wall ledger: the work the rocks did on the wall and the work it received agree (the
+# interface solve, docs/design.md), scaled on the wall's own energy; bound 1e-3 (measured 3e-6
+# at the end, 1.5e-5 at worst on 0.8 s).
+wall = s["energy"]
+for key in ("wall_relative_balance_error", "wall_relative_balance_error_max"):
+    if not wall[key] <= 1e-3:
+        fail("energy.%s = %g (tolerance 1e-3)" % (key, wall[key]))
 des = s.get("design")
 if des is None:
     fail("summary.json has no 'design'")
@@ -174,6 +218,7 @@ if des["verdict"] == "fail":
     if proc.returncode != 3:
         fail("--fail-on-check on a failing verdict exited %d (want 3)" % proc.returncode)
 print("check_coupled_run: OK: verdict %s (governing %s);" % (des["verdict"], des["governing"]), end=" ")
+print(impulse_note)
 print("check_coupled_run: OK: %d pinballs, n = %d, %d retained, %d passed, peak %.3g MPa, "
       "coupled energy error %.2e" % (c["pinballs"], c["substeps"], d["retained"], d["passed"],
                                      crit[0]["max_von_mises_Pa"] / 1e6, err))
