@@ -36,6 +36,9 @@ PinballLayout::PinballLayout(const FeMesh& mesh, int per_edge, int body)
     }
   const Eigen::MatrixXi edges = boundary_edges(mesh);
   const int npe = mesh.nodes_per_element();
+  // The edge that starts where each edge ends (the boundary is closed loops, body on the left).
+  std::map<int, Eigen::Index> starting;
+  for (Eigen::Index r = 0; r < edges.rows(); ++r) starting[edges(r, 0)] = r;
   for (Eigen::Index r = 0; r < edges.rows(); ++r) {
     const int a = edges(r, 0), b = edges(r, 1);
     const int e = owner.at({std::min(a, b), std::max(a, b)});
@@ -57,6 +60,22 @@ PinballLayout::PinballLayout(const FeMesh& mesh, int per_edge, int body)
       const Eigen::Matrix2d jac = dn.transpose() * all_xy;   // J(a, b) = d x_b / d xi_a
       element_.push_back(e);
       radius_.push_back(radius);
+      face_normal_.push_back(-inward);
+      // Neighbours: along the edge, and across its ends the last pinball of the edge ending at
+      // a and the first of the edge starting at b (pinballs are laid edge by edge).
+      const int self = static_cast<int>(r) * per_edge + k;
+      int left = self - 1, right = self + 1;
+      if (k == 0) {
+        left = -1;
+        for (Eigen::Index q = 0; q < edges.rows(); ++q)
+          if (edges(q, 1) == a) left = static_cast<int>(q) * per_edge + per_edge - 1;
+      }
+      if (k + 1 == per_edge) {
+        const auto it = starting.find(b);
+        right = it == starting.end() ? -1 : static_cast<int>(it->second) * per_edge;
+      }
+      left_.push_back(left);
+      right_.push_back(right);
       n_centre_.push_back(n);
       dn_centre_.push_back(dn * jac.transpose().inverse());
     }
@@ -94,6 +113,26 @@ Pinballs PinballLayout::initial() const {
     p.y[k] = c.y();
   }
   return p;
+}
+
+void PinballLayout::add_faces(Pinballs& p) const {
+  const std::size_t n = size();
+  p.face_nx.resize(n);
+  p.face_ny.resize(n);
+  p.left = left_;
+  p.right = right_;
+  p.flat_joint.assign(n, 0);
+  // Two neighbours are flat-joined when their faces' normals agree to round-off (pinballs of
+  // one edge, or of collinear edges of a straight side).
+  auto flat = [&](std::size_t k, int q) {
+    return q >= 0 && face_normal_[k].dot(face_normal_[static_cast<std::size_t>(q)]) > 1.0 - 1e-9;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    p.face_nx[k] = face_normal_[k].x();
+    p.face_ny[k] = face_normal_[k].y();
+    if (flat(k, left_[k])) p.flat_joint[k] |= 1;
+    if (flat(k, right_[k])) p.flat_joint[k] |= 2;
+  }
 }
 
 void PinballLayout::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v,

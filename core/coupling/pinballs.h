@@ -39,6 +39,8 @@ class PinballLayout {
 
   /// Pinballs at rest in the undeformed body (the DEM's initial state).
   [[nodiscard]] Pinballs initial() const;
+  /// Fills the flat-face arrays of `p` (Pinballs::face_nx and the others) for this layout.
+  void add_faces(Pinballs& p) const;
   /// Sets positions, velocities and rotation rates of `out` from the full nodal displacement and
   /// velocity vectors u, v [2 #nodes] (DOF 2i = x of node i).
   void kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Pinballs& out) const;
@@ -63,6 +65,8 @@ class PinballLayout {
   int n_parts_ = 0;
   std::vector<int> element_;
   std::vector<double> radius_;
+  std::vector<Eigen::Vector2d> face_normal_;   ///< outward, of the pinball's edge
+  std::vector<int> left_, right_;              ///< neighbours along the boundary loop
   std::vector<Eigen::VectorXd> n_centre_;    ///< shape functions at the centre
   std::vector<Eigen::MatrixXd> dn_centre_;   ///< their x, y derivatives [n x 2]
 };

@@ -6,6 +6,7 @@
 #include "core/parallel.h"
 
 #include <algorithm>
+#include <numbers>
 #include <initializer_list>
 #include <chrono>
 #include <cmath>
@@ -203,6 +204,20 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   for (auto* v : {&pinballs_.y, &pinballs_.vx, &pinballs_.vy, &pinballs_.omega, &pinballs_.radius})
     if (v->size() != np) throw InputError("dem: the pinball arrays differ in length");
   if (pinballs_.body.size() != np) throw InputError("dem: the pinball arrays differ in length");
+  if (pinballs_.flat()) {
+    if (pinballs_.face_ny.size() != np || pinballs_.face_nx.size() != np ||
+        pinballs_.left.size() != np || pinballs_.right.size() != np ||
+        pinballs_.flat_joint.size() != np)
+      throw InputError("dem: the pinball face arrays differ in length");
+    for (std::size_t k = 0; k < np; ++k)
+      for (int j : {pinballs_.left[k], pinballs_.right[k]})
+        if (j >= static_cast<int>(np))
+          throw InputError("dem: a pinball's neighbour is out of range");
+    for (std::size_t k = 0; k < np; ++k)
+      if (((pinballs_.flat_joint[k] & 1) && pinballs_.left[k] < 0) ||
+          ((pinballs_.flat_joint[k] & 2) && pinballs_.right[k] < 0))
+        throw InputError("dem: a pinball's flat joint has no neighbour");
+  }
   for (std::size_t k = 0; k < np; ++k) {
     if (pinballs_.body[k] < 0 || static_cast<std::size_t>(pinballs_.body[k]) >= surfaces_.size())
       throw InputError("dem: a pinball refers to FE body " + std::to_string(pinballs_.body[k]) +
@@ -317,8 +332,12 @@ void DemSystem::check_initial_overlaps() {
             << edges_.lines[l].boundary << ";";
     }
   for (const auto& [i, k] : pin_pairs_) {
-    const double gap = std::hypot(discs_.x[i] - pinballs_.x[k], discs_.y[i] - pinballs_.y[k]) -
-                       discs_.radius[i] - pinballs_.radius[k];
+    Eigen::Vector2d q;
+    double r1 = 0.0;
+    const Eigen::Vector2d c(discs_.x[i], discs_.y[i]);
+    double weight = 1.0;
+    if (!pin_surface(k, c, q, r1, weight)) continue;
+    const double gap = (c - q).norm() - discs_.radius[i] - r1;
     if (gap >= -1e-9 * discs_.radius[i]) continue;
     ++total;
     if (reported++ < 5)
@@ -362,6 +381,60 @@ DemSystem::PairLaw DemSystem::law_of_surface(const ContactProperties& pb) {
   return {clipped_damping_ratio_for_restitution(pb.restitution_normal),
           damping_ratio_from_restitution(pb.restitution_tangential), pb.friction,
           pb.rolling_resistance, true, discrete_damping_for_restitution(pb.restitution_normal)};
+}
+
+bool DemSystem::pin_surface(std::size_t k, const Eigen::Vector2d& c, Eigen::Vector2d& q,
+                            double& r1, double& weight) const {
+  const Pinballs& pb = pinballs_;
+  const Eigen::Vector2d p(pb.x[k], pb.y[k]);
+  const double r = pb.radius[k];
+  weight = 1.0;
+  if (!pb.flat()) {
+    q = p;
+    r1 = r;
+    return true;
+  }
+  // The face: the edge line r outside the centre, along n; s, the disc's foot along it from
+  // the centre. Towards a flat-joined neighbour the pinball's part of the face reaches the
+  // neighbour's centre, d along (the current centres), with a share falling linearly to 0
+  // there (the neighbour's rising to 1); towards a corner it reaches the end of the edge (r)
+  // with the whole share.
+  const Eigen::Vector2d n(pb.face_nx[k], pb.face_ny[k]);
+  const Eigen::Vector2d along(-n.y(), n.x());
+  auto centre = [&](int j) {
+    const std::size_t u = static_cast<std::size_t>(j);
+    return Eigen::Vector2d(pb.x[u], pb.y[u]);
+  };
+  const double s = (c - p).dot(along);
+  const int left = pb.left[k], right = pb.right[k];
+  const std::uint8_t joint = pb.flat_joint[k];
+  r1 = 0.0;
+  if (s >= 0.0) {
+    if (joint & 2) {
+      const double d = (centre(right) - p).dot(along);
+      if (!(s < d)) return false;
+      weight = 1.0 - s / d;
+    } else if (s > r) {
+      // Beyond the end of the edge at a corner: its end vertex, unless the right neighbour
+      // (across the corner) carries the disc on its face.
+      const std::size_t u = static_cast<std::size_t>(right);
+      if (right < 0) return false;
+      const Eigen::Vector2d along_u(-pb.face_ny[u], pb.face_nx[u]);
+      if ((c - centre(right)).dot(along_u) > -pb.radius[u]) return false;
+      q = p + r * along + r * n;
+      return true;
+    }
+  } else {
+    if (joint & 1) {
+      const double d = (p - centre(left)).dot(along);
+      if (!(s > -d)) return false;
+      weight = 1.0 + s / d;
+    } else if (!(s > -r)) {
+      return false;
+    }
+  }
+  q = p + s * along + r * n;
+  return true;
 }
 
 double DemSystem::critical_time_step(const Discs& discs,
@@ -431,15 +504,21 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
     pin_share_.resize(pin_pairs_.size());
     for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
       const auto [i, k] = pin_pairs_[q];
-      const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k],
-                   reach = d.radius[i] + pb.radius[k];
+      Eigen::Vector2d point;
+      double r1 = 0.0, weight = 1.0;
+      if (!pin_surface(k, {d.x[i], d.y[i]}, point, r1, weight)) {
+        pin_overlap_[q] = 0.0;
+        continue;
+      }
+      pin_share_[q] = weight;   // flat faces: the share of the contact (spheres: set below)
+      const double dx = d.x[i] - point.x(), dy = d.y[i] - point.y(), reach = d.radius[i] + r1;
       const double r2 = dx * dx + dy * dy;
       pin_overlap_[q] = r2 >= reach * reach ? 0.0 : reach - std::sqrt(r2);
     }
     for (std::uint64_t key : pin_excluded_)
       for (std::size_t q = 0; q < pin_pairs_.size(); ++q)
         if (pair_key(pin_pairs_[q].i, pin_pairs_[q].j) == key) pin_overlap_[q] = 0.0;
-    for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
+    for (std::size_t q0 = 0; q0 < pin_pairs_.size() && !pb.flat();) {
       std::size_t q1 = q0 + 1;
       while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == pin_pairs_[q0].i) ++q1;
       for (std::size_t q = q0; q < q1; ++q) {
@@ -459,15 +538,25 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
     for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
       if (!(pin_overlap_[q] > 0.0)) continue;
       const auto [i, k] = pin_pairs_[q];
+      // The surface point met and its velocity (the pinball's centre, or on a flat face).
+      Eigen::Vector2d point;
+      double r1 = 0.0, weight = 1.0;
+      (void)pin_surface(k, {d.x[i], d.y[i]}, point, r1, weight);
+      const Eigen::Vector2d centre(pb.x[k], pb.y[k]);
+      const Eigen::Vector2d lever = point - centre;
       const DiscPairKinematics kin = disc_pair_kinematics(
-          {pb.x[k], pb.y[k]}, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k], {d.x[i], d.y[i]},
-          {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+          point, {pb.vx[k] - pb.omega[k] * lever.y(), pb.vy[k] + pb.omega[k] * lever.x()},
+          pb.omega[k], r1, {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, k);
       const Eigen::Vector2d prev = walk.spring_of(key);
+      // Spheres: the shared dashpots (above). Flat faces: one contact, of which this pinball
+      // carries the share `weight` (its force, records and energies scaled below).
       PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
-      pl.zeta_n *= pin_share_[q];
-      pl.zeta_t *= pin_share_[q];
+      if (!pb.flat()) {
+        pl.zeta_n *= pin_share_[q];
+        pl.zeta_t *= pin_share_[q];
+      }
       pl.discrete = false;
       const double m = d.mass[i];
       const double m_t =
@@ -477,22 +566,41 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       rec.i = i;
       rec.j = kNoDisc;
       double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
-      const auto c = law(true, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
-                         d.omega[i] - pb.omega[k], prev, next, rec, commit ? spring_normal : s_n,
-                         commit ? spring_tangential : s_t, commit ? records_friction_ : fr,
-                         commit ? records_fixed_ : fixed);
-      const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
+      auto c = law(true, pl, kin, m, m_t, r1, d.radius[i], d.inertia[i],
+                   d.omega[i] - pb.omega[k], prev, next, rec, s_n, s_t, fr, fixed);
+      // The slopes of the interface solve (below) from the whole contact, then its share.
+      const double f_n = rec.damping_normal + k_n * kin.overlap;
+      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
+                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
+      if (weight != 1.0) {
+        c.force *= weight;
+        c.torque_1 *= weight;
+        c.torque_2 *= weight;
+        rec.force *= weight;
+        rec.damping_normal *= weight;
+        rec.tangential_force *= weight;
+        rec.rolling_torque *= weight;
+        s_n *= weight;
+        s_t *= weight;
+        fr *= weight;
+        fixed *= weight;
+      }
+      if (commit) {
+        spring_normal += s_n;
+        spring_tangential += s_t;
+        records_friction_ += fr;
+        records_fixed_ += fixed;
+      }
+      const Eigen::Vector2d arm = lever + r1 * kin.normal;
       const Eigen::Vector2d on_body = -c.force;
       const double moment = arm.x() * on_body.y() - arm.y() * on_body.x() - rec.rolling_torque;
       // The slope of the normal force on the body against the pinball's end-of-step position
       // along the normal (spring, and the dashpot through the path velocity), for the coupled
       // interface solve; 0 where the dashpot clip holds the force at 0.
-      const double f_n = rec.damping_normal + k_n * kin.overlap;
       const double slope =
-          f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
-      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
-                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
-      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+          f_n > 0.0 ? weight * (k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt) : 0.0;
+      const double slope_t =
+          sticks ? weight * (k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt) : 0.0;
       pin_trial_.push_back({k, i, on_body, moment, kin.normal, slope, slope_t});
       if (!commit) continue;
       d.fx[i] += c.force.x();
@@ -995,7 +1103,13 @@ void DemSystem::find_neighbours(double margin) {
     cy_.assign(d.y.begin(), d.y.end());
     cy_.insert(cy_.end(), pb.y.begin(), pb.y.end());
     cr_.assign(d.radius.begin(), d.radius.end());
-    cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
+    if (pb.flat()) {
+      // A disc on a flat face lies within R + sqrt(2) r of the pinball that carries it (its
+      // foot within r along the face, its centre within R + r of the centre line).
+      for (double r : pb.radius) cr_.push_back(std::numbers::sqrt2 * r);
+    } else {
+      cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
+    }
     grid_.find_pairs(cx_, cy_, cr_, margin, all_pairs_);
     pairs_.clear();
     for (const auto& p : all_pairs_) {

@@ -40,7 +40,21 @@ struct Pinballs {
   std::vector<double> omega;    ///< the element's rigid rotation rate [rad/s]
   std::vector<double> radius;   ///< [m]
   std::vector<int> body;        ///< FE body; indexes the surface properties
+  /// Flat faces (coupling.pinball_surface = "flat"; empty: each pinball is its sphere). A rock
+  /// meets the pinball's boundary edge, not its sphere, with the edge's outward unit normal
+  /// (face_nx, face_ny) of the undeformed body. The pinballs of a boundary loop, in its
+  /// direction (body on the left), each have a `left` and a `right` neighbour; `flat_joint`
+  /// bit 1 (2) says the left (right) one lies on the same straight line. Pinball k carries the
+  /// part of the face whose foot along its edge is nearer its centre than a flat-joined
+  /// neighbour's (the midpoint, taken from the two current centres, so that two neighbours
+  /// never both or neither carry a rock), or up to the edge's end at a corner; and the vertex
+  /// at the end of its edge when the right neighbour is across a convex corner and does not
+  /// carry the rock. docs/design.md, "FE-DEM coupling".
+  std::vector<double> face_nx, face_ny;
+  std::vector<int> left, right;
+  std::vector<std::uint8_t> flat_joint;
   [[nodiscard]] std::size_t size() const { return x.size(); }
+  [[nodiscard]] bool flat() const { return !face_nx.empty(); }
 };
 
 /// The boundary of an FE body as moving polylines, for the smooth coupling mode: a disc meets
@@ -349,6 +363,15 @@ class DemSystem {
   /// Wakes the discs in waking_ (state 2): adds the forces of their contacts with other
   /// sleepers, skipped by the force evaluation, and marks them awake and not still.
   void wake_marked();
+  /// Where a disc centred at c meets pinball k, as disc 1 of the contact: the point q and the
+  /// radius r1 about it (the pinball's centre and radius; with flat faces the foot on the face,
+  /// or the edge's end vertex, and 0). false when the disc is beyond the pinball's part of the
+  /// surface (flat faces only).
+  /// `weight`: the share of the contact pinball k carries (1 but where a rock on a flat face
+  /// lies between two flat-joined pinballs: then linear in the foot's place between their
+  /// centres, the two shares adding to 1, so that the load moves smoothly from one to the next).
+  bool pin_surface(std::size_t k, const Eigen::Vector2d& c, Eigen::Vector2d& q, double& r1,
+                   double& weight) const;
   void remove_escaped();
   /// Kinetic and potential energy from the discs, or from `sums` (kinetic, potential) when
   /// step() has summed them in its second-kick pass.

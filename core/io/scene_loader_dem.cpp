@@ -324,13 +324,16 @@ void read_coupling(const Tbl& root, Scene& s) {
   if (!cs.enabled)
     root.fail("coupling", "only allowed in a scene with both [[bodies]] and discs "
                           "([[dem.discs]] or [[dem.sources]])");
-  c->only({"mode", "pinballs_per_edge", "substeps", "e_n", "e_t", "mu", "rolling_resistance",
-           "critical_nodes", "interface"});
+  c->only({"mode", "pinballs_per_edge", "pinball_surface", "substeps", "e_n", "e_t", "mu",
+           "rolling_resistance", "critical_nodes", "interface"});
   cs.mode = c->choice_or("mode", {"pinballs", "edges"}, 0) == 0 ? CouplingMode::pinballs
                                                                  : CouplingMode::edges;
   if (cs.mode == CouplingMode::edges && c->has("pinballs_per_edge"))
     c->fail("pinballs_per_edge", "only used with mode = \"pinballs\" (mode is \"edges\")");
   cs.pinballs_per_edge = static_cast<int>(c->integer_or("pinballs_per_edge", 1, 64, 2));
+  if (cs.mode == CouplingMode::edges && c->has("pinball_surface"))
+    c->fail("pinball_surface", "only used with mode = \"pinballs\" (mode is \"edges\")");
+  cs.pinball_faces = c->choice_or("pinball_surface", {"spheres", "flat"}, 0) == 1;
   if (const toml::node* n = c->get("substeps")) {
     const auto* w = n->as_string();
     if (w == nullptr || w->get() != "auto")

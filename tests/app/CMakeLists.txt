@@ -69,6 +69,17 @@ foreach(case IN ITEMS "node;0.0" "between;0.013")
             --set "coupling.mode=\"edges\"")
   set_tests_properties(cli_contact_force_edges_${name} PROPERTIES LABELS validation)
 endforeach()
+# The same with flat pinball faces (coupling.pinball_surface = "flat"): one contact on a face.
+foreach(case IN ITEMS "node;0.0" "between;0.013")
+  list(GET case 0 name)
+  list(GET case 1 offset)
+  add_test(NAME cli_contact_force_flat_pinballs_${name}
+    COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_contact_force.py
+            $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
+            ${CMAKE_CURRENT_BINARY_DIR}/out_contact_force_flat_${name} ${offset}
+            --set "coupling.pinball_surface=\"flat\"")
+  set_tests_properties(cli_contact_force_flat_pinballs_${name} PROPERTIES LABELS validation)
+endforeach()
 
 # An accuracy preset on the same scene (its own DT and safety taken out): summary.json and the
 # report state the preset, the DT it resolved to and the preset's measured figures.

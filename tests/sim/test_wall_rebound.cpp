@@ -201,5 +201,23 @@ TEST(wall_rebound, ObliqueReboundOffPinballsDependsOnTheirSpacing) {
   }
 }
 
+TEST(wall_rebound, ObliqueReboundOffFlatPinballFacesMatchesARigidLine) {
+  // coupling.pinball_surface = "flat" (docs/design.md): a rock on a face meets one contact,
+  // the face's, whatever the pinball count and the point of impact. Reference and tolerance
+  // as for the edge mode; measured within 0.06 % at 1 to 8 per edge.
+  const Oblique rigid = oblique_on_rigid_line(oblique_on_block(0.0, {"coupling.mode=\"edges\""}).dt);
+  for (const char* per_edge : {"1", "2", "8"})
+    for (double offset : {0.0, 0.013, 0.027}) {
+      const Oblique b = oblique_on_block(offset, {"coupling.pinball_surface=\"flat\"",
+                                                  std::string("coupling.pinballs_per_edge=") + per_edge});
+      EXPECT_NEAR(b.v_n, rigid.v_n, 0.01 * rigid.v_n) << per_edge << " " << offset;
+      EXPECT_NEAR(b.v_t, rigid.v_t, 0.01 * rigid.v_t) << per_edge << " " << offset;
+      EXPECT_NEAR(b.spin, rigid.spin, 0.01 * rigid.spin) << per_edge << " " << offset;
+    }
+  // Head on, the rebound keeps e_n on flat faces too.
+  const Rebound h = rebound({"coupling.pinball_surface=\"flat\""});
+  EXPECT_NEAR(h.e_n, 0.5, 0.005);
+}
+
 }  // namespace
 }  // namespace iw
