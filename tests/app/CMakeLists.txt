@@ -56,30 +56,21 @@ add_test(NAME cli_run_impact_wall
 set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
   FIXTURES_SETUP impact_wall_design)
 
-# A rock hitting a near-rigid FE block head on, smooth edge mode: the peak contact force and
-# the contact duration against the closed form of the clipped spring-dashpot (2 %), at a face
-# node (where the dented node once made two face contacts) and between nodes.
-foreach(case IN ITEMS "node;0.0" "between;0.013")
-  list(GET case 0 name)
-  list(GET case 1 offset)
-  add_test(NAME cli_contact_force_edges_${name}
+# A rock hitting a near-rigid FE block head on: the peak contact force and the contact duration
+# against the closed form of the clipped spring-dashpot (2 %), at a face node (where the dented
+# node once made two face contacts in the edge mode) and between nodes; in the smooth edge mode
+# and with flat pinball faces (one contact on a face).
+function(iw_contact_force_test name offset setting)
+  add_test(NAME cli_contact_force_${name}
     COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_contact_force.py
             $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
-            ${CMAKE_CURRENT_BINARY_DIR}/out_contact_force_${name} ${offset}
-            --set "coupling.mode=\"edges\"")
-  set_tests_properties(cli_contact_force_edges_${name} PROPERTIES LABELS validation)
-endforeach()
-# The same with flat pinball faces (coupling.pinball_surface = "flat"): one contact on a face.
-foreach(case IN ITEMS "node;0.0" "between;0.013")
-  list(GET case 0 name)
-  list(GET case 1 offset)
-  add_test(NAME cli_contact_force_flat_pinballs_${name}
-    COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_contact_force.py
-            $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
-            ${CMAKE_CURRENT_BINARY_DIR}/out_contact_force_flat_${name} ${offset}
-            --set "coupling.pinball_surface=\"flat\"")
-  set_tests_properties(cli_contact_force_flat_pinballs_${name} PROPERTIES LABELS validation)
-endforeach()
+            ${CMAKE_CURRENT_BINARY_DIR}/out_contact_force_${name} ${offset} --set "${setting}")
+  set_tests_properties(cli_contact_force_${name} PROPERTIES LABELS validation)
+endfunction()
+iw_contact_force_test(edges_node 0.0 "coupling.mode=\"edges\"")
+iw_contact_force_test(edges_between 0.013 "coupling.mode=\"edges\"")
+iw_contact_force_test(flat_pinballs_node 0.0 "coupling.pinball_surface=\"flat\"")
+iw_contact_force_test(flat_pinballs_between 0.013 "coupling.pinball_surface=\"flat\"")
 
 # An accuracy preset on the same scene (its own DT and safety taken out): summary.json and the
 # report state the preset, the DT it resolved to and the preset's measured figures.
