@@ -256,7 +256,7 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
   d.eq("coupling.enabled", c.enabled, e.enabled);
   d.eq("coupling.mode", c.mode, e.mode);
   d.eq("coupling.pinballs_per_edge", c.pinballs_per_edge, e.pinballs_per_edge);
-  d.eq("coupling.pinball_surface", c.pinball_faces, e.pinball_faces);
+  d.eq("coupling.pinball_surface", c.pinball_spheres, e.pinball_spheres);
   d.eq("coupling.substeps", c.substeps, e.substeps);
   d.eq("coupling.e_n", c.restitution_normal, e.restitution_normal);
   d.eq("coupling.e_t", c.restitution_tangential, e.restitution_tangential);

@@ -277,7 +277,7 @@ void write_dem(Writer& w, const Scene& s) {
     w.header("[coupling]");
     w.str("mode", c.mode == CouplingMode::pinballs ? "pinballs" : "edges");
     if (c.mode == CouplingMode::pinballs) w.integer("pinballs_per_edge", c.pinballs_per_edge);
-    if (c.mode == CouplingMode::pinballs && c.pinball_faces) w.str("pinball_surface", "flat");
+    if (c.mode == CouplingMode::pinballs && c.pinball_spheres) w.str("pinball_surface", "spheres");
     if (c.substeps > 0) w.integer("substeps", c.substeps);
     else w.str("substeps", "auto");
     w.num("e_n", c.restitution_normal);

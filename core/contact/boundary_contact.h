@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <vector>
 
 namespace iw {
@@ -35,8 +36,9 @@ struct BoundaryContact {
 
 /// Contacts of a disc (centre c, radius r) with `line`, appended to `out`. Rule: a segment face
 /// contact (closest point strictly inside the segment) always counts; a vertex contact counts
-/// only if no segment meeting at that vertex has a face contact with the disc, and once per
-/// vertex. At a concave joint the disc then touches both faces; at a convex joint it slides from
+/// only where the vertex is the closest point of every segment meeting there (the disc lies
+/// beyond both faces; so not at a vertex that merely lies within r, inside the chord of a face
+/// contact on segments shorter than it), and once per vertex. At a concave joint the disc then touches both faces; at a convex joint it slides from
 /// one face to the vertex to the next face with a continuous normal. Two contacts of the line
 /// whose points lie closer than the contact's half-width sqrt(2 r delta) (delta the deeper
 /// overlap) are one contact, with the deeper overlap and the overlap-weighted normal: at a joint that is nearly flat (a straight face split
@@ -45,6 +47,17 @@ struct BoundaryContact {
 /// two faces about r apart, and both count.
 void polyline_contacts(const RigidPolyline& line, const Eigen::Vector2d& c, double r,
                        std::vector<BoundaryContact>& out);
+
+/// The contact of a disc (centre c, radius r) with the segment [a, b], for the rules above:
+/// -1 when apart, 0 for a face contact (closest point strictly inside), 1 when the closest
+/// point is the start vertex a, 2 when it is the end vertex b. Fills `bc` but its segment.
+int segment_contact(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                    double r, BoundaryContact& bc);
+
+/// The merge of polyline_contacts: among out[first..], two contacts whose points lie closer
+/// than sqrt(2 r delta) (delta the deeper overlap) become one, with the deeper's segment and
+/// overlap and the overlap-weighted normal and point.
+void merge_patch_contacts(std::vector<BoundaryContact>& out, std::size_t first, double r);
 
 /// Signed side of p relative to the closed polyline (winding number != 0: inside).
 bool inside_closed_polyline(const RigidPolyline& line, const Eigen::Vector2d& p);

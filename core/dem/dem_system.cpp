@@ -204,7 +204,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   for (auto* v : {&pinballs_.y, &pinballs_.vx, &pinballs_.vy, &pinballs_.omega, &pinballs_.radius})
     if (v->size() != np) throw InputError("dem: the pinball arrays differ in length");
   if (pinballs_.body.size() != np) throw InputError("dem: the pinball arrays differ in length");
-  if (pinballs_.flat()) {
+  if (pinballs_.polyline()) {
     if (pinballs_.face_ny.size() != np || pinballs_.face_nx.size() != np ||
         pinballs_.left.size() != np || pinballs_.right.size() != np ||
         pinballs_.flat_joint.size() != np)
@@ -217,6 +217,17 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
       if (((pinballs_.flat_joint[k] & 1) && pinballs_.left[k] < 0) ||
           ((pinballs_.flat_joint[k] & 2) && pinballs_.right[k] < 0))
         throw InputError("dem: a pinball's flat joint has no neighbour");
+    // The grid finds a disc touching a segment through the segment's start pinball: its reach
+    // is the farther end of its segments (2 % over, for the body's deformation).
+    pin_reach_.assign(np, 0.0);
+    for (std::size_t k = 0; k < np; ++k)
+      for (int seg : {static_cast<int>(2 * k), static_cast<int>(2 * k + 1)}) {
+        Eigen::Vector2d a, b;
+        std::size_t pa = 0, pb = 0;
+        if (!pin_segment(seg, a, b, pa, pb)) continue;
+        const Eigen::Vector2d c(pinballs_.x[k], pinballs_.y[k]);
+        pin_reach_[k] = std::max({pin_reach_[k], 1.02 * (a - c).norm(), 1.02 * (b - c).norm()});
+      }
   }
   for (std::size_t k = 0; k < np; ++k) {
     if (pinballs_.body[k] < 0 || static_cast<std::size_t>(pinballs_.body[k]) >= surfaces_.size())
@@ -331,18 +342,32 @@ void DemSystem::check_initial_overlaps() {
         msg << " disc " << i << (inside ? " starts inside" : " overlaps") << " FE body "
             << edges_.lines[l].boundary << ";";
     }
-  for (const auto& [i, k] : pin_pairs_) {
-    Eigen::Vector2d q;
-    double r1 = 0.0;
+  for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
+    const std::size_t i = pin_pairs_[q0].i;
+    std::size_t q1 = q0 + 1;
+    while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == i) ++q1;
     const Eigen::Vector2d c(discs_.x[i], discs_.y[i]);
-    double weight = 1.0;
-    if (!pin_surface(k, c, q, r1, weight)) continue;
-    const double gap = (c - q).norm() - discs_.radius[i] - r1;
-    if (gap >= -1e-9 * discs_.radius[i]) continue;
-    ++total;
-    if (reported++ < 5)
-      msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
-          << ") by " << -gap << " m;";
+    auto report = [&](std::size_t k, double by) {
+      ++total;
+      if (reported++ < 5)
+        msg << " disc " << i << " overlaps FE body " << pinballs_.body[k] << " (pinball " << k
+            << ") by " << by << " m;";
+    };
+    if (pinballs_.polyline()) {
+      pin_found_.clear();
+      pin_polyline_contacts(i, q0, q1, pin_found_);
+      for (const BoundaryContact& bc : pin_found_)
+        if (bc.overlap > 1e-9 * discs_.radius[i])
+          report(static_cast<std::size_t>(bc.segment / 2), bc.overlap);
+    } else {
+      for (std::size_t q = q0; q < q1; ++q) {
+        const std::size_t k = pin_pairs_[q].j;
+        const double gap = (c - Eigen::Vector2d(pinballs_.x[k], pinballs_.y[k])).norm() -
+                           discs_.radius[i] - pinballs_.radius[k];
+        if (gap < -1e-9 * discs_.radius[i]) report(k, -gap);
+      }
+    }
+    q0 = q1;
   }
   for (const auto& [a, b] : pin_pin_pairs_) {
     const double gap = std::hypot(pinballs_.x[a] - pinballs_.x[b], pinballs_.y[a] - pinballs_.y[b]) -
@@ -383,58 +408,99 @@ DemSystem::PairLaw DemSystem::law_of_surface(const ContactProperties& pb) {
           pb.rolling_resistance, true, discrete_damping_for_restitution(pb.restitution_normal)};
 }
 
-bool DemSystem::pin_surface(std::size_t k, const Eigen::Vector2d& c, Eigen::Vector2d& q,
-                            double& r1, double& weight) const {
-  const Pinballs& pb = pinballs_;
-  const Eigen::Vector2d p(pb.x[k], pb.y[k]);
-  const double r = pb.radius[k];
-  weight = 1.0;
-  if (!pb.flat()) {
-    q = p;
-    r1 = r;
-    return true;
-  }
-  // The face: the edge line r outside the centre, along n; s, the disc's foot along it from
-  // the centre. Towards a flat-joined neighbour the pinball's part of the face reaches the
-  // neighbour's centre, d along (the current centres), with a share falling linearly to 0
-  // there (the neighbour's rising to 1); towards a corner it reaches the end of the edge (r)
-  // with the whole share.
-  const Eigen::Vector2d n(pb.face_nx[k], pb.face_ny[k]);
-  const Eigen::Vector2d along(-n.y(), n.x());
-  auto centre = [&](int j) {
-    const std::size_t u = static_cast<std::size_t>(j);
-    return Eigen::Vector2d(pb.x[u], pb.y[u]);
+bool DemSystem::pin_segment(int s, Eigen::Vector2d& a, Eigen::Vector2d& b, std::size_t& pa,
+                            std::size_t& pb) const {
+  const Pinballs& p = pinballs_;
+  const std::size_t k = static_cast<std::size_t>(s / 2);
+  const int right = p.right[k];
+  const bool corner = (p.flat_joint[k] & 2) == 0;
+  if (right < 0 || (s % 2 == 1 && !corner)) return false;
+  auto face_point = [&](std::size_t j) {
+    return Eigen::Vector2d(p.x[j] + p.radius[j] * p.face_nx[j],
+                           p.y[j] + p.radius[j] * p.face_ny[j]);
   };
-  const double s = (c - p).dot(along);
-  const int left = pb.left[k], right = pb.right[k];
-  const std::uint8_t joint = pb.flat_joint[k];
-  r1 = 0.0;
-  if (s >= 0.0) {
-    if (joint & 2) {
-      const double d = (centre(right) - p).dot(along);
-      if (!(s < d)) return false;
-      weight = 1.0 - s / d;
-    } else if (s > r) {
-      // Beyond the end of the edge at a corner: its end vertex, unless the right neighbour
-      // (across the corner) carries the disc on its face.
-      const std::size_t u = static_cast<std::size_t>(right);
-      if (right < 0) return false;
-      const Eigen::Vector2d along_u(-pb.face_ny[u], pb.face_nx[u]);
-      if ((c - centre(right)).dot(along_u) > -pb.radius[u]) return false;
-      q = p + r * along + r * n;
-      return true;
-    }
+  const std::size_t r = static_cast<std::size_t>(right);
+  const Eigen::Vector2d pk = face_point(k);
+  const Eigen::Vector2d vk = pk + p.radius[k] * Eigen::Vector2d(-p.face_ny[k], p.face_nx[k]);
+  pa = k;
+  pb = r;
+  if (!corner) {
+    a = pk;
+    b = face_point(r);
+  } else if (s % 2 == 0) {
+    a = pk;
+    b = vk;
+    pb = k;
   } else {
-    if (joint & 1) {
-      const double d = (p - centre(left)).dot(along);
-      if (!(s > -d)) return false;
-      weight = 1.0 + s / d;
-    } else if (!(s > -r)) {
-      return false;
+    a = vk;
+    b = face_point(r);
+  }
+  return true;
+}
+
+int DemSystem::pin_previous_segment(int s) const {
+  if (s % 2 == 1) return s - 1;
+  const int left = pinballs_.left[static_cast<std::size_t>(s / 2)];
+  if (left < 0) return -1;
+  return (pinballs_.flat_joint[static_cast<std::size_t>(left)] & 2) == 0 ? 2 * left + 1 : 2 * left;
+}
+
+void DemSystem::pin_polyline_contacts(std::size_t i, std::size_t q0, std::size_t q1,
+                                      std::vector<BoundaryContact>& out) const {
+  // Each segment is met through its start pinball (the grid's reach covers it), so a disc's
+  // candidates give each of their segments once. A vertex contact counts from the segment
+  // that starts there, where the one ending there also has the vertex as its closest point
+  // (polyline_contacts).
+  const Eigen::Vector2d c(discs_.x[i], discs_.y[i]);
+  const double r = discs_.radius[i];
+  const std::size_t first = out.size();
+  for (std::size_t q = q0; q < q1; ++q) {
+    const std::size_t k = pin_pairs_[q].j;
+    for (int seg : {static_cast<int>(2 * k), static_cast<int>(2 * k + 1)}) {
+      Eigen::Vector2d a, b;
+      std::size_t pa = 0, pb = 0;
+      if (!pin_segment(seg, a, b, pa, pb)) continue;
+      BoundaryContact bc;
+      const int kind = segment_contact(a, b, c, r, bc);
+      if (kind < 0 || kind == 2) continue;
+      if (kind == 1) {
+        const int prev = pin_previous_segment(seg);
+        BoundaryContact other;
+        if (prev >= 0 && pin_segment(prev, a, b, pa, pb) && segment_contact(a, b, c, r, other) != 2)
+          continue;
+      }
+      bc.segment = seg;
+      out.push_back(bc);
     }
   }
-  q = p + s * along + r * n;
-  return true;
+  if (out.size() - first < 2) return;
+  auto by_segment = [](const BoundaryContact& x, const BoundaryContact& y) {
+    return x.segment < y.segment;
+  };
+  if (!multi_body_) {
+    merge_patch_contacts(out, first, r);
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), by_segment);
+    return;
+  }
+  // Several bodies: the patches of one body merge, then the segment order is restored.
+  thread_local std::vector<BoundaryContact> merged, group;
+  merged.clear();
+  std::vector<char> done(out.size() - first, 0);
+  for (std::size_t u = first; u < out.size(); ++u) {
+    if (done[u - first] != 0) continue;
+    const int body = pinballs_.body[static_cast<std::size_t>(out[u].segment / 2)];
+    group.clear();
+    for (std::size_t w = u; w < out.size(); ++w)
+      if (done[w - first] == 0 && pinballs_.body[static_cast<std::size_t>(out[w].segment / 2)] == body) {
+        group.push_back(out[w]);
+        done[w - first] = 1;
+      }
+    merge_patch_contacts(group, 0, r);
+    merged.insert(merged.end(), group.begin(), group.end());
+  }
+  std::sort(merged.begin(), merged.end(), by_segment);
+  out.resize(first);
+  out.insert(out.end(), merged.begin(), merged.end());
 }
 
 double DemSystem::critical_time_step(const Discs& discs,
@@ -480,23 +546,26 @@ double DemSystem::critical_time_step(const Discs& discs,
 template <class Law>
 void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_normal,
                                  double& spring_tangential) {
-  Discs& d = discs_;
-  const double dt = parameters_.dt;
-  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
-  // Disc-pinball contacts: the pinball is disc 1, driven with the FE body; as against a
-  // boundary, the dashpots are sized on the rock's mass. A rock pressing on several pinballs of
-  // one body meets one surface: its dashpots share the damping of one contact whose stiffness
-  // is the sum of theirs (docs/design.md, "FE-DEM coupling"): pinball k takes the damping ratio
-  // zeta w_k with w_k = delta_k / sqrt(sum_j delta_j^2) over the rock's pinballs of that body.
-  // One pinball: w = 1; N equal overlaps: N dashpots of c / sqrt(N), the damping ratio zeta of
-  // the N springs together, so the restitution does not depend on how finely the pinballs are
-  // laid; a pinball entering contact enters with weight 0.
   if (commit) {
     next_pin_history_.clear();
     pinball_forces_.clear();
   }
   pin_trial_.clear();
-  {
+  if (pinballs_.polyline()) {
+    polyline_pinball_contacts(law, commit, spring_normal, spring_tangential);
+  } else {
+    Discs& d = discs_;
+    const double dt = parameters_.dt;
+    const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+    // Disc-pinball contacts, the pinball as its sphere: the pinball is disc 1, driven with the
+    // FE body; as against a boundary, the dashpots are sized on the rock's mass. A rock
+    // pressing on several pinballs of one body meets one surface: its dashpots share the
+    // damping of one contact whose stiffness is the sum of theirs (docs/design.md, "FE-DEM
+    // coupling"): pinball k takes the damping ratio zeta w_k with w_k = delta_k / sqrt(sum_j
+    // delta_j^2) over the rock's pinballs of that body. One pinball: w = 1; N equal overlaps:
+    // N dashpots of c / sqrt(N), the damping ratio zeta of the N springs together, so the
+    // restitution does not depend on how finely the pinballs are laid; a pinball entering
+    // contact enters with weight 0.
     const Pinballs& pb = pinballs_;
     // Pass 1: the overlaps, and per (rock, body) the sum of their squares. pin_pairs_ is in
     // ascending (rock, pinball) order, so a rock's pairs are consecutive.
@@ -504,21 +573,14 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
     pin_share_.resize(pin_pairs_.size());
     for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
       const auto [i, k] = pin_pairs_[q];
-      Eigen::Vector2d point;
-      double r1 = 0.0, weight = 1.0;
-      if (!pin_surface(k, {d.x[i], d.y[i]}, point, r1, weight)) {
-        pin_overlap_[q] = 0.0;
-        continue;
-      }
-      pin_share_[q] = weight;   // flat faces: the share of the contact (spheres: set below)
-      const double dx = d.x[i] - point.x(), dy = d.y[i] - point.y(), reach = d.radius[i] + r1;
+      const double dx = d.x[i] - pb.x[k], dy = d.y[i] - pb.y[k], reach = d.radius[i] + pb.radius[k];
       const double r2 = dx * dx + dy * dy;
       pin_overlap_[q] = r2 >= reach * reach ? 0.0 : reach - std::sqrt(r2);
     }
     for (std::uint64_t key : pin_excluded_)
       for (std::size_t q = 0; q < pin_pairs_.size(); ++q)
         if (pair_key(pin_pairs_[q].i, pin_pairs_[q].j) == key) pin_overlap_[q] = 0.0;
-    for (std::size_t q0 = 0; q0 < pin_pairs_.size() && !pb.flat();) {
+    for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
       std::size_t q1 = q0 + 1;
       while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == pin_pairs_[q0].i) ++q1;
       for (std::size_t q = q0; q < q1; ++q) {
@@ -538,25 +600,16 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
     for (std::size_t q = 0; q < pin_pairs_.size(); ++q) {
       if (!(pin_overlap_[q] > 0.0)) continue;
       const auto [i, k] = pin_pairs_[q];
-      // The surface point met and its velocity (the pinball's centre, or on a flat face).
-      Eigen::Vector2d point;
-      double r1 = 0.0, weight = 1.0;
-      (void)pin_surface(k, {d.x[i], d.y[i]}, point, r1, weight);
       const Eigen::Vector2d centre(pb.x[k], pb.y[k]);
-      const Eigen::Vector2d lever = point - centre;
-      const DiscPairKinematics kin = disc_pair_kinematics(
-          point, {pb.vx[k] - pb.omega[k] * lever.y(), pb.vy[k] + pb.omega[k] * lever.x()},
-          pb.omega[k], r1, {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+      const DiscPairKinematics kin =
+          disc_pair_kinematics(centre, {pb.vx[k], pb.vy[k]}, pb.omega[k], pb.radius[k],
+                               {d.x[i], d.y[i]}, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
       if (kin.overlap <= 0.0) continue;
       const std::uint64_t key = pair_key(i, k);
       const Eigen::Vector2d prev = walk.spring_of(key);
-      // Spheres: the shared dashpots (above). Flat faces: one contact, of which this pinball
-      // carries the share `weight` (its force, records and energies scaled below).
       PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[k])];
-      if (!pb.flat()) {
-        pl.zeta_n *= pin_share_[q];
-        pl.zeta_t *= pin_share_[q];
-      }
+      pl.zeta_n *= pin_share_[q];
+      pl.zeta_t *= pin_share_[q];
       pl.discrete = false;
       const double m = d.mass[i];
       const double m_t =
@@ -566,42 +619,28 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       rec.i = i;
       rec.j = kNoDisc;
       double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
-      auto c = law(true, pl, kin, m, m_t, r1, d.radius[i], d.inertia[i],
-                   d.omega[i] - pb.omega[k], prev, next, rec, s_n, s_t, fr, fixed);
-      // The slopes of the interface solve (below) from the whole contact, then its share.
-      const double f_n = rec.damping_normal + k_n * kin.overlap;
-      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
-                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
-      if (weight != 1.0) {
-        c.force *= weight;
-        c.torque_1 *= weight;
-        c.torque_2 *= weight;
-        rec.force *= weight;
-        rec.damping_normal *= weight;
-        rec.tangential_force *= weight;
-        rec.rolling_torque *= weight;
-        s_n *= weight;
-        s_t *= weight;
-        fr *= weight;
-        fixed *= weight;
-      }
+      const auto c = law(true, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
+                         d.omega[i] - pb.omega[k], prev, next, rec, s_n, s_t, fr, fixed);
       if (commit) {
         spring_normal += s_n;
         spring_tangential += s_t;
         records_friction_ += fr;
         records_fixed_ += fixed;
       }
-      const Eigen::Vector2d arm = lever + r1 * kin.normal;
+      // The slopes of the normal and (while it sticks) tangential force on the body against
+      // the pinball's end-of-step position (spring, and the dashpot through the path
+      // velocity), for the coupled interface solve; 0 where the dashpot clip holds the force
+      // at 0.
+      const double f_n = rec.damping_normal + k_n * kin.overlap;
+      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
+                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
+      const double slope = f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
+      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+      const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
       const Eigen::Vector2d on_body = -c.force;
       const double moment = arm.x() * on_body.y() - arm.y() * on_body.x() - rec.rolling_torque;
-      // The slope of the normal force on the body against the pinball's end-of-step position
-      // along the normal (spring, and the dashpot through the path velocity), for the coupled
-      // interface solve; 0 where the dashpot clip holds the force at 0.
-      const double slope =
-          f_n > 0.0 ? weight * (k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt) : 0.0;
-      const double slope_t =
-          sticks ? weight * (k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt) : 0.0;
-      pin_trial_.push_back({k, i, on_body, moment, kin.normal, slope, slope_t});
+      pin_trial_.push_back({k, i, on_body, moment, kin.normal, slope, slope_t,
+                            static_cast<int>(pin_trial_.size()), key, 1.0});
       if (!commit) continue;
       d.fx[i] += c.force.x();
       d.fy[i] += c.force.y();
@@ -611,12 +650,149 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
                                              pb.vy[k] + pb.omega[k] * arm.x());
       rec.surface_omega = pb.omega[k];
       records_.push_back(rec);
-      pinball_forces_.push_back({k, Eigen::Vector2d(pb.x[k], pb.y[k]) + arm, on_body, moment});
+      pinball_forces_.push_back({k, centre + arm, on_body, moment});
       next_pin_history_.push_back({key, next});
     }
     if (commit) walk.finish();
   }
   if (commit) std::swap(pin_history_, next_pin_history_);
+}
+
+template <class Law>
+void DemSystem::polyline_pinball_contacts(const Law& law, bool commit, double& spring_normal,
+                                          double& spring_tangential) {
+  // Disc-pinball contacts on the polyline through the pinballs' face points (Pinballs): one
+  // contact per patch, as against a rigid polyline whose vertices move with the pinballs, its
+  // force shared between the two end vertices' pinballs. The dashpots are sized on the rock's
+  // mass, as against a boundary.
+  Discs& d = discs_;
+  const Pinballs& pb = pinballs_;
+  const double dt = parameters_.dt;
+  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  // The tangential springs: a contact keeps the spring of its segment's contact at the last
+  // step, or else of a contact of the same disc on a segment next to it (a rock sliding along
+  // the face passes from segment to segment: at 8 pinballs per edge a 30 degree impact crosses
+  // several, and restarting the spring at each made v_t' 7 % high). A trial only reads them:
+  // the springs released (of contacts that ended) are booked by the committed evaluation.
+  double released_unused = 0.0;
+  double& released = commit ? released_spring_energy_ : released_unused;
+  const std::vector<History>& h = pin_history_;
+  std::size_t at = 0;
+  auto release = [&](const History& e) { released += 0.5 * k_t * e.spring.squaredNorm(); };
+  int contact = 0;
+  auto vertex_velocity = [&](std::size_t k, const Eigen::Vector2d& at) {
+    const Eigen::Vector2d arm = at - Eigen::Vector2d(pb.x[k], pb.y[k]);
+    return Eigen::Vector2d(pb.vx[k] - pb.omega[k] * arm.y(), pb.vy[k] + pb.omega[k] * arm.x());
+  };
+  for (std::size_t q0 = 0; q0 < pin_pairs_.size();) {
+    const std::size_t i = pin_pairs_[q0].i;
+    std::size_t q1 = q0 + 1;
+    while (q1 < pin_pairs_.size() && pin_pairs_[q1].i == i) ++q1;
+    pin_found_.clear();
+    pin_polyline_contacts(i, q0, q1, pin_found_);
+    q0 = q1;
+    // Disc i's springs at the last step: h[h0, at).
+    while (at < h.size() && h[at].key < pair_key(i, 0)) release(h[at++]);
+    const std::size_t h0 = at;
+    while (at < h.size() && h[at].key < pair_key(i + 1, 0)) ++at;
+    pin_spring_.assign(pin_found_.size(), Eigen::Vector2d::Zero());
+    pin_spring_used_.assign(at - h0, 0);
+    pin_matched_.assign(pin_found_.size(), 0);
+    auto segment_of = [&](std::size_t e) { return static_cast<int>(h[e].key & 0xffffffffu); };
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t u = 0; u < pin_found_.size(); ++u) {
+        const int seg = pin_found_[u].segment;
+        for (std::size_t e = h0; e < at && pin_matched_[u] == 0; ++e) {
+          if (pin_spring_used_[e - h0] != 0) continue;
+          const int was = segment_of(e);
+          if (pass == 0 ? was != seg
+                        : pin_previous_segment(seg) != was && pin_previous_segment(was) != seg)
+            continue;
+          pin_spring_[u] = h[e].spring;
+          pin_spring_used_[e - h0] = 1;
+          pin_matched_[u] = 1;
+        }
+      }
+    for (std::size_t e = h0; e < at; ++e)
+      if (pin_spring_used_[e - h0] == 0) release(h[e]);
+    const Eigen::Vector2d centre(d.x[i], d.y[i]);
+    for (std::size_t u = 0; u < pin_found_.size(); ++u) {
+      const BoundaryContact& bc = pin_found_[u];
+      const std::uint64_t key = pair_key(i, static_cast<std::size_t>(bc.segment));
+      if (std::find(pin_excluded_.begin(), pin_excluded_.end(), key) != pin_excluded_.end()) {
+        release({key, pin_spring_[u]});
+        continue;
+      }
+      Eigen::Vector2d a, b;
+      std::size_t pa = 0, pbk = 0;
+      (void)pin_segment(bc.segment, a, b, pa, pbk);
+      // The share of the end vertex: the contact point's place along the segment (0 at a
+      // vertex contact, which is always the segment's start).
+      const double t =
+          bc.vertex ? 0.0 : std::clamp((bc.point - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const Eigen::Vector2d on_segment = (1.0 - t) * a + t * b;
+      const Eigen::Vector2d v_surface =
+          (1.0 - t) * vertex_velocity(pa, a) + t * vertex_velocity(pbk, b);
+      const double omega_surface = (1.0 - t) * pb.omega[pa] + t * pb.omega[pbk];
+      const DiscPairKinematics kin =
+          disc_pair_kinematics(bc.point, v_surface, omega_surface, 0.0, centre,
+                               {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
+      const Eigen::Vector2d prev = pin_spring_[u];
+      if (kin.overlap <= 0.0) {
+        release({key, prev});
+        continue;
+      }
+      PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[pa])];
+      pl.discrete = false;
+      const double m = d.mass[i];
+      const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+      Eigen::Vector2d next = Eigen::Vector2d::Zero();
+      ContactRecord rec;
+      rec.i = i;
+      rec.j = kNoDisc;
+      double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
+      const auto c = law(true, pl, kin, m, m_t, 0.0, d.radius[i], d.inertia[i],
+                         d.omega[i] - omega_surface, prev, next, rec, s_n, s_t, fr, fixed);
+      if (commit) {
+        spring_normal += s_n;
+        spring_tangential += s_t;
+        records_friction_ += fr;
+        records_fixed_ += fixed;
+      }
+      const double f_n = rec.damping_normal + k_n * kin.overlap;
+      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
+                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
+      const double slope = f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
+      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+      const Eigen::Vector2d on_body = -c.force;
+      // Each vertex's share with the moment of the vertex's arm from its pinball's centre, the
+      // transpose of v_surface above: the shares do the work the DEM books on the surface.
+      auto share = [&](std::size_t k, const Eigen::Vector2d& at, double w) {
+        const Eigen::Vector2d arm = at - Eigen::Vector2d(pb.x[k], pb.y[k]);
+        const Eigen::Vector2d f = w * on_body;
+        const double moment = arm.x() * f.y() - arm.y() * f.x() - w * rec.rolling_torque;
+        pin_trial_.push_back({k, i, f, moment, kin.normal, slope, slope_t, contact, key, w});
+        if (commit) pinball_forces_.push_back({k, bc.point, f, moment});
+      };
+      if (pa == pbk || t == 0.0) {
+        share(pa, pa == pbk ? on_segment : a, 1.0);
+      } else {
+        share(pa, a, 1.0 - t);
+        share(pbk, b, t);
+      }
+      ++contact;
+      if (!commit) continue;
+      d.fx[i] += c.force.x();
+      d.fy[i] += c.force.y();
+      d.torque[i] += c.torque_2;
+      rec.driven = true;
+      rec.surface_velocity = v_surface;
+      rec.surface_omega = omega_surface;
+      records_.push_back(rec);
+      next_pin_history_.push_back({key, next});
+    }
+  }
+  while (at < h.size()) release(h[at++]);
 }
 
 void DemSystem::compute_forces(bool trial) {
@@ -1103,10 +1279,9 @@ void DemSystem::find_neighbours(double margin) {
     cy_.assign(d.y.begin(), d.y.end());
     cy_.insert(cy_.end(), pb.y.begin(), pb.y.end());
     cr_.assign(d.radius.begin(), d.radius.end());
-    if (pb.flat()) {
-      // A disc on a flat face lies within R + sqrt(2) r of the pinball that carries it (its
-      // foot within r along the face, its centre within R + r of the centre line).
-      for (double r : pb.radius) cr_.push_back(std::numbers::sqrt2 * r);
+    if (pb.polyline()) {
+      // A disc touching a segment is met through the segment's start pinball (pin_reach_).
+      cr_.insert(cr_.end(), pin_reach_.begin(), pin_reach_.end());
     } else {
       cr_.insert(cr_.end(), pb.radius.begin(), pb.radius.end());
     }
@@ -1337,9 +1512,7 @@ void DemSystem::end_step() {
   pin_excluded_.clear();
 }
 
-void DemSystem::exclude_pinball_pair(std::size_t disc, std::size_t pinball) {
-  pin_excluded_.push_back(pair_key(disc, pinball));
-}
+void DemSystem::exclude_pinball_contact(std::uint64_t key) { pin_excluded_.push_back(key); }
 
 const std::vector<DemSystem::PinballTrial>& DemSystem::trial_pinball_forces() {
   timed_into(time_phases_, {&forces_s_, &step_s_}, [&] { compute_forces(true); });

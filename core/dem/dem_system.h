@@ -40,21 +40,23 @@ struct Pinballs {
   std::vector<double> omega;    ///< the element's rigid rotation rate [rad/s]
   std::vector<double> radius;   ///< [m]
   std::vector<int> body;        ///< FE body; indexes the surface properties
-  /// Flat faces (coupling.pinball_surface = "flat"; empty: each pinball is its sphere). A rock
-  /// meets the pinball's boundary edge, not its sphere, with the edge's outward unit normal
-  /// (face_nx, face_ny) of the undeformed body. The pinballs of a boundary loop, in its
-  /// direction (body on the left), each have a `left` and a `right` neighbour; `flat_joint`
-  /// bit 1 (2) says the left (right) one lies on the same straight line. Pinball k carries the
-  /// part of the face whose foot along its edge is nearer its centre than a flat-joined
-  /// neighbour's (the midpoint, taken from the two current centres, so that two neighbours
-  /// never both or neither carry a rock), or up to the edge's end at a corner; and the vertex
-  /// at the end of its edge when the right neighbour is across a convex corner and does not
-  /// carry the rock. docs/design.md, "FE-DEM coupling".
+  /// The polyline surface (coupling.pinball_surface = "polyline", the default; empty: each
+  /// pinball is its sphere, the seed's). Pinball k's face point P_k = centre + r n_k lies on
+  /// its boundary edge, n_k = (face_nx, face_ny) the edge's outward unit normal in the
+  /// undeformed body. A rock meets the polyline through the face points of each boundary loop,
+  /// in the loop's direction (body on the left; `left` and `right` are the neighbours along
+  /// it), with the corner V_k = P_k + r t_k (t_k = (-n_y, n_x), along the loop) as a vertex of
+  /// its own where the right neighbour does not lie on the same straight line (`flat_joint`
+  /// bit 2 says it does; bit 1 the same for the left one). A vertex moves with its pinball (the
+  /// centre's velocity plus the element's rotation rate about the centre); a contact at
+  /// parameter t of a segment puts (1 - t) of its force on the start vertex's pinball and t on
+  /// the end's, with the moment of each vertex's arm from its pinball's centre, so the FE
+  /// receives the work the rock does on the surface. docs/design.md, "FE-DEM coupling".
   std::vector<double> face_nx, face_ny;
   std::vector<int> left, right;
   std::vector<std::uint8_t> flat_joint;
   [[nodiscard]] std::size_t size() const { return x.size(); }
-  [[nodiscard]] bool flat() const { return !face_nx.empty(); }
+  [[nodiscard]] bool polyline() const { return !face_nx.empty(); }
 };
 
 /// The boundary of an FE body as moving polylines, for the smooth coupling mode: a disc meets
@@ -204,12 +206,20 @@ class DemSystem {
     /// The same for the tangential force along the tangent (-n_y, n_x) while the contact
     /// sticks: k_t + c_t / dt; 0 while it slides.
     double slope_t;
+    /// The contact this entry is a share of: the entries of one contact are consecutive and
+    /// carry the same `contact` (numbered from 0 in each evaluation) and `key` (the contact's
+    /// history key). The contact's force acts on this pinball with the factor `share`, and its
+    /// overlap moves with the pinball's end position by the same factor (spheres: one entry,
+    /// share 1; the polyline: the two end vertices' pinballs, (1 - t) and t).
+    int contact = 0;
+    std::uint64_t key = 0;
+    double share = 1.0;
   };
   const std::vector<PinballTrial>& trial_pinball_forces();
-  /// Disc-pinball pairs (disc, pinball) that the evaluations until end_step() treat as apart
-  /// (the interface solve's way out of a contact that appears and vanishes from one trial to
-  /// the next: it then starts at the next step). Cleared by end_step().
-  void exclude_pinball_pair(std::size_t disc, std::size_t pinball);
+  /// A disc-pinball contact (PinballTrial::key) that the evaluations until end_step() treat as
+  /// apart (the interface solve's way out of a contact that appears and vanishes from one trial
+  /// to the next: it then starts at the next step). Cleared by end_step().
+  void exclude_pinball_contact(std::uint64_t key);
   /// The entries of the last evaluation (trial or end_step()), one per disc-pinball contact.
   const std::vector<PinballTrial>& pinball_contacts_evaluated() const { return pin_trial_; }
 
@@ -363,15 +373,23 @@ class DemSystem {
   /// Wakes the discs in waking_ (state 2): adds the forces of their contacts with other
   /// sleepers, skipped by the force evaluation, and marks them awake and not still.
   void wake_marked();
-  /// Where a disc centred at c meets pinball k, as disc 1 of the contact: the point q and the
-  /// radius r1 about it (the pinball's centre and radius; with flat faces the foot on the face,
-  /// or the edge's end vertex, and 0). false when the disc is beyond the pinball's part of the
-  /// surface (flat faces only).
-  /// `weight`: the share of the contact pinball k carries (1 but where a rock on a flat face
-  /// lies between two flat-joined pinballs: then linear in the foot's place between their
-  /// centres, the two shares adding to 1, so that the load moves smoothly from one to the next).
-  bool pin_surface(std::size_t k, const Eigen::Vector2d& c, Eigen::Vector2d& q, double& r1,
-                   double& weight) const;
+  /// The polyline surface (Pinballs): segment s of pinball k is 2 k (from P_k) and, at a
+  /// corner, 2 k + 1 (from V_k). Its end points and their pinballs; false when k has no such
+  /// segment.
+  bool pin_segment(int s, Eigen::Vector2d& a, Eigen::Vector2d& b, std::size_t& pa,
+                   std::size_t& pb) const;
+  /// The segment that ends where segment s starts (-1: none).
+  int pin_previous_segment(int s) const;
+  /// Contacts of disc i with the segments of the pinballs pin_pairs_[q0, q1) (the disc's
+  /// candidates), by the rules of a rigid polyline (faces; a vertex where no neighbouring face
+  /// touches; one contact per patch), in ascending segment order; BoundaryContact::segment is
+  /// the pinball segment.
+  void pin_polyline_contacts(std::size_t i, std::size_t q0, std::size_t q1,
+                             std::vector<BoundaryContact>& out) const;
+  /// The disc-pinball contacts of the polyline surface (part of pinball_contacts).
+  template <class Law>
+  void polyline_pinball_contacts(const Law& law, bool commit, double& spring_normal,
+                                 double& spring_tangential);
   void remove_escaped();
   /// Kinetic and potential energy from the discs, or from `sums` (kinetic, potential) when
   /// step() has summed them in its second-kick pass.
@@ -434,6 +452,11 @@ class DemSystem {
   std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
   std::vector<History> pin_history_, next_pin_history_;
   std::vector<double> pin_overlap_, pin_share_;   ///< per listed disc-pinball pair, scratch
+  /// Polyline surface: how far from pinball k's centre its segments reach (the grid's radius).
+  std::vector<double> pin_reach_;
+  std::vector<BoundaryContact> pin_found_;   ///< scratch
+  std::vector<Eigen::Vector2d> pin_spring_;
+  std::vector<char> pin_spring_used_, pin_matched_;
   std::vector<PinballTrial> pin_trial_;
   std::vector<std::uint64_t> pin_excluded_;   ///< pair keys, until end_step()
   double trial_released_ = 0.0;   ///< released by a trial's list rebuild, booked at end_step

@@ -333,7 +333,7 @@ void read_coupling(const Tbl& root, Scene& s) {
   cs.pinballs_per_edge = static_cast<int>(c->integer_or("pinballs_per_edge", 1, 64, 2));
   if (cs.mode == CouplingMode::edges && c->has("pinball_surface"))
     c->fail("pinball_surface", "only used with mode = \"pinballs\" (mode is \"edges\")");
-  cs.pinball_faces = c->choice_or("pinball_surface", {"spheres", "flat"}, 0) == 1;
+  cs.pinball_spheres = c->choice_or("pinball_surface", {"polyline", "spheres"}, 0) == 1;
   if (const toml::node* n = c->get("substeps")) {
     const auto* w = n->as_string();
     if (w == nullptr || w->get() != "auto")

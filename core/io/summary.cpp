@@ -108,7 +108,7 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
     j["coupling"] = {{"mode", c.mode},
                      {"pinballs", c.pinballs},
                      {"pinballs_per_edge", in.scene->coupling.pinballs_per_edge},
-                     {"pinball_surface", in.scene->coupling.pinball_faces ? "flat" : "spheres"},
+                     {"pinball_surface", in.scene->coupling.pinball_spheres ? "spheres" : "polyline"},
                      {"pinball_radius_m", {c.pinball_radius_min, c.pinball_radius_max}},
                      {"node_mass_min_kg", c.node_mass_min},
                      {"staggered_limit_s", c.staggered_limit},

@@ -229,9 +229,10 @@ struct CouplingSpec {
   bool enabled = false;
   CouplingMode mode = CouplingMode::pinballs;
   int pinballs_per_edge = 2;        ///< pinballs on each boundary edge, >= 1
-  /// What a rock meets of a pinball: its boundary edge's flat face ("flat") or its sphere
-  /// ("spheres", the seed's pinballs); Pinballs::face_nx.
-  bool pinball_faces = false;
+  /// What a rock meets of the pinballs: the polyline through their face points on the
+  /// boundary edges ("polyline", the default; Pinballs::face_nx) or their spheres ("spheres",
+  /// the seed's pinballs).
+  bool pinball_spheres = false;
   int substeps = 0;                 ///< DEM steps per FE step n (dt = DT / n); 0 = auto
   double restitution_normal = 0.5;  ///< of the body's surface against a rock
   double restitution_tangential = 0.9;

@@ -53,7 +53,7 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
   DemCouplingInputs in;
   if (edges) in.fe.edges = loops_->initial();
   else in.fe.pinballs = layout_->initial();
-  if (!edges && scene.coupling.pinball_faces) layout_->add_faces(in.fe.pinballs);
+  if (!edges && !scene.coupling.pinball_spheres) layout_->add_faces(in.fe.pinballs);
   if (scene.transient.static_start) {
     // The discs meet the body where it rests under its own loads.
     const Eigen::VectorXd u0 = model.solve_static(fe_->load_at(0.0));

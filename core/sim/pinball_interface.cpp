@@ -195,9 +195,6 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
   int it = 0;
   double residual = 0.0;
   seen_.clear();
-  std::vector<std::size_t> contact_pinball;
-  std::vector<Eigen::Vector2d> contact_normal;
-  std::vector<double> contact_slope;
   std::vector<double> b, rhs;
   for (;;) {
     set_kinematics(sim, dt);
@@ -210,16 +207,17 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
     {
       bool excluded = false;
       for (Seen& e : seen_) e.now = false;
-      for (const DemSystem::PinballTrial& t : *trial_ptr) {
-        const std::uint64_t key = (static_cast<std::uint64_t>(t.disc) << 32) | t.pinball;
-        auto at = std::find_if(seen_.begin(), seen_.end(), [&](const Seen& e) { return e.key == key; });
+      for (std::size_t u = 0; u < trial_ptr->size(); ++u) {
+        const DemSystem::PinballTrial& t = (*trial_ptr)[u];
+        if (u > 0 && (*trial_ptr)[u - 1].contact == t.contact) continue;   // a contact's share
+        auto at = std::find_if(seen_.begin(), seen_.end(), [&](const Seen& e) { return e.key == t.key; });
         if (at == seen_.end()) {
-          seen_.push_back({key, true, false});
+          seen_.push_back({t.key, true, false});
           continue;
         }
         at->now = true;
         if (at->left) {
-          sim.exclude_pinball_pair(t.disc, t.pinball);
+          sim.exclude_pinball_contact(t.key);
           ++stats_.deferred;
           excluded = true;
         }
@@ -243,25 +241,26 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       residual = std::max({residual, std::abs(tx_[q] - ex_[q]), std::abs(ty_[q] - ey_[q]),
                            std::abs(tt_[q] - et_[q])});
     if (residual <= kTolerance || it >= kMaxIterations) break;
-    // Newton step on R(x) = x_free + H F(x) - x with dF/dx = -sum_c slope_c n_c n_c' (the normal
-    // spring-dashpot of each contact): (I + H E K E') dx = R, by Woodbury:
-    // dx = R - H E (K^-1 + E' H E)^-1 E' R.
-    contact_pinball.clear();
-    contact_normal.clear();
-    contact_slope.clear();
-    for (const DemSystem::PinballTrial& t : trial) {
-      if (t.slope > 0.0) {
-        contact_pinball.push_back(t.pinball);
-        contact_normal.push_back(t.normal);
-        contact_slope.push_back(t.slope);
+    // Newton step on R(x) = x_free + H F(x) - x with dF/dx = -sum_c slope_c e_c e_c' (the normal
+    // spring-dashpot of each contact, and the tangential one of a sticking contact; e_c holds
+    // the contact's direction at each of its pinballs times the pinball's share):
+    // (I + H E K E') dx = R, by Woodbury: dx = R - H E (K^-1 + E' H E)^-1 E' R.
+    rows_.clear();
+    terms_.clear();
+    for (std::size_t u = 0; u < trial.size();) {
+      std::size_t v = u + 1;
+      while (v < trial.size() && trial[v].contact == trial[u].contact) ++v;
+      const DemSystem::PinballTrial& t = trial[u];
+      const Eigen::Vector2d tangent(-t.normal.y(), t.normal.x());
+      for (int dir = 0; dir < 2; ++dir) {
+        const double slope = dir == 0 ? t.slope : t.slope_t;
+        if (!(slope > 0.0)) continue;   // the tangential row only while the contact sticks
+        rows_.push_back({terms_.size(), v - u, dir == 0 ? t.normal : tangent, slope});
+        for (std::size_t w = u; w < v; ++w) terms_.push_back({trial[w].pinball, trial[w].share});
       }
-      if (t.slope_t > 0.0) {   // a sticking contact: its tangential spring-dashpot as well
-        contact_pinball.push_back(t.pinball);
-        contact_normal.push_back(Eigen::Vector2d(-t.normal.y(), t.normal.x()));
-        contact_slope.push_back(t.slope_t);
-      }
+      u = v;
     }
-    const std::size_t m = contact_pinball.size();
+    const std::size_t m = rows_.size();
     std::vector<double> rx(n_), ry(n_), rt(n_);
     for (std::size_t q = 0; q < n_; ++q) {
       rx[q] = tx_[q] - ex_[q];
@@ -274,32 +273,50 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       et_[q] += rt[q];
     }
     if (m == 0) continue;
+    // Per row e the end positions' response to its unit load, sum_g w_g H(., p_g) dir_e: the
+    // matrix and the update read it (3 n values per row).
+    resp_.assign(m * 3 * n_, 0.0);
+    for (std::size_t e = 0; e < m; ++e) {
+      const Row& re = rows_[e];
+      double* rx_e = &resp_[e * 3 * n_];
+      double* ry_e = rx_e + n_;
+      double* rt_e = ry_e + n_;
+      for (std::size_t g = re.first; g < re.first + re.count; ++g) {
+        const Column& col = column(terms_[g].pinball);
+        const double fx = terms_[g].share * re.dir.x(), fy = terms_[g].share * re.dir.y();
+        for (std::size_t q = 0; q < n_; ++q) {
+          rx_e[q] += col.x[0][q] * fx + col.x[1][q] * fy;
+          ry_e[q] += col.y[0][q] * fx + col.y[1][q] * fy;
+          rt_e[q] += col.theta[0][q] * fx + col.theta[1][q] * fy;
+        }
+      }
+    }
     b.assign(m * m, 0.0);
     rhs.assign(m, 0.0);
     for (std::size_t c = 0; c < m; ++c) {
-      const std::size_t q = contact_pinball[c];
-      const Eigen::Vector2d& nc = contact_normal[c];
-      rhs[c] = nc.x() * rx[q] + nc.y() * ry[q];
-      for (std::size_t e = 0; e < m; ++e) {
-        const Column& col = column(contact_pinball[e]);
-        const Eigen::Vector2d& ne = contact_normal[e];
-        // Response of q's position to a unit force along n_e at pinball p_e, along n_c.
-        const double hx = col.x[0][q] * ne.x() + col.x[1][q] * ne.y();
-        const double hy = col.y[0][q] * ne.x() + col.y[1][q] * ne.y();
-        b[c * m + e] =
-            nc.x() * hx + nc.y() * hy + (c == e ? 1.0 / contact_slope[c] : 0.0);
+      const Row& rc = rows_[c];
+      const Eigen::Vector2d& nc = rc.dir;
+      for (std::size_t a = rc.first; a < rc.first + rc.count; ++a) {
+        const std::size_t q = terms_[a].pinball;
+        const double wq = terms_[a].share;
+        rhs[c] += wq * (nc.x() * rx[q] + nc.y() * ry[q]);
+        for (std::size_t e = 0; e < m; ++e) {
+          // Response of q's position to row e's unit load, along n_c.
+          const double* rx_e = &resp_[e * 3 * n_];
+          b[c * m + e] += wq * (nc.x() * rx_e[q] + nc.y() * rx_e[n_ + q]);
+        }
       }
+      b[c * m + c] += 1.0 / rc.slope;
     }
     solve_dense(b, rhs, m);
     const std::vector<double>& z = rhs;
     for (std::size_t e = 0; e < m; ++e) {
-      const Column& col = column(contact_pinball[e]);
-      const Eigen::Vector2d& ne = contact_normal[e];
+      const double* rx_e = &resp_[e * 3 * n_];
       const double ze = z[e];
       for (std::size_t q = 0; q < n_; ++q) {
-        ex_[q] -= (col.x[0][q] * ne.x() + col.x[1][q] * ne.y()) * ze;
-        ey_[q] -= (col.y[0][q] * ne.x() + col.y[1][q] * ne.y()) * ze;
-        et_[q] -= (col.theta[0][q] * ne.x() + col.theta[1][q] * ne.y()) * ze;
+        ex_[q] -= rx_e[q] * ze;
+        ey_[q] -= rx_e[n_ + q] * ze;
+        et_[q] -= rx_e[2 * n_ + q] * ze;
       }
     }
   }

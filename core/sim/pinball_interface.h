@@ -79,6 +79,18 @@ class PinballInterface {
     bool now, left;   // in the current trial; absent from a trial after being in one
   };
   std::vector<Seen> seen_;
+  struct Row {   // one row of the Newton step's E: a contact's direction at its pinballs
+    std::size_t first, count;   // its terms in terms_
+    Eigen::Vector2d dir;
+    double slope;
+  };
+  struct Term {
+    std::size_t pinball;
+    double share;
+  };
+  std::vector<Row> rows_;
+  std::vector<Term> terms_;
+  std::vector<double> resp_;   // per row: the x, y, theta response of every pinball
 };
 
 }  // namespace iw

@@ -59,7 +59,7 @@ set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
 # A rock hitting a near-rigid FE block head on: the peak contact force and the contact duration
 # against the closed form of the clipped spring-dashpot (2 %), at a face node (where the dented
 # node once made two face contacts in the edge mode) and between nodes; in the smooth edge mode
-# and with flat pinball faces (one contact on a face).
+# and on the pinballs' polyline, the default (one contact on a face).
 function(iw_contact_force_test name offset setting)
   add_test(NAME cli_contact_force_${name}
     COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_contact_force.py
@@ -69,8 +69,9 @@ function(iw_contact_force_test name offset setting)
 endfunction()
 iw_contact_force_test(edges_node 0.0 "coupling.mode=\"edges\"")
 iw_contact_force_test(edges_between 0.013 "coupling.mode=\"edges\"")
-iw_contact_force_test(flat_pinballs_node 0.0 "coupling.pinball_surface=\"flat\"")
-iw_contact_force_test(flat_pinballs_between 0.013 "coupling.pinball_surface=\"flat\"")
+iw_contact_force_test(pinballs_node 0.0 "coupling.pinball_surface=\"polyline\"")
+iw_contact_force_test(pinballs_between 0.013 "coupling.pinball_surface=\"polyline\"")
+iw_contact_force_test(pinballs8_node 0.0 "coupling.pinballs_per_edge=8")
 
 # An accuracy preset on the same scene (its own DT and safety taken out): summary.json and the
 # report state the preset, the DT it resolved to and the preset's measured figures.

@@ -240,8 +240,9 @@ dt = 1e-4
 }
 
 // A frictionless disc sliding at 1 m/s along the top of the block, 1 mm above it at the start:
-// the pinballs' bumps take speed from it (the known drawback of pinballs); the edge mode, whose
-// surface is the flat edge itself, takes none beyond round-off and the block's tilt.
+// the pinballs' spheres, a row of bumps, take speed from it (the known drawback of the seed's
+// pinballs); the polyline through the pinballs' face points (the default surface) and the edge
+// mode, both the flat top itself, take none beyond round-off and the block's tilt.
 double sliding_speed_after(const std::string& coupling) {
   std::string text = block_scene(R"(
 [analysis.transient]
@@ -260,13 +261,17 @@ dt = 2e-4
   return analysis.dem().system().discs().vx[0];
 }
 
-TEST(coupled_analysis, PinballsResistSlidingAndEdgesDoNot) {
-  const double v_pinballs = sliding_speed_after("mode = \"pinballs\"\npinballs_per_edge = 2");
+TEST(coupled_analysis, PinballSpheresResistSlidingAndFlatSurfacesDoNot) {
+  const double v_spheres = sliding_speed_after(
+      "mode = \"pinballs\"\npinballs_per_edge = 2\npinball_surface = \"spheres\"");
+  const double v_polyline = sliding_speed_after("mode = \"pinballs\"\npinballs_per_edge = 2");
   const double v_edges = sliding_speed_after("mode = \"edges\"");
-  std::printf("frictionless slide over 0.5 s from 1 m/s: pinballs %.6f m/s, edges %.6f m/s\n",
-              v_pinballs, v_edges);
+  std::printf("frictionless slide over 0.5 s from 1 m/s: pinball spheres %.6f m/s, pinball "
+              "polyline %.6f m/s, edges %.6f m/s\n",
+              v_spheres, v_polyline, v_edges);
   EXPECT_NEAR(v_edges, 1.0, 1e-3);
-  EXPECT_LT(v_pinballs, 1.0 - 1e-2) << "the pinballs' bumps should cost speed";
+  EXPECT_NEAR(v_polyline, 1.0, 1e-3);
+  EXPECT_LT(v_spheres, 1.0 - 1e-2) << "the pinballs' bumps should cost speed";
 }
 
 // The edge mode puts a resting disc's whole force on one node, so it needs a shorter FE step

@@ -82,14 +82,11 @@ TEST(Resume, DemRunContinuesBitwise) {
 }
 
 iw::Scene beam_impact(bool edges) {
-  // The balls touch the pinballs over about [0.0080, 0.0085] s and the edges (the beam's faces,
-  // 2 mm away at 5 m/s) from 0.0004 s on: stopped at 30 % of the run, the checkpoint falls
-  // inside the contact (contact histories and forces in use).
-  const std::vector<std::string> overrides =
-      edges ? std::vector<std::string>{"analysis.transient.duration=0.002",
-                                       "output.snapshots=[0.0, 0.001, 0.002]"}
-            : std::vector<std::string>{"analysis.transient.duration=0.0275",
-                                       "output.snapshots=[0.0, 0.005, 0.0275]"};
+  // The balls touch the beam's faces (2 mm away at 5 m/s; on the pinballs' polyline, the
+  // default surface, as on the edges) from 0.0004 s on: stopped at 30 % of the run, the
+  // checkpoint falls inside the contact (contact histories and forces in use).
+  const std::vector<std::string> overrides = {"analysis.transient.duration=0.002",
+                                              "output.snapshots=[0.0, 0.001, 0.002]"};
   if (!edges) return sample("beam_impact.toml", overrides);
   // The smooth coupling mode: the beam's boundary as driven edges instead of pinballs.
   const std::string path = std::string(IW_SOURCE_DIR) + "/samples/beam_impact.toml";

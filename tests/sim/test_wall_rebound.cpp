@@ -55,7 +55,8 @@ Rebound rebound(const std::vector<std::string>& extra) {
 
 TEST(wall_rebound, NormalRestitutionOffANearRigidBlockDoesNotDependOnThePinballCount) {
   for (int per_edge : {1, 2, 4, 8}) {
-    const Rebound b = rebound({"coupling.pinballs_per_edge=" + std::to_string(per_edge)});
+    const Rebound b = rebound({"coupling.pinballs_per_edge=" + std::to_string(per_edge),
+                               "coupling.pinball_surface=\"spheres\""});
     EXPECT_LT(b.wall_share, 0.02) << per_edge << " per edge: the block is not near-rigid";
     EXPECT_NEAR(b.e_n, 0.5, 0.005) << per_edge << " pinballs per edge";
   }
@@ -192,7 +193,8 @@ TEST(wall_rebound, ObliqueReboundOffPinballsDependsOnTheirSpacing) {
   // pinballs at once). Reference: the rigid line, as above; tolerance 1.5 % at 4 per edge.
   const Oblique rigid = oblique_on_rigid_line(oblique_on_block(0.0, {"coupling.mode=\"edges\""}).dt);
   for (double offset : {0.0, 0.013, 0.027}) {
-    const Oblique b = oblique_on_block(offset, {"coupling.pinballs_per_edge=4"});
+    const Oblique b = oblique_on_block(offset, {"coupling.pinballs_per_edge=4",
+                                                "coupling.pinball_surface=\"spheres\""});
     std::printf("4 pinballs per edge, offset %.3f m: v_n' %.4f v_t' %.4f omega r %.4f\n", offset,
                 b.v_n, b.v_t, b.spin);
     EXPECT_NEAR(b.v_n, rigid.v_n, 0.015 * rigid.v_n) << offset;
@@ -201,22 +203,26 @@ TEST(wall_rebound, ObliqueReboundOffPinballsDependsOnTheirSpacing) {
   }
 }
 
-TEST(wall_rebound, ObliqueReboundOffFlatPinballFacesMatchesARigidLine) {
-  // coupling.pinball_surface = "flat" (docs/design.md): a rock on a face meets one contact,
-  // the face's, whatever the pinball count and the point of impact. Reference and tolerance
-  // as for the edge mode; measured within 0.06 % at 1 to 8 per edge.
+TEST(wall_rebound, ObliqueReboundOffThePinballPolylineMatchesARigidLine) {
+  // coupling.pinball_surface = "polyline", the default (docs/design.md): a rock on a face
+  // meets one contact, the polyline's through the pinballs' face points, whatever the pinball
+  // count and the point of impact. Reference and tolerance as for the edge mode.
   const Oblique rigid = oblique_on_rigid_line(oblique_on_block(0.0, {"coupling.mode=\"edges\""}).dt);
   for (const char* per_edge : {"1", "2", "8"})
     for (double offset : {0.0, 0.013, 0.027}) {
-      const Oblique b = oblique_on_block(offset, {"coupling.pinball_surface=\"flat\"",
-                                                  std::string("coupling.pinballs_per_edge=") + per_edge});
+      const Oblique b = oblique_on_block(offset, {std::string("coupling.pinballs_per_edge=") + per_edge});
+      std::printf("polyline, %s per edge, offset %.3f m: v_n' %.4f v_t' %.4f omega r %.4f\n",
+                  per_edge, offset, b.v_n, b.v_t, b.spin);
       EXPECT_NEAR(b.v_n, rigid.v_n, 0.01 * rigid.v_n) << per_edge << " " << offset;
       EXPECT_NEAR(b.v_t, rigid.v_t, 0.01 * rigid.v_t) << per_edge << " " << offset;
       EXPECT_NEAR(b.spin, rigid.spin, 0.01 * rigid.spin) << per_edge << " " << offset;
     }
-  // Head on, the rebound keeps e_n on flat faces too.
-  const Rebound h = rebound({"coupling.pinball_surface=\"flat\""});
-  EXPECT_NEAR(h.e_n, 0.5, 0.005);
+  // Head on, the rebound keeps e_n on the polyline too, at any pinball count.
+  for (const char* per_edge : {"1", "2", "8"}) {
+    const Rebound h = rebound({std::string("coupling.pinballs_per_edge=") + per_edge});
+    std::printf("polyline, %s per edge, head on: e_n %.4f\n", per_edge, h.e_n);
+    EXPECT_NEAR(h.e_n, 0.5, 0.005) << per_edge;
+  }
 }
 
 }  // namespace
