@@ -297,6 +297,24 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
                    il->t_end.begin() + static_cast<std::ptrdiff_t>(r1));
   }
 
+  // CalculiX's increment as K of the run's FE steps: the load's table does not depend on it,
+  // and the average acceleration rule is unconditionally stable (its period error on a mode
+  // of frequency omega is about (omega K DT)^2 / 12). K must divide the step's FE steps: a
+  // step past the record's end would hold the table's last value there (an impulse the run
+  // did not have), one short of it would drop the record's tail.
+  if (!options.static_step && options.increment_steps > 1) {
+    const long k = options.increment_steps;
+    if (deck.increments % k != 0) {
+      long below = k;
+      while (deck.increments % below != 0) --below;
+      throw InputError("export: --increment-steps " + std::to_string(k) + " does not divide the " +
+                       std::to_string(deck.increments) + " FE steps of the deck's step; " +
+                       std::to_string(below) + " is the nearest below that does");
+    }
+    deck.dt *= static_cast<double>(k);
+    deck.increments /= k;
+  }
+
   // ---- nodal loads per DOF: a constant part and, where anything varies, a series per row -----
   std::vector<double> constant(static_cast<std::size_t>(model.n_dofs()), 0.0);
   std::map<int, std::vector<double>> varying;   // DOF -> its total load on rows r0 .. r1-1
@@ -416,7 +434,10 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
                     "force is scaled by " + short_num(scale) + ", stresses are unchanged");
   if (!options.static_step) {
     notes.push_back("*DYNAMIC, DIRECT, ALPHA=0: Newmark's average acceleration (HHT with alpha = "
-                    "0), the scheme of SS22 with theta1 = theta2 = 1/2, at the run's step DT = " +
+                    "0), the scheme of SS22 with theta1 = theta2 = 1/2, at " +
+                    (options.increment_steps > 1
+                         ? std::to_string(options.increment_steps) + " of the run's steps DT, "
+                         : std::string("the run's step DT = ")) +
                     short_num(deck.dt) + " s, " + std::to_string(deck.increments) + " increments");
     if (scene.transient.theta1 != 0.5 || scene.transient.theta2 != 0.5)
       notes.push_back("the run used SS22 theta1 = " + short_num(scene.transient.theta1) +

@@ -33,6 +33,9 @@ struct CalculixOptions {
   /// (no loads of its own, or a static start under constant ones); otherwise the deck starts
   /// at that load: the same state, fewer increments.
   bool from_zero = false;
+  /// CalculiX's increment as this many of the run's FE steps (1: the run's DT), for a long
+  /// record: the table of the interface load is the same, the time integration coarser.
+  int increment_steps = 1;
   /// CalculiX solves impactwall's own discrete model (T3 meshes only; InputError on T6):
   /// - each T3 is a CPE6 / CPS6 whose mid-edge nodes are tied to its corners (*EQUATION,
   ///   u_mid = (u_a + u_b) / 2): the T3's stiffness, and CalculiX's three in-plane mass points

@@ -687,6 +687,15 @@ int main(int argc, char** argv) {
                        "start the step at t = 0 even when the wall rests until the first "
                        "interface load (no loads of its own, or static equilibrium under "
                        "constant ones; default: start there, in the same state)");
+  export_cmd
+      ->add_option("--increment-steps", export_options.increment_steps,
+                   "CalculiX's increment as K of the run's FE steps (default 1; K must divide the "
+                   "step's FE steps): a long record runs K times faster in CalculiX; the load's "
+                   "table is the same, and the average acceleration rule stays stable, but a "
+                   "mode of frequency omega is off in period by about (omega K DT)^2 / 12 and the "
+                   "modes above 1 / (K DT) are not resolved (docs/calculix.md: on the sample's "
+                   "base corners K = 5 moved the peaks by 5-23 %)")
+      ->check(CLI::Range(1, 1000000));
   export_cmd->add_flag("-q,--quiet", quiet, "print nothing but errors");
   export_cmd->footer(
       "The run must have recorded its interface load: the load the rocks put on the wall at\n"

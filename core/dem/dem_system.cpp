@@ -544,6 +544,40 @@ double DemSystem::critical_time_step(const Discs& discs,
 }
 
 template <class Law>
+auto DemSystem::driven_contact(const Law& law, bool commit, const PairLaw& pl,
+                               const DiscPairKinematics& kin, std::size_t i, double r1,
+                               double omega_surface, const Eigen::Vector2d& prev,
+                               Eigen::Vector2d& next, ContactRecord& rec, double& spring_normal,
+                               double& spring_tangential, double& slope, double& slope_t) {
+  const Discs& d = discs_;
+  const double dt = parameters_.dt;
+  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  // As against a boundary, the dashpots are sized on the rock's mass (the body is far heavier).
+  const double m = d.mass[i];
+  const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
+  rec.i = i;
+  rec.j = kNoDisc;
+  double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
+  const auto c = law(true, pl, kin, m, m_t, r1, d.radius[i], d.inertia[i], d.omega[i] - omega_surface,
+                     prev, next, rec, s_n, s_t, fr, fixed);
+  if (commit) {
+    spring_normal += s_n;
+    spring_tangential += s_t;
+    records_friction_ += fr;
+    records_fixed_ += fixed;
+  }
+  // The slopes of the normal and (while it sticks) tangential force on the body against the
+  // surface's end-of-step position (spring, and the dashpot through the path velocity), for the
+  // coupled interface solve; 0 where the dashpot clip holds the force at 0.
+  const double f_n = rec.damping_normal + k_n * kin.overlap;
+  const bool sticks = k_t > 0.0 && f_n > 0.0 &&
+                      rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
+  slope = f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
+  slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+  return c;
+}
+
+template <class Law>
 void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_normal,
                                  double& spring_tangential) {
   if (commit) {
@@ -555,8 +589,7 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
     polyline_pinball_contacts(law, commit, spring_normal, spring_tangential);
   } else {
     Discs& d = discs_;
-    const double dt = parameters_.dt;
-    const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+    const double k_t = parameters_.tangential_stiffness;
     // Disc-pinball contacts, the pinball as its sphere: the pinball is disc 1, driven with the
     // FE body; as against a boundary, the dashpots are sized on the rock's mass. A rock
     // pressing on several pinballs of one body meets one surface: its dashpots share the
@@ -611,31 +644,11 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       pl.zeta_n *= pin_share_[q];
       pl.zeta_t *= pin_share_[q];
       pl.discrete = false;
-      const double m = d.mass[i];
-      const double m_t =
-          tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       ContactRecord rec;
-      rec.i = i;
-      rec.j = kNoDisc;
-      double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
-      const auto c = law(true, pl, kin, m, m_t, pb.radius[k], d.radius[i], d.inertia[i],
-                         d.omega[i] - pb.omega[k], prev, next, rec, s_n, s_t, fr, fixed);
-      if (commit) {
-        spring_normal += s_n;
-        spring_tangential += s_t;
-        records_friction_ += fr;
-        records_fixed_ += fixed;
-      }
-      // The slopes of the normal and (while it sticks) tangential force on the body against
-      // the pinball's end-of-step position (spring, and the dashpot through the path
-      // velocity), for the coupled interface solve; 0 where the dashpot clip holds the force
-      // at 0.
-      const double f_n = rec.damping_normal + k_n * kin.overlap;
-      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
-                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
-      const double slope = f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
-      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+      double slope = 0.0, slope_t = 0.0;
+      const auto c = driven_contact(law, commit, pl, kin, i, pb.radius[k], pb.omega[k], prev, next,
+                                    rec, spring_normal, spring_tangential, slope, slope_t);
       const Eigen::Vector2d arm = pb.radius[k] * kin.normal;
       const Eigen::Vector2d on_body = -c.force;
       const double moment = arm.x() * on_body.y() - arm.y() * on_body.x() - rec.rolling_torque;
@@ -667,8 +680,7 @@ void DemSystem::polyline_pinball_contacts(const Law& law, bool commit, double& s
   // mass, as against a boundary.
   Discs& d = discs_;
   const Pinballs& pb = pinballs_;
-  const double dt = parameters_.dt;
-  const double k_n = parameters_.normal_stiffness, k_t = parameters_.tangential_stiffness;
+  const double k_t = parameters_.tangential_stiffness;
   // The tangential springs: a contact keeps the spring of its segment's contact at the last
   // step, or else of a contact of the same disc on a segment next to it (a rock sliding along
   // the face passes from segment to segment: at 8 pinballs per edge a 30 degree impact crosses
@@ -744,26 +756,11 @@ void DemSystem::polyline_pinball_contacts(const Law& law, bool commit, double& s
       }
       PairLaw pl = surface_laws_[static_cast<std::size_t>(pb.body[pa])];
       pl.discrete = false;
-      const double m = d.mass[i];
-      const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
       Eigen::Vector2d next = Eigen::Vector2d::Zero();
       ContactRecord rec;
-      rec.i = i;
-      rec.j = kNoDisc;
-      double s_n = 0.0, s_t = 0.0, fr = 0.0, fixed = 0.0;
-      const auto c = law(true, pl, kin, m, m_t, 0.0, d.radius[i], d.inertia[i],
-                         d.omega[i] - omega_surface, prev, next, rec, s_n, s_t, fr, fixed);
-      if (commit) {
-        spring_normal += s_n;
-        spring_tangential += s_t;
-        records_friction_ += fr;
-        records_fixed_ += fixed;
-      }
-      const double f_n = rec.damping_normal + k_n * kin.overlap;
-      const bool sticks = k_t > 0.0 && f_n > 0.0 &&
-                          rec.tangential_force.squaredNorm() < pl.mu * pl.mu * f_n * f_n * (1.0 - 1e-9);
-      const double slope = f_n > 0.0 ? k_n + damping_coefficient(pl.zeta_n, m, k_n) / dt : 0.0;
-      const double slope_t = sticks ? k_t + damping_coefficient(pl.zeta_t, m_t, k_t) / dt : 0.0;
+      double slope = 0.0, slope_t = 0.0;
+      const auto c = driven_contact(law, commit, pl, kin, i, 0.0, omega_surface, prev, next, rec,
+                                    spring_normal, spring_tangential, slope, slope_t);
       const Eigen::Vector2d on_body = -c.force;
       // Each vertex's share with the moment of the vertex's arm from its pinball's centre, the
       // transpose of v_surface above: the shares do the work the DEM books on the surface.

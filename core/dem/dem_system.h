@@ -386,6 +386,14 @@ class DemSystem {
   /// the pinball segment.
   void pin_polyline_contacts(std::size_t i, std::size_t q0, std::size_t q1,
                              std::vector<BoundaryContact>& out) const;
+  /// One disc-pinball contact's law (part of pinball_contacts): the force, record and (when
+  /// `commit`) energy terms, and the interface solve's slopes.
+  template <class Law>
+  auto driven_contact(const Law& law, bool commit, const PairLaw& pl,
+                      const DiscPairKinematics& kin, std::size_t i, double r1,
+                      double omega_surface, const Eigen::Vector2d& prev, Eigen::Vector2d& next,
+                      ContactRecord& rec, double& spring_normal, double& spring_tangential,
+                      double& slope, double& slope_t);
   /// The disc-pinball contacts of the polyline surface (part of pinball_contacts).
   template <class Law>
   void polyline_pinball_contacts(const Law& law, bool commit, double& spring_normal,

@@ -37,6 +37,8 @@ import tomllib
 import h5py
 import numpy as np
 
+from ccx_dat import element_stress, read_dat, run_ccx
+
 SKIP = 77
 exe, samples, out = sys.argv[1:4]
 scene_path = os.path.join(samples, "one_rock.toml")
@@ -96,40 +98,6 @@ if ccx is None:
     sys.exit(SKIP)
 
 
-def run_ccx(folder):
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    with open(os.path.join(folder, "ccx.log"), "w") as log:
-        proc = subprocess.run([ccx, "-i", "wall"], cwd=folder, stdout=log, stderr=subprocess.STDOUT,
-                              env=env)
-    text = open(os.path.join(folder, "ccx.log")).read()
-    if proc.returncode != 0 or "*ERROR" in text:
-        fail("ccx in %s: exit %d, see ccx.log: %s" % (folder, proc.returncode,
-                                                     [l for l in text.splitlines() if "ERROR" in l][:3]))
-
-
-def read_dat(path):
-    """ccx's .dat: {time: {"U": {node0: (ux, uy)}, "S": {element0: [ip rows (sxx syy szz sxy)]}}}"""
-    blocks, kind, t = {}, None, None
-    for line in open(path):
-        if "displacements (vx,vy,vz)" in line or "stresses (elem, integ.pnt." in line:
-            kind = "U" if "displacements" in line else "S"
-            t = float(line.split()[-1])
-            blocks.setdefault(t, {"U": {}, "S": {}})
-            continue
-        f = line.split()
-        if kind == "U" and len(f) == 4:
-            blocks[t]["U"][int(f[0]) - 1] = (float(f[1]), float(f[2]))
-        elif kind == "S" and len(f) == 8:
-            blocks[t]["S"].setdefault(int(f[0]) - 1, []).append([float(v) for v in f[2:6]])
-    return blocks
-
-
-def element_stress(rows):
-    """Mean of the integration points: sxx, syy, sxy."""
-    m = np.mean(np.array(rows), axis=0)
-    return np.array([m[0], m[1], m[3]])
-
-
 # ---- 2. static ------------------------------------------------------------------------------
 text = open(scene_path).read()
 wall = text[:text.index("[dem]")]   # materials, body, supports: the sample's wall
@@ -160,7 +128,7 @@ for k, (label, scene_text, overrides, options, tolerance) in enumerate(STATIC):
     run(args, 0, "static run " + label)
     run(["export", folder + "/run", "--format", "calculix", "--static", "-o", folder + "/ccx",
          "-q"] + options, 0, "static export " + label)
-    run_ccx(folder + "/ccx")
+    run_ccx(ccx, folder + "/ccx", fail)
     with h5py.File(folder + "/run/results.h5") as f:
         if k == 0:
             nodes = f["mesh/nodes"][()]
@@ -262,7 +230,7 @@ for name, extra in decks.items():
     printed = np.array([float(v) for v in line.split("impulse ")[1].split(" N s")[0].split(",")])
     if not np.allclose(printed, impulse, rtol=1e-5):
         fail("%s: the deck's impulse %s is not the record's %s" % (name, printed, impulse))
-    run_ccx(folder)
+    run_ccx(ccx, folder, fail)
     blocks = read_dat(folder + "/wall.dat")
     times = sorted(blocks)
     steps = np.array([int(round((t0 + t) / dt)) for t in times])

@@ -225,6 +225,40 @@ TEST(CalculixDeck, StartsAtTheFirstLoadWhenTheWallRests) {
   EXPECT_EQ(calculix_deck(loaded, run, {}).origin, 0.0);
 }
 
+TEST(CalculixDeck, CoarserIncrementKeepsTheTable) {
+  // --increment-steps K: CalculiX's increment is K of the run's steps, the step and the load's
+  // tables are the same; a K that does not divide the steps is refused with one that does.
+  const FeMesh mesh = test::structured_rectangle(0.5, 1.0, 2, 4, 1);
+  const Scene scene = wall_scene(PlaneModel::strain, 1.0);
+  const StoredResults run = run_with_record(mesh, 200, 0);
+  const CalculixDeck one = calculix_deck(scene, run, {});
+  CalculixOptions o;
+  o.increment_steps = 40;
+  const CalculixDeck d = calculix_deck(scene, run, o);
+  EXPECT_DOUBLE_EQ(d.dt, 40e-6);
+  EXPECT_EQ(d.increments, 5);
+  EXPECT_DOUBLE_EQ(d.duration, one.duration);
+  EXPECT_NE(d.text.find("*DYNAMIC, DIRECT, ALPHA=0\n4e-05, 0.0002"), std::string::npos);
+  const auto coarse = tables(d.text), fine = tables(one.text);
+  ASSERT_EQ(coarse.size(), fine.size());
+  for (const auto& [name, table] : fine) {
+    ASSERT_EQ(coarse.count(name), 1u) << name;
+    ASSERT_EQ(coarse.at(name).size(), table.size()) << name;
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      EXPECT_EQ(coarse.at(name)[k].t, table[k].t) << name;
+      EXPECT_EQ(coarse.at(name)[k].a, table[k].a) << name;
+    }
+  }
+  EXPECT_NEAR(d.impulse_x, one.impulse_x, 1e-12 * std::abs(one.impulse_x));
+  o.increment_steps = 30;
+  try {
+    (void)calculix_deck(scene, run, o);
+    FAIL() << "30 does not divide 200 steps";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("25 is the nearest below"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CalculixDeck, PlaneStressThinSectionScalesTheForces) {
   const FeMesh mesh = test::structured_rectangle(0.5, 1.0, 2, 4, 1);
   const Scene scene = wall_scene(PlaneModel::stress, 0.8);

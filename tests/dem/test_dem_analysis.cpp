@@ -64,30 +64,7 @@ TEST(dem_analysis, OneRockAgainstALineAtTheDefaultsKeepsItsLedger) {
   // 2 zeta omega dt = 16 % of the energy in motion for one step, so the run stopped with
   // "energy was created" (5.9 %). Booked by the trapezoid rule it follows the kinetic energy:
   // measured 0.79 %. Bound: the 2 % the other DEM runs keep.
-  const char* text = R"(
-[dem]
-stiffness = "auto"
-max_overlap = 0.01
-[[dem.materials]]
-name = "rock"
-rho = 2600
-e_n = 0.5
-e_t = 0.9
-mu = 0.1
-[[dem.discs]]
-position = [6.9038838648618155, 0.5392232270276368]
-velocity = [4.736329215887694, 1.602243913618853]
-radius = 0.15
-[[dem.boundaries]]
-name = "face"
-points = [[7.0, 0.0], [7.2, 1.0]]
-e_n = 0.5
-e_t = 0.9
-mu = 0.1
-[analysis.transient]
-duration = 0.03
-)";
-  const Scene scene = load_scene_text(text, "oblique.toml");
+  const Scene scene = load_scene_file(std::string(IW_SOURCE_DIR) + "/tests/scenes/rock_on_line.toml");
   DemAnalysis analysis(scene, scene.dem.discs);
   const DemRunResult r = analysis.run(nullptr);
   EXPECT_FALSE(r.cancelled);

@@ -121,31 +121,9 @@ Oblique oblique_on_block(double offset, const std::vector<std::string>& extra) {
 
 // The same rock against a rigid line along the face, the DEM alone, at the step `dt`.
 Oblique oblique_on_rigid_line(double dt) {
-  const std::string text = R"(
-[dem]
-stiffness = "auto"
-max_overlap = 0.01
-dt = )" + num(dt) + R"(
-[[dem.materials]]
-name = "rock"
-rho = 2600
-e_n = 0.5
-e_t = 0.9
-mu = 0.1
-[[dem.discs]]
-position = [6.9, 0.5]
-velocity = [5.0, 0.0]
-radius = 0.15
-[[dem.boundaries]]
-name = "face"
-points = [[7.0, 0.0], [7.2, 1.0]]
-e_n = 0.5
-e_t = 0.9
-mu = 0.1
-[analysis.transient]
-duration = 0.03
-)";
-  const Scene s = load_scene_text(text, "rigid_line.toml", oblique_keys(0.0));
+  std::vector<std::string> set = oblique_keys(0.0);
+  set.push_back("dem.dt=" + num(dt));
+  const Scene s = load_scene_file(std::string(IW_SOURCE_DIR) + "/tests/scenes/rock_on_line.toml", set);
   DemAnalysis a(s, s.dem.discs);
   const DemRunResult r = a.run(nullptr);
   Oblique o = after(a.system().discs());
