@@ -18,15 +18,15 @@ namespace {
 // of that for fine. The safety only sets the DEM substeps (n = 1 on both paper scenes at all three
 // presets).
 // Figures: `impactwall study --vary accuracy=fast,standard,fine` (docs/accuracy.md, "The accuracy
-// presets"), 2-core VM, Release, loaded by other builds: ledger error = the run's
-// energy.max_relative_balance_error; peak change = the largest relative change against fine of
-// the probe and critical-node von Mises peaks and the section moment; cost = wall time / fine's.
-// On the wall the peaks are chaotic in the rock paths: that change is not a discretization error.
-// The beam's cost ratios are the mean of two studies (0.73 / 0.52 fast, 0.65 / 0.75 standard).
+// presets"), 2-core VM, Release, with a CalculiX run on the other core, the pinballs' polyline
+// surface: ledger error = the run's energy.max_relative_balance_error; peak change = the largest
+// relative change against fine of the probe and critical-node von Mises peaks and the section
+// moment; cost = wall time / fine's. On the wall the peaks are chaotic in the rock paths: that
+// change is not a discretization error.
 constexpr std::array<AccuracyPreset, 3> kPresets = {{
-    {"fast", 0.2, 0.25, {4.54e-3, 0.177, 0.36}, {1.61e-2, 0.0355, 0.62}, 24.58e6, 16.8},
-    {"standard", 0.15, 0.2, {3.73e-3, 0.348, 0.73}, {1.20e-2, 0.0210, 0.70}, 32.35e6, 34.0},
-    {"fine", 0.075, 0.2, {3.53e-3, 0.0, 1.0}, {6.15e-3, 0.0, 1.0}, 24.25e6, 46.7},
+    {"fast", 0.2, 0.25, {1.38e-4, 0.249, 0.34}, {6.00e-3, 0.0738, 0.46}, 20.56e6, 2.48},
+    {"standard", 0.15, 0.2, {1.93e-4, 0.791, 0.50}, {4.30e-3, 0.0184, 0.58}, 42.50e6, 3.68},
+    {"fine", 0.075, 0.2, {5.92e-5, 0.0, 1.0}, {2.16e-3, 0.0, 1.0}, 24.65e6, 7.36},
 }};
 
 }  // namespace

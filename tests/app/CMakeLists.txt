@@ -137,6 +137,16 @@ if(IW_HAVE_MPI AND NOT IW_SANITIZE)
     FIXTURES_REQUIRED ensemble_threads)
 endif()
 
+# The sample wall's stresses under its own rocks against CalculiX on the same interface load:
+# samples/impact_wall.toml to 0.70 s (the rocks reach the wall at 0.674 s) with a row per FE
+# step and theta 1/2 (ccx's rule), the critical nodes' histories within 2 % of their peaks
+# (measured 0.6 %). About 3 minutes, most of it ccx's. Skipped (exit 77) without ccx.
+add_test(NAME cli_sample_calculix
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_sample_calculix.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples ${CMAKE_CURRENT_BINARY_DIR}/out_sample_calculix 0.70)
+set_tests_properties(cli_sample_calculix PROPERTIES LABELS validation SKIP_RETURN_CODE 77
+  TIMEOUT 900)
+
 # `impactwall export --format calculix` against CalculiX (ccx) on samples/one_rock.toml: the
 # refusals, a static load case to 1e-5, and the impact's stress history at two elements over the
 # contact window (docs/calculix.md). Without ccx on PATH it is skipped (exit 77) after the

@@ -56,7 +56,7 @@ if expect_report:
     text = subprocess.run(["pdftotext", pdf, "-"], capture_output=True, text=True).stdout
     text = " ".join(text.split())
     for needle in ("preset " + preset + ": DT = ", "x the staggered contact limit",
-                   "coupled ledger error %.2f %%" % (100 * a["measured"]["impact_wall"]["ledger_error"])):
+                   "coupled ledger error %.2g %%" % (100 * a["measured"]["impact_wall"]["ledger_error"])):
         if needle not in text:
             fail("report.pdf does not say '%s'" % needle)
 print("check_accuracy_preset: OK: %s: DT = %.4g s = %g x %.4g s, safety %g"
