@@ -8,8 +8,9 @@
 // Placement rule: each boundary edge (length L) carries `per_edge` pinballs of radius
 // r = L / (2 per_edge), centred at the points (k + 1/2) L / per_edge along the edge, moved by r
 // into the body along the inward normal: they touch the edge line from inside and their neighbours
-// on the same edge. The contact surface a rock meets is thus the edge itself at the tangent points
-// and a shallow dip between them (the known bumpiness of pinballs).
+// on the same edge. As spheres, the surface a rock meets is the edge itself at the tangent points
+// and a shallow dip between them (the known bumpiness of pinballs); by default a rock meets the
+// polyline through those tangent points instead (add_faces(); Pinballs, docs/design.md).
 #pragma once
 
 #include "core/dem/dem_system.h"
@@ -39,7 +40,8 @@ class PinballLayout {
 
   /// Pinballs at rest in the undeformed body (the DEM's initial state).
   [[nodiscard]] Pinballs initial() const;
-  /// Fills the flat-face arrays of `p` (Pinballs::face_nx and the others) for this layout.
+  /// Fills the polyline surface's arrays of `p` (Pinballs::face_nx and the others) for this
+  /// layout.
   void add_faces(Pinballs& p) const;
   /// Sets positions, velocities and rotation rates of `out` from the full nodal displacement and
   /// velocity vectors u, v [2 #nodes] (DOF 2i = x of node i).
