@@ -217,6 +217,13 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
       if (((pinballs_.flat_joint[k] & 1) && pinballs_.left[k] < 0) ||
           ((pinballs_.flat_joint[k] & 2) && pinballs_.right[k] < 0))
         throw InputError("dem: a pinball's flat joint has no neighbour");
+    for (std::size_t k = 0; k < np; ++k) {
+      const int left = pinballs_.left[k], right = pinballs_.right[k];
+      if ((left >= 0 && pinballs_.right[static_cast<std::size_t>(left)] != static_cast<int>(k)) ||
+          (right >= 0 && pinballs_.left[static_cast<std::size_t>(right)] != static_cast<int>(k)))
+        throw InputError("dem: pinball " + std::to_string(k) +
+                         "'s neighbours do not name it back (the polyline needs closed chains)");
+    }
     // The grid finds a disc touching a segment through the segment's start pinball: its reach
     // is the farther end of its segments (2 % over, for the body's deformation).
     pin_reach_.assign(np, 0.0);
@@ -653,7 +660,7 @@ void DemSystem::pinball_contacts(const Law& law, bool commit, double& spring_nor
       const Eigen::Vector2d on_body = -c.force;
       const double moment = arm.x() * on_body.y() - arm.y() * on_body.x() - rec.rolling_torque;
       pin_trial_.push_back({k, i, on_body, moment, kin.normal, slope, slope_t,
-                            static_cast<int>(pin_trial_.size()), key, 1.0});
+                            static_cast<int>(pin_trial_.size()), key, 1.0, arm});
       if (!commit) continue;
       d.fx[i] += c.force.x();
       d.fy[i] += c.force.y();
@@ -731,7 +738,8 @@ void DemSystem::polyline_pinball_contacts(const Law& law, bool commit, double& s
     for (std::size_t u = 0; u < pin_found_.size(); ++u) {
       const BoundaryContact& bc = pin_found_[u];
       const std::uint64_t key = pair_key(i, static_cast<std::size_t>(bc.segment));
-      if (std::find(pin_excluded_.begin(), pin_excluded_.end(), key) != pin_excluded_.end()) {
+      if (std::any_of(pin_excluded_.begin(), pin_excluded_.end(),
+                      [&](std::uint64_t e) { return same_pinball_contact(e, key); })) {
         release({key, pin_spring_[u]});
         continue;
       }
@@ -768,11 +776,13 @@ void DemSystem::polyline_pinball_contacts(const Law& law, bool commit, double& s
         const Eigen::Vector2d arm = at - Eigen::Vector2d(pb.x[k], pb.y[k]);
         const Eigen::Vector2d f = w * on_body;
         const double moment = arm.x() * f.y() - arm.y() * f.x() - w * rec.rolling_torque;
-        pin_trial_.push_back({k, i, f, moment, kin.normal, slope, slope_t, contact, key, w});
+        pin_trial_.push_back({k, i, f, moment, kin.normal, slope, slope_t, contact, key, w, arm});
         if (commit) pinball_forces_.push_back({k, bc.point, f, moment});
       };
       if (pa == pbk || t == 0.0) {
         share(pa, pa == pbk ? on_segment : a, 1.0);
+      } else if (t == 1.0) {
+        share(pbk, b, 1.0);
       } else {
         share(pa, a, 1.0 - t);
         share(pbk, b, t);
@@ -1510,6 +1520,13 @@ void DemSystem::end_step() {
 }
 
 void DemSystem::exclude_pinball_contact(std::uint64_t key) { pin_excluded_.push_back(key); }
+
+bool DemSystem::same_pinball_contact(std::uint64_t a, std::uint64_t b) const {
+  if (a == b) return true;
+  if (!pinballs_.polyline() || (a >> 32) != (b >> 32)) return false;
+  const int sa = static_cast<int>(a & 0xffffffffu), sb = static_cast<int>(b & 0xffffffffu);
+  return pin_previous_segment(sa) == sb || pin_previous_segment(sb) == sa;
+}
 
 const std::vector<DemSystem::PinballTrial>& DemSystem::trial_pinball_forces() {
   timed_into(time_phases_, {&forces_s_, &step_s_}, [&] { compute_forces(true); });

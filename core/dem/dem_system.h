@@ -214,7 +214,14 @@ class DemSystem {
     int contact = 0;
     std::uint64_t key = 0;
     double share = 1.0;
+    /// The arm from the pinball's centre at which its share acts (the moment of a force f is
+    /// arm x f): the Newton step of the interface solve loads the pinball with it.
+    Eigen::Vector2d arm = Eigen::Vector2d::Zero();
   };
+  /// Whether two PinballTrial keys name the same contact: the same key, or on the polyline the
+  /// same disc on two segments that meet (a contact passing a vertex, a merged patch taking
+  /// the other segment's key).
+  [[nodiscard]] bool same_pinball_contact(std::uint64_t a, std::uint64_t b) const;
   const std::vector<PinballTrial>& trial_pinball_forces();
   /// A disc-pinball contact (PinballTrial::key) that the evaluations until end_step() treat as
   /// apart (the interface solve's way out of a contact that appears and vanishes from one trial

@@ -210,12 +210,16 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       for (std::size_t u = 0; u < trial_ptr->size(); ++u) {
         const DemSystem::PinballTrial& t = (*trial_ptr)[u];
         if (u > 0 && (*trial_ptr)[u - 1].contact == t.contact) continue;   // a contact's share
-        auto at = std::find_if(seen_.begin(), seen_.end(), [&](const Seen& e) { return e.key == t.key; });
+        // The same contact under another key: on the polyline, one that moved to the next
+        // segment (or whose merged patch took the other segment's key).
+        auto at = std::find_if(seen_.begin(), seen_.end(),
+                               [&](const Seen& e) { return sim.same_pinball_contact(e.key, t.key); });
         if (at == seen_.end()) {
           seen_.push_back({t.key, true, false});
           continue;
         }
         at->now = true;
+        at->key = t.key;
         if (at->left) {
           sim.exclude_pinball_contact(t.key);
           ++stats_.deferred;
@@ -255,8 +259,14 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       for (int dir = 0; dir < 2; ++dir) {
         const double slope = dir == 0 ? t.slope : t.slope_t;
         if (!(slope > 0.0)) continue;   // the tangential row only while the contact sticks
-        rows_.push_back({terms_.size(), v - u, dir == 0 ? t.normal : tangent, slope});
-        for (std::size_t w = u; w < v; ++w) terms_.push_back({trial[w].pinball, trial[w].share});
+        const Eigen::Vector2d d = dir == 0 ? t.normal : tangent;
+        rows_.push_back({terms_.size(), v - u, d, slope});
+        // Each share loads its pinball with share d and the moment of its arm.
+        for (std::size_t w = u; w < v; ++w) {
+          const Eigen::Vector2d& arm = trial[w].arm;
+          terms_.push_back({trial[w].pinball, trial[w].share,
+                            trial[w].share * (arm.x() * d.y() - arm.y() * d.x())});
+        }
       }
       u = v;
     }
@@ -273,8 +283,8 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       et_[q] += rt[q];
     }
     if (m == 0) continue;
-    // Per row e the end positions' response to its unit load, sum_g w_g H(., p_g) dir_e: the
-    // matrix and the update read it (3 n values per row).
+    // Per row e the end positions' response to its unit load, sum_g H(., p_g) (w_g dir_e,
+    // w_g arm_g x dir_e): the matrix and the update read it (3 n values per row).
     resp_.assign(m * 3 * n_, 0.0);
     for (std::size_t e = 0; e < m; ++e) {
       const Row& re = rows_[e];
@@ -284,10 +294,11 @@ void PinballInterface::solve(DemSystem& sim, const Eigen::VectorXd& u_n, double 
       for (std::size_t g = re.first; g < re.first + re.count; ++g) {
         const Column& col = column(terms_[g].pinball);
         const double fx = terms_[g].share * re.dir.x(), fy = terms_[g].share * re.dir.y();
+        const double mz = terms_[g].moment;
         for (std::size_t q = 0; q < n_; ++q) {
-          rx_e[q] += col.x[0][q] * fx + col.x[1][q] * fy;
-          ry_e[q] += col.y[0][q] * fx + col.y[1][q] * fy;
-          rt_e[q] += col.theta[0][q] * fx + col.theta[1][q] * fy;
+          rx_e[q] += col.x[0][q] * fx + col.x[1][q] * fy + col.x[2][q] * mz;
+          ry_e[q] += col.y[0][q] * fx + col.y[1][q] * fy + col.y[2][q] * mz;
+          rt_e[q] += col.theta[0][q] * fx + col.theta[1][q] * fy + col.theta[2][q] * mz;
         }
       }
     }

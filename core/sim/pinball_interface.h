@@ -87,6 +87,7 @@ class PinballInterface {
   struct Term {
     std::size_t pinball;
     double share;
+    double moment;   // share (arm x dir): the moment of the row's unit load on the pinball
   };
   std::vector<Row> rows_;
   std::vector<Term> terms_;
