@@ -93,9 +93,12 @@ with h5py.File(out + "/results.h5", "r") as h:
     # Newton's second law on the wall (docs/validation.md, "The wall's side"): the impulse of
     # the base reactions (the base section's N and V, trapezoid rule over its records), of the
     # rocks (the recorded interface load, every row's mean times its interval) and of the
-    # wall's weight (rho g times the mesh area) add up to the wall's momentum, which stays near
-    # zero (it starts at rest and only rings). Tolerance: 1 % of the rocks' impulse in x, and
-    # of the weight's in y; a 10 % error in the section forces or the loads breaks it.
+    # wall's weight (rho g times the mesh area) add up to the wall's momentum at the end (it
+    # starts at rest; its momentum at the end, the integral of rho v over the last snapshot's
+    # velocity field, is that of its ringing, 1-2 % of the rocks' impulse). Tolerance: 2 % of
+    # the rocks' impulse in x, and of the weight's in y: the base resultants are records every
+    # 25 steps of a ringing force, whose trapezoid rule is off by 0.2-0.8 % (measured on two
+    # rock paths); a 10 % error in the section forces or the loads breaks it.
     import tomllib
     import numpy as np
     scene_data = tomllib.loads(h["meta/scene_text"].asstr()[()])
@@ -116,16 +119,27 @@ with h5py.File(out + "/results.h5", "r") as h:
     total = loads["force"][()].sum(axis=1)
     rocks = ((total[:, 0] * dt_rows).sum(), (total[:, 1] * dt_rows).sum())
     gravity = (0.0, -weight * (t[-1] - t[0]))
+    last = str(len(h["time"]) - 1)
+    if abs(h["time"][-1] - t[-1]) > 1e-9:
+        fail("the last snapshot (t = %g s) is not at the end of the records (%g s)" % (h["time"][-1], t[-1]))
+    velocity = h["snapshots/" + last + "/velocity"][()]
+    momentum = np.zeros(2)
+    for e in h["mesh/elements"][()]:
+        (x0, y0), (x1, y1), (x2, y2) = nodes[e[0]], nodes[e[1]], nodes[e[2]]
+        a_e = 0.5 * abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0))
+        momentum += rho * thickness * a_e * velocity[e[:3]].mean(axis=0)   # exact for T3
     scale = (abs(rocks[0]), abs(gravity[1]))
     if not scale[0] > 0.1 * scale[1]:
         fail("the rocks' impulse on the wall in x is %g N s: the rocks did not load it" % rocks[0])
     for k, axis in enumerate("xy"):
-        residual = reaction[k] + rocks[k] + gravity[k]
-        if not abs(residual) <= 0.01 * scale[k]:
-            fail("wall impulse in %s: base %g + rocks %g + weight %g = %g N s (tolerance %g)"
-                 % (axis, reaction[k], rocks[k], gravity[k], residual, 0.01 * scale[k]))
-    impulse_note = "impulse balance %.2f %% / %.2f %%" % tuple(
-        100 * abs(reaction[k] + rocks[k] + gravity[k]) / scale[k] for k in range(2))
+        residual = reaction[k] + rocks[k] + gravity[k] - momentum[k]
+        if not abs(residual) <= 0.02 * scale[k]:
+            fail("wall impulse in %s: base %g + rocks %g + weight %g - momentum at the end %g = "
+                 "%g N s (tolerance %g)" % (axis, reaction[k], rocks[k], gravity[k], momentum[k],
+                                            residual, 0.02 * scale[k]))
+    impulse_note = "impulse balance %.2f %% / %.2f %% (the wall's momentum at the end %.2f %% / %.2f %%)" % (
+        tuple(100 * abs(reaction[k] + rocks[k] + gravity[k] - momentum[k]) / scale[k] for k in range(2)) +
+        tuple(100 * abs(momentum[k]) / scale[k] for k in range(2)))
 # The wall ledger: the work the rocks did on the wall and the work it received agree (the
 # interface solve, docs/design.md), scaled on the wall's own energy; bound 1e-3 (measured 3e-6
 # at the end, 1.5e-5 at worst on 0.8 s).
