@@ -420,6 +420,21 @@ StoredResults read_results(const std::string& path) {
         v.data(), static_cast<Eigen::Index>(dims[0]), static_cast<Eigen::Index>(2 * dims[1]));
     r.interface_loads = std::move(il);
   }
+  if (f.exists("/wall_load")) {
+    const std::string g = "/wall_load";
+    WallLoadHistory w;
+    w.t_start = f.doubles(g + "/t_start");
+    w.t_end = f.doubles(g + "/t_end");
+    w.fx = f.doubles(g + "/fx");
+    w.fy = f.doubles(g + "/fy");
+    w.y_fx = f.doubles(g + "/y_fx");
+    w.x_fy = f.doubles(g + "/x_fy");
+    same_length(f, g, w.t_end.size(), {&w.t_start, &w.fx, &w.fy, &w.y_fx, &w.x_fy});
+    for (std::size_t k = 0; k < w.size(); ++k)
+      if (!(w.t_end[k] > w.t_start[k]) || (k > 0 && w.t_start[k] < w.t_end[k - 1] - 1e-12))
+        f.fail(g + "/t_start", "row " + std::to_string(k) + " is not an interval after the last");
+    r.wall_load = std::move(w);
+  }
   return r;
 }
 

@@ -6,6 +6,7 @@
 
 #include "core/fem/mesh.h"
 #include "core/io/results_writer.h"
+#include "core/io/wall_load.h"
 #include "core/sim/coupled_analysis.h"
 #include "core/sim/fe_analysis.h"
 
@@ -71,6 +72,8 @@ struct StoredResults {
   std::vector<std::pair<std::string, std::vector<double>>> dem_energy;
   /// /interface_loads (present only when the run recorded them).
   std::optional<StoredInterfaceLoads> interface_loads;
+  /// /wall_load (coupled runs of this version on; absent in older files).
+  std::optional<WallLoadHistory> wall_load;
 
   const ProbeHistory* probe(const std::string& name) const;
   const SectionHistory* section(const std::string& name) const;

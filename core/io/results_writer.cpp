@@ -180,6 +180,7 @@ const std::vector<std::string> kEnergyColumns{"t", "kinetic", "strain", "externa
 const std::vector<std::string> kProbeColumns{"t", "sigma_xx", "sigma_yy", "sigma_xy", "von_mises"};
 const std::vector<std::string> kSectionColumns{"t", "N", "V", "M"};
 const std::vector<std::string> kInterfaceColumns{"t_start", "t_end"};
+const std::vector<std::string> kWallLoadColumns{"t_start", "t_end", "fx", "fy", "y_fx", "x_fy"};
 
 struct ResultsWriter::Impl {
   // Declared first so that it is destroyed last, after every dataset handle.
@@ -222,6 +223,9 @@ struct ResultsWriter::Impl {
   Series interface_times;        // t_start, t_end
   Hid interface_force;           // R x P x 2
   std::vector<double> interface_buffer;
+  // /wall_load: created by start_wall_load.
+  bool wall_load_started = false;
+  Series wall_load;
 
   // Paths of the file and its XDMF companions (both constructors).
   void set_paths(const std::string& path_text) {
@@ -467,6 +471,7 @@ struct ResultsWriter::Impl {
     flush_series(energy);
     for (auto& [name, series] : probes) flush_series(series);
     for (auto& [name, series] : sections) flush_series(series);
+    flush_series(wall_load);
     flush_series(disc_time);
     flush_series(dem_energy);
   }
@@ -892,6 +897,8 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
         const std::vector<hsize_t> dims = d.dims_of(force);
         if (dims.size() != 3 || dims[0] < rows)
           refuse(force + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
+      } else if (group == "/wall_load") {
+        columns = kWallLoadColumns;
       } else if (group != "/time" && group != "/disc_time") {
         refuse("the checkpoint names an unknown series " + group);
       }
@@ -996,6 +1003,12 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   } else if (d.exists("/interface_loads")) {
     d.remove_link("/interface_loads");
   }
+  if (rows_of.count("/wall_load") != 0) {
+    d.wall_load = d.open_series("/wall_load", kWallLoadColumns, rows("/wall_load"));
+    d.wall_load_started = true;
+  } else if (d.exists("/wall_load")) {
+    d.remove_link("/wall_load");
+  }
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
   if (d.has_mesh) d.write_xdmf();
   else d.xdmf_path.clear();
@@ -1027,6 +1040,7 @@ ResultsPosition ResultsWriter::position() {
   if (d.dem_energy_started) p.series.emplace_back("/dem_energy", d.dem_energy.rows_written);
   if (d.interface_started)
     p.series.emplace_back("/interface_loads", d.interface_times.rows_written);
+  if (d.wall_load_started) p.series.emplace_back("/wall_load", d.wall_load.rows_written);
   return p;
 }
 
@@ -1211,6 +1225,7 @@ void ResultsWriter::close() {
     d.close_series(d.disc_time);
     d.close_series(d.dem_energy);
     d.close_series(d.interface_times);
+    d.close_series(d.wall_load);
     d.close(d.interface_force, "/interface_loads/force");
     d.close(d.file, "/");
   } catch (...) {
@@ -1467,5 +1482,27 @@ const std::string& ResultsWriter::h5_path() const { return impl_->h5_path; }
 const std::string& ResultsWriter::xdmf_path() const { return impl_->xdmf_path; }
 const std::string& ResultsWriter::discs_xdmf_path() const { return impl_->discs_xdmf_path; }
 
+
+void ResultsWriter::start_wall_load() {
+  Impl& d = *impl_;
+  d.require_open("start_wall_load");
+  if (d.wall_load_started)
+    throw std::logic_error("results file '" + d.h5_path + "': start_wall_load: called twice");
+  d.create_group("/wall_load");
+  d.wall_load = d.create_series("/wall_load", kWallLoadColumns);
+  d.wall_load_started = true;
+}
+
+void ResultsWriter::append_wall_load(double t_start, double t_end, double fx, double fy,
+                                     double y_fx, double x_fy) {
+  Impl& d = *impl_;
+  d.require_open("append_wall_load");
+  const std::string where = "results file '" + d.h5_path + "': append_wall_load: ";
+  if (!d.wall_load_started) throw std::logic_error(where + "call start_wall_load first");
+  if (!(t_end > t_start))
+    throw std::invalid_argument(where + "t_end " + format_double(t_end) + " is not after t_start " +
+                                format_double(t_start));
+  d.append_row(d.wall_load, {t_start, t_end, fx, fy, y_fx, x_fy});
+}
 
 }  // namespace iw

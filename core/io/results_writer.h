@@ -29,7 +29,7 @@ struct ResultsMeta {
 
 /// What a writer has put in its file, for a checkpoint: the number of FE and disc snapshots and
 /// the rows of every appended series, named by group ("/time", "/energy", "/probes/NAME",
-/// "/sections/NAME", "/disc_time", "/dem_energy", "/interface_loads").
+/// "/sections/NAME", "/disc_time", "/dem_energy", "/interface_loads", "/wall_load").
 struct ResultsPosition {
   std::uint64_t snapshots = 0;
   std::uint64_t disc_snapshots = 0;
@@ -123,6 +123,16 @@ class ResultsWriter {
   /// std::logic_error before start_interface_loads, std::invalid_argument on a size mismatch or
   /// t_end <= t_start.
   void append_interface_loads(double t_start, double t_end, std::span<const double> force);
+
+  /// /wall_load/{t_start, t_end, fx, fy, y_fx, x_fy} [s], [N], [N m]: the resultant of the rocks'
+  /// load on the FE body, the mean over each interval (so that mean x interval is its impulse):
+  /// fx, fy the force, y_fx = sum y_i f_x,i and x_fy = sum x_i f_y,i over the loaded nodes'
+  /// reference positions (the moment about a point (a, b) is x_fy - a fy - y_fx + b fx).
+  /// Extendible 1D datasets. Call start once (std::logic_error otherwise).
+  void start_wall_load();
+  /// One row; std::logic_error before start_wall_load, std::invalid_argument on t_end <= t_start.
+  void append_wall_load(double t_start, double t_end, double fx, double fy, double y_fx,
+                        double x_fy);
 
   /// Flushes buffered appends to the file (called at snapshots and at close).
   void flush();

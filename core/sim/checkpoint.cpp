@@ -17,7 +17,7 @@ namespace iw {
 namespace {
 
 constexpr char kMagic[8] = {'I', 'W', 'C', 'H', 'E', 'C', 'K', '\n'};
-constexpr std::uint32_t kFormatVersion = 3;
+constexpr std::uint32_t kFormatVersion = 4;
 
 std::string compiler_id() {
 #if defined(__clang__)

@@ -268,6 +268,10 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     if (writer && !resume) interface_record->start(*writer);
   }
 
+  WallLoadRecord wall_load(mesh, InterfaceRecord::reachable_nodes(mesh, *layout_),
+                           scene_.output.probe_every, big);
+  if (writer && !resume) WallLoadRecord::start(*writer);
+
   SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);
   long last_snapshot = -1;
   auto disc_snapshot = [&](long step) {
@@ -339,6 +343,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     out.put(r.max_compression_node);
     if (interface) interface->save(out);
     if (interface_record) interface_record->save(out);
+    wall_load.save(out, r.wall_load);
     out.tag("coupled_run_end");
     return out.take();
   };
@@ -389,6 +394,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     resume->get(r.max_compression_node);
     if (interface) interface->restore(*resume);
     if (interface_record) interface_record->restore(*resume);
+    wall_load.restore(*resume, r.wall_load);
     resume->tag("coupled_run_end");
   } else {
     if (writer) {
@@ -429,6 +435,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       r.cancelled = true;
       fe_->stop_transient(r.fe, writer);
       if (interface_record) interface_record->close(writer);
+      wall_load.close(r.wall_load, writer);
       dem_->check(r.dem);
       if ((step - 1) % probe_every != 0) record_nodes(fe_->transient_time(), fe_->displacement());
       if (writer) dem_->write_energy(*writer, r.max_relative_energy_error);
@@ -499,6 +506,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     const long rested = r.fe.steps_at_rest;
     fe_->step_transient(&load, r.fe, writer);
     if (interface_record) interface_record->add(step, load, writer, step == n_steps);
+    wall_load.add(step, load, r.wall_load, writer, step == n_steps);
     fe_moved = r.fe.steps_at_rest == rested;
     if (fe_moved) stress_current = false;
     const Clock::time_point t_fe_done = Clock::now();

@@ -21,6 +21,7 @@
 #pragma once
 
 #include "core/coupling/pinballs.h"
+#include "core/io/wall_load.h"
 #include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
 #include "core/sim/pinball_interface.h"
@@ -82,6 +83,9 @@ struct CoupledRunResult {
   double fe_numerical_dissipation = 0.0;   ///< SS22's (theta > 1/2) [J]
   bool interface_solved = false;   ///< the lockstep interface solve ran (pinball_interface.h)
   InterfaceSolveStats interface;
+  /// The rocks' load on the wall as a resultant, the mean over every output.probe_every FE
+  /// steps (also /wall_load in the results file): what the rigid-block checks read.
+  WallLoadHistory wall_load;
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
   std::vector<CoupledSnapshot> snapshots;   ///< at the scene's snapshot times
   // Principal stresses over every node and record (nodal averaged stresses, at probe steps).

@@ -94,4 +94,85 @@ void InterfaceRecord::restore(StateIn& in) {
   if (count_ < 0 || count_ >= every_) in.damaged("its interface record interval is out of range");
 }
 
+WallLoadRecord::WallLoadRecord(const FeMesh& mesh, std::vector<int> nodes, int every, double dt)
+    : nodes_(std::move(nodes)), every_(every), dt_(dt) {
+  if (every < 1) throw std::invalid_argument("WallLoadRecord: every must be >= 1");
+  if (!(std::isfinite(dt) && dt > 0.0))
+    throw std::invalid_argument("WallLoadRecord: dt must be finite and > 0");
+  for (int v : nodes_) {
+    if (v < 0 || v >= mesh.n_nodes())
+      throw std::invalid_argument("WallLoadRecord: a node outside the mesh");
+    x_.push_back(mesh.nodes(v, 0));
+    y_.push_back(mesh.nodes(v, 1));
+  }
+}
+
+void WallLoadRecord::start(ResultsWriter& writer) { writer.start_wall_load(); }
+
+void WallLoadRecord::add(long step, const Eigen::VectorXd& load, WallLoadHistory& history,
+                         ResultsWriter* writer, bool last) {
+  if (count_ == 0) first_step_ = step;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const double fx = load(2 * nodes_[i]), fy = load(2 * nodes_[i] + 1);
+    sum_[0] += fx;
+    sum_[1] += fy;
+    sum_[2] += y_[i] * fx;
+    sum_[3] += x_[i] * fy;
+  }
+  ++count_;
+  if (count_ == every_ || last) write_row(history, writer);
+}
+
+void WallLoadRecord::close(WallLoadHistory& history, ResultsWriter* writer) {
+  if (count_ > 0) write_row(history, writer);
+}
+
+void WallLoadRecord::write_row(WallLoadHistory& history, ResultsWriter* writer) {
+  const double n = static_cast<double>(count_);
+  const double t0 = static_cast<double>(first_step_ - 1) * dt_;
+  const double t1 = static_cast<double>(first_step_ - 1 + count_) * dt_;
+  history.t_start.push_back(t0);
+  history.t_end.push_back(t1);
+  history.fx.push_back(sum_[0] / n);
+  history.fy.push_back(sum_[1] / n);
+  history.y_fx.push_back(sum_[2] / n);
+  history.x_fy.push_back(sum_[3] / n);
+  if (writer)
+    writer->append_wall_load(t0, t1, history.fx.back(), history.fy.back(), history.y_fx.back(),
+                             history.x_fy.back());
+  for (double& v : sum_) v = 0.0;
+  count_ = 0;
+}
+
+void WallLoadRecord::save(StateOut& out, const WallLoadHistory& history) const {
+  out.tag("wall_load");
+  for (double v : sum_) out.put(v);
+  out.put<std::int64_t>(first_step_);
+  out.put<std::int64_t>(count_);
+  out.put(history.t_start);
+  out.put(history.t_end);
+  out.put(history.fx);
+  out.put(history.fy);
+  out.put(history.y_fx);
+  out.put(history.x_fy);
+}
+
+void WallLoadRecord::restore(StateIn& in, WallLoadHistory& history) {
+  in.tag("wall_load");
+  for (double& v : sum_) in.get(v);
+  first_step_ = static_cast<long>(in.get<std::int64_t>());
+  count_ = static_cast<long>(in.get<std::int64_t>());
+  if (count_ < 0 || count_ >= every_) in.damaged("its wall load interval is out of range");
+  in.get(history.t_start);
+  in.get(history.t_end);
+  in.get(history.fx);
+  in.get(history.fy);
+  in.get(history.y_fx);
+  in.get(history.x_fy);
+  const std::size_t n = history.t_end.size();
+  if (history.t_start.size() != n || history.fx.size() != n || history.fy.size() != n ||
+      history.y_fx.size() != n || history.x_fy.size() != n)
+    in.damaged("its wall load history has columns of different lengths");
+}
+
 }  // namespace iw

@@ -5,6 +5,8 @@
 // so that mean x interval is the impulse of the interval exactly (up to round-off).
 #pragma once
 
+#include "core/io/wall_load.h"
+
 #include <Eigen/Core>
 
 #include <vector>
@@ -57,6 +59,40 @@ class InterfaceRecord {
   std::vector<double> row_;       ///< 2 P: the mean written (scratch)
   long first_step_ = 1;           ///< first step of the open interval
   long count_ = 0;                ///< steps in it
+};
+
+/// The rocks' load on the wall as a resultant (WallLoadHistory), always recorded in a coupled
+/// run: the mean over every `every` FE steps, kept in memory and written to /wall_load. Cheap:
+/// four sums over the reachable nodes per step.
+class WallLoadRecord {
+ public:
+  /// `nodes`: the nodes a coupling load can reach (InterfaceRecord::reachable_nodes), at the
+  /// reference positions of `mesh`. Throws std::invalid_argument on every < 1 or dt not > 0.
+  WallLoadRecord(const FeMesh& mesh, std::vector<int> nodes, int every, double dt);
+
+  /// Creates /wall_load in a fresh file (a resumed run's file has it already).
+  static void start(ResultsWriter& writer);
+  /// The averaged load [N] applied over FE step `step` (1, 2, ...), a full DOF vector; a row
+  /// goes to `history` (and the file) when the interval holds `every` steps or `last` is set.
+  void add(long step, const Eigen::VectorXd& load, WallLoadHistory& history,
+           ResultsWriter* writer, bool last);
+  /// Writes the part-filled interval, if any.
+  void close(WallLoadHistory& history, ResultsWriter* writer);
+
+  /// The open interval and the rows so far, for a checkpoint (tag "wall_load"), and back.
+  void save(StateOut& out, const WallLoadHistory& history) const;
+  void restore(StateIn& in, WallLoadHistory& history);
+
+ private:
+  void write_row(WallLoadHistory& history, ResultsWriter* writer);
+
+  std::vector<int> nodes_;
+  std::vector<double> x_, y_;   ///< reference positions of nodes_ [m]
+  int every_ = 1;
+  double dt_ = 0.0;
+  double sum_[4] = {0.0, 0.0, 0.0, 0.0};   ///< fx, fy, y fx, x fy summed over the interval
+  long first_step_ = 1;
+  long count_ = 0;
 };
 
 }  // namespace iw
