@@ -23,6 +23,17 @@
 
 namespace iw {
 
+namespace {
+
+std::string fmt(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+
 std::vector<SingularCorner> singular_corners(const Scene& scene, const FeMesh& mesh) {
   const auto n = static_cast<std::size_t>(mesh.n_nodes());
   std::vector<std::string> support_of(n);   // the first support holding each node
@@ -125,6 +136,10 @@ standards::DesignInputs design_inputs(const Scene& scene) {
   in.gamma_gamma = d.gamma_gamma;
   in.gamma_tr = d.gamma_tr;
   in.wall_energy_capacity = d.energy_capacity;
+  in.allowed_slide = d.allowed_slide;
+  in.allowed_rotation = d.allowed_rotation;
+  in.bearing_capacity = d.bearing_capacity;
+  in.factor_bearing = d.factor_bearing;
   return in;
 }
 
@@ -167,7 +182,43 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
   r.rocks_passed = run.passed;
   r.retained_volume = run.retained_volume;
   r.speed_95 = run.speed_95_at_wall;
+  add_stability(r, stability_detail(scene, mesh, run));
   return r;
+}
+
+void add_stability(standards::DesignResults& r, const StabilityDetail& st) {
+  r.static_cases.clear();
+  auto add_case = [&](const std::string& name, const ResultantLoad& l, const StaticStability& s,
+                      const std::string& note) {
+    standards::StaticCase c;
+    c.name = name;
+    c.thrust_x = l.fx;
+    c.thrust_y = l.fy;
+    c.fs_overturning = s.fs_overturning;
+    c.fs_sliding = s.fs_sliding;
+    c.eccentricity = s.eccentricity;
+    c.q_max = s.q_max;
+    c.note = note;
+    r.static_cases.push_back(c);
+  };
+  add_case("rocks at rest", st.rest_load, st.rest,
+           "the rocks' load on the wall averaged over the last " + fmt(st.rest_window, 2) +
+               " s of the run (Rankine for the pile's " + fmt(st.pile_height, 2) + " m: " +
+               fmt(st.rankine_rest / 1e3, 2) + " kN)");
+  if (st.design_case)
+    add_case("design volume", st.design_load, st.design,
+             "Rankine's thrust of a level fill of " + fmt(st.design_bulk_volume, 2) +
+                 " m3/m, " + fmt(st.design_height, 2) + " m high at the wall" +
+                 (st.design_overtops ? " (the fill would overtop the wall)" : ""));
+  r.impact = standards::ImpactResponse{};
+  r.impact.computed = st.impact_computed;
+  r.impact.note = st.impact_note;
+  if (st.impact_computed) {
+    r.impact.slide_max = st.slide.max_displacement;
+    r.impact.rotation_max = st.rock.max_rotation;
+    r.impact.tipping_angle = std::min(st.rock.alpha_right, st.rock.alpha_left);
+    r.impact.overturned = st.rock.overturned;
+  }
 }
 
 std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh& mesh,
@@ -250,9 +301,152 @@ std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh
   return out;
 }
 
+namespace {
+
+/// The rocks come from the left of the wall when their sources' and discs' mean x lies left of
+/// the wall's centre.
+bool rocks_from_left(const Scene& scene, const RigidBlock& b) {
+  double sum = 0.0;
+  int n = 0;
+  for (const RockSourceSpec& src : scene.dem.sources)
+    for (const Eigen::Vector2d& p : src.polygon) {
+      sum += p.x();
+      ++n;
+    }
+  for (const DiscSpec& d : scene.dem.discs) {
+    sum += d.position.x();
+    ++n;
+  }
+  return n == 0 || sum / n < 0.5 * (b.x_left + b.x_right);
+}
+
+/// The highest DEM boundary point above x (the ground and slope profile); -inf off every
+/// boundary's x-extent.
+double ground_at(const Scene& scene, double x) {
+  double y = -std::numeric_limits<double>::infinity();
+  for (const BoundarySpec& bd : scene.dem.boundaries) {
+    const std::size_t n = bd.points.size();
+    for (std::size_t k = 0; k + 1 < n + (bd.closed ? 1 : 0); ++k) {
+      const Eigen::Vector2d& a = bd.points[k];
+      const Eigen::Vector2d& c = bd.points[(k + 1) % n];
+      const double lo = std::min(a.x(), c.x()), hi = std::max(a.x(), c.x());
+      if (x < lo || x > hi || hi - lo <= 0.0) continue;
+      y = std::max(y, a.y() + (c.y() - a.y()) * (x - a.x()) / (c.x() - a.x()));
+    }
+  }
+  return y;
+}
+
+/// Volume per metre [m^2] of a level fill to y_base + h against the wall's back at x_back,
+/// on the uphill side (`dir` = -1 when uphill is to the left), bounded by the ground.
+double fill_area(const Scene& scene, double x_back, int dir, double y_level) {
+  const double dx = 0.005;
+  double area = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = x_back + dir * (k + 0.5) * dx;
+    const double g = ground_at(scene, x);
+    if (!std::isfinite(g) || g >= y_level) break;
+    area += (y_level - g) * dx;
+  }
+  return area;
+}
+
+const RockMaterialSpec* rock_material(const Scene& scene) {
+  std::string name;
+  if (!scene.dem.sources.empty()) name = scene.dem.sources.front().material;
+  else if (!scene.dem.discs.empty()) name = scene.dem.discs.front().material;
+  for (const RockMaterialSpec& m : scene.dem.materials)
+    if (m.name == name) return &m;
+  return scene.dem.materials.empty() ? nullptr : &scene.dem.materials.front();
+}
+
+double wall_gravity(const Scene& scene) {
+  for (const LoadSpec& l : scene.loads)
+    if (l.type == LoadType::gravity) return l.acceleration.norm();
+  return scene.gravity ? scene.gravity->norm() : 9.81;
+}
+
+}  // namespace
+
+StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
+                                 const CoupledRunResult& run) {
+  StabilityDetail st;
+  const BodySpec& body = single_fe_body(scene);
+  double density = 0.0;
+  for (const MaterialSpec& m : scene.materials)
+    if (m.name == body.material) density = m.density;
+  const double g = wall_gravity(scene);
+  st.block = rigid_block_of(mesh, density, body.thickness, g);
+  const RigidBlock& b = st.block;
+  const double wall_height = mesh.nodes.col(1).maxCoeff() - b.y_base;
+  const double mu = scene.design.base_friction;
+
+  // The rocks at rest at the end of the run.
+  const double reached = run.wall_load.size() ? run.wall_load.t_end.back() : 0.0;
+  st.rest_window = std::min(0.1, 0.1 * reached);
+  st.rest_load = mean_load_at_end(run.wall_load, st.rest_window, &st.rest_spread);
+  st.rest = static_stability(b, st.rest_load, mu);
+
+  // Rankine beside it: phi from the rocks' friction, the pile's height at the wall's back.
+  const bool from_left = rocks_from_left(scene, b);
+  const int dir = from_left ? -1 : 1;   // toward uphill
+  const double x_back = from_left ? b.x_left : b.x_right;
+  const RockMaterialSpec* rock = rock_material(scene);
+  st.friction_angle = std::atan(rock ? rock->friction : 0.5);
+  st.ka = (1.0 - std::sin(st.friction_angle)) / (1.0 + std::sin(st.friction_angle));
+  st.unit_weight = (rock ? rock->density : 2600.0) * g * st.solid_fraction;
+  if (!run.snapshots.empty()) {
+    const CoupledSnapshot& last = run.snapshots.back();
+    double top = b.y_base;
+    for (std::size_t i = 0; i < last.x.size(); ++i) {
+      const double along = dir * (last.x[i] - x_back);   // > 0 uphill of the back
+      if (along <= 0.5 * wall_height && along >= -b.base_width())
+        top = std::max(top, last.y[i] + last.radius[i]);
+    }
+    st.pile_height = std::clamp(top - b.y_base, 0.0, wall_height);
+  }
+  const double t = b.thickness;
+  st.rankine_rest = 0.5 * st.ka * st.unit_weight * st.pile_height * st.pile_height * t;
+
+  // The design volume as a level fill against the wall (Rankine's thrust on it).
+  const DesignSpec& ds = scene.design;
+  st.design_bulk_volume = ds.design_volume * ds.storage_factor;
+  if (st.design_bulk_volume > 0.0) {
+    st.design_case = true;
+    const double at_top = fill_area(scene, x_back, dir, b.y_base + wall_height);
+    if (at_top <= st.design_bulk_volume) {
+      st.design_overtops = true;
+      st.design_height = wall_height;
+    } else {
+      double lo = 0.0, hi = wall_height;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (fill_area(scene, x_back, dir, b.y_base + mid) < st.design_bulk_volume ? lo : hi) = mid;
+      }
+      st.design_height = 0.5 * (lo + hi);
+    }
+    const double h = st.design_height;
+    const double thrust = 0.5 * st.ka * st.unit_weight * h * h * t;
+    st.design_load.fx = -dir * thrust;   // pushes downhill
+    st.design_load.y_fx = (b.y_base + h / 3.0) * st.design_load.fx;
+    st.design = static_stability(b, st.design_load, mu);
+  }
+
+  // The impacts: the whole load history on the rigid block.
+  if (run.wall_load.size() == 0) {
+    st.impact_note = "the run holds no wall load history (results of an older impactwall)";
+  } else {
+    st.impact_computed = true;
+    st.slide = coulomb_sliding(b, run.wall_load, mu);
+    st.rock = housner_rocking(b, run.wall_load);
+  }
+  return st;
+}
+
 DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run) {
   DesignOutcome d;
   d.inputs = design_inputs(scene);
+  d.stability = stability_detail(scene, mesh, run);
   d.results = design_results(scene, mesh, run);
   const auto code = standards::make_design_code(d.inputs.code);
   d.code_id = d.inputs.code;
@@ -325,6 +519,62 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                        {"inside_y_m", c.inside.y()},
                        {"inside_von_mises_Pa", {c.inside_coarse, c.inside_fine}}});
   j["design"]["corner_mesh_check"] = corners;
+  const StabilityDetail& st = d.stability;
+  auto stat = [&](const ResultantLoad& l, const StaticStability& s) {
+    return json{{"thrust_x_N", l.fx},
+                {"thrust_y_N", l.fy},
+                {"toe_x_m", s.x_toe},
+                {"normal_N", s.normal},
+                {"resisting_moment_Nm", s.resisting},
+                {"overturning_moment_Nm", s.overturning},
+                {"fs_overturning", finite(s.fs_overturning)},
+                {"fs_sliding", finite(s.fs_sliding)},
+                {"eccentricity_m", finite(s.eccentricity)},
+                {"q_max_Pa", finite(s.q_max)},
+                {"q_min_Pa", finite(s.q_min)}};
+  };
+  json stability = {
+      {"block",
+       {{"mass_kg", st.block.mass},
+        {"weight_N", st.block.weight()},
+        {"centroid_m", {st.block.xc, st.block.yc}},
+        {"inertia_centroid_kgm2", st.block.inertia_c},
+        {"base_m", {st.block.x_left, st.block.x_right}},
+        {"base_level_m", st.block.y_base}}},
+      {"rest", stat(st.rest_load, st.rest)},
+      {"rankine",
+       {{"friction_angle_deg", st.friction_angle * 180.0 / std::numbers::pi},
+        {"ka", st.ka},
+        {"solid_fraction", st.solid_fraction},
+        {"unit_weight_N_per_m3", st.unit_weight},
+        {"pile_height_m", st.pile_height},
+        {"thrust_N", st.rankine_rest}}}};
+  stability["rest"]["window_s"] = st.rest_window;
+  stability["rest"]["thrust_x_spread_N"] = st.rest_spread;
+  if (st.design_case) {
+    stability["design_volume"] = stat(st.design_load, st.design);
+    stability["design_volume"]["bulk_volume_m3"] = st.design_bulk_volume;
+    stability["design_volume"]["height_m"] = st.design_height;
+    stability["design_volume"]["overtops"] = st.design_overtops;
+  }
+  if (st.impact_computed) {
+    stability["impact"] = {
+        {"slide_max_m", st.slide.max_displacement},
+        {"slide_final_m", st.slide.final_displacement},
+        {"slide_velocity_max_mps", st.slide.max_velocity},
+        {"first_slip_s", st.slide.first_slip},
+        {"rotation_max_rad", st.rock.max_rotation},
+        {"rotation_time_s", st.rock.time_of_max},
+        {"first_uplift_s", st.rock.first_uplift},
+        {"landings", st.rock.impacts},
+        {"overturned", st.rock.overturned},
+        {"overturned_at_s", st.rock.overturned_at},
+        {"tipping_angle_rad", {st.rock.alpha_left, st.rock.alpha_right}},
+        {"uplift_moment_Nm", {st.rock.uplift_left, st.rock.uplift_right}}};
+  } else {
+    stability["impact"] = {{"not_computed", st.impact_note}};
+  }
+  j["design"]["stability"] = stability;
   const std::string tmp = summary_path + ".tmp";
   {
     std::ofstream out(tmp);
@@ -582,6 +832,7 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
     r.critical.push_back(std::move(h));
   }
   r.snapshots = coupled_snapshots(h5);
+  if (h5.wall_load) r.wall_load = *h5.wall_load;
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
 #include "core/sim/coupled_analysis.h"
+#include "core/stability/rigid_block.h"
 #include "standards/design_code.h"
 
 #include <string>
@@ -34,6 +35,38 @@ std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh
                                                 const std::vector<int>& nodes,
                                                 std::string* why_not = nullptr);
 
+/// The wall as a rigid block on its foundation, under the run's rocks (docs/design-checks.md,
+/// "Stability"): the two static cases and the response to the load history.
+struct StabilityDetail {
+  RigidBlock block;
+  double rest_window = 0.0;        ///< [s] the end of the run averaged for the rocks at rest
+  double rest_spread = 0.0;        ///< [N] largest |fx - mean| over that window
+  ResultantLoad rest_load;         ///< the rocks at rest at the end of the run
+  StaticStability rest;
+  // Rankine's active thrust of a level, cohesionless fill, beside the simulated one.
+  double friction_angle = 0.0;     ///< phi = atan(mu) of rock on rock [rad]
+  double ka = 0.0;                 ///< (1 - sin phi) / (1 + sin phi)
+  double solid_fraction = 0.82;    ///< of the pile (2D random close packing of discs)
+  double unit_weight = 0.0;        ///< gamma = rho g c [N/m^3]
+  double pile_height = 0.0;        ///< the rocks' highest point at the wall's back at the end [m]
+  double rankine_rest = 0.0;       ///< 1/2 Ka gamma h^2 t at that height [N]
+  // The design accumulation volume as a level fill against the wall (Rankine).
+  bool design_case = false;
+  double design_bulk_volume = 0.0; ///< design volume x storage factor [m^3 per m]
+  double design_height = 0.0;      ///< the fill's height at the wall [m]
+  bool design_overtops = false;    ///< the fill would stand above the wall's top
+  ResultantLoad design_load;
+  StaticStability design;
+  SlidingResponse slide;
+  RockingResponse rock;
+  bool impact_computed = false;
+  std::string impact_note;
+};
+/// Computed from the run's wall load history (run.wall_load), its last snapshot, the scene's
+/// DEM boundaries (the ground, for the design fill) and its [design] inputs.
+StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
+                                 const CoupledRunResult& run);
+
 struct DesignOutcome {
   std::string code_id, code_name;
   standards::DesignInputs inputs;
@@ -50,6 +83,7 @@ struct DesignOutcome {
   /// The peak nodes that sit at singular corners, measured against the mesh.
   std::vector<CornerMeshCheck> corner_mesh;
   std::string corner_mesh_not_measured;   ///< why, when a peak is at a corner but not measured
+  StabilityDetail stability;
 };
 
 /// A node where the elastic stress is singular, so that its peak grows without bound as the
@@ -72,6 +106,8 @@ standards::DesignInputs design_inputs(const Scene& scene);
 /// section on the wall's base (the stability checks need its N, V, M).
 standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
                                         const CoupledRunResult& run);
+/// Fills the static cases and the impact response of `r` from `st`.
+void add_stability(standards::DesignResults& r, const StabilityDetail& st);
 DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run);
 
 /// Adds the `design` block to an existing summary.json (atomically rewritten).

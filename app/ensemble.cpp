@@ -162,7 +162,8 @@ std::string column(const EnsembleQuantity& q) {
 
 enum Q {
   q_vm_peak, q_tension, q_compression, q_m_base, q_n_at_m, q_v_base, q_n_at_v, q_energy,
-  q_height, q_speed95, q_passed, q_retained, q_count
+  q_height, q_speed95, q_passed, q_retained, q_fs_overturning, q_fs_sliding, q_eccentricity,
+  q_q_max, q_slide, q_rotation, q_count
 };
 
 void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run,
@@ -188,6 +189,18 @@ void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run
   s.q[q_speed95] = run.speed_95_at_wall;
   s.q[q_passed] = run.passed;
   s.q[q_retained] = run.retained_volume;
+  // The rigid-block figures (the governing static case of the sample, its impact response).
+  s.q[q_fs_overturning] = s.q[q_fs_sliding] = 1e30;
+  for (const standards::StaticCase& c : d.static_cases) {
+    s.q[q_fs_overturning] = std::min(s.q[q_fs_overturning], c.fs_overturning);
+    s.q[q_fs_sliding] = std::min(s.q[q_fs_sliding], c.fs_sliding);
+    s.q[q_eccentricity] = std::max(s.q[q_eccentricity], std::min(1e30, std::abs(c.eccentricity)));
+    s.q[q_q_max] = std::max(s.q[q_q_max], std::min(1e30, c.q_max));
+  }
+  s.q[q_slide] = d.impact.slide_max;
+  s.q[q_rotation] = d.impact.rotation_max;
+  s.tipping_angle = d.impact.tipping_angle;
+  s.impact_computed = d.impact.computed;
   s.tension_at_corner = d.tension_at_corner;
   s.compression_at_corner = d.compression_at_corner;
   s.base_width = d.base_width;
@@ -222,6 +235,12 @@ const std::vector<EnsembleQuantity>& ensemble_quantities() {
       {"speed_95_at_wall", "m/s", "95th percentile (nearest rank) of the rocks' speed at the wall"},
       {"rocks_passed", "-", "rocks beyond the wall"},
       {"retained_volume", "m3", "rock volume retained (per metre of wall)"},
+      {"fs_overturning_static", "-", "overturning factor about the toe, governing static case"},
+      {"fs_sliding_static", "-", "sliding factor at the base, governing static case"},
+      {"eccentricity_static", "m", "largest |eccentricity| of the base resultant, static cases"},
+      {"q_max_static", "Pa", "largest base pressure, static cases"},
+      {"slide_impact", "m", "slide of the wall as a rigid block under the rocks' load history"},
+      {"rotation_impact", "rad", "largest rocking rotation of the wall as a rigid block"},
   };
   return q;
 }
@@ -506,6 +525,7 @@ std::string ensemble_samples_to_text(const std::vector<EnsembleSample>& samples)
                  {"message", s.message}, {"q", q}, {"corner", s.tension_at_corner},
                  {"corner_compression", s.compression_at_corner},
                  {"geometry", {number(s.base_width), number(s.wall_height), number(s.wall_base_level)}},
+                 {"tipping_angle", number(s.tipping_angle)}, {"impact", s.impact_computed},
                  {"energy_error", number(s.energy_error)}, {"steps", s.steps},
                  {"wall_time_s", number(s.wall_time_s)}});
   }
@@ -527,6 +547,8 @@ std::vector<EnsembleSample> ensemble_samples_from_text(const std::string& text) 
     s.base_width = number_of(j.at("geometry")[0]);
     s.wall_height = number_of(j.at("geometry")[1]);
     s.wall_base_level = number_of(j.at("geometry")[2]);
+    s.tipping_angle = number_of(j.at("tipping_angle"));
+    s.impact_computed = j.at("impact").get<bool>();
     s.energy_error = number_of(j.at("energy_error"));
     s.steps = j.at("steps").get<long>();
     s.wall_time_s = number_of(j.at("wall_time_s"));
@@ -597,12 +619,22 @@ EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample>
       a.compression_at_corner = s.compression_at_corner;
       break;
     }
-  // Two instants: the moment with the normal force at moment peaks, the shear with the one at
-  // shear peaks; each with the other action zero, so that overturning reads the first and
-  // sliding the second.
-  a.base_normal = {P(q_n_at_m, 5), P(q_n_at_v, 5)};
-  a.base_moment = {P(q_m_base, 95), 0.0};
-  a.base_shear = {0.0, P(q_v_base, 95)};
+  // The rigid-block checks: the 5th percentiles of the static factors, the 95th of the
+  // eccentricity, the base pressure, the slide and the rotation.
+  standards::StaticCase worst;
+  worst.name = "5th percentile of the samples' governing static cases";
+  worst.fs_overturning = P(q_fs_overturning, 5);
+  worst.fs_sliding = P(q_fs_sliding, 5);
+  worst.eccentricity = P(q_eccentricity, 95);
+  worst.q_max = P(q_q_max, 95);
+  a.static_cases = {worst};
+  a.impact.computed = first_ok->impact_computed;
+  a.impact.slide_max = P(q_slide, 95);
+  a.impact.rotation_max = P(q_rotation, 95);
+  a.impact.tipping_angle = first_ok->tipping_angle;
+  a.impact.overturned = a.impact.rotation_max >= a.impact.tipping_angle;
+  a.impact.note = a.impact.computed ? "95th percentiles over the ensemble"
+                                    : "the samples hold no wall load history";
   a.base_width = first_ok->base_width;
   a.wall_height = first_ok->wall_height;
   a.wall_base_level = first_ok->wall_base_level;
@@ -640,9 +672,9 @@ EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample>
   r.design_note =
       "the design code's checks on the 95th percentiles (nearest rank, over the " +
       std::to_string(r.ok) +
-      " finished samples) of the peak principal tension and compression, the base moment and "
-      "shear (each with the 5th percentile of the base normal force at its peak), the passing "
-      "height, the rocks passed, the rocks' 95th-percentile speed and the rock energy at the "
+      " finished samples) of the peak principal tension and compression, the wall's rigid-block "
+      "slide and rotation under the impacts and its static eccentricity and base pressure (the "
+      "5th percentile of its static factors of safety), the passing height, the rocks passed, the rocks' 95th-percentile speed and the rock energy at the "
       "wall; the 5th percentile of the retained volume";
   return r;
 }

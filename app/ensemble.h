@@ -65,6 +65,8 @@ struct EnsembleSample {
   bool tension_at_corner = false;      ///< the peak tension sits at a singular corner
   bool compression_at_corner = false;  ///< the peak compression sits at a singular corner
   double base_width = 0.0, wall_height = 0.0, wall_base_level = 0.0;   ///< [m]
+  double tipping_angle = 0.0;          ///< of the wall as a rigid block [rad]
+  bool impact_computed = false;        ///< the run had a wall load history
   double energy_error = 0.0;           ///< coupled ledger
   long steps = 0;                      ///< FE steps
   double wall_time_s = 0.0;            ///< not in the outputs (they must not depend on timing)

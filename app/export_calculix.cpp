@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/fem/fe_model.h"
 #include "core/io/scene_loader.h"
+#include "core/sim/fe_analysis.h"
 #include "core/time/time_function.h"
 
 #include <nlohmann/json.hpp>
@@ -212,6 +213,22 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
   mat.thickness = body.thickness;
   mat.plane = body.plane;
   const FeModel model(mesh, mat, body.mass);
+  // The Rayleigh damping the run had: the [damping] table's, or the material's damping_ratio at
+  // the supported body's first two modes (as FeAnalysis sets it).
+  double damping_a0 = 0.0, damping_a1 = 0.0;
+  if (scene.damping.enabled) {
+    damping_a0 = scene.damping.a0;
+    damping_a1 = scene.damping.a1;
+  } else if (!options.static_step) {
+    FeModel supported(mesh, mat, body.mass);
+    for (const SupportSpec& s : scene.supports)
+      supported.fix_nodes(supported.node_set(s.set), s.fix_x, s.fix_y);
+    if (const auto md = material_rayleigh(scene, supported)) {
+      damping_a0 = md->a0;
+      damping_a1 = md->a1;
+    }
+  }
+  const bool damped = damping_a0 != 0.0 || damping_a1 != 0.0;
 
   CalculixDeck deck;
   deck.nodes = mesh.n_nodes();
@@ -474,9 +491,9 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
     notes.push_back("the scene has no loads on the wall (no gravity on it): only the interface "
                     "load is exported");
   }
-  if (scene.damping.enabled && (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0))
-    notes.push_back("Rayleigh damping C = " + short_num(scene.damping.a0) + " M + " +
-                    short_num(scene.damping.a1) + " K (*DAMPING)");
+  if (damped && !options.static_step)
+    notes.push_back("Rayleigh damping C = " + short_num(damping_a0) + " M + " +
+                    short_num(damping_a1) + " K (*DAMPING)");
   if (!options.static_step && scene.transient.static_start)
     notes.push_back("analysis.transient.initial = \"static\": a *STATIC step under the loads at "
                     "t = 0 comes first (its period is 1: the .dat gives the transient's times "
@@ -584,10 +601,8 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
       << num(deck_e) << ", " << num(deck_nu) << "\n"
       << "*DENSITY\n"
       << num(material.density) << "\n";
-  if (!options.static_step && scene.damping.enabled &&
-      (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0))
-    out << "*DAMPING, ALPHA=" << num(scene.damping.a0) << ", BETA=" << num(scene.damping.a1)
-        << "\n";
+  if (!options.static_step && damped)
+    out << "*DAMPING, ALPHA=" << num(damping_a0) << ", BETA=" << num(damping_a1) << "\n";
   out << "*SOLID SECTION, ELSET=EALL, MATERIAL=" << mat_name << "\n" << num(deck.thickness) << "\n";
   if (!scene.supports.empty()) {
     out << "*BOUNDARY\n";

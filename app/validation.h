@@ -59,4 +59,8 @@ struct ValidationOptions {
 
 ValidationReport run_validation(const ValidationOptions& options);
 
+/// The rigid-block rows (docs/design-checks.md): a Coulomb block's slide after an impulse and a
+/// rocking block's overturning threshold (Housner 1963), against their closed forms.
+void append_rigid_block_validation(ValidationReport& report);
+
 }  // namespace iw

@@ -30,6 +30,7 @@ add_library(iw_core STATIC
   contact/boundary_contact.cpp
   dem/dem_system.cpp
   coupling/pinballs.cpp
+  stability/rigid_block.cpp
   parallel.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})

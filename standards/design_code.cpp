@@ -115,29 +115,119 @@ std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignRe
   return out;
 }
 
-Check overturning_check(const DesignResults& r, double required, const std::string& clause,
-                        bool unconfirmed) {
-  double fs = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < r.base_normal.size() && k < r.base_moment.size(); ++k) {
-    const double m = std::abs(r.base_moment[k]);
-    // A net pull on the base (N < 0) leaves nothing to resist: FS = 0.
-    if (m > 0.0) fs = std::min(fs, std::max(0.0, r.base_normal[k]) * 0.5 * r.base_width / m);
+namespace {
+
+std::string list_cases(const std::vector<StaticCase>& cases, double StaticCase::*value,
+                       int digits) {
+  std::string out;
+  for (const StaticCase& c : cases) {
+    if (!out.empty()) out += "; ";
+    const double v = c.*value;
+    out += c.name + " " + (v >= 1e29 ? std::string("(no demand)") : fixed(v, digits));
   }
-  if (!std::isfinite(fs)) fs = 1e30;   // no moment at all
-  return make_check("overturning", required, fs, "-", clause, unconfirmed,
-                    "FS = N (B/2) / |M| about the base centre, the smallest over the run");
+  return out;
 }
 
-Check sliding_check(const DesignResults& r, double mu, double required, const std::string& clause,
-                    bool unconfirmed) {
-  double fs = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < r.base_normal.size() && k < r.base_shear.size(); ++k) {
-    const double v = std::abs(r.base_shear[k]);
-    if (v > 0.0) fs = std::min(fs, mu * std::max(0.0, r.base_normal[k]) / v);
+/// The case with the smallest (largest when `largest`) value.
+const StaticCase* governing_case(const std::vector<StaticCase>& cases, double StaticCase::*value,
+                                 bool largest) {
+  const StaticCase* g = nullptr;
+  for (const StaticCase& c : cases)
+    if (!g || (largest ? std::abs(c.*value) > std::abs(*g.*value) : c.*value < *g.*value)) g = &c;
+  return g;
+}
+
+Check not_checked(std::string name, std::string unit, std::string clause, std::string why) {
+  Check c = make_check(std::move(name), 0.0, 1.0, std::move(unit), std::move(clause));
+  c.utilization = 0.0;
+  c.pass = true;
+  c.note = "not checked: " + std::move(why);
+  return c;
+}
+
+}  // namespace
+
+std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults& r,
+                                    const StabilityFactors& f) {
+  std::vector<Check> out;
+  const std::string practice = "retaining-wall practice (docs/design-checks.md)";
+  if (r.static_cases.empty()) {
+    out.push_back(not_checked("overturning (static)", "-", f.clause_overturning,
+                              "no static load case"));
+    out.push_back(not_checked("sliding (static)", "-", f.clause_sliding, "no static load case"));
+  } else {
+    const StaticCase* ot = governing_case(r.static_cases, &StaticCase::fs_overturning, false);
+    out.push_back(make_check("overturning (static)", f.overturning, ot->fs_overturning, "-",
+                             f.clause_overturning, f.unconfirmed_overturning,
+                             "FS = resisting / overturning moment about the toe, governing: " +
+                                 ot->name + " (" +
+                                 list_cases(r.static_cases, &StaticCase::fs_overturning, 2) +
+                                 ")"));
+    const StaticCase* sl = governing_case(r.static_cases, &StaticCase::fs_sliding, false);
+    out.push_back(make_check("sliding (static)", f.sliding, sl->fs_sliding, "-", f.clause_sliding,
+                             f.unconfirmed_sliding,
+                             "FS = mu N / H, mu = " + fixed(in.base_friction, 2) +
+                                 ", governing: " + sl->name + " (" +
+                                 list_cases(r.static_cases, &StaticCase::fs_sliding, 2) + ")"));
+    const StaticCase* ex = governing_case(r.static_cases, &StaticCase::eccentricity, true);
+    const double e = std::abs(ex->eccentricity);
+    out.push_back(make_check("resultant in the middle third", std::isfinite(e) ? e : 1e30,
+                             r.base_width / 6.0, "m", practice + ": no tension under the base",
+                             false,
+                             "eccentricity of the base resultant, governing: " + ex->name +
+                                 " (limit B/6 = " + fixed(r.base_width / 6.0, 3) + " m)"));
+    if (in.bearing_capacity > 0.0) {
+      const StaticCase* bq = governing_case(r.static_cases, &StaticCase::q_max, true);
+      const double fs = std::isfinite(bq->q_max) && bq->q_max > 0.0
+                            ? in.bearing_capacity / bq->q_max
+                            : (bq->q_max > 0.0 ? 0.0 : 1e30);   // 0: the resultant is off the base
+      out.push_back(make_check("bearing", f.bearing, fs, "-", f.clause_bearing,
+                               f.unconfirmed_bearing,
+                               "FS = q_ult / q_max, q_ult = " + fixed(in.bearing_capacity / 1e3, 0) +
+                                   " kPa (designer's input), q_max = " +
+                                   fixed(bq->q_max / 1e3, 1) + " kPa, governing: " + bq->name));
+    } else {
+      out.push_back(not_checked("bearing", "-", f.clause_bearing,
+                                "no bearing capacity given ([design] bearing_capacity)"));
+    }
   }
-  if (!std::isfinite(fs)) fs = 1e30;
-  return make_check("sliding", required, fs, "-", clause, unconfirmed,
-                    "FS = mu N / |V|, mu = " + fixed(mu, 2) + ", the smallest over the run");
+  const std::string newmark = "Coulomb sliding block (Newmark 1965), designer's allowed slide";
+  const std::string housner = "Housner (1963) rocking block";
+  if (!r.impact.computed) {
+    out.push_back(not_checked("sliding (impact)", "m", newmark, r.impact.note));
+    out.push_back(not_checked("rocking (impact)", "rad", housner, r.impact.note));
+    out.push_back(not_checked("overturning (impact)", "-", housner, r.impact.note));
+    return out;
+  }
+  bool steady_slides = false;
+  for (const StaticCase& c : r.static_cases)
+    steady_slides = steady_slides || (c.name == "rocks at rest" && c.fs_sliding < 1.0);
+  out.push_back(make_check("sliding (impact)", r.impact.slide_max, in.allowed_slide, "m", newmark,
+                           false,
+                           "the wall as a rigid block on a base of mu = " +
+                               fixed(in.base_friction, 2) +
+                               " under the rocks' load history, its toe held from rocking" +
+                               (steady_slides ? "; the rocks' thrust at rest alone exceeds the "
+                                                "base friction, so the block does not stop: the "
+                                                "figure is its slide over the run"
+                                              : "")));
+  out.push_back(make_check("rocking (impact)", r.impact.rotation_max, in.allowed_rotation, "rad",
+                           housner + ", designer's allowed rotation", false,
+                           "rotation about a base corner under the rocks' load history, the "
+                           "base held from sliding"));
+  const double fs = r.impact.overturned
+                        ? std::min(1.0, r.impact.tipping_angle / r.impact.rotation_max)
+                        : (r.impact.rotation_max > 0.0
+                               ? r.impact.tipping_angle / r.impact.rotation_max
+                               : 1e30);
+  out.push_back(make_check(
+      "overturning (impact)", f.overturning, fs, "-", housner + "; " + f.clause_overturning,
+      f.unconfirmed_overturning,
+      std::string(r.impact.overturned ? "the block overturned: " : "") +
+          "FS = tipping angle " + fixed(r.impact.tipping_angle, 3) + " rad / largest rotation " +
+          fixed(r.impact.rotation_max, 4) + " rad" + (r.impact.note.empty() ? "" : "; ") +
+          r.impact.note));
+  return out;
 }
 
 std::vector<Check> height_checks(const DesignInputs& in, const DesignResults& r,
@@ -161,16 +251,23 @@ class Nbr11682 : public DesignCode {
   std::string name() const override { return "ABNT NBR 11682"; }
   std::vector<Check> checks(const DesignInputs& in, const DesignResults& r) const override {
     std::vector<Check> out = concrete_stress_checks(in, r);
-    // 2009 retaining walls: overturning >= 2.0, sliding >= 1.5 (UNCONFIRMED, editable).
-    const bool ot_default = !in.factor_overturning, sl_default = !in.factor_sliding;
-    out.push_back(overturning_check(r, in.factor_overturning.value_or(2.0),
-                                    ot_default ? "NBR 11682:2009, retaining walls (default 2.0)"
-                                               : "designer's factor",
-                                    ot_default));
-    out.push_back(sliding_check(r, in.base_friction, in.factor_sliding.value_or(1.5),
-                                sl_default ? "NBR 11682:2009, retaining walls (default 1.5)"
-                                           : "designer's factor",
-                                sl_default));
+    // 2009 retaining walls: overturning >= 2.0, sliding >= 1.5, bearing >= 3.0 (UNCONFIRMED,
+    // editable).
+    StabilityFactors f;
+    f.unconfirmed_overturning = !in.factor_overturning;
+    f.unconfirmed_sliding = !in.factor_sliding;
+    f.unconfirmed_bearing = !in.factor_bearing;
+    f.overturning = in.factor_overturning.value_or(2.0);
+    f.sliding = in.factor_sliding.value_or(1.5);
+    f.bearing = in.factor_bearing.value_or(3.0);
+    f.clause_overturning = f.unconfirmed_overturning
+                               ? "NBR 11682:2009, retaining walls (default 2.0)"
+                               : "designer's factor";
+    f.clause_sliding = f.unconfirmed_sliding ? "NBR 11682:2009, retaining walls (default 1.5)"
+                                             : "designer's factor";
+    f.clause_bearing = f.unconfirmed_bearing ? "NBR 11682:2009, retaining walls (default 3.0)"
+                                             : "designer's factor";
+    for (Check& c : stability_checks(in, r, f)) out.push_back(std::move(c));
     for (Check& c : height_checks(in, r, "NBR 11682, impact walls (trajectory and height)"))
       out.push_back(std::move(c));
     if (in.design_volume > 0.0) {
@@ -196,12 +293,16 @@ class Uni11211 : public DesignCode {
   std::string name() const override { return "UNI 11211-4"; }
   std::vector<Check> checks(const DesignInputs& in, const DesignResults& r) const override {
     std::vector<Check> out = concrete_stress_checks(in, r);
-    out.push_back(overturning_check(r, in.factor_overturning.value_or(1.5),
-                                    "designer's factor (UNI 11211-4 gives none for the wall)",
-                                    !in.factor_overturning));
-    out.push_back(sliding_check(r, in.base_friction, in.factor_sliding.value_or(1.3),
-                                "designer's factor (UNI 11211-4 gives none for the wall)",
-                                !in.factor_sliding));
+    StabilityFactors f;
+    f.overturning = in.factor_overturning.value_or(1.5);
+    f.sliding = in.factor_sliding.value_or(1.3);
+    f.bearing = in.factor_bearing.value_or(3.0);
+    f.clause_overturning = f.clause_sliding = f.clause_bearing =
+        "designer's factor (UNI 11211-4 gives none for the wall)";
+    f.unconfirmed_overturning = !in.factor_overturning;
+    f.unconfirmed_sliding = !in.factor_sliding;
+    f.unconfirmed_bearing = !in.factor_bearing;
+    for (Check& c : stability_checks(in, r, f)) out.push_back(std::move(c));
     // Design energy: m_d = V gamma gamma_vol gamma_gamma / g, v_d = v_95 gamma_Tr gamma_Dp.
     const double g = 9.81;
     const double m_d = in.design_block_volume * in.block_unit_weight * in.gamma_vol *

@@ -65,6 +65,34 @@ struct DesignInputs {
   double design_block_volume = 0.0;   ///< [m^3]
   double block_unit_weight = 26e3;     ///< [N/m^3]
   double wall_energy_capacity = 0.0;   ///< [J] the wall's stated capacity (0 = not checked)
+  // The wall as a rigid block on its foundation (docs/design-checks.md, "Stability").
+  double allowed_slide = 0.025;      ///< [m] slide under the impacts (designer's value)
+  double allowed_rotation = 0.01;    ///< [rad] rocking rotation under the impacts (designer's)
+  double bearing_capacity = 0.0;     ///< [Pa] ultimate base pressure (0 = not checked)
+  std::optional<double> factor_bearing;   ///< required FS on bearing; default from the code
+};
+
+/// One static load case of the wall as a rigid block under its weight and the rocks' thrust
+/// (core/stability/rigid_block.h, static_stability).
+struct StaticCase {
+  std::string name;                  ///< e.g. "rocks at rest at the end of the run"
+  double thrust_x = 0.0, thrust_y = 0.0;   ///< the rocks' resultant on the wall [N] (y up)
+  double fs_overturning = 1e30;      ///< about the toe (1e30: no overturning moment)
+  double fs_sliding = 1e30;          ///< mu N / H
+  double eccentricity = 0.0;         ///< of the base resultant from the base's centre [m]
+  double q_max = 0.0;                ///< largest base pressure [Pa]
+  std::string note;                  ///< how the load was found
+};
+
+/// The wall as a rigid block under the rocks' load history (Coulomb sliding block; Housner's
+/// rocking block), each with the other mode held.
+struct ImpactResponse {
+  bool computed = false;
+  double slide_max = 0.0;            ///< [m]
+  double rotation_max = 0.0;         ///< [rad]
+  double tipping_angle = 0.0;        ///< [rad] the smaller of the two corners' alpha
+  bool overturned = false;
+  std::string note;
 };
 
 /// What the run produced (SI units; per metre of wall in 2D).
@@ -73,7 +101,11 @@ struct DesignResults {
   double max_principal_compression = 0.0;   ///< [Pa] largest -sigma_2 seen (> 0 compression)
   bool tension_at_corner = false;       ///< the peak tension sits at a re-entrant or support corner
   bool compression_at_corner = false;   ///< the peak compression sits at such a corner
-  std::vector<double> base_normal, base_shear, base_moment;   ///< N [N], V [N], M [N m] over time
+  /// The base section's N [N], V [N], M [N m] over time: reported, not checked (the fixed-base
+  /// elastic wall rings after each impact, so its instants say nothing of stability).
+  std::vector<double> base_normal, base_shear, base_moment;
+  std::vector<StaticCase> static_cases;   ///< the rocks at rest; the design volume
+  ImpactResponse impact;
   double base_width = 0.0;          ///< [m]
   double wall_height = 0.0;         ///< [m] above its base
   double wall_base_level = 0.0;     ///< [m] y of the base
@@ -97,14 +129,19 @@ std::unique_ptr<DesignCode> make_design_code(const std::string& id);
 /// Peak principal tension against fctk,0.05 / gamma_c = 0.7 fctm / gamma_c and compression
 /// against fcd = fck / gamma_c (EN 1992-1-1 3.1.6, table 3.1).
 std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignResults& r);
-/// Overturning about the more loaded base edge: FS = N (B/2) / |M| at every instant (rigid
-/// wall on its base, M about the base centre), the smallest over time against `required`.
-/// Sliding: FS = mu N / |V|, the smallest over time. Demand = required factor, capacity = FS.
-/// An instant with N <= 0 (the base pulled) gives FS = 0.
-Check overturning_check(const DesignResults& r, double required, const std::string& clause,
-                        bool unconfirmed);
-Check sliding_check(const DesignResults& r, double mu, double required, const std::string& clause,
-                    bool unconfirmed);
+/// The stability checks of the wall as a rigid block: under the static cases, overturning about
+/// the toe and sliding at the base (the smallest factor over the cases against `fs_overturning`,
+/// `fs_sliding`), the resultant within the middle third of the base, and bearing (when a
+/// capacity is given); under the impacts, the slide and the rocking rotation against the
+/// allowed ones, and overturning as the tipping angle over the largest rotation against
+/// `fs_overturning`. No factor is 0 and none infinite: a case without demand has 1e30.
+struct StabilityFactors {
+  double overturning = 2.0, sliding = 1.5, bearing = 3.0;
+  std::string clause_overturning, clause_sliding, clause_bearing;
+  bool unconfirmed_overturning = false, unconfirmed_sliding = false, unconfirmed_bearing = false;
+};
+std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults& r,
+                                    const StabilityFactors& f);
 /// Highest rock point + freeboard against the wall top; and rocks passed (must be 0).
 std::vector<Check> height_checks(const DesignInputs& in, const DesignResults& r,
                                  const std::string& clause);

@@ -503,6 +503,12 @@ WallPage::WallPage(DesignWizard* w)
             line("design.base_friction", [](const Scene& s) { return num(s.design.base_friction); }));
   f->addRow(tr("Freeboard [m]"),
             line("design.freeboard", [](const Scene& s) { return num(s.design.freeboard); }, "m"));
+  f->addRow(tr("Allowed slide under impacts [m]"),
+            line("design.allowed_slide", [](const Scene& s) { return num(s.design.allowed_slide); }, "m"));
+  f->addRow(tr("Allowed rocking rotation [rad]"),
+            line("design.allowed_rotation", [](const Scene& s) { return num(s.design.allowed_rotation); }, "rad"));
+  f->addRow(tr("Bearing capacity [Pa] (0: not checked)"),
+            line("design.bearing_capacity", [](const Scene& s) { return num(s.design.bearing_capacity); }, "Pa"));
   left->addWidget(concrete);
   auto* mesh = group(tr("Mesh"), this, &f);
   f->addRow(tr("Element count (met within 10 %)"),

@@ -287,6 +287,10 @@ void design(Diff& d, const DesignSpec& g, const DesignSpec& h) {
   d.eq("design.gamma_gamma", g.gamma_gamma, h.gamma_gamma);
   d.eq("design.gamma_tr", g.gamma_tr, h.gamma_tr);
   d.eq("design.energy_capacity", g.energy_capacity, h.energy_capacity);
+  d.eq("design.allowed_slide", g.allowed_slide, h.allowed_slide);
+  d.eq("design.allowed_rotation", g.allowed_rotation, h.allowed_rotation);
+  d.eq("design.bearing_capacity", g.bearing_capacity, h.bearing_capacity);
+  d.eq("design.factor_bearing", g.factor_bearing, h.factor_bearing);
 }
 
 }  // namespace

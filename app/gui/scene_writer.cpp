@@ -311,6 +311,10 @@ void write_design(Writer& w, const DesignSpec& g) {
   w.num("gamma_gamma", g.gamma_gamma);
   w.num("gamma_tr", g.gamma_tr);
   w.num("energy_capacity", g.energy_capacity);
+  w.num("allowed_slide", g.allowed_slide);
+  w.num("allowed_rotation", g.allowed_rotation);
+  w.num("bearing_capacity", g.bearing_capacity);
+  if (g.factor_bearing) w.num("factor_bearing", *g.factor_bearing);
 }
 
 void write_analysis_output(Writer& w, const Scene& s) {

@@ -187,13 +187,14 @@ GeometrySpec read_geometry(const Tbl& g, const std::string& base_dir) {
 void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Scene& s) {
   UniqueNames material_names, body_names;
   root.each("materials", [&](const Tbl& m) {
-    m.only({"name", "E", "nu", "rho"});
+    m.only({"name", "E", "nu", "rho", "damping_ratio"});
     MaterialSpec spec;
     spec.name = m.str("name");
     material_names.add(m, spec.name);
     spec.youngs_modulus = m.num("E", kPressure, positive(1e13));
     spec.poisson_ratio = m.num("nu", kRatio, half_open(0.0, 0.5));
     spec.density = m.num("rho", kDensity, positive(1e5));
+    spec.damping_ratio = m.num_or("damping_ratio", kRatio, half_open(0.0, 0.5), 0.0);
     s.materials.push_back(spec);
   });
   root.each("bodies", [&](const Tbl& b) {
@@ -338,6 +339,10 @@ void read_damping(const Tbl& root, const Scene& s, DampingSpec& d) {
   const std::optional<Tbl> t = root.table("damping");
   if (!t) return;
   t->only({"type", "a0", "a1", "targets"});
+  for (std::size_t i = 0; i < s.materials.size(); ++i)
+    if (s.materials[i].damping_ratio > 0.0)
+      t->fail_here("give the structural damping either here or as materials[" +
+                   std::to_string(i) + "].damping_ratio, not both");
   if (s.bodies.empty())
     t->fail_here(
         "Rayleigh damping acts on FE bodies and the scene has none (discs lose energy through "

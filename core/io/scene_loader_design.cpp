@@ -15,6 +15,7 @@ const Quantity kVolumePerLength{"m3/m", {{"m3/m", 1.0}}};
 const Quantity kVolume{"m3", {{"m3", 1.0}, {"l", 1e-3}}};
 const Quantity kUnitWeight{"N/m3", {{"N/m3", 1.0}, {"kN/m3", 1e3}}};
 const Quantity kEnergy{"J", {{"J", 1.0}, {"kJ", 1e3}, {"MJ", 1e6}}};
+const Quantity kAngle{"rad", {{"rad", 1.0}, {"deg", 0.017453292519943295}}};
 
 }  // namespace
 
@@ -24,7 +25,8 @@ void read_design(const Tbl& root, Scene& s) {
   d->only({"code", "risk_life", "risk_property", "concrete", "gamma_c", "base_friction",
            "factor_overturning", "factor_sliding", "freeboard", "design_volume", "storage_factor",
            "service_life", "block_volume", "unit_weight", "gamma_dp", "gamma_vol", "gamma_gamma",
-           "gamma_tr", "energy_capacity"});
+           "gamma_tr", "energy_capacity", "allowed_slide", "allowed_rotation", "bearing_capacity",
+           "factor_bearing"});
   DesignSpec& g = s.design;
   g.enabled = true;
   const Names codes{"nbr11682", "uni11211-4"};
@@ -52,6 +54,11 @@ void read_design(const Tbl& root, Scene& s) {
   g.gamma_gamma = d->num_or("gamma_gamma", kRatio, closed(1.0, 3.0), 1.0);
   g.gamma_tr = d->num_or("gamma_tr", kRatio, closed(1.0, 3.0), 1.10);
   g.energy_capacity = d->num_or("energy_capacity", kEnergy, closed(0.0, 1e12), 0.0);
+  g.allowed_slide = d->num_or("allowed_slide", kLength, positive(100.0), 0.025);
+  g.allowed_rotation = d->num_or("allowed_rotation", kAngle, positive(1.5), 0.01);
+  g.bearing_capacity = d->num_or("bearing_capacity", kPressure, closed(0.0, 1e10), 0.0);
+  if (d->has("factor_bearing"))
+    g.factor_bearing = d->num("factor_bearing", kRatio, closed(1.0, 20.0));
   if (!s.coupling.enabled)
     root.fail("design", "the design checks need a coupled run: an FE wall ([[bodies]]) and rocks "
                         "([[dem.discs]] or [[dem.sources]])");

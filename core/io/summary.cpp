@@ -63,6 +63,13 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
   }
   j["sections"] = sections;
   if (!r.modes_hz.empty()) j["modes_Hz"] = r.modes_hz;
+  if (r.material_damping) {
+    const FeRunResult::MaterialDamping& m = *r.material_damping;
+    j["structural_damping"] = {{"ratio", m.ratio},
+                               {"at_modes_Hz", {m.f1_hz, m.f2_hz}},
+                               {"a0_per_s", m.a0},
+                               {"a1_s", m.a1}};
+  }
   double energy_error = r.max_relative_energy_error;
   std::vector<std::string> warnings = r.warnings;
   if (in.dem) {

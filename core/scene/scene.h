@@ -17,6 +17,9 @@ struct MaterialSpec {
   double youngs_modulus = 0.0;   ///< E [Pa]
   double poisson_ratio = 0.0;    ///< nu [-], in [0, 0.5)
   double density = 0.0;          ///< rho [kg/m^3]
+  /// Structural damping ratio zeta [-]: Rayleigh damping with zeta at the body's first two
+  /// modes (docs/design.md, "Structural damping"); 0 = none. Concrete: 0.05.
+  double damping_ratio = 0.0;
 };
 
 enum class GeometryType { rectangle, trapezoid, msh_file };
@@ -266,6 +269,11 @@ struct DesignSpec {
   double unit_weight = 26e3;          ///< [N/m3]
   double gamma_dp = 1.10, gamma_vol = 1.10, gamma_gamma = 1.0, gamma_tr = 1.10;
   double energy_capacity = 0.0;       ///< [J]
+  // The wall as a rigid block (docs/design-checks.md, "Stability").
+  double allowed_slide = 0.025;       ///< [m] under the impacts
+  double allowed_rotation = 0.01;     ///< [rad] rocking under the impacts
+  double bearing_capacity = 0.0;      ///< [Pa] ultimate base pressure (0 = not checked)
+  std::optional<double> factor_bearing;
 };
 
 /// Concrete classes the loader accepts for design.concrete (EN 1992-1-1 table 3.1).

@@ -4,9 +4,11 @@
 #include "core/error.h"
 #include "core/fem/elements.h"
 #include "core/io/results_writer.h"
+#include "core/modal/modal.h"
 #include "core/sim/checkpoint.h"
 #include "core/sim/snapshot_schedule.h"
 #include "core/time/ss22.h"
+#include "core/time/time_function.h"
 
 #include <Eigen/SparseCholesky>
 
@@ -41,6 +43,21 @@ std::string where(const Scene& scene, const std::string& what) {
 }
 
 }  // namespace
+
+std::optional<FeRunResult::MaterialDamping> material_rayleigh(const Scene& scene,
+                                                              const FeModel& supported) {
+  const double zeta = scene.material(single_fe_body(scene).material).damping_ratio;
+  if (!(zeta > 0.0)) return std::nullopt;
+  const SparseMatrix k_ff = supported.restrict_to_free(supported.stiffness());
+  const SparseMatrix m_ff = supported.restrict_to_free(supported.mass());
+  const ModalResult modes = lowest_modes(k_ff, m_ff, 2);
+  if (modes.omega.size() < 2 || !(modes.omega[0] > 1e-6 * modes.omega[1]))
+    throw InputError(where(scene, "materials") + "damping_ratio needs a supported body with two "
+                     "elastic modes (this one moves as a rigid body: fix it with [[supports]])");
+  const RayleighCoefficients c = rayleigh_from_targets(modes.omega[0], zeta, modes.omega[1], zeta);
+  return FeRunResult::MaterialDamping{zeta, modes.frequency_hz[0], modes.frequency_hz[1], c.a0,
+                                      c.a1};
+}
 
 const BodySpec& single_fe_body(const Scene& scene) {
   if (scene.bodies.size() != 1)
@@ -138,6 +155,14 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
   if (scene.damping.enabled && scene.transient.enabled &&
       (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0)) {
     damping_full_ = scene.damping.a0 * model_->mass() + scene.damping.a1 * model_->stiffness();
+    effects_.push_back("rayleigh_damping");
+  }
+  // Structural damping as a material property: Rayleigh with the ratio at the supported body's
+  // first two modes (docs/design.md, "Structural damping").
+  if (scene.transient.enabled) material_damping_ = material_rayleigh(scene, *model_);
+  if (material_damping_) {
+    damping_full_ =
+        material_damping_->a0 * model_->mass() + material_damping_->a1 * model_->stiffness();
     effects_.push_back("rayleigh_damping");
   }
 
@@ -320,6 +345,7 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
 void FeAnalysis::start_series(FeRunResult& result, ResultsWriter* writer) {
   series_started_ = true;
   result.effects = effects_;
+  result.material_damping = material_damping_;
   for (const auto& p : probes_) {
     ProbeHistory h;
     h.name = p.spec.name;

@@ -52,12 +52,24 @@ struct FeRunResult {
   bool cancelled = false;  ///< stopped by the cancel flag before `duration`
   double time_reached = 0.0;   ///< [s] last transient time computed (= duration when complete)
   double max_relative_energy_error = 0.0;   ///< transient energy balance, 0 when none ran
+  /// Rayleigh damping from the material's damping_ratio: the ratio, the first two modes of the
+  /// supported body it was set at, and the coefficients (absent otherwise).
+  struct MaterialDamping {
+    double ratio = 0.0, f1_hz = 0.0, f2_hz = 0.0, a0 = 0.0, a1 = 0.0;
+  };
+  std::optional<MaterialDamping> material_damping;
   std::vector<std::string> warnings;
 };
 
 /// The scene's single FE body; throws InputError when the scene has none or several (this
 /// version analyses one body).
 const BodySpec& single_fe_body(const Scene& scene);
+
+/// The Rayleigh damping of the body's material damping_ratio: the ratio at the first two modes
+/// of `supported` (the body's model with the scene's supports fixed). nullopt for a ratio of 0;
+/// InputError when the body has no two elastic modes.
+std::optional<FeRunResult::MaterialDamping> material_rayleigh(const Scene& scene,
+                                                              const FeModel& supported);
 
 /// Progress callback: fraction of the transient done, in [0, 1].
 using ProgressCallback = std::function<void(double)>;
@@ -191,6 +203,7 @@ class FeAnalysis {
   std::vector<Probe> probes_;
   std::vector<std::pair<SectionSpec, std::vector<int>>> sections_;
   std::vector<std::string> effects_;
+  std::optional<FeRunResult::MaterialDamping> material_damping_;
   SparseMatrix damping_full_;   ///< a0 M + a1 K when damping is on
 };
 

@@ -137,6 +137,22 @@ with h5py.File(out + "/results.h5", "r") as h:
             fail("wall impulse in %s: base %g + rocks %g + weight %g - momentum at the end %g = "
                  "%g N s (tolerance %g)" % (axis, reaction[k], rocks[k], gravity[k], momentum[k],
                                             residual, 0.02 * scale[k]))
+    # /wall_load is the resultant of the same load: its impulse and its moment sums about the
+    # origin (at the nodes' reference positions) equal those of /interface_loads, row by row
+    # (relative 1e-9 of the largest row).
+    wl = h["wall_load"]
+    node_ids = loads["nodes"][()]
+    fxy = loads["force"][()]
+    px, py = nodes[node_ids, 0], nodes[node_ids, 1]
+    expect = {"fx": fxy[:, :, 0].sum(axis=1), "fy": fxy[:, :, 1].sum(axis=1),
+              "y_fx": (fxy[:, :, 0] * py).sum(axis=1), "x_fy": (fxy[:, :, 1] * px).sum(axis=1)}
+    if wl["t_end"].shape != loads["t_end"].shape or np.abs(wl["t_end"][()] - loads["t_end"][()]).max() > 1e-12:
+        fail("/wall_load rows %s do not match /interface_loads rows %s" % (wl["t_end"].shape, loads["t_end"].shape))
+    for key, want in expect.items():
+        got = wl[key][()]
+        tol = 1e-9 * max(1.0, np.abs(want).max())
+        if np.abs(got - want).max() > tol:
+            fail("/wall_load/%s differs from the interface loads by %g (tolerance %g)" % (key, np.abs(got - want).max(), tol))
     impulse_note = "impulse balance %.2f %% / %.2f %% (the wall's momentum at the end %.2f %% / %.2f %%)" % (
         tuple(100 * abs(reaction[k] + rocks[k] + gravity[k] - momentum[k]) / scale[k] for k in range(2)) +
         tuple(100 * abs(momentum[k]) / scale[k] for k in range(2)))
@@ -151,8 +167,9 @@ des = s.get("design")
 if des is None:
     fail("summary.json has no 'design'")
 names = [c["name"] for c in des["checks"]]
-for name in ("concrete tension", "concrete compression", "overturning", "sliding", "height",
-             "rocks passed", "accumulation"):
+for name in ("concrete tension", "concrete compression", "overturning (static)", "sliding (static)",
+             "resultant in the middle third", "bearing", "sliding (impact)", "rocking (impact)",
+             "overturning (impact)", "height", "rocks passed", "accumulation"):
     if name not in names:
         fail("design check '%s' missing (%s)" % (name, names))
 if des["code"] != "nbr11682" or des["verdict"] not in ("pass", "fail"):
@@ -161,10 +178,21 @@ verdict = all(chk["pass"] for chk in des["checks"])
 if (des["verdict"] == "pass") != verdict:
     fail("verdict %s but checks say %s" % (des["verdict"], verdict))
 for chk in des["checks"]:
-    if chk["name"] in ("overturning", "sliding") and not chk["unconfirmed"]:
+    if chk["name"] in ("overturning (static)", "sliding (static)") and not chk["unconfirmed"]:
         fail("the NBR 11682 default factor of '%s' is not marked unconfirmed" % chk["name"])
     if not chk["clause"]:
         fail("check '%s' names no clause" % chk["name"])
+    # No factor of 0 and no infinite utilization from a transient instant (the stability checks
+    # read the wall as a rigid block: docs/design-checks.md).
+    if chk["name"] != "rocks passed" and (chk["utilization"] is None or chk["capacity"] is None
+                                          or chk["capacity"] <= 0):
+        fail("check '%s': capacity %s, utilization %s" % (chk["name"], chk["capacity"], chk["utilization"]))
+stab = des.get("stability")
+if stab is None or "impact" not in stab or "rotation_max_rad" not in stab["impact"]:
+    fail("design.stability is %s" % stab)
+blk = stab["block"]
+if abs(blk["weight_N"] - weight) > 1e-6 * weight:
+    fail("design.stability.block weight %g N, the mesh's rho g A t %g N" % (blk["weight_N"], weight))
 # The sample's peaks sit at the base corners: each is measured on the wall against the mesh.
 # Physics: at a singular corner the stress grows under refinement, one element away it changes
 # far less.

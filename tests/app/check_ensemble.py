@@ -123,7 +123,7 @@ def check_threads(exe, scene, out, expect_report):
                                               "dem.materials[0].mu", "coupling.e_n"]:
         fail(f"ensemble.json variables: {j['variables']}")
     units = {"Pa": "_Pa", "N m": "_Nm", "N": "_N", "J": "_J", "m": "_m", "m/s": "_m/s",
-             "m3": "_m3", "-": ""}
+             "m3": "_m3", "rad": "_rad", "-": ""}
     for name, q in j["quantities"].items():
         col = name + units[q["unit"]]
         values = [float(r[col]) for r in rows]
@@ -136,12 +136,19 @@ def check_threads(exe, scene, out, expect_report):
     if not d or not d["checks"]:
         fail("ensemble.json has no design checks")
     names = [c["name"] for c in d["checks"]]
-    for need in ("concrete tension", "overturning", "sliding", "height", "rock energy at the wall"):
+    for need in ("concrete tension", "overturning (static)", "sliding (static)", "sliding (impact)",
+                 "rocking (impact)", "height", "rock energy at the wall"):
         if need not in names:
             fail(f"design checks {names} lack {need}")
     tension = next(c for c in d["checks"] if c["name"] == "concrete tension")
     if abs(tension["demand"] - j["quantities"]["tension_max"]["p95"]) > 1e-6 * tension["demand"]:
         fail("the tension check's demand is not the 95th percentile of tension_max")
+    # The impact checks read the 95th percentiles of the samples' rigid-block responses.
+    for check, quantity in (("sliding (impact)", "slide_impact"), ("rocking (impact)", "rotation_impact")):
+        c = next(c for c in d["checks"] if c["name"] == check)
+        want = j["quantities"][quantity]["p95"]
+        if abs(c["demand"] - want) > 1e-9 * max(1.0, abs(want)):
+            fail(f"the {check} demand {c['demand']} is not the p95 of {quantity} ({want})")
     height = next(c for c in d["checks"] if c["name"] == "height")
     # height demand = p95 passing height + freeboard (0.5 m in the sample's [design]).
     if abs(height["demand"] - (j["quantities"]["height_at_wall"]["p95"] + 0.5)) > 1e-9:

@@ -2,6 +2,7 @@
 // exactly the contributors that were built, an FE-only scene builds no DEM, a DEM-only scene
 // builds no FE, and friction, rolling resistance, damping and gravity appear only when set.
 #include "app/pipeline.h"
+#include "core/error.h"
 #include "core/io/scene_loader.h"
 
 #include <gtest/gtest.h>
@@ -48,6 +49,31 @@ TEST(effects, DampingAndGravityOnTheWallOnlyWhenSet) {
   const RunOutcome out = run_scene(scene, {});
   EXPECT_EQ(sorted(out.result.effects), sorted({"fe_elastic_t3", "fe_inertia_lumped", "supports",
                                                 "gravity", "rayleigh_damping"}));
+}
+
+TEST(effects, MaterialDampingRatioHoldsAtTheBodysFirstTwoModes) {
+  // A damping_ratio on the material: Rayleigh damping whose ratio zeta(w) = a0 / (2 w) +
+  // a1 w / 2 is 0.05 at the first two natural frequencies of the supported beam, as the modal
+  // analysis of the same scene (run alongside) finds them.
+  const RunOutcome out =
+      run("beam_modes.toml", {"analysis.transient.duration=0.001", "materials[0].damping_ratio=0.05"});
+  ASSERT_TRUE(out.result.material_damping.has_value());
+  const FeRunResult::MaterialDamping& d = *out.result.material_damping;
+  ASSERT_GE(out.result.modes_hz.size(), 2u);
+  EXPECT_NEAR(d.f1_hz, out.result.modes_hz[0], 1e-6 * out.result.modes_hz[0]);
+  EXPECT_NEAR(d.f2_hz, out.result.modes_hz[1], 1e-6 * out.result.modes_hz[1]);
+  for (double f : {out.result.modes_hz[0], out.result.modes_hz[1]}) {
+    const double w = 2.0 * 3.141592653589793 * f;
+    EXPECT_NEAR(d.a0 / (2.0 * w) + d.a1 * w / 2.0, 0.05, 1e-9);
+  }
+  EXPECT_NE(std::find(out.result.effects.begin(), out.result.effects.end(), "rayleigh_damping"),
+            out.result.effects.end());
+  // Both forms at once are refused.
+  EXPECT_THROW(load("beam_modes.toml", {"materials[0].damping_ratio=0.05", "damping.a0=1.0"}),
+               InputError);
+  // Without it: no damping.
+  EXPECT_FALSE(run("beam_modes.toml", {"analysis.transient.duration=0.001"})
+                   .result.material_damping.has_value());
 }
 
 TEST(effects, RigidWallSceneBuildsNoFe) {

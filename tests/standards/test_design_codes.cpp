@@ -1,5 +1,5 @@
-// Design codes against hand calculations: a wall under known static loads (self weight and a
-// horizontal load at its top) for overturning and sliding, through the FE reactions; stress
+// Design codes against hand calculations: the stability checks from static cases and the
+// rigid-block impact response (the mechanics are tested in test_rigid_block.cpp); stress
 // states against the design strengths; height, rocks passed, accumulation; the UNI 11211-4
 // design energy; and the error messages for unknown codes and classes.
 #include "core/error.h"
@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 namespace iw::standards {
@@ -21,53 +22,71 @@ const Check& find(const std::vector<Check>& checks, const std::string& name) {
   throw std::runtime_error("no check " + name);
 }
 
-TEST(design_codes, WallUnderKnownStaticLoadsOverturningAndSlidingByHand) {
-  // Block B = 0.5 m wide, H = 1 m high, t = 1 m, rho = 2400 kg/m3, fixed at its base; gravity
-  // and P = 2 kN horizontal at the top. By hand: N = W = rho g B H t = 11772 N, V = P,
-  // M about the base centre = P H (W acts at the centre of a rectangle).
-  const double b = 0.5, h = 1.0, rho = 2400.0, g = 9.81, p = 2000.0;
-  Elastic2D mat;
-  mat.youngs_modulus = 30e9;
-  mat.poisson_ratio = 0.2;
-  mat.density = rho;
-  FeModel model(test::structured_rectangle(b, h, 4, 8, 1), mat, MassModel::consistent);
-  const std::vector<int>& base = model.node_set("bottom");
-  model.fix_nodes(base, true, true);
-  const std::vector<int>& top = model.node_set("top");
-  Eigen::VectorXd f = model.gravity({0.0, -g});
-  f += model.point_load_at_node(top.front(), {p, 0.0});
-  const Eigen::VectorXd u = model.solve_static(f);
-  const SectionResultants s = section_resultants(model.mesh(), base, model.reactions(u, f));
-  const double w = rho * g * b * h;
-  ASSERT_NEAR(s.normal, w, 1e-9 * w);
-
+TEST(design_codes, StabilityChecksTakeTheGoverningStaticCaseAndTheImpactResponse) {
+  // Two static cases with factors by hand; the smaller governs each check.
+  DesignInputs in;
+  in.base_friction = 0.6;
+  in.allowed_slide = 0.02;
+  in.allowed_rotation = 0.01;
   DesignResults r;
-  r.base_normal = {s.normal};
-  r.base_shear = {s.shear};
-  r.base_moment = {s.moment};
-  r.base_width = b;
-  const Check ot = overturning_check(r, 2.0, "test", false);
-  const Check sl = sliding_check(r, 0.6, 1.5, "test", false);
-  const double fs_ot = w * (b / 2.0) / (p * h);   // 1.4715
-  const double fs_sl = 0.6 * w / p;               // 3.5316
-  EXPECT_NEAR(ot.capacity, fs_ot, 1e-9 * fs_ot);
-  EXPECT_NEAR(ot.utilization, 2.0 / fs_ot, 1e-9);
-  EXPECT_FALSE(ot.pass);   // 1.47 < 2.0
-  EXPECT_NEAR(sl.capacity, fs_sl, 1e-9 * fs_sl);
-  EXPECT_TRUE(sl.pass);
-  // Over a history the smallest factor governs.
-  r.base_normal = {w, w, w};
-  r.base_shear = {0.0, 2.0 * p, p};
-  r.base_moment = {0.0, 2.0 * p * h, p * h};
-  EXPECT_NEAR(overturning_check(r, 2.0, "test", false).capacity, fs_ot / 2.0, 1e-12);
-  EXPECT_NEAR(sliding_check(r, 0.6, 1.5, "test", false).capacity, fs_sl / 2.0, 1e-12);
-  // An instant that pulls the base up leaves nothing to resist.
-  r.base_normal = {w, -w};
-  r.base_shear = {p, p};
-  r.base_moment = {p * h, p * h};
-  EXPECT_EQ(overturning_check(r, 2.0, "test", false).capacity, 0.0);
-  EXPECT_EQ(sliding_check(r, 0.6, 1.5, "test", false).capacity, 0.0);
-  EXPECT_FALSE(sliding_check(r, 0.6, 1.5, "test", false).pass);
+  r.base_width = 0.6;   // B / 6 = 0.1 m
+  StaticCase rest;
+  rest.name = "rocks at rest";
+  rest.fs_overturning = 4.0;
+  rest.fs_sliding = 1.2;
+  rest.eccentricity = 0.05;
+  rest.q_max = 50e3;
+  StaticCase volume = rest;
+  volume.name = "design volume";
+  volume.fs_overturning = 1.6;
+  volume.fs_sliding = 3.0;
+  volume.eccentricity = -0.12;
+  volume.q_max = 120e3;
+  r.static_cases = {rest, volume};
+  r.impact.computed = true;
+  r.impact.slide_max = 0.01;
+  r.impact.rotation_max = 0.02;
+  r.impact.tipping_angle = 0.4;
+  StabilityFactors f;
+  f.overturning = 2.0;
+  f.sliding = 1.5;
+  f.bearing = 3.0;
+  std::vector<Check> c = stability_checks(in, r, f);
+  EXPECT_NEAR(find(c, "overturning (static)").capacity, 1.6, 1e-12);
+  EXPECT_NEAR(find(c, "overturning (static)").utilization, 2.0 / 1.6, 1e-12);
+  EXPECT_NE(find(c, "overturning (static)").note.find("design volume"), std::string::npos);
+  EXPECT_NEAR(find(c, "sliding (static)").capacity, 1.2, 1e-12);
+  EXPECT_FALSE(find(c, "sliding (static)").pass);
+  EXPECT_NEAR(find(c, "resultant in the middle third").demand, 0.12, 1e-12);
+  EXPECT_NEAR(find(c, "resultant in the middle third").capacity, 0.1, 1e-12);
+  EXPECT_FALSE(find(c, "resultant in the middle third").pass);
+  EXPECT_NE(find(c, "bearing").note.find("not checked"), std::string::npos);
+  in.bearing_capacity = 300e3;   // FS = 300 / 120 = 2.5 < 3
+  c = stability_checks(in, r, f);
+  EXPECT_NEAR(find(c, "bearing").capacity, 2.5, 1e-12);
+  EXPECT_FALSE(find(c, "bearing").pass);
+  EXPECT_NEAR(find(c, "sliding (impact)").utilization, 0.5, 1e-12);
+  EXPECT_NEAR(find(c, "rocking (impact)").utilization, 2.0, 1e-12);
+  EXPECT_NEAR(find(c, "overturning (impact)").capacity, 20.0, 1e-12);
+  // A block that overturned: FS at most 1, never 0; one that never lifted: no demand.
+  r.impact.overturned = true;
+  r.impact.rotation_max = 0.41;
+  EXPECT_NEAR(find(stability_checks(in, r, f), "overturning (impact)").capacity, 0.4 / 0.41,
+              1e-12);
+  r.impact.overturned = false;
+  r.impact.rotation_max = 0.0;
+  const Check still = find(stability_checks(in, r, f), "overturning (impact)");
+  EXPECT_TRUE(still.pass);
+  EXPECT_GT(still.capacity, 1e20);
+  for (const Check& k : stability_checks(in, r, f)) {
+    EXPECT_TRUE(std::isfinite(k.utilization)) << k.name;
+    EXPECT_GT(k.capacity, 0.0) << k.name;
+  }
+  // Without an impact history the impact checks say so and pass nothing silently.
+  r.impact.computed = false;
+  r.impact.note = "no history";
+  EXPECT_NE(find(stability_checks(in, r, f), "sliding (impact)").note.find("not checked"),
+            std::string::npos);
 }
 
 TEST(design_codes, StressStatesAgainstTheDesignStrengthsByHand) {
@@ -116,9 +135,11 @@ TEST(design_codes, Nbr11682HeightPassedAndAccumulation) {
   DesignResults r;
   r.max_principal_tension = 1e6;
   r.max_principal_compression = 5e6;
-  r.base_normal = {10e3};
-  r.base_shear = {1e3};
-  r.base_moment = {500.0};
+  StaticCase rest;
+  rest.name = "rocks at rest";
+  rest.fs_overturning = 5.0;
+  rest.fs_sliding = 6.0;
+  r.static_cases = {rest};
   r.base_width = 0.5;
   r.wall_height = 1.0;
   r.wall_base_level = 0.0;
@@ -134,13 +155,14 @@ TEST(design_codes, Nbr11682HeightPassedAndAccumulation) {
   EXPECT_TRUE(find(c, "rocks passed").pass);
   EXPECT_NEAR(find(c, "accumulation").demand, 3.0, 1e-12);
   EXPECT_NEAR(find(c, "accumulation").utilization, 3.0 / 3.6, 1e-12);
-  // Overturning 10e3 * 0.25 / 500 = 5 >= 2 (default, marked unconfirmed); sliding
-  // 0.6 * 10e3 / 1e3 = 6 >= 1.5.
-  EXPECT_NEAR(find(c, "overturning").capacity, 5.0, 1e-12);
-  EXPECT_TRUE(find(c, "overturning").unconfirmed);
-  EXPECT_NEAR(find(c, "sliding").capacity, 6.0, 1e-12);
+  // Overturning FS 5 >= 2 (default, marked unconfirmed); sliding 6 >= 1.5.
+  EXPECT_NEAR(find(c, "overturning (static)").capacity, 5.0, 1e-12);
+  EXPECT_NEAR(find(c, "overturning (static)").demand, 2.0, 1e-12);
+  EXPECT_TRUE(find(c, "overturning (static)").unconfirmed);
+  EXPECT_NEAR(find(c, "sliding (static)").capacity, 6.0, 1e-12);
+  EXPECT_NEAR(find(c, "sliding (static)").demand, 1.5, 1e-12);
   in.factor_overturning = 6.0;   // the designer's own factor: no longer the unconfirmed default
-  const Check ot = find(code->checks(in, r), "overturning");
+  const Check ot = find(code->checks(in, r), "overturning (static)");
   EXPECT_FALSE(ot.unconfirmed);
   EXPECT_FALSE(ot.pass);
   r.rocks_passed = 2;
