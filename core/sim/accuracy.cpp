@@ -18,15 +18,16 @@ namespace {
 // of that for fine. The safety only sets the DEM substeps (n = 1 on both paper scenes at all three
 // presets).
 // Figures: `impactwall study --vary accuracy=fast,standard,fine` (docs/accuracy.md, "The accuracy
-// presets"), 2-core VM, Release, with a CalculiX run on the other core, the pinballs' polyline
-// surface: ledger error = the run's energy.max_relative_balance_error; peak change = the largest
+// presets"), 2-core VM, Release, the other core idle, the pinballs' polyline surface, the
+// wall's 5 % structural damping (the beam's figures: before it, with a CalculiX run on the other
+// core): ledger error = the run's energy.max_relative_balance_error; peak change = the largest
 // relative change against fine of the probe and critical-node von Mises peaks and the section
 // moment; cost = wall time / fine's. On the wall the peaks are chaotic in the rock paths: that
 // change is not a discretization error.
 constexpr std::array<AccuracyPreset, 3> kPresets = {{
-    {"fast", 0.2, 0.25, {1.38e-4, 0.249, 0.34}, {6.00e-3, 0.0738, 0.46}, 20.56e6, 2.48},
-    {"standard", 0.15, 0.2, {1.93e-4, 0.791, 0.50}, {4.30e-3, 0.0184, 0.58}, 42.50e6, 3.68},
-    {"fine", 0.075, 0.2, {5.92e-5, 0.0, 1.0}, {2.16e-3, 0.0, 1.0}, 24.65e6, 7.36},
+    {"fast", 0.2, 0.25, {7.7e-5, 0.520, 0.33}, {6.00e-3, 0.0738, 0.46}, 19.23e6, 2.83},
+    {"standard", 0.15, 0.2, {2.4e-4, 1.72, 0.52}, {4.30e-3, 0.0184, 0.58}, 35.95e6, 4.44},
+    {"fine", 0.075, 0.2, {5.9e-5, 0.0, 1.0}, {2.16e-3, 0.0, 1.0}, 22.21e6, 8.63},
 }};
 
 }  // namespace
