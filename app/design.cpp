@@ -380,6 +380,7 @@ StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
   const RigidBlock& b = st.block;
   const double wall_height = mesh.nodes.col(1).maxCoeff() - b.y_base;
   const double mu = scene.design.base_friction;
+  st.base_friction = mu;
 
   // The rocks at rest at the end of the run.
   const double reached = run.wall_load.size() ? run.wall_load.t_end.back() : 0.0;

@@ -39,6 +39,7 @@ std::vector<CornerMeshCheck> corner_mesh_checks(const Scene& scene, const FeMesh
 /// "Stability"): the two static cases and the response to the load history.
 struct StabilityDetail {
   RigidBlock block;
+  double base_friction = 0.0;      ///< mu of the wall on its foundation
   double rest_window = 0.0;        ///< [s] the end of the run averaged for the rocks at rest
   double rest_spread = 0.0;        ///< [N] largest |fx - mean| over that window
   ResultantLoad rest_load;         ///< the rocks at rest at the end of the run

@@ -276,6 +276,88 @@ double principal_compression(double sxx, double syy, double sxy) {
 
 std::string mpa(double pa) { return num(pa / 1e6, 4) + " MPa"; }
 
+/// A factor of safety as text: "no demand" for the 1e30 of a case without one.
+std::string factor(double fs) { return fs >= 1e29 ? "no demand" : num(fs, 3); }
+
+/// The stability checks' load cases and the rigid block's response (docs/design-checks.md).
+void stability_section(Document& doc, const StabilityDetail& st,
+                       const std::vector<standards::Check>& checks) {
+  double need_sliding = 1.5, need_overturning = 2.0;   // the code's factors, as in its checks
+  for (const auto& c : checks) {
+    if (c.name == "sliding (static)") need_sliding = c.demand;
+    if (c.name == "overturning (static)") need_overturning = c.demand;
+  }
+  doc.line("Stability: the wall as a rigid block on its foundation", true);
+  const RigidBlock& b = st.block;
+  doc.line("The fixed-base FE wall rings after each impact, so its base reactions are reported, "
+           "not checked. The checks apply the rocks' recorded load to the wall as a rigid block "
+           "(" + num(b.weight() / 1e3, 3) + " kN/m, base " + num(b.x_left, 4) + " to " +
+           num(b.x_right, 4) + " m at y = " + num(b.y_base, 3) + " m, centroid (" +
+           num(b.xc, 4) + ", " + num(b.yc, 4) + ") m), with the load taken on its reference "
+           "position.");
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](const std::string& name, const ResultantLoad& l, const StaticStability& s) {
+    const bool on_base = std::isfinite(s.eccentricity);
+    rows.push_back({name, num(l.fx / 1e3, 3) + " / " + num(l.fy == 0.0 ? 0.0 : -l.fy / 1e3, 3),
+                    num(s.resisting / 1e3, 3) + " / " + num(s.overturning / 1e3, 3),
+                    factor(s.fs_overturning), factor(s.fs_sliding),
+                    on_base ? num(s.eccentricity, 3) : "-",
+                    std::isfinite(s.q_max) ? num(s.q_max / 1e3, 3) : "off the base"});
+  };
+  row("rocks at rest (end of the run)", st.rest_load, st.rest);
+  if (st.design_case) row("design volume (Rankine fill)", st.design_load, st.design);
+  doc.table({"static case", "rocks' load H / V down [kN/m]", "M_R / M_O about the toe [kN m/m]",
+             "FS overturning", "FS sliding", "e [m]", "q_max [kPa]"},
+            rows, {0.22, 0.15, 0.17, 0.11, 0.09, 0.1, 0.16});
+  doc.line("Rocks at rest: the rocks' load averaged over the last " + num(st.rest_window, 3) +
+           " s of the run (its rows spread by " + num(st.rest_spread / 1e3, 3) +
+           " kN/m in x). Beside it, Rankine's active thrust of a level fill as high as the pile "
+           "at the wall's back (" + num(st.pile_height, 3) + " m, K_a = " + num(st.ka, 3) +
+           " for phi = atan(mu) = " + num(st.friction_angle * 180.0 / 3.141592653589793, 3) +
+           " deg, gamma = " + num(st.unit_weight / 1e3, 3) + " kN/m3): " +
+           num(st.rankine_rest / 1e3, 3) + " kN/m.");
+  if (st.design_case)
+    doc.line("Design volume: " + num(st.design_bulk_volume, 3) + " m3/m as a level fill against "
+             "the wall, " + num(st.design_height, 3) + " m high at it" +
+             (st.design_overtops ? " (the fill would stand above the wall's top: capped there)"
+                                 : "") +
+             "; Rankine's thrust at a third of that height.");
+  // What the static checks ask of the wall under the pile at rest (the governing thrust).
+  {
+    const StaticStability& s = st.rest;
+    if (s.horizontal > 0.0) {
+      const double mu = st.base_friction;
+      std::string need = "Under the pile at rest, FS " + num(need_sliding, 3) +
+                         " against sliding needs a base normal force of " +
+                         num(need_sliding * s.horizontal / std::max(mu, 1e-12) / 1e3, 3) +
+                         " kN/m (now " + num(s.normal / 1e3, 3) + ")";
+      if (s.overturning > 0.0)
+        need += ", and FS " + num(need_overturning, 3) +
+                " against overturning a resisting moment of " +
+                num(need_overturning * s.overturning / 1e3, 3) + " kN m/m about the toe (now " +
+                num(s.resisting / 1e3, 3) + ")";
+      doc.line(need + ": a heavier, wider section or an anchored base.");
+    }
+  }
+  if (!st.impact_computed) {
+    doc.line("Impacts: not computed (" + st.impact_note + ").");
+    return;
+  }
+  std::string impact =
+      "Impacts (the load history on the block; sliding with its toe held, rocking with its "
+      "base held): slide " + num(st.slide.max_displacement, 3) + " m";
+  impact += st.slide.first_slip >= 0.0 ? " (first slip at " + num(st.slide.first_slip, 4) + " s)"
+                                        : " (it never slips)";
+  impact += "; rocking: uplift moment " + num(st.rock.uplift_right / 1e3, 3) + " / " +
+            num(st.rock.uplift_left / 1e3, 3) + " kN m/m about the right / left corner, tipping "
+            "angles " + num(st.rock.alpha_right, 3) + " / " + num(st.rock.alpha_left, 3) +
+            " rad; largest rotation " + num(st.rock.max_rotation, 3) + " rad";
+  if (st.rock.first_uplift >= 0.0) impact += ", first uplift at " + num(st.rock.first_uplift, 4) + " s";
+  impact += st.rock.overturned ? ", overturned at " + num(st.rock.overturned_at, 4) + " s"
+                               : ", " + std::to_string(st.rock.impacts) + " landings";
+  doc.line(impact + ".");
+}
+
 std::string at_node(const FeMesh& mesh, int node) {
   return std::to_string(node) + " at (" + num(mesh.nodes(node, 0)) + ", " +
          num(mesh.nodes(node, 1)) + ") m";
@@ -395,6 +477,9 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
   int failing = 0;
   for (const auto& c : d.checks) failing += c.pass ? 0 : 1;
   doc.line(std::to_string(d.checks.size()) + " checks, " + std::to_string(failing) + " failing.");
+  doc.line("This verdict rests on one rock path. The rocks' paths are chaotic: another packing "
+           "seed or time step moves the peaks by tens of per cent (docs/accuracy.md); "
+           "`impactwall ensemble` gives their percentiles over many paths.");
   doc.line("Rocks: " + std::to_string(run.dem.discs_initial) + " released, " +
            std::to_string(run.retained) + " retained, " + std::to_string(run.passed) +
            " passed over the wall, " + std::to_string(run.dem.discs_removed) +
@@ -445,7 +530,13 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
              {"design volume x storage factor",
               num(di.design_volume, 3) + " m3/m x " + num(di.storage_factor, 3),
               "designer (NBR 11682, impact walls)"},
-             {"service life", num(di.service_life_years, 3) + " years", "designer"}},
+             {"service life", num(di.service_life_years, 3) + " years", "designer"},
+             {"allowed slide / rotation under the impacts",
+              num(di.allowed_slide, 3) + " m / " + num(di.allowed_rotation, 3) + " rad",
+              "designer (no code value confirmed)"},
+             {"bearing capacity",
+              di.bearing_capacity > 0.0 ? num(di.bearing_capacity / 1e3, 4) + " kPa" : "not given",
+              "designer"}},
             {0.25, 0.45, 0.30});
   doc.heading("Inputs");
   const BodySpec& body = scene.bodies.front();
@@ -483,6 +574,7 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
                         (c.note.empty() ? "" : "; " + c.note)});
   doc.table({"check", "demand", "capacity", "util.", "", "clause / note"}, rows,
             {0.15, 0.14, 0.14, 0.07, 0.06, 0.44});
+  stability_section(doc, d.stability, d.checks);
   const std::vector<std::string> notes = corner_notes(scene, mesh, run);
   if (!notes.empty()) {
     doc.line("Peaks at singular corners", true);
