@@ -576,6 +576,35 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
     stability["impact"] = {{"not_computed", st.impact_note}};
   }
   j["design"]["stability"] = stability;
+  if (d.ensemble) {
+    const DesignEnsemble& e = *d.ensemble;
+    json rows = json::array();
+    for (const DesignEnsembleCheck& c : e.checks)
+      rows.push_back({{"name", c.name},
+                      {"demand", finite(c.demand)},
+                      {"capacity", finite(c.capacity)},
+                      {"utilization", finite(c.utilization)},
+                      {"pass", c.pass},
+                      {"utilization_ci",
+                       {c.utilization_low ? finite(*c.utilization_low) : json(nullptr),
+                        c.utilization_high ? finite(*c.utilization_high) : json(nullptr)}}});
+    j["design"]["ensemble"] = {
+        {"samples", e.samples},
+        {"finished", e.finished},
+        {"failed", e.failed},
+        {"seed", e.seed},
+        {"varied", e.varied},
+        {"wall_time_s", e.wall_time_s},
+        {"method", "the design code's checks on the 95th percentiles (nearest rank) of the "
+                   "finished samples; utilization_ci: the checks at the order statistics that "
+                   "bound the 95th percentile with 95 % confidence (null: too few samples)"},
+        {"ranks", {{"p95", e.rank_p95}, {"low", e.rank_low}, {"high", e.rank_high}}},
+        {"coverage", e.coverage},
+        {"verdict", e.pass ? "pass" : "fail"},
+        {"governing", e.governing},
+        {"governing_utilization", finite(e.governing_utilization)},
+        {"checks", rows}};
+  }
   const std::string tmp = summary_path + ".tmp";
   {
     std::ofstream out(tmp);
@@ -718,6 +747,40 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
   out.created = h5.created;
   out.stored_verdict = sum.text("design.verdict");
   out.stored_governing = sum.text("design.governing");
+  if (sum.has("design.ensemble")) {
+    DesignEnsemble e;
+    e.samples = static_cast<int>(sum.integer("design.ensemble.samples"));
+    e.finished = static_cast<int>(sum.integer("design.ensemble.finished"));
+    e.failed = static_cast<int>(sum.integer("design.ensemble.failed"));
+    e.seed = static_cast<std::uint64_t>(sum.integer("design.ensemble.seed"));
+    e.varied = sum.texts("design.ensemble.varied");
+    e.wall_time_s = sum.number("design.ensemble.wall_time_s");
+    e.rank_p95 = static_cast<int>(sum.integer("design.ensemble.ranks.p95"));
+    e.rank_low = static_cast<int>(sum.integer("design.ensemble.ranks.low"));
+    e.rank_high = static_cast<int>(sum.integer("design.ensemble.ranks.high"));
+    e.coverage = sum.number("design.ensemble.coverage");
+    e.pass = sum.text("design.ensemble.verdict") == "pass";
+    e.governing = sum.text("design.ensemble.governing");
+    e.governing_utilization = sum.number("design.ensemble.governing_utilization");
+    // Infinite utilizations are stored as null (read back as -inf by number()): +inf here.
+    auto value = [](const nlohmann::json& v) {
+      return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
+    };
+    for (const nlohmann::json& c : sum.at("design.ensemble.checks")) {
+      DesignEnsembleCheck k;
+      k.name = c.at("name").get<std::string>();
+      k.demand = value(c.at("demand"));
+      k.capacity = value(c.at("capacity"));
+      k.utilization = value(c.at("utilization"));
+      k.pass = c.at("pass").get<bool>();
+      const nlohmann::json& ci = c.at("utilization_ci");
+      if (!ci.at(0).is_null()) k.utilization_low = ci.at(0).get<double>();
+      if (!ci.at(1).is_null()) k.utilization_high = ci.at(1).get<double>();
+      e.checks.push_back(k);
+    }
+    if (std::isinf(e.governing_utilization)) e.governing_utilization = -e.governing_utilization;
+    out.ensemble = e;
+  }
 
   CoupledRunResult& r = out.run;
   FeRunResult& fe = r.fe;

@@ -9,6 +9,8 @@
 #include "core/stability/rigid_block.h"
 #include "standards/design_code.h"
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,6 +70,29 @@ struct StabilityDetail {
 StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
                                  const CoupledRunResult& run);
 
+/// One check of a verdict from an ensemble of rock paths (`impactwall design --ensemble N`).
+struct DesignEnsembleCheck {
+  std::string name;
+  double demand = 0.0, capacity = 0.0, utilization = 0.0;   ///< on the 95th-percentile actions
+  bool pass = false;
+  /// The utilization on the actions at the ranks bounding the 95th percentile with 95 %
+  /// confidence (order statistics); `high` absent when the ensemble is too small for that bound.
+  std::optional<double> utilization_low, utilization_high;
+};
+
+struct DesignEnsemble {
+  int samples = 0, finished = 0, failed = 0;
+  std::uint64_t seed = 1;
+  std::vector<std::string> varied;      ///< the keys drawn per sample (the packing seeds)
+  double wall_time_s = 0.0;
+  int rank_p95 = 0, rank_low = 0, rank_high = 0;   ///< 1-based; rank_high = finished + 1: none
+  double coverage = 0.0;                ///< of the [rank_low, rank_high] interval
+  bool pass = false;
+  std::string governing;
+  double governing_utilization = 0.0;
+  std::vector<DesignEnsembleCheck> checks;
+};
+
 struct DesignOutcome {
   std::string code_id, code_name;
   standards::DesignInputs inputs;
@@ -85,6 +110,8 @@ struct DesignOutcome {
   std::vector<CornerMeshCheck> corner_mesh;
   std::string corner_mesh_not_measured;   ///< why, when a peak is at a corner but not measured
   StabilityDetail stability;
+  /// The verdict over an ensemble of rock paths, when the design ran one.
+  std::optional<DesignEnsemble> ensemble;
 };
 
 /// A node where the elastic stress is singular, so that its peak grows without bound as the
@@ -128,6 +155,8 @@ struct StoredDesignRun {
   std::string results_path, summary_path;
   /// summary.json's verdict and governing check, to compare with evaluate_design's.
   std::string stored_verdict, stored_governing;
+  /// summary.json's `design.ensemble`, when the run had one (evaluate_design does not rerun it).
+  std::optional<DesignEnsemble> ensemble;
 };
 
 /// Reads DIR/results.h5 and DIR/summary.json. Throws InputError naming the file and what is

@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <stdexcept>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -557,50 +558,16 @@ std::vector<EnsembleSample> ensemble_samples_from_text(const std::string& text) 
   return out;
 }
 
-EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample> samples) {
-  EnsembleResult r;
-  std::sort(samples.begin(), samples.end(),
-            [](const EnsembleSample& a, const EnsembleSample& b) { return a.index < b.index; });
-  r.samples = std::move(samples);
+std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleResult& r,
+                                             double high, double low) {
+  // The actions at percentile `high` (what resists at `low`) as one design run.
   const EnsembleSample* first_ok = nullptr;
-  for (const auto& s : r.samples) {
-    if (s.status == "ok") {
-      ++r.ok;
-      if (!first_ok) first_ok = &s;
-    } else if (s.status == "failed") {
-      ++r.failed;
-    } else {
-      ++r.cancelled;
-    }
-  }
-  const auto& names = ensemble_quantities();
-  for (std::size_t q = 0; q < names.size(); ++q) {
-    EnsemblePercentiles p;
-    p.name = names[q].name;
-    p.unit = names[q].unit;
-    for (const auto& s : r.samples)
-      if (s.status == "ok") p.values.push_back(s.q[q]);
-    p.n = static_cast<int>(p.values.size());
-    if (p.n > 0) {
-      p.p50 = percentile_nearest_rank(p.values, 50);
-      p.p90 = percentile_nearest_rank(p.values, 90);
-      p.p95 = percentile_nearest_rank(p.values, 95);
-      p.p99 = percentile_nearest_rank(p.values, 99);
-      p.min = *std::min_element(p.values.begin(), p.values.end());
-      p.max = *std::max_element(p.values.begin(), p.values.end());
-      double sum = 0.0;
-      for (double x : p.values) sum += x;
-      p.mean = sum / p.n;
-    }
-    r.stats.push_back(std::move(p));
-  }
-  if (!first_ok) {
-    r.design_note = "no sample finished: no design check";
-    return r;
-  }
-
-  // The 95th-percentile actions (the 5th percentile of what resists) as one design run.
-  auto P = [&](int q, double p) { return percentile_nearest_rank(r.stats[q].values, p); };
+  for (const auto& s : r.samples)
+    if (s.status == "ok" && !first_ok) first_ok = &s;
+  if (!first_ok) return std::nullopt;
+  auto P = [&](int q, double p) {
+    return percentile_nearest_rank(r.stats[q].values, p == 95.0 ? high : p == 5.0 ? low : p);
+  };
   DesignOutcome d;
   d.inputs = design_inputs(base);
   const auto code = standards::make_design_code(d.inputs.code);
@@ -668,7 +635,52 @@ EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample>
       d.governing_utilization = c.utilization;
     }
   }
-  r.design = std::move(d);
+  return d;
+}
+
+EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample> samples) {
+  EnsembleResult r;
+  std::sort(samples.begin(), samples.end(),
+            [](const EnsembleSample& a, const EnsembleSample& b) { return a.index < b.index; });
+  r.samples = std::move(samples);
+  const EnsembleSample* first_ok = nullptr;
+  for (const auto& s : r.samples) {
+    if (s.status == "ok") {
+      ++r.ok;
+      if (!first_ok) first_ok = &s;
+    } else if (s.status == "failed") {
+      ++r.failed;
+    } else {
+      ++r.cancelled;
+    }
+  }
+  const auto& names = ensemble_quantities();
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    EnsemblePercentiles p;
+    p.name = names[q].name;
+    p.unit = names[q].unit;
+    for (const auto& s : r.samples)
+      if (s.status == "ok") p.values.push_back(s.q[q]);
+    p.n = static_cast<int>(p.values.size());
+    if (p.n > 0) {
+      p.p50 = percentile_nearest_rank(p.values, 50);
+      p.p90 = percentile_nearest_rank(p.values, 90);
+      p.p95 = percentile_nearest_rank(p.values, 95);
+      p.p99 = percentile_nearest_rank(p.values, 99);
+      p.min = *std::min_element(p.values.begin(), p.values.end());
+      p.max = *std::max_element(p.values.begin(), p.values.end());
+      double sum = 0.0;
+      for (double x : p.values) sum += x;
+      p.mean = sum / p.n;
+    }
+    r.stats.push_back(std::move(p));
+  }
+  if (!first_ok) {
+    r.design_note = "no sample finished: no design check";
+    return r;
+  }
+
+  r.design = ensemble_design(base, r, 95.0, 5.0);
   r.design_note =
       "the design code's checks on the 95th percentiles (nearest rank, over the " +
       std::to_string(r.ok) +
@@ -768,6 +780,111 @@ std::string ensemble_table(const EnsembleResult& r) {
     out += "\n";
   }
   return out;
+}
+
+RankInterval quantile_rank_interval(int n, double p, double confidence) {
+  RankInterval out;
+  if (n < 1 || !(p > 0.0 && p < 1.0) || !(confidence > 0.0 && confidence < 1.0))
+    throw std::invalid_argument("quantile_rank_interval: n >= 1, 0 < p < 1, 0 < confidence < 1");
+  // pmf of K ~ Bin(n, p), in logs (n up to thousands).
+  std::vector<double> pmf(static_cast<std::size_t>(n) + 1);
+  for (int k = 0; k <= n; ++k)
+    pmf[static_cast<std::size_t>(k)] =
+        std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) +
+                 k * std::log(p) + (n - k) * std::log1p(-p));
+  const double tail = 0.5 * (1.0 - confidence);
+  // Lower: the largest lo with P(K < lo) <= tail (X_(lo) > x_p needs fewer than lo below it).
+  double below = 0.0;
+  out.lo = 0;
+  for (int l = 1; l <= n; ++l) {
+    below += pmf[static_cast<std::size_t>(l - 1)];   // P(K <= l - 1)
+    if (below <= tail) out.lo = l;
+    else break;
+  }
+  // Upper: the smallest hi with P(K >= hi) <= tail (X_(hi) < x_p needs hi or more below it).
+  double above = 0.0;
+  out.hi = n + 1;
+  for (int u = n; u >= 1; --u) {
+    above += pmf[static_cast<std::size_t>(u)];   // P(K >= u)
+    if (above <= tail) out.hi = u;
+    else break;
+  }
+  double lower_tail = 0.0, upper_tail = 0.0;
+  for (int k = 0; k < out.lo; ++k) lower_tail += pmf[static_cast<std::size_t>(k)];
+  for (int k = out.hi; k <= n; ++k) upper_tail += pmf[static_cast<std::size_t>(k)];
+  out.coverage = 1.0 - lower_tail - upper_tail;
+  return out;
+}
+
+DesignEnsemble run_design_ensemble(const std::string& scene_path,
+                                   const std::vector<std::string>& overrides, int samples,
+                                   std::uint64_t seed, int threads, const std::string& out_dir,
+                                   const CancelFlag* cancel,
+                                   const std::function<void(const std::string&)>& log) {
+  const Scene base = load_scene_file(scene_path, overrides);
+  if (samples < 2)
+    throw InputError("--ensemble " + std::to_string(samples) + ": at least 2 samples");
+  if (base.dem.sources.empty())
+    throw InputError(scene_path + ": --ensemble draws the packing seed of each [[dem.sources]] "
+                     "(another rock path per sample), and the scene has none; vary other keys "
+                     "with `impactwall ensemble --vary`");
+  EnsembleOptions o;
+  o.scene_path = scene_path;
+  o.overrides = overrides;
+  o.samples = samples;
+  o.seed = seed;
+  o.threads = std::max(1, threads);
+  o.out_dir = out_dir;
+  o.cancel = cancel;
+  o.log = log;
+  DesignEnsemble e;
+  for (std::size_t k = 0; k < base.dem.sources.size(); ++k) {
+    const std::string key = "dem.sources[" + std::to_string(k) + "].seed";
+    o.variables.push_back(parse_ensemble_variable(key + "=integer(1,2147483647)"));
+    e.varied.push_back(key);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw InputError(out_dir + ": cannot create the folder: " + ec.message());
+  const EnsembleResult r = summarize_ensemble(base, run_ensemble_samples(o));
+  write_ensemble_csv((std::filesystem::path(out_dir) / "ensemble.csv").string(), o, r);
+  write_ensemble_json((std::filesystem::path(out_dir) / "ensemble.json").string(), o, r);
+  e.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  e.samples = samples;
+  e.finished = r.ok;
+  e.failed = r.failed;
+  e.seed = seed;
+  if (!r.design) return e;
+  const int n = r.ok;
+  e.rank_p95 = static_cast<int>(std::ceil(0.95 * n));
+  const RankInterval ci = quantile_rank_interval(n, 0.95, 0.95);
+  e.rank_low = ci.lo;
+  e.rank_high = ci.hi;
+  e.coverage = ci.coverage;
+  // An action at rank k (nearest rank of 100 (k - 1/2) / n); what resists at the mirrored rank.
+  auto at_rank = [&](int k) {
+    return ensemble_design(base, r, 100.0 * (k - 0.5) / n, 100.0 * (n + 1 - k - 0.5) / n);
+  };
+  const std::optional<DesignOutcome> low = ci.lo >= 1 ? at_rank(ci.lo) : std::nullopt;
+  const std::optional<DesignOutcome> high = ci.hi <= n ? at_rank(ci.hi) : std::nullopt;
+  const DesignOutcome& d = *r.design;
+  e.pass = d.pass;
+  e.governing = d.governing;
+  e.governing_utilization = d.governing_utilization;
+  for (std::size_t i = 0; i < d.checks.size(); ++i) {
+    const standards::Check& c = d.checks[i];
+    DesignEnsembleCheck k;
+    k.name = c.name;
+    k.demand = c.demand;
+    k.capacity = c.capacity;
+    k.utilization = c.utilization;
+    k.pass = c.pass;
+    if (low && i < low->checks.size()) k.utilization_low = low->checks[i].utilization;
+    if (high && i < high->checks.size()) k.utilization_high = high->checks[i].utilization;
+    e.checks.push_back(k);
+  }
+  return e;
 }
 
 }  // namespace iw

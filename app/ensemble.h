@@ -113,6 +113,35 @@ struct EnsembleResult {
   std::string design_note;              ///< how the percentile actions were formed
 };
 
+/// The design code's checks on the ok samples' actions at percentile `high` (nearest rank) and
+/// what resists (capacities such as the static factors and the retained volume) at `low`, as
+/// one design run; nullopt when no sample is ok. summarize_ensemble uses 95 / 5.
+std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleResult& r,
+                                             double high, double low);
+
+/// A distribution-free confidence interval for the p-quantile of n samples by order statistics
+/// (e.g. Hahn and Meeker 1991, Statistical Intervals, 5.2): 1-based ranks lo < hi with
+/// P(X_(lo) <= x_p <= X_(hi)) >= confidence, each tail at most (1 - confidence) / 2, where K,
+/// the number of samples below x_p, is binomial (n, p). lo = 0 when n is too small for a lower
+/// bound, hi = n + 1 for an upper one. `coverage` is the interval's exact probability.
+struct RankInterval {
+  int lo = 0, hi = 0;
+  double coverage = 0.0;
+};
+RankInterval quantile_rank_interval(int n, double p, double confidence);
+
+/// `impactwall design --ensemble N`: N samples of the scene (with `overrides`), each drawing the
+/// seed of every [[dem.sources]] packing (integer(1, 2147483647)): N rock paths. They run on
+/// `threads`, their records go to out_dir/ensemble.csv and ensemble.json, and the checks on the
+/// 95th-percentile actions come back with the utilizations at the ranks of a 95 % confidence
+/// interval of that percentile. Throws InputError for a scene without [[dem.sources]] or
+/// samples < 2.
+DesignEnsemble run_design_ensemble(const std::string& scene_path,
+                                   const std::vector<std::string>& overrides, int samples,
+                                   std::uint64_t seed, int threads, const std::string& out_dir,
+                                   const CancelFlag* cancel,
+                                   const std::function<void(const std::string&)>& log);
+
 /// Percentiles and the design check over the gathered records (`base` is the scene with the
 /// overrides and no drawn values: its [design] table gives the code and the inputs).
 EnsembleResult summarize_ensemble(const Scene& base, std::vector<EnsembleSample> samples);

@@ -3,6 +3,7 @@
 // computation failed in a way the message explains, 128 + signal when stopped by SIGINT or
 // SIGTERM, the results then ending where the run stopped).
 #include "app/design.h"
+#include "app/ensemble.h"
 #include "app/ensemble_command.h"
 #include "app/export_calculix.h"
 #include "app/pipeline.h"
@@ -27,7 +28,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <functional>
 #include <optional>
+#include <thread>
 #include <unistd.h>
 
 namespace {
@@ -52,6 +55,12 @@ void install_stop_handlers() {
 
 /// Exit status of a run stopped by a signal: 128 + the signal, as a shell reports it.
 int stopped_status() { return 128 + g_signal.load(); }
+
+std::string fmt_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 /// A one-line progress bar on stdout, only when stdout is a terminal and only once the run has
 /// taken more than a second (short runs stay quiet).
@@ -261,7 +270,10 @@ iw::ValidationReport report_validation() {
 
 int design_command(const std::string& scene_path, const std::vector<std::string>& overrides,
                    const std::string& out_dir_given, bool quiet, bool fail_on_check,
-                   const std::string& resume_dir) {
+                   const std::string& resume_dir, int ensemble, std::uint64_t ensemble_seed) {
+  if (ensemble != 0 && !resume_dir.empty())
+    throw iw::InputError("--ensemble with --resume: resume the run, then rerun the design with "
+                         "--ensemble");
   std::optional<iw::ResumePoint> point;
   if (!resume_dir.empty()) point.emplace(iw::resume_point(resume_dir));
   const std::string out_dir = point ? resume_dir : out_dir_given;
@@ -280,7 +292,28 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
     std::fprintf(stderr, "impactwall: design checks and report skipped (the run was stopped)\n");
     return stopped_status();
   }
-  const iw::DesignOutcome d = iw::evaluate_design(scene, out.mesh, *out.coupled);
+  iw::DesignOutcome d = iw::evaluate_design(scene, out.mesh, *out.coupled);
+  if (ensemble != 0) {
+    const std::string dir = (std::filesystem::path(out_dir) / "ensemble").string();
+    if (!quiet)
+      std::printf("ensemble  %d rock paths (the packing seeds drawn from seed %llu) -> %s\n",
+                  ensemble, static_cast<unsigned long long>(ensemble_seed), dir.c_str());
+    std::function<void(const std::string&)> log;
+    if (!quiet)
+      log = [](const std::string& s) {
+        std::printf("          %s\n", s.c_str());
+        std::fflush(stdout);
+      };
+    d.ensemble = iw::run_design_ensemble(
+        scene_path, overrides, ensemble, ensemble_seed,
+        static_cast<int>(std::max(1u, std::thread::hardware_concurrency())), dir, &g_stop,
+        log);
+    if (g_stop.load()) {
+      std::fprintf(stderr, "impactwall: the ensemble was stopped: design checks and report "
+                           "skipped\n");
+      return stopped_status();
+    }
+  }
   iw::add_design_to_summary(out.summary_path, d);
   const std::string csv = (std::filesystem::path(out_dir) / "probes.csv").string();
   iw::write_probe_csv(csv, *out.coupled);
@@ -292,6 +325,19 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
                   c.name.c_str(), c.pass ? "ok" : "FAIL", c.demand, c.capacity, c.unit.c_str(),
                   c.utilization, c.clause.c_str(), c.unconfirmed ? " [UNCONFIRMED default]" : "");
     std::printf("          probe histories: %s\n", csv.c_str());
+    if (d.ensemble) {
+      const iw::DesignEnsemble& e = *d.ensemble;
+      std::printf("ensemble  %s over %d of %d rock paths (95th percentiles, rank %d; 95 %% "
+                  "interval ranks %d-%s), %.1f s\n",
+                  e.pass ? "PASS" : "FAIL", e.finished, e.samples, e.rank_p95, e.rank_low,
+                  e.rank_high > e.finished ? "none" : std::to_string(e.rank_high).c_str(),
+                  e.wall_time_s);
+      for (const auto& c : e.checks)
+        std::printf("  %-22s %-4s  u = %-8.3g interval %s .. %s\n", c.name.c_str(),
+                    c.pass ? "ok" : "FAIL", c.utilization,
+                    c.utilization_low ? fmt_g(*c.utilization_low).c_str() : "-",
+                    c.utilization_high ? fmt_g(*c.utilization_high).c_str() : "(too few samples)");
+    }
   }
 #ifdef IW_HAVE_REPORTS
   {
@@ -323,7 +369,8 @@ int report_command(const std::string& dir, bool quiet, bool validation) {
 #else
   namespace fs = std::filesystem;
   const iw::StoredDesignRun stored = iw::load_design_run(dir);
-  const iw::DesignOutcome d = iw::evaluate_design(stored.scene, stored.mesh, stored.run);
+  iw::DesignOutcome d = iw::evaluate_design(stored.scene, stored.mesh, stored.run);
+  d.ensemble = stored.ensemble;
   if ((d.pass ? "pass" : "fail") != stored.stored_verdict || d.governing != stored.stored_governing)
     std::fprintf(stderr,
                  "warning: the checks recomputed by %s give %s (governing %s) where %s has %s "
@@ -554,6 +601,16 @@ int main(int argc, char** argv) {
       ->excludes(design_set_opt);
   design->add_flag("-q,--quiet", quiet, "print nothing but errors");
   design->add_flag("--fail-on-check", fail_on_check, "exit 3 when a check fails (for pipelines)");
+  int design_ensemble = 0;
+  std::uint64_t design_ensemble_seed = 1;
+  design->add_option("--ensemble", design_ensemble,
+                     "also run N rock paths (each [[dem.sources]] packing seed drawn) and check "
+                     "the 95th-percentile actions, with a 95 % confidence interval from the order "
+                     "statistics (DIR/ensemble/; a 95 % upper bound needs N >= 72)")
+      ->check(CLI::Range(2, 100000))
+      ->type_name("N");
+  design->add_option("--ensemble-seed", design_ensemble_seed, "seed of the drawn packing seeds")
+      ->type_name("S");
 
   std::string report_dir;
   bool no_validation = false;
@@ -749,7 +806,8 @@ int main(int argc, char** argv) {
     }
     if (*design) {
       if (resume_dir.empty()) need_scene("design");
-      return design_command(scene_path, overrides, out_dir, quiet, fail_on_check, resume_dir);
+      return design_command(scene_path, overrides, out_dir, quiet, fail_on_check, resume_dir,
+                            design_ensemble, design_ensemble_seed);
     }
     if (*report) return report_command(report_dir, quiet, !no_validation);
     if (*modes) return modes_command(scene_path, overrides, count);

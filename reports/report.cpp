@@ -477,9 +477,39 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
   int failing = 0;
   for (const auto& c : d.checks) failing += c.pass ? 0 : 1;
   doc.line(std::to_string(d.checks.size()) + " checks, " + std::to_string(failing) + " failing.");
-  doc.line("This verdict rests on one rock path. The rocks' paths are chaotic: another packing "
-           "seed or time step moves the peaks by tens of per cent (docs/accuracy.md); "
-           "`impactwall ensemble` gives their percentiles over many paths.");
+  if (!d.ensemble) {
+    doc.line("This verdict rests on one rock path. The rocks' paths are chaotic: another packing "
+             "seed or time step moves the peaks by tens of per cent (docs/accuracy.md); "
+             "`impactwall design --ensemble N` checks the 95th percentiles over N paths.");
+  } else {
+    const DesignEnsemble& e = *d.ensemble;
+    doc.line(std::string("Verdict over ") + std::to_string(e.finished) + " rock paths: " +
+                 (e.pass ? "PASS" : "FAIL") + " (governing: " + e.governing + ", utilization " +
+                 num(e.governing_utilization, 3) + ")",
+             true, 12);
+    const bool upper = e.rank_high <= e.finished;
+    doc.line("The checks above are this run's, on one rock path. Over " +
+             std::to_string(e.finished) + " of " + std::to_string(e.samples) +
+             " paths (each packing seed drawn: " + joined(e.varied) + "; " +
+             num(e.wall_time_s, 3) + " s of wall time) the design code's checks on the 95th "
+             "percentiles (nearest rank " + std::to_string(e.rank_p95) + ") give the table "
+             "below; the interval is the checks at the order statistics of ranks " +
+             std::to_string(e.rank_low) + " and " +
+             (upper ? std::to_string(e.rank_high) : std::string("(none)")) +
+             ", which bound the 95th percentile with " + num(100.0 * e.coverage, 3) +
+             " % confidence" +
+             (upper ? std::string(".")
+                    : std::string(": no upper bound at this sample size (a two-sided 95 % "
+                                  "interval needs at least 72 samples).")));
+    std::vector<std::vector<std::string>> rows;
+    for (const DesignEnsembleCheck& c : e.checks)
+      rows.push_back({c.name, num(c.utilization, 3),
+                      (c.utilization_low ? num(*c.utilization_low, 3) : std::string("-")) +
+                          " .. " +
+                          (c.utilization_high ? num(*c.utilization_high, 3) : std::string("-")),
+                      c.pass ? "pass" : "FAIL"});
+    doc.table({"check", "utilization at p95", "95 % interval", ""}, rows, {0.4, 0.2, 0.25, 0.15});
+  }
   doc.line("Rocks: " + std::to_string(run.dem.discs_initial) + " released, " +
            std::to_string(run.retained) + " retained, " + std::to_string(run.passed) +
            " passed over the wall, " + std::to_string(run.dem.discs_removed) +

@@ -55,6 +55,13 @@ add_test(NAME cli_run_impact_wall
           $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
 set_tests_properties(cli_run_impact_wall PROPERTIES LABELS regression
   FIXTURES_SETUP impact_wall_design)
+# `impactwall design --ensemble 5` on the sample shortened to 0.75 s: the 95th-percentile checks
+# and their order-statistics interval against the samples' own records.
+add_test(NAME cli_design_ensemble
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_design_ensemble.py $<TARGET_FILE:impactwall>
+          ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml ${CMAKE_CURRENT_BINARY_DIR}/out_design_ensemble
+          $<$<BOOL:${IW_HAVE_REPORTS}>:--expect-report>)
+set_tests_properties(cli_design_ensemble PROPERTIES LABELS regression)
 
 # A rock hitting a near-rigid FE block head on: the peak contact force and the contact duration
 # against the closed form of the clipped spring-dashpot (2 %), at a face node (where the dented

@@ -169,3 +169,46 @@ TEST(Ensemble, RecordsSurviveTheTextRoundTripExactly) {
 
 }  // namespace
 }  // namespace iw
+
+namespace iw {
+namespace {
+
+/// P(K <= k) for K ~ Bin(n, p), summing the terms down from P(K = n) = p^n by their ratio (a
+/// reference independent of quantile_rank_interval's log-space pmf; for p near 1 the upper
+/// terms are the large ones, so nothing underflows that matters).
+double binomial_cdf(int n, double p, int k) {
+  double above = 0.0, term = std::pow(p, n);   // P(K = n)
+  for (int j = n; j > k; --j) {
+    above += term;
+    term *= static_cast<double>(j) / (n - j + 1) * (1.0 - p) / p;   // P(K = j - 1)
+  }
+  return 1.0 - above;
+}
+
+TEST(Ensemble, RankIntervalOfThe95thPercentileHoldsItsTailsAndIsTheTightest) {
+  // Order statistics: X_(lo) <= x_p <= X_(hi) with each tail at most 2.5 %, and no rank one
+  // step inward would keep that (the interval is the tightest of its kind).
+  for (int n : {4, 20, 40, 59, 72, 100, 400}) {
+    const RankInterval r = quantile_rank_interval(n, 0.95, 0.95);
+    SCOPED_TRACE("n = " + std::to_string(n));
+    if (r.lo >= 1) {
+      EXPECT_LE(binomial_cdf(n, 0.95, r.lo - 1), 0.025 + 1e-12);   // P(K < lo)
+      if (r.lo < n) {
+        EXPECT_GT(binomial_cdf(n, 0.95, r.lo), 0.025);
+      }
+    }
+    if (r.hi <= n) {
+      EXPECT_LE(1.0 - binomial_cdf(n, 0.95, r.hi - 1), 0.025 + 1e-12);   // P(K >= hi)
+      EXPECT_GT(1.0 - binomial_cdf(n, 0.95, r.hi - 2), 0.025);   // P(K >= hi - 1)
+    }
+    EXPECT_LT(r.lo, static_cast<int>(std::ceil(0.95 * n)) + 1);
+    EXPECT_GE(r.coverage, 0.95 - 1e-12);
+  }
+  // The upper bound needs 0.95^n <= 0.025: n >= 72 (71 is not enough).
+  EXPECT_EQ(quantile_rank_interval(71, 0.95, 0.95).hi, 72);
+  EXPECT_EQ(quantile_rank_interval(72, 0.95, 0.95).hi, 72);
+  EXPECT_EQ(quantile_rank_interval(4, 0.95, 0.95).lo, 3);
+}
+
+}  // namespace
+}  // namespace iw
