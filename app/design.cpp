@@ -412,7 +412,9 @@ StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
   // The design volume as a level fill against the wall (Rankine's thrust on it).
   const DesignSpec& ds = scene.design;
   st.design_bulk_volume = ds.design_volume * ds.storage_factor;
-  if (st.design_bulk_volume > 0.0) {
+  // The fill needs ground beside the wall's back (a DEM boundary under it).
+  const bool ground_beside = std::isfinite(ground_at(scene, x_back + dir * 0.0025));
+  if (st.design_bulk_volume > 0.0 && ground_beside) {
     st.design_case = true;
     const double at_top = fill_area(scene, x_back, dir, b.y_base + wall_height);
     if (at_top <= st.design_bulk_volume) {

@@ -23,26 +23,6 @@
 
 namespace iw {
 
-namespace {
-
-/// One impulse J along x at height y over `pulse`, then rows of 1 ms to `t_end`.
-WallLoadHistory impulse_history(double j, double y, double pulse, double t_end) {
-  WallLoadHistory h;
-  auto add = [&](double t0, double t1, double fx) {
-    h.t_start.push_back(t0);
-    h.t_end.push_back(t1);
-    h.fx.push_back(fx);
-    h.fy.push_back(0.0);
-    h.y_fx.push_back(y * fx);
-    h.x_fy.push_back(0.0);
-  };
-  add(0.0, pulse, j / pulse);
-  for (double t = pulse; t < t_end - 1e-12; t += 1e-3) add(t, std::min(t + 1e-3, t_end), 0.0);
-  return h;
-}
-
-}  // namespace
-
 void append_rigid_block_validation(ValidationReport& report) {
   // A 0.5 m x 1 m concrete block (docs/design-checks.md, "Validation rows").
   const double width = 0.5, height = 1.0, g = 9.81, mu = 0.6;
@@ -71,7 +51,7 @@ void append_rigid_block_validation(ValidationReport& report) {
   };
   const double v0 = 0.5;
   const SlidingResponse slide =
-      coulomb_sliding(b, impulse_history(b.mass * v0, 0.2, 1e-4, 1.0), mu);
+      coulomb_sliding(b, single_impulse(b.mass * v0, 0.2, 1e-4, 1e-3, 1.0), mu);
   row("slide after an impulse", slide.max_displacement, v0 * v0 / (2.0 * mu * g), "m",
       "Coulomb block (Newmark 1965): v0 = J / M = 0.5 m/s, mu = 0.6, d = v0^2 / (2 mu g)");
   // Housner (1963): overturns from rest when omega0 > p sqrt(2 (1 - cos alpha)).
@@ -79,7 +59,7 @@ void append_rigid_block_validation(ValidationReport& report) {
   const double omega_c = std::sqrt(3.0 * g / (4.0 * rr)) * std::sqrt(2.0 * (1.0 - std::cos(alpha)));
   const double y = 0.9 * height, io = 4.0 / 3.0 * b.mass * rr * rr;
   auto overturns = [&](double j) {
-    return housner_rocking(b, impulse_history(j, y, 1e-5, 4.0)).overturned;
+    return housner_rocking(b, single_impulse(j, y, 1e-5, 1e-3, 4.0)).overturned;
   };
   double lo = 0.5 * io * omega_c / y, hi = 2.0 * io * omega_c / y;
   for (int it = 0; it < 30; ++it) (overturns(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);

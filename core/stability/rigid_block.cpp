@@ -56,6 +56,21 @@ RigidBlock rigid_block_of(const FeMesh& mesh, double density, double thickness, 
   return b;
 }
 
+WallLoadHistory single_impulse(double jx, double y, double pulse, double row, double t_end) {
+  WallLoadHistory h;
+  auto add = [&](double t0, double t1, double fx) {
+    h.t_start.push_back(t0);
+    h.t_end.push_back(t1);
+    h.fx.push_back(fx);
+    h.fy.push_back(0.0);
+    h.y_fx.push_back(y * fx);
+    h.x_fy.push_back(0.0);
+  };
+  add(0.0, pulse, jx / pulse);
+  for (double t = pulse; t < t_end - 1e-12; t += row) add(t, std::min(t + row, t_end), 0.0);
+  return h;
+}
+
 ResultantLoad mean_load_at_end(const WallLoadHistory& h, double window, double* spread) {
   ResultantLoad m;
   if (spread) *spread = 0.0;

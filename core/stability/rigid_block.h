@@ -33,6 +33,10 @@ struct RigidBlock {
 RigidBlock rigid_block_of(const FeMesh& mesh, double density, double thickness, double g,
                           double base_tolerance = 1e-9);
 
+/// A load history of one horizontal impulse `jx` [N s] at height `y` over [0, pulse], then no
+/// load in rows of `row` until `t_end` (the validation rows' input).
+WallLoadHistory single_impulse(double jx, double y, double pulse, double row, double t_end);
+
 /// A steady load: the resultant with its moment sums (as a WallLoadHistory row).
 struct ResultantLoad {
   double fx = 0.0, fy = 0.0, y_fx = 0.0, x_fy = 0.0;   ///< [N], [N m]

@@ -16,24 +16,6 @@ namespace {
 
 constexpr double kG = 9.81;
 
-/// A load history of one impulse J (x, at height y_hit, along the x axis at x = x_hit) over
-/// `pulse`, then nothing until `t_end`, in rows of `row`.
-WallLoadHistory impulse_history(double jx, double x_hit, double y_hit, double pulse, double row,
-                                double t_end) {
-  WallLoadHistory h;
-  auto add = [&](double t0, double t1, double fx) {
-    h.t_start.push_back(t0);
-    h.t_end.push_back(t1);
-    h.fx.push_back(fx);
-    h.fy.push_back(0.0);
-    h.y_fx.push_back(y_hit * fx);
-    h.x_fy.push_back(x_hit * 0.0);
-  };
-  add(0.0, pulse, jx / pulse);
-  for (double t = pulse; t < t_end - 1e-12; t += row) add(t, std::min(t + row, t_end), 0.0);
-  return h;
-}
-
 RigidBlock rectangle_block(double width, double height) {
   const FeMesh mesh = test::structured_rectangle(width, height, 8, 16, 1);
   return rigid_block_of(mesh, 2400.0, 1.0, kG);
@@ -110,14 +92,14 @@ TEST(rigid_block, CoulombBlockSlidesTheClosedFormDistanceUnderAnImpulse) {
   const double mu = 0.6, v0 = 0.5;
   const double j = b.mass * v0;
   const double d = v0 * v0 / (2 * mu * kG);
-  const SlidingResponse r = coulomb_sliding(b, impulse_history(j, 0.0, 0.2, 1e-4, 1e-4, 1.0), mu);
+  const SlidingResponse r = coulomb_sliding(b, single_impulse(j, 0.2, 1e-4, 1e-4, 1.0), mu);
   EXPECT_NEAR(r.max_displacement, d, 0.02 * d);
   std::printf("slide ratio %.6f\n", r.max_displacement / d);
   EXPECT_NEAR(r.final_displacement, d, 0.02 * d);
   EXPECT_NEAR(r.max_velocity, v0, 0.02 * v0);
   EXPECT_GE(r.first_slip, 0.0);
   // Below the friction limit it never slides.
-  WallLoadHistory small = impulse_history(0.0, 0.0, 0.2, 1e-3, 1e-3, 0.1);
+  WallLoadHistory small = single_impulse(0.0, 0.2, 1e-3, 1e-3, 0.1);
   small.fx[0] = 0.9 * mu * b.weight();
   EXPECT_EQ(coulomb_sliding(b, small, mu).max_displacement, 0.0);
 }
@@ -136,7 +118,7 @@ TEST(rigid_block, RockingBlockOverturnsAtHousnersThreshold) {
   const double y = 0.9 * height;
   const double j_c = io * omega_c / y;
   auto overturns = [&](double j) {
-    return housner_rocking(b, impulse_history(j, 0.0, y, 1e-5, 1e-3, 4.0)).overturned;
+    return housner_rocking(b, single_impulse(j, y, 1e-5, 1e-3, 4.0)).overturned;
   };
   EXPECT_FALSE(overturns(0.98 * j_c));
   EXPECT_TRUE(overturns(1.02 * j_c));
@@ -145,7 +127,7 @@ TEST(rigid_block, RockingBlockOverturnsAtHousnersThreshold) {
   for (int it = 0; it < 30; ++it) (overturns(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
   EXPECT_NEAR(0.5 * (lo + hi), j_c, 0.02 * j_c);
   std::printf("threshold ratio %.6f\n", 0.5 * (lo + hi) / j_c);
-  const RockingResponse r = housner_rocking(b, impulse_history(0.98 * j_c, 0.0, y, 1e-5, 1e-3, 4.0));
+  const RockingResponse r = housner_rocking(b, single_impulse(0.98 * j_c, y, 1e-5, 1e-3, 4.0));
   EXPECT_NEAR(r.alpha_right, alpha, 1e-9);
   EXPECT_GT(r.max_rotation, 0.5 * alpha);
   EXPECT_LT(r.max_rotation, alpha);
@@ -164,7 +146,7 @@ TEST(rigid_block, LandingKeepsHousnersAngularVelocityRatio) {
 TEST(rigid_block, ABlockUnderASubcriticalMomentStaysOnItsBase) {
   // A steady push whose moment about the toe is below the weight's: no uplift.
   const RigidBlock b = rectangle_block(0.5, 1.0);
-  WallLoadHistory h = impulse_history(0.0, 0.0, 0.5, 1e-2, 1e-2, 0.5);
+  WallLoadHistory h = single_impulse(0.0, 0.5, 1e-2, 1e-2, 0.5);
   for (std::size_t k = 0; k < h.size(); ++k) {
     h.fx[k] = 0.95 * b.weight() * 0.25 / 0.5;
     h.y_fx[k] = 0.5 * h.fx[k];
