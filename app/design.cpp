@@ -143,8 +143,11 @@ standards::DesignInputs design_inputs(const Scene& scene) {
   return in;
 }
 
-standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
-                                        const CoupledRunResult& run) {
+namespace {
+
+/// design_results without the stability figures (add_stability adds them).
+standards::DesignResults results_without_stability(const Scene& scene, const FeMesh& mesh,
+                                                   const CoupledRunResult& run) {
   standards::DesignResults r;
   r.max_principal_tension = std::max(0.0, run.max_tension);
   r.max_principal_compression = std::max(0.0, run.max_compression);
@@ -182,6 +185,14 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
   r.rocks_passed = run.passed;
   r.retained_volume = run.retained_volume;
   r.speed_95 = run.speed_95_at_wall;
+  return r;
+}
+
+}  // namespace
+
+standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
+                                        const CoupledRunResult& run) {
+  standards::DesignResults r = results_without_stability(scene, mesh, run);
   add_stability(r, stability_detail(scene, mesh, run));
   return r;
 }
@@ -216,7 +227,16 @@ void add_stability(standards::DesignResults& r, const StabilityDetail& st) {
   if (st.impact_computed) {
     r.impact.slide_max = st.slide.max_displacement;
     r.impact.rotation_max = st.rock.max_rotation;
-    r.impact.tipping_angle = std::min(st.rock.alpha_right, st.rock.alpha_left);
+    r.impact.fs_overturning = rocking_impulse_factor(st.rock);
+    // The corner that governs: the one whose rotation comes nearer its own tipping angle.
+    const bool right_governs =
+        st.rock.overturned ? st.rock.max_right >= st.rock.max_left
+                           : st.rock.max_right / st.rock.alpha_right >=
+                                 st.rock.max_left / st.rock.alpha_left;
+    r.impact.tipping_angle = right_governs ? st.rock.alpha_right : st.rock.alpha_left;
+    if (st.rock.truncated)
+      r.impact.note = "a burst of landings outran the rocking integrator's step guard in one "
+                      "load row: the rest of that row was skipped";
     r.impact.overturned = st.rock.overturned;
   }
 }
@@ -450,7 +470,8 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
   DesignOutcome d;
   d.inputs = design_inputs(scene);
   d.stability = stability_detail(scene, mesh, run);
-  d.results = design_results(scene, mesh, run);
+  d.results = results_without_stability(scene, mesh, run);
+  add_stability(d.results, d.stability);
   const auto code = standards::make_design_code(d.inputs.code);
   d.code_id = d.inputs.code;
   d.code_name = code->name();
@@ -567,6 +588,9 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
         {"slide_velocity_max_mps", st.slide.max_velocity},
         {"first_slip_s", st.slide.first_slip},
         {"rotation_max_rad", st.rock.max_rotation},
+        {"rotation_max_about_rad", {st.rock.max_left, st.rock.max_right}},
+        {"fs_overturning_impulse", finite(rocking_impulse_factor(st.rock))},
+        {"truncated", st.rock.truncated},
         {"rotation_time_s", st.rock.time_of_max},
         {"first_uplift_s", st.rock.first_uplift},
         {"landings", st.rock.impacts},

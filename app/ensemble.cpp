@@ -164,7 +164,7 @@ std::string column(const EnsembleQuantity& q) {
 enum Q {
   q_vm_peak, q_tension, q_compression, q_m_base, q_n_at_m, q_v_base, q_n_at_v, q_energy,
   q_height, q_speed95, q_passed, q_retained, q_fs_overturning, q_fs_sliding, q_eccentricity,
-  q_q_max, q_slide, q_rotation, q_count
+  q_q_max, q_slide, q_rotation, q_fs_overturning_impact, q_count
 };
 
 void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run,
@@ -200,6 +200,7 @@ void measure(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run
   }
   s.q[q_slide] = d.impact.slide_max;
   s.q[q_rotation] = d.impact.rotation_max;
+  s.q[q_fs_overturning_impact] = d.impact.fs_overturning;
   s.tipping_angle = d.impact.tipping_angle;
   s.impact_computed = d.impact.computed;
   s.tension_at_corner = d.tension_at_corner;
@@ -242,6 +243,7 @@ const std::vector<EnsembleQuantity>& ensemble_quantities() {
       {"q_max_static", "Pa", "largest base pressure, static cases"},
       {"slide_impact", "m", "slide of the wall as a rigid block under the rocks' load history"},
       {"rotation_impact", "rad", "largest rocking rotation of the wall as a rigid block"},
+      {"fs_overturning_impact", "-", "factor on the impulses that would tip that block over"},
   };
   return q;
 }
@@ -599,7 +601,8 @@ std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleRe
   a.impact.slide_max = P(q_slide, 95);
   a.impact.rotation_max = P(q_rotation, 95);
   a.impact.tipping_angle = first_ok->tipping_angle;
-  a.impact.overturned = a.impact.rotation_max >= a.impact.tipping_angle;
+  a.impact.fs_overturning = P(q_fs_overturning_impact, 5);
+  a.impact.overturned = a.impact.fs_overturning <= 1.0;
   a.impact.note = a.impact.computed ? "95th percentiles over the ensemble"
                                     : "the samples hold no wall load history";
   a.base_width = first_ok->base_width;

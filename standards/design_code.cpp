@@ -147,6 +147,19 @@ Check not_checked(std::string name, std::string unit, std::string clause, std::s
 
 }  // namespace
 
+/// A factor-of-safety check: demand = the required factor, capacity = fs, kept in
+/// [1e-3, 1e30] so that neither the factor nor the utilization is 0 or infinite.
+Check factor_check(std::string name, double required, double fs, const std::string& clause,
+                   bool unconfirmed, std::string note) {
+  if (!(fs >= 1e-3)) {
+    note += "; FS below 1e-3 (" + std::string(std::isnan(fs) ? "undefined" : fixed(fs, 4)) +
+            ": nothing resists) shown as 1e-3";
+    fs = 1e-3;
+  }
+  return make_check(std::move(name), required, std::min(fs, 1e30), "-", clause, unconfirmed,
+                    std::move(note));
+}
+
 std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults& r,
                                     const StabilityFactors& f) {
   std::vector<Check> out;
@@ -157,15 +170,15 @@ std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults&
     out.push_back(not_checked("sliding (static)", "-", f.clause_sliding, "no static load case"));
   } else {
     const StaticCase* ot = governing_case(r.static_cases, &StaticCase::fs_overturning, false);
-    out.push_back(make_check("overturning (static)", f.overturning, ot->fs_overturning, "-",
-                             f.clause_overturning, f.unconfirmed_overturning,
+    out.push_back(factor_check("overturning (static)", f.overturning, ot->fs_overturning,
+                               f.clause_overturning, f.unconfirmed_overturning,
                              "FS = resisting / overturning moment about the toe, governing: " +
                                  ot->name + " (" +
                                  list_cases(r.static_cases, &StaticCase::fs_overturning, 2) +
                                  ")"));
     const StaticCase* sl = governing_case(r.static_cases, &StaticCase::fs_sliding, false);
-    out.push_back(make_check("sliding (static)", f.sliding, sl->fs_sliding, "-", f.clause_sliding,
-                             f.unconfirmed_sliding,
+    out.push_back(factor_check("sliding (static)", f.sliding, sl->fs_sliding, f.clause_sliding,
+                               f.unconfirmed_sliding,
                              "FS = mu N / H, mu = " + fixed(in.base_friction, 2) +
                                  ", governing: " + sl->name + " (" +
                                  list_cases(r.static_cases, &StaticCase::fs_sliding, 2) + ")"));
@@ -178,14 +191,17 @@ std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults&
                                  " (limit B/6 = " + fixed(r.base_width / 6.0, 3) + " m)"));
     if (in.bearing_capacity > 0.0) {
       const StaticCase* bq = governing_case(r.static_cases, &StaticCase::q_max, true);
-      const double fs = std::isfinite(bq->q_max) && bq->q_max > 0.0
-                            ? in.bearing_capacity / bq->q_max
-                            : (bq->q_max > 0.0 ? 0.0 : 1e30);   // 0: the resultant is off the base
-      out.push_back(make_check("bearing", f.bearing, fs, "-", f.clause_bearing,
-                               f.unconfirmed_bearing,
-                               "FS = q_ult / q_max, q_ult = " + fixed(in.bearing_capacity / 1e3, 0) +
-                                   " kPa (designer's input), q_max = " +
-                                   fixed(bq->q_max / 1e3, 1) + " kPa, governing: " + bq->name));
+      const bool off_base = !std::isfinite(bq->q_max);
+      const double fs = off_base ? 0.0 : bq->q_max > 0.0 ? in.bearing_capacity / bq->q_max : 1e30;
+      out.push_back(factor_check("bearing", f.bearing, fs, f.clause_bearing,
+                                 f.unconfirmed_bearing,
+                                 "FS = q_ult / q_max, q_ult = " +
+                                     fixed(in.bearing_capacity / 1e3, 0) +
+                                     " kPa (designer's input), q_max = " +
+                                     (off_base ? std::string("unbounded (the resultant falls "
+                                                             "outside the base)")
+                                               : fixed(bq->q_max / 1e3, 1) + " kPa") +
+                                     ", governing: " + bq->name));
     } else {
       out.push_back(not_checked("bearing", "-", f.clause_bearing,
                                 "no bearing capacity given ([design] bearing_capacity)"));
@@ -215,16 +231,13 @@ std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults&
                            housner + ", designer's allowed rotation", false,
                            "rotation about a base corner under the rocks' load history, the "
                            "base held from sliding"));
-  const double fs = r.impact.overturned
-                        ? std::min(1.0, r.impact.tipping_angle / r.impact.rotation_max)
-                        : (r.impact.rotation_max > 0.0
-                               ? r.impact.tipping_angle / r.impact.rotation_max
-                               : 1e30);
-  out.push_back(make_check(
-      "overturning (impact)", f.overturning, fs, "-", housner + "; " + f.clause_overturning,
-      f.unconfirmed_overturning,
+  out.push_back(factor_check(
+      "overturning (impact)", f.overturning, r.impact.fs_overturning,
+      housner + "; " + f.clause_overturning, f.unconfirmed_overturning,
       std::string(r.impact.overturned ? "the block overturned: " : "") +
-          "FS = tipping angle " + fixed(r.impact.tipping_angle, 3) + " rad / largest rotation " +
+          "FS = the factor on the rocks' impulses that would just tip it over, from the energy "
+          "its largest rotation took (docs/design-checks.md); tipping angle " +
+          fixed(r.impact.tipping_angle, 3) + " rad, largest rotation " +
           fixed(r.impact.rotation_max, 4) + " rad" + (r.impact.note.empty() ? "" : "; ") +
           r.impact.note));
   return out;

@@ -90,7 +90,10 @@ struct ImpactResponse {
   bool computed = false;
   double slide_max = 0.0;            ///< [m]
   double rotation_max = 0.0;         ///< [rad]
-  double tipping_angle = 0.0;        ///< [rad] the smaller of the two corners' alpha
+  double tipping_angle = 0.0;        ///< [rad] alpha of the corner that governs overturning
+  /// The factor on the impulses that would just overturn it (rocking_impulse_factor: 1 when it
+  /// overturned, 1e30 when it never lifted).
+  double fs_overturning = 1e30;
   bool overturned = false;
   std::string note;
 };
@@ -133,8 +136,10 @@ std::vector<Check> concrete_stress_checks(const DesignInputs& in, const DesignRe
 /// the toe and sliding at the base (the smallest factor over the cases against `fs_overturning`,
 /// `fs_sliding`), the resultant within the middle third of the base, and bearing (when a
 /// capacity is given); under the impacts, the slide and the rocking rotation against the
-/// allowed ones, and overturning as the tipping angle over the largest rotation against
-/// `fs_overturning`. No factor is 0 and none infinite: a case without demand has 1e30.
+/// allowed ones, and overturning as the factor on the impulses that would just tip it over
+/// against `fs_overturning`. No factor is 0 and none infinite: a case without demand has 1e30,
+/// and a factor below 1e-3 (a base pulled up, a resultant off the base) is shown as 1e-3 with a
+/// note.
 struct StabilityFactors {
   double overturning = 2.0, sliding = 1.5, bearing = 3.0;
   std::string clause_overturning, clause_sliding, clause_bearing;

@@ -268,8 +268,11 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     if (writer && !resume) interface_record->start(*writer);
   }
 
-  WallLoadRecord wall_load(mesh, InterfaceRecord::reachable_nodes(mesh, *layout_),
-                           scene_.output.probe_every, big);
+  // Rows of about 0.1 ms (whole FE steps): fine enough for the rigid-block checks to see every
+  // contact pulse (a few ms long), and independent of the output settings.
+  const int wall_every = std::max(1, static_cast<int>(std::floor(1e-4 / big + 1e-9)));
+  WallLoadRecord wall_load(mesh, InterfaceRecord::reachable_nodes(mesh, *layout_), wall_every,
+                           big);
   if (writer && !resume) WallLoadRecord::start(*writer);
 
   SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);

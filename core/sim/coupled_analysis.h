@@ -83,8 +83,8 @@ struct CoupledRunResult {
   double fe_numerical_dissipation = 0.0;   ///< SS22's (theta > 1/2) [J]
   bool interface_solved = false;   ///< the lockstep interface solve ran (pinball_interface.h)
   InterfaceSolveStats interface;
-  /// The rocks' load on the wall as a resultant, the mean over every output.probe_every FE
-  /// steps (also /wall_load in the results file): what the rigid-block checks read.
+  /// The rocks' load on the wall as a resultant, the mean over rows of about 0.1 ms (whole FE
+  /// steps; also /wall_load in the results file): what the rigid-block checks read.
   WallLoadHistory wall_load;
   std::vector<NodeHistory> critical;  ///< K nodes with the highest peak von Mises
   std::vector<CoupledSnapshot> snapshots;   ///< at the scene's snapshot times

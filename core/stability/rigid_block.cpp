@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace iw {
 
@@ -257,7 +258,8 @@ RockingResponse housner_rocking(const RigidBlock& b, const WallLoadHistory& h, d
     double t = h.t_start[k];
     double remaining = span;
     int guard = 0;
-    while (remaining > 1e-15 * span && !r.overturned && ++guard < 100 * n + 1000) {
+    const int guard_limit = 100 * n + 1000;
+    while (remaining > 1e-15 * span && !r.overturned && ++guard < guard_limit) {
       if (theta == 0.0 && omega == 0.0 && t_right <= right.uplift && t_left <= left.uplift)
         break;   // back at rest for the rest of the row
       if (theta == 0.0 && omega == 0.0 && r.first_uplift < 0.0) r.first_uplift = t;
@@ -300,13 +302,28 @@ RockingResponse housner_rocking(const RigidBlock& b, const WallLoadHistory& h, d
         r.max_rotation = std::abs(theta);
         r.time_of_max = t;
       }
+      if (theta > 0.0) r.max_right = std::max(r.max_right, theta);
+      if (theta < 0.0) r.max_left = std::max(r.max_left, -theta);
       if ((theta > 0.0 && theta >= right.alpha) || (theta < 0.0 && -theta >= left.alpha)) {
         r.overturned = true;
         r.overturned_at = t;
       }
     }
+    if (guard >= guard_limit) r.truncated = true;
   }
   return r;
+}
+
+double rocking_impulse_factor(const RockingResponse& r) {
+  if (r.overturned) return 1.0;
+  double fs = kNone;
+  for (const auto& [theta, alpha] : {std::pair{r.max_right, r.alpha_right},
+                                     std::pair{r.max_left, r.alpha_left}}) {
+    if (!(theta > 0.0)) continue;
+    const double reached = std::cos(alpha - std::min(theta, alpha)) - std::cos(alpha);
+    fs = std::min(fs, reached > 0.0 ? std::sqrt((1.0 - std::cos(alpha)) / reached) : kNone);
+  }
+  return fs;
 }
 
 }  // namespace iw

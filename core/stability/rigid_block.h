@@ -86,6 +86,7 @@ SlidingResponse coulomb_sliding(const RigidBlock& b, const WallLoadHistory& h, d
 /// |theta| reaches alpha_C. The toe is assumed to hold (no sliding while it rocks).
 struct RockingResponse {
   double max_rotation = 0.0;    ///< largest |theta| [rad]
+  double max_right = 0.0, max_left = 0.0;   ///< largest rotation about each corner [rad]
   double time_of_max = 0.0;     ///< [s]
   double first_uplift = -1.0;   ///< [s] (-1: never)
   int impacts = 0;              ///< landings from one corner onto the other
@@ -93,7 +94,16 @@ struct RockingResponse {
   double overturned_at = -1.0;  ///< [s]
   double alpha_right = 0.0, alpha_left = 0.0;   ///< the tipping angles about each corner [rad]
   double uplift_right = 0.0, uplift_left = 0.0; ///< the moments that uplift it [N m]
+  bool truncated = false;       ///< a row's landings outran the step guard (its rest skipped)
 };
+
+/// The factor on the rocks' impulses that would just overturn the block, from its largest
+/// rotations: about a corner with tipping angle alpha, reaching theta from rest on the base
+/// takes W R (cos(alpha - theta) - cos alpha) and overturning W R (1 - cos alpha); for one short
+/// impulse from rest the energy grows with the impulse squared, so the factor is
+/// sqrt((1 - cos alpha) / (cos(alpha - theta) - cos alpha)), the smaller over the two corners
+/// (1 when it overturned; 1e30 when it never lifted).
+double rocking_impulse_factor(const RockingResponse& r);
 /// `max_step`: the longest integration step [s] (RK4; rows are split to it).
 RockingResponse housner_rocking(const RigidBlock& b, const WallLoadHistory& h,
                                 double max_step = 1e-4);

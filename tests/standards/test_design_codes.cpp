@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace iw::standards {
@@ -47,6 +48,7 @@ TEST(design_codes, StabilityChecksTakeTheGoverningStaticCaseAndTheImpactResponse
   r.impact.slide_max = 0.01;
   r.impact.rotation_max = 0.02;
   r.impact.tipping_angle = 0.4;
+  r.impact.fs_overturning = 20.0;   // the impulse factor (rocking_impulse_factor)
   StabilityFactors f;
   f.overturning = 2.0;
   f.sliding = 1.5;
@@ -68,19 +70,34 @@ TEST(design_codes, StabilityChecksTakeTheGoverningStaticCaseAndTheImpactResponse
   EXPECT_NEAR(find(c, "sliding (impact)").utilization, 0.5, 1e-12);
   EXPECT_NEAR(find(c, "rocking (impact)").utilization, 2.0, 1e-12);
   EXPECT_NEAR(find(c, "overturning (impact)").capacity, 20.0, 1e-12);
-  // A block that overturned: FS at most 1, never 0; one that never lifted: no demand.
+  // A block that overturned: FS 1, never 0; one that never lifted: no demand.
   r.impact.overturned = true;
   r.impact.rotation_max = 0.41;
-  EXPECT_NEAR(find(stability_checks(in, r, f), "overturning (impact)").capacity, 0.4 / 0.41,
-              1e-12);
+  r.impact.fs_overturning = 1.0;
+  EXPECT_NEAR(find(stability_checks(in, r, f), "overturning (impact)").capacity, 1.0, 1e-12);
+  EXPECT_FALSE(find(stability_checks(in, r, f), "overturning (impact)").pass);
   r.impact.overturned = false;
   r.impact.rotation_max = 0.0;
+  r.impact.fs_overturning = 1e30;
   const Check still = find(stability_checks(in, r, f), "overturning (impact)");
   EXPECT_TRUE(still.pass);
   EXPECT_GT(still.capacity, 1e20);
   for (const Check& k : stability_checks(in, r, f)) {
     EXPECT_TRUE(std::isfinite(k.utilization)) << k.name;
     EXPECT_GT(k.capacity, 0.0) << k.name;
+  }
+  // Nothing resisting (a base pulled up: FS 0; a resultant off the base: no bearing area):
+  // shown as 1e-3 with a note, so the utilization stays finite.
+  r.static_cases[0].fs_sliding = 0.0;
+  r.static_cases[1].q_max = std::numeric_limits<double>::infinity();
+  r.static_cases[1].eccentricity = std::numeric_limits<double>::infinity();
+  c = stability_checks(in, r, f);
+  for (const char* name : {"sliding (static)", "bearing"}) {
+    const Check& k = find(c, name);
+    EXPECT_NEAR(k.capacity, 1e-3, 1e-15) << name;
+    EXPECT_TRUE(std::isfinite(k.utilization)) << name;
+    EXPECT_FALSE(k.pass) << name;
+    EXPECT_NE(k.note.find("shown as 1e-3"), std::string::npos) << name;
   }
   // Without an impact history the impact checks say so and pass nothing silently.
   r.impact.computed = false;

@@ -134,6 +134,25 @@ TEST(rigid_block, RockingBlockOverturnsAtHousnersThreshold) {
   EXPECT_GE(r.impacts, 1);
 }
 
+TEST(rigid_block, ImpulseFactorIsTheImpulseThatWouldTipTheBlockOver) {
+  // Half of Housner's overturning impulse: the block rocks and lands; the factor read from its
+  // largest rotation is the factor that would tip it over, 2, within 2 %.
+  const RigidBlock b = rectangle_block(0.5, 1.0);
+  const double rr = std::hypot(0.25, 0.5), alpha = std::atan(0.5);
+  const double omega_c = std::sqrt(3.0 * kG / (4.0 * rr)) * std::sqrt(2.0 * (1.0 - std::cos(alpha)));
+  const double y = 0.9, j_c = 4.0 / 3.0 * b.mass * rr * rr * omega_c / y;
+  const RockingResponse r = housner_rocking(b, single_impulse(0.5 * j_c, y, 1e-5, 1e-3, 2.0));
+  ASSERT_FALSE(r.overturned);
+  EXPECT_NEAR(rocking_impulse_factor(r), 2.0, 0.04);
+  EXPECT_GT(r.max_right, 0.0);
+  // A block pushed the other way rocks about its left corner, and the factor reads that side.
+  const RockingResponse l = housner_rocking(b, single_impulse(-0.5 * j_c, y, 1e-5, 1e-3, 2.0));
+  EXPECT_GT(l.max_left, 0.0);
+  EXPECT_NEAR(rocking_impulse_factor(l), 2.0, 0.04);
+  RockingResponse none;
+  EXPECT_GT(rocking_impulse_factor(none), 1e20);
+}
+
 TEST(rigid_block, LandingKeepsHousnersAngularVelocityRatio) {
   // For a rectangle omega' / omega = 1 - 3/2 sin^2 alpha.
   const RigidBlock b = rectangle_block(0.5, 1.0);
