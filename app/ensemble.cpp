@@ -567,17 +567,17 @@ std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleRe
   for (const auto& s : r.samples)
     if (s.status == "ok" && !first_ok) first_ok = &s;
   if (!first_ok) return std::nullopt;
-  auto P = [&](int q, double p) {
-    return percentile_nearest_rank(r.stats[q].values, p == 95.0 ? high : p == 5.0 ? low : p);
-  };
+  // An action at percentile `high`; what resists (a capacity) at `low`.
+  auto action = [&](int q) { return percentile_nearest_rank(r.stats[q].values, high); };
+  auto resists = [&](int q) { return percentile_nearest_rank(r.stats[q].values, low); };
   DesignOutcome d;
   d.inputs = design_inputs(base);
   const auto code = standards::make_design_code(d.inputs.code);
   d.code_id = d.inputs.code;
   d.code_name = code->name();
   standards::DesignResults a;
-  a.max_principal_tension = P(q_tension, 95);
-  a.max_principal_compression = P(q_compression, 95);
+  a.max_principal_tension = action(q_tension);
+  a.max_principal_compression = action(q_compression);
   for (const auto& s : r.samples)   // the corner flags of the samples that are the percentiles
     if (s.status == "ok" && s.q[q_tension] == a.max_principal_tension) {
       a.tension_at_corner = s.tension_at_corner;
@@ -592,31 +592,31 @@ std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleRe
   // eccentricity, the base pressure, the slide and the rotation.
   standards::StaticCase worst;
   worst.name = "5th percentile of the samples' governing static cases";
-  worst.fs_overturning = P(q_fs_overturning, 5);
-  worst.fs_sliding = P(q_fs_sliding, 5);
-  worst.eccentricity = P(q_eccentricity, 95);
-  worst.q_max = P(q_q_max, 95);
+  worst.fs_overturning = resists(q_fs_overturning);
+  worst.fs_sliding = resists(q_fs_sliding);
+  worst.eccentricity = action(q_eccentricity);
+  worst.q_max = action(q_q_max);
   a.static_cases = {worst};
   a.impact.computed = first_ok->impact_computed;
-  a.impact.slide_max = P(q_slide, 95);
-  a.impact.rotation_max = P(q_rotation, 95);
+  a.impact.slide_max = action(q_slide);
+  a.impact.rotation_max = action(q_rotation);
   a.impact.tipping_angle = first_ok->tipping_angle;
-  a.impact.fs_overturning = P(q_fs_overturning_impact, 5);
+  a.impact.fs_overturning = resists(q_fs_overturning_impact);
   a.impact.overturned = a.impact.fs_overturning <= 1.0;
   a.impact.note = a.impact.computed ? "95th percentiles over the ensemble"
                                     : "the samples hold no wall load history";
   a.base_width = first_ok->base_width;
   a.wall_height = first_ok->wall_height;
   a.wall_base_level = first_ok->wall_base_level;
-  a.highest_rock_at_wall = first_ok->wall_base_level + P(q_height, 95);
-  a.rocks_passed = static_cast<int>(std::lround(P(q_passed, 95)));
-  a.retained_volume = P(q_retained, 5);
-  a.speed_95 = P(q_speed95, 95);
+  a.highest_rock_at_wall = first_ok->wall_base_level + action(q_height);
+  a.rocks_passed = static_cast<int>(std::lround(action(q_passed)));
+  a.retained_volume = resists(q_retained);
+  a.speed_95 = action(q_speed95);
   d.results = a;
   d.max_tension = a.max_principal_tension;
   d.max_compression = a.max_principal_compression;
   d.checks = code->checks(d.inputs, a);
-  const double e95 = P(q_energy, 95);
+  const double e95 = action(q_energy);
   if (d.inputs.wall_energy_capacity > 0.0) {
     d.checks.push_back(standards::make_check(
         "rock energy at the wall", e95, d.inputs.wall_energy_capacity, "J",
