@@ -123,6 +123,9 @@ standards::DesignInputs design_inputs(const Scene& scene) {
   in.concrete = d.concrete;
   in.gamma_c = d.gamma_c;
   in.base_friction = d.base_friction;
+  // A wall on a frictional base: the checks take the base's own mu, the one the run had.
+  for (const SupportSpec& s : scene.supports)
+    if (s.frictional) in.base_friction = s.friction;
   in.factor_overturning = d.factor_overturning;
   in.factor_sliding = d.factor_sliding;
   in.freeboard = d.freeboard;
@@ -264,6 +267,30 @@ void add_stability(standards::DesignResults& r, const StabilityDetail& st) {
       r.impact.note = "a burst of landings outran the rocking integrator's step guard in one "
                       "load row: the rest of that row was skipped";
     r.impact.overturned = st.rock.overturned;
+  }
+  if (st.run_base && st.impact_computed) {
+    // The run's own motion on its frictional base governs; the rigid block's figures go to
+    // the notes. Overturning: the same energy factor, from the run's largest tilts against the
+    // block's tipping angles (docs/design-checks.md, "Stability").
+    r.impact.from_run = true;
+    r.impact.rigid_slide = r.impact.slide_max;
+    r.impact.rigid_rotation = r.impact.rotation_max;
+    r.impact.run_uplift = st.run_uplift_max;
+    r.impact.run_slide_final = st.run_slide_final;
+    r.impact.slide_max = st.run_slide_max;
+    r.impact.rotation_max = std::max(st.run_tilt_right, st.run_tilt_left);
+    RockingResponse run_rock = st.rock;
+    run_rock.max_right = st.run_tilt_right;
+    run_rock.max_left = st.run_tilt_left;
+    run_rock.max_rotation = r.impact.rotation_max;
+    run_rock.overturned = st.run_tilt_right >= st.rock.alpha_right ||
+                          st.run_tilt_left >= st.rock.alpha_left;
+    r.impact.overturned = run_rock.overturned;
+    r.impact.fs_overturning = rocking_impulse_factor(run_rock);
+    const bool right_governs =
+        st.run_tilt_right / st.rock.alpha_right >= st.run_tilt_left / st.rock.alpha_left;
+    r.impact.tipping_angle = right_governs ? st.rock.alpha_right : st.rock.alpha_left;
+    r.impact.computed = true;
   }
 }
 
@@ -425,7 +452,11 @@ StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
   st.block = rigid_block_of(mesh, density, body.thickness, g);
   const RigidBlock& b = st.block;
   const double wall_height = mesh.nodes.col(1).maxCoeff() - b.y_base;
-  const double mu = scene.design.base_friction;
+  // On a frictional base the run's own friction is the base's (the [design] value is unused).
+  const SupportSpec* base = nullptr;
+  for (const SupportSpec& s : scene.supports)
+    if (s.frictional) base = &s;
+  const double mu = base ? base->friction : scene.design.base_friction;
   st.base_friction = mu;
 
   // The rocks at rest at the end of the run.
@@ -488,6 +519,19 @@ StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
     st.impact_computed = true;
     st.slide = coulomb_sliding(b, run.wall_load, mu);
     st.rock = housner_rocking(b, run.wall_load);
+  }
+  if (base && run.fe.base_motion && !run.fe.base_motion->t.empty()) {
+    const BaseMotionHistory& m = *run.fe.base_motion;
+    st.run_base = true;
+    for (std::size_t i = 0; i < m.t.size(); ++i) {
+      const double slide = m.slide[i] - m.slide.front();
+      const double tilt = m.rotation[i] - m.rotation.front();
+      st.run_slide_max = std::max(st.run_slide_max, std::abs(slide));
+      st.run_tilt_right = std::max(st.run_tilt_right, tilt);
+      st.run_tilt_left = std::max(st.run_tilt_left, -tilt);
+      st.run_uplift_max = std::max(st.run_uplift_max, m.uplift[i]);
+    }
+    st.run_slide_final = m.slide.back() - m.slide.front();
   }
   return st;
 }
@@ -633,6 +677,13 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
   } else {
     stability["impact"] = {{"not_computed", st.impact_note}};
   }
+  if (st.run_base)
+    stability["frictional_base"] = {{"base_friction", st.base_friction},
+                                    {"slide_max_m", st.run_slide_max},
+                                    {"slide_final_m", st.run_slide_final},
+                                    {"tilt_max_rad", {st.run_tilt_left, st.run_tilt_right}},
+                                    {"uplift_max", st.run_uplift_max},
+                                    {"checked", st.impact_computed}};
   j["design"]["stability"] = stability;
   if (d.ensemble) {
     const DesignEnsemble& e = *d.ensemble;
@@ -1021,6 +1072,7 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
   }
   r.snapshots = coupled_snapshots(h5);
   if (h5.wall_load) r.wall_load = *h5.wall_load;
+  if (h5.base_motion) r.fe.base_motion = *h5.base_motion;
   return out;
 }
 

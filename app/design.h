@@ -64,6 +64,13 @@ struct StabilityDetail {
   RockingResponse rock;
   bool impact_computed = false;
   std::string impact_note;
+  /// The wall stood on a frictional base in the run ([[supports]] type = "frictional"): its
+  /// own slide and tilt under the impacts (run.fe.base_motion, taken from t = 0), which the
+  /// impact checks read; the rigid-block figures above stay beside them.
+  bool run_base = false;
+  double run_slide_max = 0.0, run_slide_final = 0.0;   ///< largest |slide|, and at the end [m]
+  double run_tilt_right = 0.0, run_tilt_left = 0.0;    ///< largest tilt toward +x, -x [rad]
+  double run_uplift_max = 0.0;                         ///< largest lifted share of the base
 };
 /// Computed from the run's wall load history (run.wall_load), its last snapshot, the scene's
 /// DEM boundaries (the ground, for the design fill) and its [design] inputs.

@@ -205,6 +205,11 @@ CalculixDeck calculix_deck(const Scene& scene, const StoredResults& results,
                      "static load case with --static");
   if (!(options.plane_stress_thickness > 0.0))
     throw InputError("export: the plane-stress section must be > 0 m");
+  for (std::size_t i = 0; i < scene.supports.size(); ++i)
+    if (scene.supports[i].frictional)
+      throw InputError(scene.source_path + ": supports[" + std::to_string(i) +
+                       "]: the wall stands on a frictional base; the CalculiX export writes fixed "
+                       "supports only (its unilateral friction has no *BOUNDARY equivalent)");
 
   Elastic2D mat;
   mat.youngs_modulus = material.youngs_modulus;

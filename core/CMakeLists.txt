@@ -5,6 +5,7 @@ add_library(iw_core STATIC
   fem/material.cpp
   fem/elements.cpp
   fem/fe_model.cpp
+  fem/foundation.cpp
   fem/stress.cpp
   time/time_function.cpp
   time/ss22.cpp

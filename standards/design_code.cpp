@@ -232,6 +232,33 @@ std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults&
   bool steady_slides = false;
   for (const StaticCase& c : r.static_cases)
     steady_slides = steady_slides || (c.name == "rocks at rest" && c.fs_sliding < 1.0);
+  if (r.impact.from_run) {
+    // The run had the wall on a frictional base: its own slide and tilt are the demands.
+    const std::string run = "the run, the wall on its frictional base";
+    out.push_back(make_check(
+        "sliding (impact)", r.impact.slide_max, in.allowed_slide, "m",
+        run + ", designer's allowed slide", false,
+        "the base's largest slide in the run (" + fixed(r.impact.run_slide_final, 3) +
+            " m at the end), mu = " + fixed(in.base_friction, 2) +
+            "; as a rigid Coulomb block under the same loads: " + fixed(r.impact.rigid_slide, 3) +
+            " m"));
+    out.push_back(make_check(
+        "rocking (impact)", r.impact.rotation_max, in.allowed_rotation, "rad",
+        run + ", designer's allowed rotation", false,
+        "the base's largest tilt in the run (elastic tilt on the foundation included), up to " +
+            fixed(100.0 * r.impact.run_uplift, 0) + " % of the base lifted; as Housner's rigid "
+            "block under the same loads: " + fixed(r.impact.rigid_rotation, 4) + " rad"));
+    out.push_back(factor_check(
+        "overturning (impact)", f.overturning, r.impact.fs_overturning,
+        run + "; " + housner + "; " + f.clause_overturning, f.unconfirmed_overturning,
+        std::string(r.impact.overturned ? "the wall tipped past its tipping angle in the run: "
+                                        : "") +
+            "FS = the factor on the rocks' impulses that would just tip it over, from the "
+            "energy the run's largest tilt took (docs/design-checks.md); tipping angle " +
+            fixed(r.impact.tipping_angle, 3) + " rad, largest tilt " +
+            fixed(r.impact.rotation_max, 4) + " rad"));
+    return out;
+  }
   out.push_back(make_check("sliding (impact)", r.impact.slide_max, in.allowed_slide, "m", newmark,
                            false,
                            "the wall as a rigid block on a base of mu = " +

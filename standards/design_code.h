@@ -96,6 +96,12 @@ struct ImpactResponse {
   double fs_overturning = 1e30;
   bool overturned = false;
   std::string note;
+  /// The wall stood on a frictional base in the run: slide_max and rotation_max are the run's
+  /// own (its base's largest slide and tilt), the rigid block's are kept for the notes.
+  bool from_run = false;
+  double rigid_slide = 0.0, rigid_rotation = 0.0;   ///< [m], [rad]
+  double run_uplift = 0.0;                          ///< largest lifted share of the base [-]
+  double run_slide_final = 0.0;                     ///< [m]
 };
 
 /// What the run produced (SI units; per metre of wall in 2D).

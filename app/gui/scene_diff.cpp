@@ -119,6 +119,11 @@ void fe(Diff& d, const Scene& a, const Scene& b) {
       d.eq(k + ".set", x.set, y.set);
       d.eq(k + ".fix_x", x.fix_x, y.fix_x);
       d.eq(k + ".fix_y", x.fix_y, y.fix_y);
+      d.eq(k + ".frictional", x.frictional, y.frictional);
+      d.eq(k + ".friction", x.friction, y.friction);
+      d.eq(k + ".subgrade_modulus", x.subgrade_modulus, y.subgrade_modulus);
+      d.eq(k + ".shear_subgrade_modulus", x.shear_subgrade_modulus, y.shear_subgrade_modulus);
+      d.eq(k + ".base_damping_ratio", x.base_damping_ratio, y.base_damping_ratio);
     }
   if (d.sizes("loads", a.loads.size(), b.loads.size()))
     for (std::size_t i = 0; i < a.loads.size(); ++i) {

@@ -149,6 +149,15 @@ void write_fe(Writer& w, const Scene& s) {
     w.header("[[supports]]");
     if (!sp.body.empty()) w.str("body", sp.body);
     w.str("set", sp.set);
+    if (sp.frictional) {
+      w.str("type", "frictional");
+      w.num("mu", sp.friction);
+      w.num("subgrade_modulus", sp.subgrade_modulus);
+      if (sp.shear_subgrade_modulus > 0.0)
+        w.num("shear_subgrade_modulus", sp.shear_subgrade_modulus);
+      w.num("damping_ratio", sp.base_damping_ratio);
+      continue;
+    }
     std::string fix = "[";
     if (sp.fix_x) fix += "\"x\"";
     if (sp.fix_y) fix.append(sp.fix_x ? ", " : "").append("\"y\"");

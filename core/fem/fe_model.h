@@ -42,6 +42,9 @@ class FeModel {
   /// the available names when `name` is neither.
   const std::vector<int>& node_set(const std::string& name) const;
 
+  /// Adds `k` (n_dofs x n_dofs) to the stiffness: springs to the ground (a frictional base).
+  void add_stiffness(const SparseMatrix& k) { stiffness_ += k; }
+
   // --- constraints -------------------------------------------------------------------------
   void fix_dof(int dof, double value = 0.0);
   void fix_nodes(const std::vector<int>& nodes, bool fix_x, bool fix_y);

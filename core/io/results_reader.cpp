@@ -435,6 +435,16 @@ StoredResults read_results(const std::string& path) {
         f.fail(g + "/t_start", "row " + std::to_string(k) + " is not an interval after the last");
     r.wall_load = std::move(w);
   }
+  if (f.exists("/base_motion")) {
+    const std::string g = "/base_motion";
+    BaseMotionHistory b;
+    b.t = f.doubles(g + "/t");
+    b.slide = f.doubles(g + "/slide");
+    b.rotation = f.doubles(g + "/rotation");
+    b.uplift = f.doubles(g + "/uplift");
+    same_length(f, g, b.t.size(), {&b.slide, &b.rotation, &b.uplift});
+    r.base_motion = std::move(b);
+  }
   return r;
 }
 

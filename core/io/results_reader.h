@@ -6,6 +6,7 @@
 
 #include "core/fem/mesh.h"
 #include "core/io/results_writer.h"
+#include "core/fem/foundation.h"
 #include "core/io/wall_load.h"
 #include "core/sim/coupled_analysis.h"
 #include "core/sim/fe_analysis.h"
@@ -74,6 +75,8 @@ struct StoredResults {
   std::optional<StoredInterfaceLoads> interface_loads;
   /// /wall_load (coupled runs of this version on; absent in older files).
   std::optional<WallLoadHistory> wall_load;
+  /// /base_motion (a body on a frictional base).
+  std::optional<BaseMotionHistory> base_motion;
 
   const ProbeHistory* probe(const std::string& name) const;
   const SectionHistory* section(const std::string& name) const;

@@ -181,6 +181,7 @@ const std::vector<std::string> kProbeColumns{"t", "sigma_xx", "sigma_yy", "sigma
 const std::vector<std::string> kSectionColumns{"t", "N", "V", "M"};
 const std::vector<std::string> kInterfaceColumns{"t_start", "t_end"};
 const std::vector<std::string> kWallLoadColumns{"t_start", "t_end", "fx", "fy", "y_fx", "x_fy"};
+const std::vector<std::string> kBaseMotionColumns{"t", "slide", "rotation", "uplift"};
 
 struct ResultsWriter::Impl {
   // Declared first so that it is destroyed last, after every dataset handle.
@@ -226,6 +227,9 @@ struct ResultsWriter::Impl {
   // /wall_load: created by start_wall_load.
   bool wall_load_started = false;
   Series wall_load;
+  // /base_motion: created by start_base_motion.
+  bool base_motion_started = false;
+  Series base_motion;
 
   // Paths of the file and its XDMF companions (both constructors).
   void set_paths(const std::string& path_text) {
@@ -472,6 +476,7 @@ struct ResultsWriter::Impl {
     for (auto& [name, series] : probes) flush_series(series);
     for (auto& [name, series] : sections) flush_series(series);
     flush_series(wall_load);
+    flush_series(base_motion);
     flush_series(disc_time);
     flush_series(dem_energy);
   }
@@ -899,6 +904,8 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
           refuse(force + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
       } else if (group == "/wall_load") {
         columns = kWallLoadColumns;
+      } else if (group == "/base_motion") {
+        columns = kBaseMotionColumns;
       } else if (group != "/time" && group != "/disc_time") {
         refuse("the checkpoint names an unknown series " + group);
       }
@@ -1009,6 +1016,12 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   } else if (d.exists("/wall_load")) {
     d.remove_link("/wall_load");
   }
+  if (rows_of.count("/base_motion") != 0) {
+    d.base_motion = d.open_series("/base_motion", kBaseMotionColumns, rows("/base_motion"));
+    d.base_motion_started = true;
+  } else if (d.exists("/base_motion")) {
+    d.remove_link("/base_motion");
+  }
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
   if (d.has_mesh) d.write_xdmf();
   else d.xdmf_path.clear();
@@ -1041,6 +1054,8 @@ ResultsPosition ResultsWriter::position() {
   if (d.interface_started)
     p.series.emplace_back("/interface_loads", d.interface_times.rows_written);
   if (d.wall_load_started) p.series.emplace_back("/wall_load", d.wall_load.rows_written);
+  if (d.base_motion_started)
+    p.series.emplace_back("/base_motion", d.base_motion.rows_written);
   return p;
 }
 
@@ -1226,6 +1241,7 @@ void ResultsWriter::close() {
     d.close_series(d.dem_energy);
     d.close_series(d.interface_times);
     d.close_series(d.wall_load);
+    d.close_series(d.base_motion);
     d.close(d.interface_force, "/interface_loads/force");
     d.close(d.file, "/");
   } catch (...) {
@@ -1503,6 +1519,25 @@ void ResultsWriter::append_wall_load(double t_start, double t_end, double fx, do
     throw std::invalid_argument(where + "t_end " + format_double(t_end) + " is not after t_start " +
                                 format_double(t_start));
   d.append_row(d.wall_load, {t_start, t_end, fx, fy, y_fx, x_fy});
+}
+
+void ResultsWriter::start_base_motion() {
+  Impl& d = *impl_;
+  d.require_open("start_base_motion");
+  if (d.base_motion_started)
+    throw std::logic_error("results file '" + d.h5_path + "': start_base_motion: called twice");
+  d.create_group("/base_motion");
+  d.base_motion = d.create_series("/base_motion", kBaseMotionColumns);
+  d.base_motion_started = true;
+}
+
+void ResultsWriter::append_base_motion(double t, double slide, double rotation, double uplift) {
+  Impl& d = *impl_;
+  d.require_open("append_base_motion");
+  if (!d.base_motion_started)
+    throw std::logic_error("results file '" + d.h5_path +
+                           "': append_base_motion: call start_base_motion first");
+  d.append_row(d.base_motion, {t, slide, rotation, uplift});
 }
 
 }  // namespace iw

@@ -134,6 +134,13 @@ class ResultsWriter {
   void append_wall_load(double t_start, double t_end, double fx, double fy, double y_fx,
                         double x_fy);
 
+  /// /base_motion/{t, slide, rotation, uplift} [s], [m], [rad], [-]: a body on a frictional
+  /// base, its base's mean slide, tilt (> 0 toward +x) and lifted share (core/fem/foundation.h).
+  /// Extendible 1D datasets. Call start once (std::logic_error otherwise).
+  void start_base_motion();
+  /// One row; std::logic_error before start_base_motion.
+  void append_base_motion(double t, double slide, double rotation, double uplift);
+
   /// Flushes buffered appends to the file (called at snapshots and at close).
   void flush();
   /// Flushes and says what the file holds (for a checkpoint).

@@ -229,8 +229,26 @@ void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Sce
 
 void read_supports(const Tbl& root, Scene& s) {
   root.each("supports", [&](const Tbl& t) {
-    t.only({"body", "set", "fix"});
     SupportSpec sp;
+    sp.frictional = t.choice_or("type", {"fixed", "frictional"}, 0) == 1;
+    if (sp.frictional) {
+      // A wall standing on a frictional base (core/fem/foundation.h): no fixed DOFs.
+      t.only({"body", "set", "type", "mu", "subgrade_modulus", "shear_subgrade_modulus",
+              "damping_ratio"});
+      sp.body = body_ref(t, s);
+      sp.set = t.str("set");
+      sp.friction = t.num("mu", kRatio, closed(0.0, 10.0));
+      sp.subgrade_modulus = t.num("subgrade_modulus", kSubgradeModulus, positive(1e15));
+      sp.shear_subgrade_modulus =
+          t.num_or("shear_subgrade_modulus", kSubgradeModulus, positive(1e15), 0.0);
+      sp.base_damping_ratio = t.num_or("damping_ratio", kRatio, closed(0.0, 1.0), 0.05);
+      for (const SupportSpec& other : s.supports)
+        if (other.frictional && other.body == sp.body)
+          t.fail("type", "a body stands on one frictional base (this is the second)");
+      s.supports.push_back(sp);
+      return;
+    }
+    t.only({"body", "set", "type", "fix"});
     sp.body = body_ref(t, s);
     sp.set = t.str("set");
     const toml::array* fix = t.array("fix");

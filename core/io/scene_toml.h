@@ -145,6 +145,9 @@ inline const Quantity kAngularVelocity{"rad/s", {{"rad/s", 1.0}}};
 // Contact stiffness per unit disc thickness: N/m per m, dimensionally N/m2.
 inline const Quantity kStiffnessPerThickness{
     "N/m2", {{"N/m2", 1.0}, {"kN/m2", 1e3}, {"MN/m2", 1e6}, {"GN/m2", 1e9}}};
+// Subgrade modulus: base pressure per unit settlement, Pa/m = N/m3.
+inline const Quantity kSubgradeModulus{
+    "N/m3", {{"N/m3", 1.0}, {"kN/m3", 1e3}, {"MN/m3", 1e6}, {"Pa/m", 1.0}}};
 
 inline std::string unit_list(const Quantity& q) {
   std::vector<std::string_view> names;

@@ -62,6 +62,20 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                         {"max_abs_M_Nm", max_abs(s.moment)}};
   }
   j["sections"] = sections;
+  if (r.base_motion && !r.base_motion->t.empty()) {
+    // A frictional base: its motion from t = 0 (/base_motion in the results file).
+    const BaseMotionHistory& m = *r.base_motion;
+    double slide = 0.0, tilt = 0.0, uplift = 0.0;
+    for (std::size_t i = 0; i < m.t.size(); ++i) {
+      slide = std::max(slide, std::abs(m.slide[i] - m.slide.front()));
+      tilt = std::max(tilt, std::abs(m.rotation[i] - m.rotation.front()));
+      uplift = std::max(uplift, m.uplift[i]);
+    }
+    j["frictional_base"] = {{"slide_max_m", slide},
+                            {"slide_final_m", m.slide.back() - m.slide.front()},
+                            {"tilt_max_rad", tilt},
+                            {"uplift_max", uplift}};
+  }
   if (!r.modes_hz.empty()) j["modes_Hz"] = r.modes_hz;
   if (r.material_damping) {
     const FeRunResult::MaterialDamping& m = *r.material_damping;

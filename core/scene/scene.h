@@ -61,6 +61,13 @@ struct SupportSpec {
   std::string set;               ///< node set or edge set name of the body's mesh
   bool fix_x = false;
   bool fix_y = false;
+  /// `type = "frictional"`: the set is a flat base standing on unilateral Winkler springs with
+  /// Coulomb friction instead of fixed DOFs (core/fem/foundation.h; docs/scene-format.md).
+  bool frictional = false;
+  double friction = 0.0;                 ///< mu of the base [-]
+  double subgrade_modulus = 0.0;         ///< k_v: base pressure per settlement [Pa/m]
+  double shear_subgrade_modulus = 0.0;   ///< k_h [Pa/m]; 0 = k_v
+  double base_damping_ratio = 0.05;      ///< of each base spring on its node's mass [-]
 };
 
 enum class TimeFunctionType { constant, step, ramp, pulse, table };

@@ -95,6 +95,10 @@ struct FeAnalysis::Transient {
   bool at_rest = false;
   long steps_at_rest = 0;
   std::vector<double> rest_factor, factor;   // per scene load: at rest, and this step's average
+  // A frictional base: its forces over the coming step (full and at the free DOFs), evaluated
+  // at the step's predicted midpoint u_n + dt/2 v_n (update_base_force).
+  Eigen::VectorXd base_full, base_free, base_u, base_v;
+  Eigen::VectorXd base_applied;   // the forces of the step just taken (empty before the first)
 };
 
 FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
@@ -107,13 +111,24 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
 
   for (std::size_t i = 0; i < scene.supports.size(); ++i) {
     const SupportSpec& s = scene.supports[i];
+    const std::string key = "supports[" + std::to_string(i) + "]";
+    if (s.frictional && scene.supports.size() > 1)
+      throw InputError(where(scene, key + ".type") + "a body on a frictional base has no other "
+                       "supports (the scene has " + std::to_string(scene.supports.size()) + ")");
     try {
-      model_->fix_nodes(model_->node_set(s.set), s.fix_x, s.fix_y);
+      if (s.frictional) {
+        base_ = std::make_unique<FrictionalBase>(*model_, s);
+        base_stiffness_ = base_->linear_stiffness(model_->n_dofs());
+        model_->add_stiffness(base_stiffness_);
+      } else {
+        model_->fix_nodes(model_->node_set(s.set), s.fix_x, s.fix_y);
+      }
     } catch (const InputError& e) {
-      throw InputError(where(scene, "supports[" + std::to_string(i) + "].set") + e.what());
+      throw InputError(where(scene, key + ".set") + e.what());
     }
   }
-  if (!scene.supports.empty()) effects_.push_back("supports");
+  if (base_) effects_.push_back("frictional_base");
+  else if (!scene.supports.empty()) effects_.push_back("supports");
 
   bool has_point = false, has_pressure = false, has_gravity = false;
   for (std::size_t i = 0; i < scene.loads.size(); ++i) {
@@ -151,18 +166,33 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
   if (has_point) effects_.push_back("point_load");
   if (has_pressure) effects_.push_back("edge_pressure");
   if (has_gravity) effects_.push_back("gravity");
+  if (base_ && scene.transient.enabled && !has_gravity)
+    throw InputError(where(scene, "supports[0].type") + "a wall on a frictional base needs its "
+                     "weight: add a [[loads]] table with type = \"gravity\"");
+  // The wall's own stiffness, without the base springs (the transient's K and its damping).
+  const SparseMatrix wall_k =
+      base_ ? SparseMatrix(model_->stiffness() - base_stiffness_) : model_->stiffness();
 
   if (scene.damping.enabled && scene.transient.enabled &&
       (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0)) {
-    damping_full_ = scene.damping.a0 * model_->mass() + scene.damping.a1 * model_->stiffness();
+    damping_full_ = scene.damping.a0 * model_->mass() + scene.damping.a1 * wall_k;
     effects_.push_back("rayleigh_damping");
   }
   // Structural damping as a material property: Rayleigh with the ratio at the supported body's
   // first two modes (docs/design.md, "Structural damping").
-  if (scene.transient.enabled) material_damping_ = material_rayleigh(scene, *model_);
+  if (scene.transient.enabled && !base_) material_damping_ = material_rayleigh(scene, *model_);
+  if (scene.transient.enabled && base_) {
+    // On a frictional base the mass-proportional term would resist the wall's rigid slide and
+    // rocking (Hall 2006): the damping keeps the stiffness term of the Rayleigh fit at the
+    // fixed-base wall's first two modes, a1 K, and drops a0 M (docs/design.md, "Frictional
+    // base").
+    FeModel fixed(model_->mesh(), model_->material(), body.mass);
+    fixed.fix_nodes(base_->nodes(), true, true);
+    material_damping_ = material_rayleigh(scene, fixed);
+    if (material_damping_) material_damping_->a0 = 0.0;
+  }
   if (material_damping_) {
-    damping_full_ =
-        material_damping_->a0 * model_->mass() + material_damping_->a1 * model_->stiffness();
+    damping_full_ = material_damping_->a0 * model_->mass() + material_damping_->a1 * wall_k;
     effects_.push_back("rayleigh_damping");
   }
 
@@ -248,6 +278,15 @@ void FeAnalysis::record(double t, const Eigen::VectorXd& u, const Eigen::VectorX
     }
     if (writer) writer->append_probe(h.name, t, s(0), s(1), s(2), vm);
   }
+  if (base_) {
+    const BaseMotion m = base_->motion(u);
+    BaseMotionHistory& h = *result.base_motion;
+    h.t.push_back(t);
+    h.slide.push_back(m.slide);
+    h.rotation.push_back(m.rotation);
+    h.uplift.push_back(m.uplift);
+    if (writer) writer->append_base_motion(t, m.slide, m.rotation, m.uplift);
+  }
   for (std::size_t i = 0; i < sections_.size(); ++i) {
     const SectionResultants r = section_resultants(model_->mesh(), sections_[i].second, reactions);
     SectionHistory& h = result.sections[i];
@@ -268,8 +307,11 @@ void FeAnalysis::run_static_and_modal(FeRunResult& result, ResultsWriter* writer
     Eigen::VectorXd f = Eigen::VectorXd::Zero(model_->n_dofs());
     for (const auto& l : loads_) f += l.force;
     const Eigen::VectorXd u = model_->solve_static(f);
-    record(0.0, u, sections_.empty() ? Eigen::VectorXd() : model_->reactions(u, f), result,
-           writer);
+    // On a frictional base the static solve has the base bonded: its springs' forces.
+    const Eigen::VectorXd reactions = sections_.empty() ? Eigen::VectorXd()
+                                      : base_ ? Eigen::VectorXd(-(base_stiffness_ * u))
+                                              : model_->reactions(u, f);
+    record(0.0, u, reactions, result, writer);
     if (!scene_.transient.enabled)
       snapshot(0.0, u, Eigen::VectorXd::Zero(model_->n_dofs()), writer);
   }
@@ -354,6 +396,10 @@ void FeAnalysis::start_series(FeRunResult& result, ResultsWriter* writer) {
     result.probes.push_back(h);
     if (writer) writer->add_probe(h.name, h.position(0), h.position(1), h.node);
   }
+  if (base_) {
+    result.base_motion = BaseMotionHistory{};
+    if (writer) writer->start_base_motion();
+  }
   for (const auto& s : sections_) {
     SectionHistory h;
     h.name = s.first.name;
@@ -373,6 +419,11 @@ void FeAnalysis::snapshot(double t, const Eigen::VectorXd& u, const Eigen::Vecto
 Eigen::VectorXd FeAnalysis::transient_reactions(double t) const {
   Transient& s = *tr_;
   if (sections_.empty()) return Eigen::VectorXd();
+  // No fixed DOFs: what holds the body is the base, the forces it applied over the step that
+  // ended here (those of the coming step at t = 0). They are defined at the steps' midpoints,
+  // where the friction's anchors are set; evaluated at the step's end, a sliding node would
+  // read short of mu N by k_t v dt / 2.
+  if (base_) return s.base_applied.size() ? s.base_applied : s.base_full;
   Eigen::VectorXd rhs = model_->restrict_to_free(load_at(t)) - s.k_ff * s.u;
   if (s.extra.size() == rhs.size()) rhs += s.extra;
   if (s.damped) rhs -= s.c_ff * s.v;
@@ -402,8 +453,22 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
       result.warnings.push_back(msg.str());
     }
   }
-  s.k_ff = model_->restrict_to_free(model_->stiffness());
+  s.k_ff = model_->restrict_to_free(
+      base_ ? SparseMatrix(model_->stiffness() - base_stiffness_) : model_->stiffness());
   s.m_ff = model_->restrict_to_free(model_->mass());
+  if (base_) {
+    // The base forces are explicit: the step must resolve the stiffest base spring on its node.
+    const double omega = base_->max_omega(*model_);
+    if (s.dt * omega > 0.25) {
+      std::ostringstream msg;
+      msg << scene_.source_path << ": analysis.transient.dt: " << s.dt
+          << " s is too long for the frictional base: its stiffest spring on its node needs "
+             "dt <= 0.25 / omega = "
+          << 0.25 / omega << " s (omega = " << omega
+          << " rad/s); shorten dt or lower supports.subgrade_modulus";
+      throw InputError(msg.str());
+    }
+  }
   s.damped = damping_full_.nonZeros() > 0;
   if (s.damped) s.c_ff = model_->restrict_to_free(damping_full_);
   s.integrator = std::make_unique<Ss22>(s.m_ff, s.damped ? &s.c_ff : nullptr, s.k_ff, s.dt,
@@ -439,6 +504,15 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   // sign-alternating error forever after a sudden load).
   if (!sections_.empty()) s.mass_solver.compute(s.m_ff);
   s.a = Eigen::VectorXd::Zero(n_free);
+  if (base_) {
+    update_base_force();
+    // At rest only when the base holds the static start as the bonded solve had it (every node
+    // pressed, none sliding); otherwise the steps are solved from the start.
+    const Eigen::VectorXd bonded = -(base_stiffness_ * model_->expand(s.u, true));
+    if ((s.base_full - bonded).lpNorm<Eigen::Infinity>() >
+        1e-9 * std::max(1.0, bonded.lpNorm<Eigen::Infinity>()))
+      s.at_rest = false;
+  }
   s.snapshots = SnapshotSchedule(scene_.output.snapshots, s.dt, s.n_steps);
   record(0.0, model_->expand(s.u, true), transient_reactions(0.0), result, writer);
   if (s.snapshots.due(0))
@@ -463,6 +537,7 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
   } else {
     s.f_avg.setZero();
     for (std::size_t l = 0; l < loads_.size(); ++l) s.f_avg += s.factor[l] * s.load_free[l];
+    if (base_) s.f_avg += s.base_free;   // its work is part of the loads' (friction included)
     s.u_old = s.u;
     s.v_old = s.v;
     const Eigen::VectorXd* alpha = nullptr;
@@ -498,6 +573,10 @@ void FeAnalysis::step_transient(const Eigen::VectorXd* extra_average, FeRunResul
     }
   }
   ++s.step;
+  if (base_ && !s.at_rest) {
+    s.base_applied = s.base_full;
+    update_base_force();
+  }
   // A NaN or infinity anywhere in u reaches the work sums (0 x NaN is NaN): checked every step
   // without the energies.
   if (!std::isfinite(s.work + s.extra_work + s.dissipated + s.numerical))
@@ -543,6 +622,7 @@ void FeAnalysis::predict_free(Eigen::VectorXd& u_full) const {
   s.pred_f.setZero(s.u.size());
   for (std::size_t l = 0; l < loads_.size(); ++l)
     s.pred_f += loads_[l].time.average(t0, t1) * s.load_free[l];
+  if (base_) s.pred_f += s.base_free;
   s.pred_w = s.u + (s.theta1 * s.dt) * s.v;
   s.pred_rhs = s.pred_f;
   s.pred_rhs.noalias() -= s.k_ff * s.pred_w;
@@ -558,6 +638,15 @@ void FeAnalysis::load_response(const Eigen::VectorXd& f_full, Eigen::VectorXd& d
   s.integrator->solve_effective(s.pred_rhs, s.pred_alpha);
   s.pred_alpha *= 0.5 * s.dt * s.dt;
   model_->expand_into(s.pred_alpha, true, du_full);
+}
+
+void FeAnalysis::update_base_force() {
+  Transient& s = *tr_;
+  model_->expand_into(s.u, true, s.base_u);
+  model_->expand_into(s.v, true, s.base_v);
+  s.base_u += (0.5 * s.dt) * s.base_v;
+  base_->evaluate(s.base_u, s.base_v, s.base_full);
+  model_->restrict_into(s.base_full, s.base_free);
 }
 
 void FeAnalysis::refresh_energies() const {
@@ -609,6 +698,13 @@ void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const 
   out.put<std::uint64_t>(result.sections.size());
   for (const SectionHistory& h : result.sections)
     for (const auto* v : {&h.t, &h.normal, &h.shear, &h.moment}) out.put(*v);
+  if (base_) {
+    out.put(base_->anchors());
+    out.put(s.base_full);
+    out.put(s.base_applied);
+    const BaseMotionHistory& h = *result.base_motion;
+    for (const auto* v : {&h.t, &h.slide, &h.rotation, &h.uplift}) out.put(*v);
+  }
   out.put(result.max_relative_energy_error);
   out.tag("fe_transient_end");
 }
@@ -647,6 +743,18 @@ void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
     in.damaged("the sections differ from the scene's");
   for (SectionHistory& h : result.sections)
     for (auto* v : {&h.t, &h.normal, &h.shear, &h.moment}) in.get(*v);
+  if (base_) {
+    std::vector<double> anchors;
+    in.get(anchors);
+    if (anchors.size() != base_->nodes().size()) in.damaged("its frictional base differs");
+    base_->set_anchors(std::move(anchors));
+    in.get(s.base_full);
+    in.get(s.base_applied);
+    if (s.base_full.size() != model_->n_dofs()) in.damaged("its base forces do not fit the mesh");
+    model_->restrict_into(s.base_full, s.base_free);
+    BaseMotionHistory& h = *result.base_motion;
+    for (auto* v : {&h.t, &h.slide, &h.rotation, &h.uplift}) in.get(*v);
+  }
   in.get(result.max_relative_energy_error);
   in.tag("fe_transient_end");
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/fem/fe_model.h"
+#include "core/fem/foundation.h"
 #include "core/fem/stress.h"
 #include "core/modal/modal.h"
 #include "core/scene/scene.h"
@@ -58,6 +59,8 @@ struct FeRunResult {
     double ratio = 0.0, f1_hz = 0.0, f2_hz = 0.0, a0 = 0.0, a1 = 0.0;
   };
   std::optional<MaterialDamping> material_damping;
+  /// A body on a frictional base: its motion (absent with fixed supports).
+  std::optional<BaseMotionHistory> base_motion;
   std::vector<std::string> warnings;
 };
 
@@ -107,6 +110,8 @@ class FeAnalysis {
   void restore_transient(StateIn& in, FeRunResult& result);
 
   const FeModel& model() const { return *model_; }
+  /// The body's frictional base ([[supports]] type = "frictional"), null with fixed supports.
+  const FrictionalBase* base() const { return base_.get(); }
   const std::vector<std::string>& effects() const { return effects_; }
 
   /// The static and modal analyses the scene asks for (run() calls it first).
@@ -205,6 +210,11 @@ class FeAnalysis {
   std::vector<std::string> effects_;
   std::optional<FeRunResult::MaterialDamping> material_damping_;
   SparseMatrix damping_full_;   ///< a0 M + a1 K when damping is on
+  // A frictional base: its springs (bonded, in model_'s stiffness for the static start and the
+  // modes; taken out of the transient's K, where the base forces are explicit).
+  std::unique_ptr<FrictionalBase> base_;
+  SparseMatrix base_stiffness_;
+  void update_base_force();
 };
 
 }  // namespace iw

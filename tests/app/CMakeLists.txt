@@ -63,6 +63,13 @@ add_test(NAME cli_materials_stiffness
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_materials_stiffness.py
           $<TARGET_FILE:impactwall> ${CMAKE_CURRENT_BINARY_DIR}/out_materials_stiffness)
 set_tests_properties(cli_materials_stiffness PROPERTIES LABELS validation)
+# The sample's wall on a frictional base: the base's weight, Coulomb's bound on its shear, and
+# the impact checks reading the run's own slide and tilt.
+add_test(NAME cli_frictional_design
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_frictional_design.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
+          ${CMAKE_CURRENT_BINARY_DIR}/out_frictional_design)
+set_tests_properties(cli_frictional_design PROPERTIES LABELS validation)
 # `impactwall design --ensemble 5` on the sample shortened to 0.75 s: the 95th-percentile checks
 # and their order-statistics interval against the samples' own records.
 add_test(NAME cli_design_ensemble

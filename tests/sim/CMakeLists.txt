@@ -17,3 +17,5 @@ target_compile_definitions(test_wall_rebound PRIVATE IW_SOURCE_SAMPLES="${PROJEC
 # The work the rocks do on the wall equals the work the wall receives (the interface solve).
 iw_add_test(test_wall_ledger LABEL validation SOURCES test_wall_ledger.cpp LIBS iw_app)
 target_compile_definitions(test_wall_ledger PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
+# A block on a frictional base against the closed forms of a Winkler-Coulomb foundation.
+iw_add_test(test_frictional_base LABEL validation SOURCES test_frictional_base.cpp LIBS iw_app)
