@@ -38,6 +38,22 @@ std::string num(double v, int digits = 4) {
 
 // The preset the run used, the DT it gave and the figures measured for it on the paper's
 // scenes (core/sim/accuracy.h); "custom" with the DT for a scene that gives its own step.
+// How the wall stands: fixed supports, or a frictional base (docs/design.md).
+std::string base_statement(const Scene& scene) {
+  for (const SupportSpec& s : scene.supports)
+    if (s.frictional)
+      return "on a frictional base ('" + s.set + "'): mu = " + num(s.friction, 3) +
+             ", k_v = " + num(s.subgrade_modulus / 1e6, 4) + " MN/m3, k_h = " +
+             num((s.shear_subgrade_modulus > 0.0 ? s.shear_subgrade_modulus : s.subgrade_modulus) /
+                     1e6,
+                 4) +
+             " MN/m3, base damping " + num(s.base_damping_ratio, 3) +
+             "; it may slide, rock and lift off in the run";
+  std::string sets;
+  for (const SupportSpec& s : scene.supports) sets += (sets.empty() ? "'" : ", '") + s.set + "'";
+  return sets.empty() ? "no supports" : "fixed at " + sets + " (its reactions are the base's)";
+}
+
 std::string accuracy_statement(const Scene& scene, const CoupledRunResult& run) {
   const double factor = run.staggered_limit > 0.0 ? run.fe_dt / run.staggered_limit : 0.0;
   const std::string dt = "DT = " + num(run.fe_dt, 4) + " s = " + num(factor, 3) +
@@ -670,7 +686,16 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
               "designer (no code value confirmed)"},
              {"bearing capacity",
               di.bearing_capacity > 0.0 ? num(di.bearing_capacity / 1e3, 4) + " kPa" : "not given",
-              "designer"}},
+              "designer"},
+             {"what a rock stands for",
+              scene.dem.blocks
+                  ? "one block: each disc a sphere of its radius, its load spread over an "
+                    "effective width b = " + num(scene.dem.effective_width, 3) +
+                        " m of wall (mass rho 4/3 pi r^3 / b per metre)"
+                  : "a row of rocks: each disc a cylinder along the wall, " +
+                        num(scene.dem.thickness, 3) + " m long (mass rho pi r^2 per metre)",
+              "designer ([dem] rocks; docs/design.md)"},
+             {"wall base", base_statement(scene), "designer ([[supports]])"}},
             {0.25, 0.45, 0.30});
   doc.heading("Inputs");
   const BodySpec& body = scene.bodies.front();

@@ -192,6 +192,8 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
   if (a.gravity && b.gravity) d.vec("gravity.acceleration", *a.gravity, *b.gravity);
   d.eq("dem.enabled", x.enabled, y.enabled);
   d.eq("dem.thickness", x.thickness, y.thickness);
+  d.eq("dem.blocks", x.blocks, y.blocks);
+  d.eq("dem.effective_width", x.effective_width, y.effective_width);
   d.eq("dem.stiffness_auto", x.stiffness_auto, y.stiffness_auto);
   d.eq("dem.stiffness_materials", x.stiffness_materials, y.stiffness_materials);
   d.eq("dem.stiffness", x.stiffness, y.stiffness);

@@ -212,6 +212,10 @@ void write_dem(Writer& w, const Scene& s) {
   if (!any) return;
   w.header("[dem]");
   w.num("thickness", d.thickness);
+  if (d.blocks) {
+    w.str("rocks", "blocks");
+    w.num("effective_width", d.effective_width);
+  }
   if (d.stiffness_auto) {
     w.str("stiffness", "auto");
     w.num("max_overlap", d.max_overlap);

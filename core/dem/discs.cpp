@@ -22,14 +22,17 @@ void require_positive(const char* name, double value, const char* unit) {
 
 }  // namespace
 
-std::size_t Discs::add_disc(double x0, double y0, double r, double rho, double t, int mat) {
+std::size_t Discs::add_disc(double x0, double y0, double r, double rho, double t, int mat,
+                            double block_width) {
   require_positive("radius", r, "m");
   require_positive("density", rho, "kg/m^3");
   require_positive("thickness", t, "m");
   if (mat < 0) {
     throw InputError("disc material: must be >= 0 (got " + std::to_string(mat) + ")");
   }
-  const double m = rho * std::numbers::pi * r * r * t;
+  const bool block = block_width > 0.0;
+  const double m = block ? rho * (4.0 / 3.0) * std::numbers::pi * r * r * r * t / block_width
+                         : rho * std::numbers::pi * r * r * t;
   x.push_back(x0);
   y.push_back(y0);
   vx.push_back(0.0);
@@ -41,7 +44,8 @@ std::size_t Discs::add_disc(double x0, double y0, double r, double rho, double t
   torque.push_back(0.0);
   radius.push_back(r);
   mass.push_back(m);
-  inertia.push_back(0.5 * m * r * r);  // solid cylinder about its axis
+  // A solid cylinder about its axis; a solid sphere about a diameter.
+  inertia.push_back((block ? 0.4 : 0.5) * m * r * r);
   material.push_back(mat);
   return x.size() - 1;
 }

@@ -65,14 +65,18 @@ struct Discs {
   DiscArray<double> fy;       ///< force accumulator y [N]
   DiscArray<double> torque;   ///< torque accumulator about the centre, counter-clockwise [N m]
   DiscArray<double> radius;   ///< radius [m]
-  DiscArray<double> mass;     ///< mass, rho pi r^2 t [kg]
-  DiscArray<double> inertia;  ///< polar moment of inertia about the centre, m r^2 / 2 [kg m^2]
+  DiscArray<double> mass;     ///< mass, rho pi r^2 t [kg] (a block: rho (4/3) pi r^3 t / b)
+  DiscArray<double> inertia;  ///< about the centre, m r^2 / 2 [kg m^2] (a block: 2/5 m r^2)
   DiscArray<int> material;    ///< index into the scene's material table [-]
 
   /// Appends a disc at rest with centre (x, y) [m], radius r [m], density rho [kg/m^3],
   /// thickness t [m] and a material index; returns its index. Throws InputError if r, rho or t
-  /// is not a positive finite number or the material index is negative.
-  std::size_t add_disc(double x, double y, double r, double rho, double t, int material);
+  /// is not a positive finite number or the material index is negative. With `block_width`
+  /// b > 0 the disc is a block: a sphere of radius r whose load is spread over b of the
+  /// thickness (mass rho (4/3) pi r^3 t / b, inertia 2/5 m r^2; docs/design.md, "What a 2D
+  /// rock stands for").
+  std::size_t add_disc(double x, double y, double r, double rho, double t, int material,
+                       double block_width = 0.0);
 
   /// Number of discs.
   [[nodiscard]] std::size_t size() const { return x.size(); }

@@ -229,6 +229,18 @@ void read_boundary(const Tbl& t, DemSpec& dem, UniqueNames& names) {
 
 void read_settings(const Tbl& d, DemSpec& dem) {
   dem.thickness = d.num_or("thickness", kLength, positive(1e4), 1.0);
+  // What a disc stands for (docs/design.md, "What a 2D rock stands for").
+  dem.blocks = d.choice_or("rocks", {"rows", "blocks"}, 0) == 1;
+  if (dem.blocks) {
+    if (d.get("effective_width") == nullptr)
+      d.missing("effective_width",
+                "the width of wall [m] over which one block's load is spread (for a wall, the "
+                "45-degree dispersal of the load to its base section: d + 2 h; "
+                "docs/scene-format.md)");
+    dem.effective_width = d.num("effective_width", kLength, positive(1e4));
+  } else if (d.get("effective_width") != nullptr) {
+    d.fail("effective_width", "applies to rocks = \"blocks\" only (rocks are \"rows\" here)");
+  }
 
   const toml::node* kn = d.get("stiffness");
   dem.stiffness_materials = kn && kn->as_string() && kn->as_string()->get() == "materials";
@@ -305,7 +317,7 @@ void read_dem(const Tbl& root, Scene& s) {
     d->only({"thickness", "stiffness", "max_overlap", "impact_speed", "tangential_stiffness_ratio",
              "air_drag", "dt", "safety", "allow_unstable", "domain", "domain_margin",
              "energy_tolerance", "sleep", "sleep_speed", "sleep_time", "wake_speed", "materials",
-             "discs", "sources", "boundaries"});
+             "discs", "sources", "boundaries", "rocks", "effective_width"});
     read_settings(*d, dem);
 
     UniqueNames material_names, boundary_names;

@@ -106,6 +106,11 @@ void write_summary(const std::string& path, const SummaryInputs& in) {
                                    : d.stiffness_auto    ? "overlap"
                                                          : "given"},
                 {"wall_time_s", d.wall_time_s}};
+    if (in.scene) {
+      // What a disc stands for (docs/design.md, "What a 2D rock stands for").
+      j["dem"]["rocks"] = in.scene->dem.blocks ? "blocks" : "rows";
+      if (in.scene->dem.blocks) j["dem"]["effective_width_m"] = in.scene->dem.effective_width;
+    }
     if (!d.contact_kinds.empty()) {
       nlohmann::json kinds = nlohmann::json::array();
       for (const auto& k : d.contact_kinds)

@@ -210,6 +210,12 @@ struct BoundarySpec {
 struct DemSpec {
   bool enabled = false;                  ///< true when the scene has discs or sources
   double thickness = 1.0;                ///< out-of-plane disc thickness t [m]
+  /// What a disc stands for (`rocks`; docs/design.md, "What a 2D rock stands for"): false, a
+  /// row of rocks along the thickness (a cylinder, mass rho pi r^2 t); true, one block (a
+  /// sphere of the disc's radius) whose load the wall spreads over `effective_width` b: mass
+  /// rho (4/3) pi r^3 t / b, inertia (2/5) m r^2.
+  bool blocks = false;
+  double effective_width = 0.0;          ///< b [m], blocks only
   std::vector<RockMaterialSpec> materials;
   std::vector<DiscSpec> discs;
   std::vector<RockSourceSpec> sources;

@@ -631,10 +631,16 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
 
   r.passed = static_cast<int>(count_passed());
   const double thickness = scene_.dem.thickness;
+  // A block (dem.rocks = "blocks") is a sphere spread over the effective width b: its volume
+  // in the model is (4/3) pi r^3 t / b, the disc's area times 4 r / (3 b).
+  auto block_share = [&](double radius) {
+    return scene_.dem.blocks ? 4.0 * radius / (3.0 * scene_.dem.effective_width) : 1.0;
+  };
   for (std::size_t i = 0; i < sim.discs().size(); ++i)
     if (passed[static_cast<std::size_t>(sim.ids()[i])] == 0) {
       ++r.retained;
-      r.retained_volume += std::numbers::pi * sim.discs().radius[i] * sim.discs().radius[i] * thickness;
+      r.retained_volume += std::numbers::pi * sim.discs().radius[i] * sim.discs().radius[i] *
+                           thickness * block_share(sim.discs().radius[i]);
     }
   std::vector<double> v;
   for (double speed : speed_at_wall)

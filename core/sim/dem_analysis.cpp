@@ -49,7 +49,9 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
   }
   auto compliance = [](double e, double nu) { return e > 0.0 ? (1.0 - nu * nu) / e : 0.0; };
   auto mass = [&](std::size_t a) {
-    return dem.materials[a].density * std::numbers::pi * radius[a] * radius[a] * t;
+    const double area = std::numbers::pi * radius[a] * radius[a];
+    return dem.materials[a].density * t *
+           (dem.blocks ? area * (4.0 / 3.0) * radius[a] / dem.effective_width : area);
   };
   for (std::size_t a = 0; a < nm; ++a)
     if (count[a] > 0) radius[a] /= count[a];
@@ -144,7 +146,8 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     const int m = material_index(s.material);
     const std::size_t i = discs.add_disc(s.position.x(), s.position.y(), s.radius,
                                          dem.materials[static_cast<std::size_t>(m)].density,
-                                         dem.thickness, m);
+                                         dem.thickness, m,
+                                         dem.blocks ? dem.effective_width : 0.0);
     discs.vx[i] = s.velocity.x();
     discs.vy[i] = s.velocity.y();
     discs.omega[i] = s.angular_velocity;
@@ -219,6 +222,13 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
       for (const auto& m : dem.materials) rho = std::max(rho, m.density);
       p.normal_stiffness =
           rho * std::numbers::pi * dem.thickness * v * v / (dem.max_overlap * dem.max_overlap);
+      if (dem.blocks) {
+        // A block's mass grows as r^3, so its overlap f r needs k growing with r: sized on
+        // the largest rock, k = rho (4/3) pi r_max t v^2 / (b f^2).
+        double r_max = 0.0;
+        for (std::size_t i = 0; i < discs.size(); ++i) r_max = std::max(r_max, discs.radius[i]);
+        p.normal_stiffness *= (4.0 / 3.0) * r_max / dem.effective_width;
+      }
     } else {
       materials_stiffness(scene, discs, coupling, v, p, 0.0);
     }

@@ -63,6 +63,12 @@ add_test(NAME cli_materials_stiffness
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_materials_stiffness.py
           $<TARGET_FILE:impactwall> ${CMAKE_CURRENT_BINARY_DIR}/out_materials_stiffness)
 set_tests_properties(cli_materials_stiffness PROPERTIES LABELS validation)
+# dem.rocks = "blocks": a sphere rolls at 5/7 g sin, a block's mass spread over the width.
+add_test(NAME cli_rock_blocks
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_rock_blocks.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
+          ${CMAKE_CURRENT_BINARY_DIR}/out_rock_blocks)
+set_tests_properties(cli_rock_blocks PROPERTIES LABELS validation)
 # The sample's wall on a frictional base: the base's weight, Coulomb's bound on its shear, and
 # the impact checks reading the run's own slide and tilt.
 add_test(NAME cli_frictional_design
