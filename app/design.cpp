@@ -741,11 +741,19 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                       {"change", change},
                       {"converged", sv.converged(c)}});
     }
+    json sampling = json::array();
+    for (double x : sv.sampling) sampling.push_back(finite(x));
     j["design"]["sensitivity"] = {
+        {"ensemble_samples", sv.ensemble_samples},
+        {"sampling", sampling},
         {"tolerance", sv.tolerance},
         {"wall_time_s", sv.wall_time_s},
         {"run_wall_time_s", sv.run_wall_time_s},
-        {"method", "each check's value (its utilization, or its demand where the capacity is 0) "
+        {"method", std::string(sv.ensemble_samples > 0
+                                   ? "on the 95th percentiles of ensembles of the same rock "
+                                     "paths (the same packing seeds): "
+                                   : "on one rock path: ") +
+                   "each check's value (its utilization, or its demand where the capacity is 0) "
                    "rerun with DT halved, then also the element size halved, then instead k_n "
                    "doubled; change: |DT/2 - run| / |run|, |h/2 - DT/2| / |DT/2|, "
                    "|2 k_n - DT/2| / |DT/2| (null: a rerun did not finish or the value left 0)"},
@@ -933,6 +941,12 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
     sv.tolerance = sum.number("design.sensitivity.tolerance");
     sv.wall_time_s = sum.number("design.sensitivity.wall_time_s");
     sv.run_wall_time_s = sum.number("design.sensitivity.run_wall_time_s");
+    if (sum.has("design.sensitivity.ensemble_samples"))
+      sv.ensemble_samples = static_cast<int>(sum.number("design.sensitivity.ensemble_samples"));
+    if (sum.has("design.sensitivity.sampling"))
+      for (const nlohmann::json& x : sum.at("design.sensitivity.sampling"))
+        sv.sampling.push_back(x.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                          : x.get<double>());
     auto value = [](const nlohmann::json& v) {
       return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
     };

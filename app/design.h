@@ -110,6 +110,7 @@ struct SensitivityVariant {
   long steps = 0;                      ///< FE steps
   double wall_time_s = 0.0;
   std::vector<double> values;          ///< per check, DesignSensitivity::checks order
+  int finished = 0;                    ///< an ensemble's samples that finished
 };
 
 /// How each check's governing value moves when the step is halved, the element size is halved
@@ -118,6 +119,12 @@ struct SensitivityVariant {
 /// with the DT/2 run, and DT/2 with the design's own run.
 struct DesignSensitivity {
   double tolerance = 0.05;             ///< a value "converges" when every change is below it
+  /// 0: one rock path (the design's run and single reruns); N: each an ensemble of the same N
+  /// rock paths (the same packing seeds), compared by the checks on their 95th percentiles.
+  int ensemble_samples = 0;
+  /// With an ensemble: each check's 95th-percentile utilization interval at 95 % confidence,
+  /// relative to its value (half the interval's width over the value; NaN where unbounded).
+  std::vector<double> sampling;
   double wall_time_s = 0.0;            ///< the reruns, together
   double run_wall_time_s = 0.0;        ///< the design's own run, for the cost ratio
   std::vector<std::string> checks;     ///< names, in the verdict's order

@@ -8,6 +8,7 @@
 #include "core/io/scene_loader.h"
 #include "core/io/summary.h"
 #include "core/parallel.h"
+#include "core/sim/accuracy.h"
 #include "core/sim/coupled_analysis.h"
 
 #include <nlohmann/json.hpp>
@@ -385,6 +386,8 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
   if (o.samples < 1) throw InputError("ensemble: --samples must be at least 1");
   if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks)
     throw InputError("ensemble: rank out of range");
+  if (o.fe_dt > 0.0 && o.keep_runs)
+    throw std::logic_error("ensemble: a set FE step with keep_runs");
 
   // The base scene: must be coupled and have a base section (the design checks read it).
   const Scene base = load_scene_file(o.scene_path, o.overrides);
@@ -436,6 +439,10 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
         if (!shared || bodies_vary) shared = std::make_shared<const FeMesh>(mesh_scene_body(scenes[j]));
         meshes[j] = shared;
         discs[j] = scene_discs(scenes[j]);
+        if (o.fe_dt > 0.0) {
+          scenes[j] = resolve_accuracy(scenes[j], *meshes[j], discs[j]);
+          scenes[j].transient.dt = o.fe_dt;
+        }
       } catch (const InputError& e) {
         s.status = "failed";
         s.message = e.what();
@@ -835,7 +842,8 @@ DesignEnsemble run_design_ensemble(const std::string& scene_path,
                                    const std::vector<std::string>& overrides, int samples,
                                    std::uint64_t seed, int threads, const std::string& out_dir,
                                    const CancelFlag* cancel,
-                                   const std::function<void(const std::string&)>& log) {
+                                   const std::function<void(const std::string&)>& log,
+                                   double fe_dt) {
   const Scene base = load_scene_file(scene_path, overrides);
   if (samples < 2)
     throw InputError("--ensemble " + std::to_string(samples) + ": at least 2 samples");
@@ -852,6 +860,7 @@ DesignEnsemble run_design_ensemble(const std::string& scene_path,
   o.out_dir = out_dir;
   o.cancel = cancel;
   o.log = log;
+  o.fe_dt = fe_dt;
   DesignEnsemble e;
   for (std::size_t k = 0; k < base.dem.sources.size(); ++k) {
     const std::string key = "dem.sources[" + std::to_string(k) + "].seed";

@@ -85,6 +85,9 @@ struct EnsembleOptions {
   int rank = 0, ranks = 1;              ///< this process takes samples rank, rank + ranks, ...
   const CancelFlag* cancel = nullptr;
   std::function<void(const std::string&)> log;   ///< one line per sample (may be empty)
+  /// > 0: every sample's FE step DT [s], set after an accuracy preset has set its own from the
+  /// mesh (the design's sensitivity reruns at half the run's step); not with keep_runs.
+  double fe_dt = 0.0;
 };
 
 /// Draws and loads every sample's scene (a bad key or value throws InputError naming the sample,
@@ -141,7 +144,8 @@ DesignEnsemble run_design_ensemble(const std::string& scene_path,
                                    const std::vector<std::string>& overrides, int samples,
                                    std::uint64_t seed, int threads, const std::string& out_dir,
                                    const CancelFlag* cancel,
-                                   const std::function<void(const std::string&)>& log);
+                                   const std::function<void(const std::string&)>& log,
+                                   double fe_dt = 0.0);
 
 /// Percentiles and the design check over the gathered records (`base` is the scene with the
 /// overrides and no drawn values: its [design] table gives the code and the inputs).

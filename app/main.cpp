@@ -306,7 +306,7 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
   if (sensitivity && point) {
     if (!quiet)
       std::printf("sensitivity skipped (a resumed run: rerun `impactwall design SCENE` for it)\n");
-  } else if (sensitivity) {
+  } else if (sensitivity && ensemble == 0) {
     if (!quiet)
       std::printf("sensitivity  3 reruns: DT/2; DT/2 and h/2; DT/2 and 2 k_n "
                   "(--no-sensitivity skips them)\n");
@@ -331,6 +331,21 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
                            "skipped\n");
       return stopped_status();
     }
+    if (sensitivity && !point) {
+      // On a chaotic rock path the reruns change the path with the step or the mesh; on the
+      // ensemble's percentiles they measure the discretization (docs/accuracy.md).
+      if (!quiet)
+        std::printf("sensitivity  3 reruns of the %d-path ensemble: DT/2; DT/2 and h/2; DT/2 and "
+                    "2 k_n (--no-sensitivity skips them)\n", ensemble);
+      d.sensitivity = iw::run_design_sensitivity_ensemble(scene_path, overrides, *d.ensemble,
+                                                          ensemble_seed, out.coupled->fe.dt,
+                                                          cores, dir, &g_stop, log_line);
+      if (g_stop.load()) {
+        std::fprintf(stderr, "impactwall: the sensitivity reruns were stopped: design checks "
+                             "and report skipped\n");
+        return stopped_status();
+      }
+    }
   }
   iw::add_design_to_summary(out.summary_path, d);
   const std::string csv = (std::filesystem::path(out_dir) / "probes.csv").string();
@@ -345,8 +360,12 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
     std::printf("          probe histories: %s\n", csv.c_str());
     if (d.sensitivity) {
       const iw::DesignSensitivity& sv = *d.sensitivity;
-      std::printf("sensitivity  each check's value in the run and the reruns; change to halve "
+      std::printf("sensitivity  each check's value in the %s and the reruns; change to halve "
                   "DT, to halve h, to double k_n (%.0f %% tolerance), %.1f s\n",
+                  sv.ensemble_samples > 0
+                      ? ("ensemble's 95th percentiles (" + std::to_string(sv.ensemble_samples) +
+                         " rock paths each)").c_str()
+                      : "run",
                   100.0 * sv.tolerance, sv.wall_time_s);
       auto pct = [&](int axis, std::size_t c) {
         const std::optional<double> x = sv.change(axis, c);

@@ -1,6 +1,7 @@
 // The design's own sensitivity study (app/sensitivity.h).
 #include "app/sensitivity.h"
 
+#include "app/ensemble.h"
 #include "app/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -211,6 +213,87 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
         worker();
       });
     for (auto& t : pool) t.join();
+  }
+  s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+namespace {
+
+/// A check of an ensemble's verdict, as the sensitivity compares it.
+standards::Check ensemble_check(const DesignEnsembleCheck& k) {
+  standards::Check c;
+  c.name = k.name;
+  c.demand = k.demand;
+  c.capacity = k.capacity;
+  c.utilization = k.utilization;
+  c.pass = k.pass;
+  return c;
+}
+
+}  // namespace
+
+DesignSensitivity run_design_sensitivity_ensemble(
+    const std::string& scene_path, const std::vector<std::string>& overrides,
+    const DesignEnsemble& base, std::uint64_t seed, double run_dt, int threads,
+    const std::string& out_dir, const CancelFlag* cancel,
+    const std::function<void(const std::string&)>& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DesignSensitivity s;
+  s.ensemble_samples = base.samples;
+  s.run_wall_time_s = base.wall_time_s;
+  for (const DesignEnsembleCheck& k : base.checks) {
+    std::string quantity;
+    s.checks.push_back(k.name);
+    s.run.push_back(sensitivity_value(ensemble_check(k), &quantity));
+    s.quantity.push_back(quantity);
+    // The percentile's own uncertainty, for reading a change against it.
+    double half = std::numeric_limits<double>::quiet_NaN();
+    if (k.utilization_low && k.utilization_high && std::isfinite(*k.utilization_high) &&
+        k.utilization != 0.0 && std::isfinite(k.utilization))
+      half = 0.5 * (*k.utilization_high - *k.utilization_low) / std::abs(k.utilization);
+    s.sampling.push_back(half);
+  }
+  const Scene scene = load_scene_file(scene_path, overrides);
+  s.variants = sensitivity_variants(scene, run_dt);
+  for (std::size_t v = 0; v < s.variants.size(); ++v) {
+    SensitivityVariant& var = s.variants[v];
+    if (var.status != "ok") continue;
+    if (cancel_requested(cancel)) {
+      var.status = "not run";
+      var.message = "stopped";
+      continue;
+    }
+    std::vector<std::string> set = overrides;
+    for (const std::string& o : var.overrides)
+      if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      if (log) log(var.name + ": an ensemble of " + std::to_string(base.samples) + " rock paths");
+      const std::string dir =
+          (std::filesystem::path(out_dir) / ("sensitivity_" + std::to_string(v + 1))).string();
+      const DesignEnsemble e = run_design_ensemble(scene_path, set, base.samples, seed, threads,
+                                                   dir, cancel, log, 0.5 * run_dt);
+      var.finished = e.finished;
+      if (cancel_requested(cancel)) {
+        var.status = "cancelled";
+      } else if (e.checks.empty()) {
+        var.status = "failed";
+        var.message = std::to_string(e.failed) + " of " + std::to_string(e.samples) +
+                      " samples failed: no percentiles";
+      } else {
+        for (const std::string& name : s.checks) {
+          const auto c = std::find_if(e.checks.begin(), e.checks.end(),
+                                      [&](const DesignEnsembleCheck& k) { return k.name == name; });
+          var.values.push_back(c == e.checks.end() ? std::numeric_limits<double>::quiet_NaN()
+                                                   : sensitivity_value(ensemble_check(*c)));
+        }
+      }
+    } catch (const InputError& e) {
+      var.status = "failed";
+      var.message = e.what();
+    }
+    var.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;

@@ -39,4 +39,17 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
                                          int threads, const CancelFlag* cancel,
                                          const std::function<void(const std::string&)>& log);
 
+/// The same study on ensembles (`impactwall design --ensemble N`): the design's ensemble
+/// `base` and, for each rerun, an ensemble of the same samples and seed with the rerun's keys,
+/// at half the run's step `run_dt`; every check compared by its value on the 95th percentiles.
+/// Each rerun's records go to out_dir/sensitivity_K (K = 1, 2, 3). A chaotic rock path changes
+/// with any change of the step or the mesh, so a single path cannot separate the
+/// discretization's effect from the path's; the percentiles of an ensemble can
+/// (docs/accuracy.md, "The design's own sensitivity").
+DesignSensitivity run_design_sensitivity_ensemble(
+    const std::string& scene_path, const std::vector<std::string>& overrides,
+    const DesignEnsemble& base, std::uint64_t seed, double run_dt, int threads,
+    const std::string& out_dir, const CancelFlag* cancel,
+    const std::function<void(const std::string&)>& log);
+
 }  // namespace iw

@@ -481,6 +481,14 @@ void sensitivity_section(Document& doc, const DesignOutcome& d) {
     return;
   }
   const DesignSensitivity& sv = *d.sensitivity;
+  if (sv.ensemble_samples > 0)
+    doc.line("Measured on the ensemble: the run's column is the check on the 95th percentiles of "
+             "its " + std::to_string(sv.ensemble_samples) + " rock paths, each rerun an ensemble "
+             "of the same paths (the same packing seeds) with its change. A single rock path is "
+             "chaotic, so a rerun of one path changes the path with the step or the mesh; the "
+             "percentiles measure the discretization. The last column gives the percentile's own "
+             "95 % interval as a share of its value: a change within it cannot be told from "
+             "the sampling.");
   doc.line("Each check's value (its utilization; the demand where the capacity is 0) in this run "
            "and in three reruns of the scene: DT halved; DT and the element size h halved; DT "
            "halved and the contact stiffness k_n doubled. The reruns share DT/2, because the "
@@ -505,10 +513,19 @@ void sensitivity_section(Document& doc, const DesignOutcome& d) {
     const bool ok = sv.converged(c);
     converged += ok ? 1 : 0;
     row.push_back(ok ? "yes" : "NO");
+    if (sv.ensemble_samples > 0)
+      row.push_back(c < sv.sampling.size() && std::isfinite(sv.sampling[c])
+                        ? "+-" + num(100.0 * sv.sampling[c], 2) + " %"
+                        : std::string("-"));
     rows.push_back(row);
   }
-  doc.table({"check", "run", "DT/2", "DT/2, h/2", "DT/2, 2 k_n", "dDT", "dh", "dk_n", "conv."},
-            rows, {0.2, 0.09, 0.09, 0.1, 0.11, 0.1, 0.1, 0.1, 0.07});
+  if (sv.ensemble_samples > 0)
+    doc.table({"check", "p95", "DT/2", "DT/2, h/2", "DT/2, 2 k_n", "dDT", "dh", "dk_n", "conv.",
+               "interval"},
+              rows, {0.18, 0.08, 0.08, 0.09, 0.1, 0.09, 0.09, 0.09, 0.07, 0.13});
+  else
+    doc.table({"check", "run", "DT/2", "DT/2, h/2", "DT/2, 2 k_n", "dDT", "dh", "dk_n", "conv."},
+              rows, {0.2, 0.09, 0.09, 0.1, 0.11, 0.1, 0.1, 0.1, 0.07});
   for (const SensitivityVariant& v : sv.variants)
     if (v.status != "ok")
       doc.line("Rerun " + v.name + ": " + v.status + (v.message.empty() ? "" : " (" + v.message + ")") +
