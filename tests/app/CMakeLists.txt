@@ -69,6 +69,13 @@ add_test(NAME cli_rock_blocks
           $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
           ${CMAKE_CURRENT_BINARY_DIR}/out_rock_blocks)
 set_tests_properties(cli_rock_blocks PROPERTIES LABELS validation)
+# `impactwall design --ensemble 2` with its sensitivity: each rerun an ensemble of the same
+# rock paths, its table against the ensembles' own records.
+add_test(NAME cli_ensemble_sensitivity
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_ensemble_sensitivity.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples/impact_wall.toml
+          ${CMAKE_CURRENT_BINARY_DIR}/out_ensemble_sensitivity)
+set_tests_properties(cli_ensemble_sensitivity PROPERTIES LABELS regression)
 # The sample's wall on a frictional base: the base's weight, Coulomb's bound on its shear, and
 # the impact checks reading the run's own slide and tilt.
 add_test(NAME cli_frictional_design
