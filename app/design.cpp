@@ -743,6 +743,32 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
     }
     json sampling = json::array();
     for (double x : sv.sampling) sampling.push_back(finite(x));
+    json replay = nullptr;
+    if (sv.replay) {
+      const WallReplay& w = *sv.replay;
+      json checks = json::array();
+      for (std::size_t c = 0; c < w.checks.size(); ++c) {
+        json change = json::array();
+        for (int axis = 0; axis < 2; ++axis) {
+          const std::optional<double> x = w.change(axis, c);
+          change.push_back(x ? finite(*x) : json(nullptr));
+        }
+        checks.push_back({{"name", w.checks[c]},
+                          {"run", c < w.run.size() ? finite(w.run[c]) : json(nullptr)},
+                          {"dt_half", c < w.dt_half.size() ? finite(w.dt_half[c]) : json(nullptr)},
+                          {"h_half", c < w.h_half.size() ? finite(w.h_half[c]) : json(nullptr)},
+                          {"change", change}});
+      }
+      replay = {{"status", w.status},
+                {"message", w.message},
+                {"wall_time_s", w.wall_time_s},
+                {"method", "the run's rock load on the wall, FE step by FE step, applied one way "
+                           "to the same wall at DT/2 and to the wall with h/2 at DT/2 (shared "
+                           "by the shape functions at the coarse nodes); the concrete checks "
+                           "compared at the run's record instants; change: |DT/2 - run| / |run|, "
+                           "|h/2 - DT/2| / |DT/2|"},
+                {"checks", checks}};
+    }
     j["design"]["sensitivity"] = {
         {"ensemble_samples", sv.ensemble_samples},
         {"sampling", sampling},
@@ -758,7 +784,8 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                    "doubled; change: |DT/2 - run| / |run|, |h/2 - DT/2| / |DT/2|, "
                    "|2 k_n - DT/2| / |DT/2| (null: a rerun did not finish or the value left 0)"},
         {"variants", variants},
-        {"checks", rows}};
+        {"checks", rows},
+        {"wall_replay", replay}};
   }
   const std::string tmp = summary_path + ".tmp";
   {
@@ -967,6 +994,21 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
       const nlohmann::json& values = c.at("variants");
       for (std::size_t k = 0; k < sv.variants.size() && k < values.size(); ++k)
         if (sv.variants[k].status == "ok") sv.variants[k].values.push_back(value(values.at(k)));
+    }
+    if (sum.has("design.sensitivity.wall_replay") &&
+        !sum.at("design.sensitivity.wall_replay").is_null()) {
+      const nlohmann::json& w = sum.at("design.sensitivity.wall_replay");
+      WallReplay r;
+      r.status = w.at("status").get<std::string>();
+      r.message = w.at("message").get<std::string>();
+      r.wall_time_s = w.at("wall_time_s").get<double>();
+      for (const nlohmann::json& c : w.at("checks")) {
+        r.checks.push_back(c.at("name").get<std::string>());
+        r.run.push_back(value(c.at("run")));
+        r.dt_half.push_back(value(c.at("dt_half")));
+        r.h_half.push_back(value(c.at("h_half")));
+      }
+      sv.replay = r;
     }
     out.sensitivity = sv;
   }

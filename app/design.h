@@ -113,6 +113,22 @@ struct SensitivityVariant {
   int finished = 0;                    ///< an ensemble's samples that finished
 };
 
+/// The wall's own discretization on the design run's rock path (docs/accuracy.md, "The wall
+/// under the run's own loads"): the rocks' load on the wall, FE step by FE step, applied one
+/// way to the same wall at DT/2 and to the wall with h/2 at DT/2, and the concrete checks (the
+/// ones that read the wall's response; the others read the rocks' loads, which are the run's)
+/// compared with the run's. A rerun of the whole scene changes the chaotic rock path with the
+/// step or the mesh; this keeps the path.
+struct WallReplay {
+  std::string status = "ok";           ///< "ok" | "failed" | "not run" | "cancelled"
+  std::string message;
+  double wall_time_s = 0.0;
+  std::vector<std::string> checks;     ///< the concrete checks, by name
+  std::vector<double> run, dt_half, h_half;   ///< their utilizations
+  /// |DT/2 - run| / |run| (axis 0) and |h/2 - DT/2| / |DT/2| (axis 1); nullopt when not ok.
+  [[nodiscard]] std::optional<double> change(int axis, std::size_t c) const;
+};
+
 /// How each check's governing value moves when the step is halved, the element size is halved
 /// and the contact stiffness is doubled. The reruns share DT/2 (the staggered interface's limit
 /// falls with the lightest node's mass and with k_n), so the element size and k_n are compared
@@ -131,6 +147,7 @@ struct DesignSensitivity {
   std::vector<std::string> quantity;   ///< what is compared: "utilization", or the demand's unit
   std::vector<double> run;             ///< the design run's value of each
   std::vector<SensitivityVariant> variants;   ///< [0] DT/2, [1] DT/2, h/2, [2] DT/2, 2 k_n
+  std::optional<WallReplay> replay;    ///< the wall under the run's own loads (single path)
   /// The relative change of check c on axis a (0: DT, 1: element size, 2: k_n); nullopt when
   /// a run it needs did not finish; +inf when the value leaves 0.
   [[nodiscard]] std::optional<double> change(int axis, std::size_t c) const;

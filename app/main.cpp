@@ -383,6 +383,27 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
                     sv.quantity[c].c_str(), values.c_str(), pct(0, c).c_str(), pct(1, c).c_str(),
                     pct(2, c).c_str(), sv.converged(c) ? "converged" : "NOT converged");
       }
+      if (sv.replay && sv.replay->status == "ok") {
+        const iw::WallReplay& w = *sv.replay;
+        std::printf("  the wall under the run's own rock loads, one way (the rock path kept): "
+                    "run, DT/2, DT/2 and h/2; change to halve DT, to halve h (%.1f s)\n",
+                    w.wall_time_s);
+        auto wpct = [&](int axis, std::size_t c) {
+          const std::optional<double> x = w.change(axis, c);
+          if (!x) return std::string("-");
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * *x);
+          return std::string(buf);
+        };
+        for (std::size_t c = 0; c < w.checks.size(); ++c)
+          std::printf("  %-22s %-11s %-40s %8s %8s\n", w.checks[c].c_str(), "utilization",
+                      (fmt_g(w.run[c]) + "  " + fmt_g(w.dt_half[c]) + "  " + fmt_g(w.h_half[c]))
+                          .c_str(),
+                      wpct(0, c).c_str(), wpct(1, c).c_str());
+      } else if (sv.replay) {
+        std::printf("  the wall under the run's own rock loads: %s%s\n", sv.replay->status.c_str(),
+                    sv.replay->message.empty() ? "" : (": " + sv.replay->message).c_str());
+      }
     }
     if (d.ensemble) {
       const iw::DesignEnsemble& e = *d.ensemble;

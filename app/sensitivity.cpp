@@ -7,9 +7,11 @@
 #include "core/io/scene_loader.h"
 #include "core/parallel.h"
 #include "core/sim/accuracy.h"
+#include "core/fem/elements.h"
 #include "core/sim/coupled_analysis.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -69,6 +71,15 @@ std::optional<double> DesignSensitivity::change(int axis, std::size_t c) const {
   return std::abs(value - ref) / std::abs(ref);
 }
 
+std::optional<double> WallReplay::change(int axis, std::size_t c) const {
+  if (status != "ok" || c >= run.size() || c >= dt_half.size() || c >= h_half.size())
+    return std::nullopt;
+  const double ref = axis == 0 ? run[c] : dt_half[c], now = axis == 0 ? dt_half[c] : h_half[c];
+  if (ref == now) return 0.0;
+  if (ref == 0.0) return std::numeric_limits<double>::infinity();
+  return std::abs(now - ref) / std::abs(ref);
+}
+
 bool DesignSensitivity::converged(std::size_t c) const {
   for (int axis = 0; axis < 3; ++axis) {
     const std::optional<double> d = change(axis, c);
@@ -109,6 +120,119 @@ std::vector<SensitivityVariant> sensitivity_variants(const Scene& scene, double 
   }
   return out;
 }
+
+namespace {
+
+bool is_concrete_check(const std::string& name) { return name.rfind("concrete", 0) == 0; }
+
+/// What the replay needs, built on the calling thread (Gmsh): the run's scene, mesh and rocks,
+/// and the h/2 wall's scene and mesh.
+struct ReplayJob {
+  Scene scene, scene_h2;
+  std::shared_ptr<const FeMesh> mesh, mesh_h2;
+  std::vector<DiscSpec> discs;
+};
+
+/// The weights that share a nodal force of `mesh` at node i over the nodes of `model`'s mesh:
+/// its shape functions at the node's position (the nearest node when the point falls outside).
+std::vector<std::pair<int, double>> node_weights(const FeModel& model, const Eigen::Vector2d& p) {
+  std::array<double, 2> r{};
+  const int e = model.locate(p, &r);
+  std::vector<std::pair<int, double>> w;
+  if (e < 0) {
+    int best = 0;
+    for (int n = 1; n < model.mesh().n_nodes(); ++n)
+      if ((model.mesh().nodes.row(n).transpose() - p).squaredNorm() <
+          (model.mesh().nodes.row(best).transpose() - p).squaredNorm())
+        best = n;
+    w.emplace_back(best, 1.0);
+    return w;
+  }
+  Eigen::VectorXd n;
+  Eigen::MatrixXd dn;
+  shape_functions(model.mesh().order, r[0], r[1], n, dn);
+  for (Eigen::Index k = 0; k < n.size(); ++k)
+    if (n(k) != 0.0) w.emplace_back(model.mesh().elements(e, k), n(k));
+  return w;
+}
+
+/// The concrete checks' utilizations of `run` on `scene` and `mesh`.
+std::vector<double> concrete_values(const Scene& scene, const FeMesh& mesh,
+                                    const CoupledRunResult& run,
+                                    const std::vector<std::string>& names) {
+  const standards::DesignInputs in = design_inputs(scene);
+  const std::vector<standards::Check> checks =
+      standards::make_design_code(in.code)->checks(in, design_results(scene, mesh, run));
+  std::vector<double> out;
+  for (const std::string& name : names) {
+    const auto c = std::find_if(checks.begin(), checks.end(),
+                                [&](const standards::Check& k) { return k.name == name; });
+    out.push_back(c == checks.end() ? std::numeric_limits<double>::quiet_NaN()
+                                    : sensitivity_value(*c));
+  }
+  return out;
+}
+
+/// Reruns the design scene (the same rock path as the design run: the run is deterministic)
+/// and feeds each FE step's rock load to two shadow walls, one way: the same mesh at DT/2 (two
+/// steps per FE step under the same step-averaged load) and the h/2 mesh at DT/2 (the load
+/// shared over its elements by the shape functions at the coarse nodes' positions). Their
+/// records are taken at the run's instants (probe_every doubled).
+void run_replay(const ReplayJob& job, double run_dt, const CancelFlag* cancel, WallReplay& out) {
+  const auto start = std::chrono::steady_clock::now();
+  Scene fine = job.scene, fine_h2 = job.scene_h2;
+  for (Scene* sc : {&fine, &fine_h2}) {
+    sc->transient.dt = 0.5 * run_dt;
+    sc->output.probe_every = 2 * job.scene.output.probe_every;
+    sc->output.snapshots.clear();
+  }
+  FeAnalysis dt2(fine, *job.mesh), h2(fine_h2, *job.mesh_h2);
+  dt2.set_energy_every(16);
+  h2.set_energy_every(16);
+  FeRunResult r_dt2, r_h2;
+  dt2.begin_transient(r_dt2, nullptr);
+  h2.begin_transient(r_h2, nullptr);
+  std::vector<std::vector<std::pair<int, double>>> weights(
+      static_cast<std::size_t>(job.mesh->n_nodes()));
+  std::vector<char> known(weights.size(), 0);
+  Eigen::VectorXd load_h2 = Eigen::VectorXd::Zero(2 * job.mesh_h2->n_nodes());
+  CoupledAnalysis run(job.scene, *job.mesh, job.discs);
+  run.set_cancel_flag(cancel);
+  run.set_fe_load_observer([&](long, const Eigen::VectorXd& load) {
+    load_h2.setZero();
+    for (int i = 0; i < job.mesh->n_nodes(); ++i) {
+      const double fx = load(2 * i), fy = load(2 * i + 1);
+      if (fx == 0.0 && fy == 0.0) continue;
+      const auto k = static_cast<std::size_t>(i);
+      if (!known[k]) {
+        weights[k] = node_weights(h2.model(), job.mesh->nodes.row(i).transpose());
+        known[k] = 1;
+      }
+      for (const auto& [node, w] : weights[k]) {
+        load_h2(2 * node) += w * fx;
+        load_h2(2 * node + 1) += w * fy;
+      }
+    }
+    for (int half = 0; half < 2; ++half) {
+      dt2.step_transient(&load, r_dt2, nullptr);
+      h2.step_transient(&load_h2, r_h2, nullptr);
+    }
+  });
+  const CoupledRunResult base = run.run(nullptr);
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (base.cancelled) {
+    out.status = "cancelled";
+    return;
+  }
+  out.run = concrete_values(job.scene, *job.mesh, base, out.checks);
+  CoupledRunResult shadow = base;
+  shadow.fe.sections = r_dt2.sections;
+  out.dt_half = concrete_values(fine, *job.mesh, shadow, out.checks);
+  shadow.fe.sections = r_h2.sections;
+  out.h_half = concrete_values(fine_h2, *job.mesh_h2, shadow, out.checks);
+}
+
+}  // namespace
 
 DesignSensitivity run_design_sensitivity(const std::string& scene_path,
                                          const std::vector<std::string>& overrides,
@@ -154,9 +278,58 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
     }
   }
 
+  // The wall under the run's own loads: the concrete checks, when the h/2 wall can be built.
+  ReplayJob replay_job;
+  WallReplay replay;
+  for (const std::string& name : s.checks)
+    if (is_concrete_check(name)) replay.checks.push_back(name);
+  if (replay.checks.empty()) {
+    replay.status = "not run";
+    replay.message = "no concrete checks";
+  } else if (s.variants[1].status != "ok") {
+    replay.status = "not run";
+    replay.message = s.variants[1].message;
+  } else {
+    try {
+      std::vector<std::string> set = overrides;
+      for (const std::string& o : s.variants[1].overrides)
+        if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
+      replay_job.scene = load_scene_file(scene_path, overrides);
+      replay_job.mesh = std::make_shared<const FeMesh>(mesh_scene_body(replay_job.scene));
+      replay_job.discs = scene_discs(replay_job.scene);
+      replay_job.scene = resolve_accuracy(replay_job.scene, *replay_job.mesh, replay_job.discs);
+      replay_job.scene.transient.dt = run_dt;
+      replay_job.scene_h2 = load_scene_file(scene_path, set);
+      replay_job.mesh_h2 = std::make_shared<const FeMesh>(mesh_scene_body(replay_job.scene_h2));
+    } catch (const InputError& e) {
+      replay.status = "failed";
+      replay.message = e.what();
+    }
+  }
+
   std::atomic<std::size_t> next{0};
   std::mutex log_mutex;
   auto run_one = [&](std::size_t v) {
+    if (v == s.variants.size()) {   // the replay
+      if (replay.status != "ok") return;
+      try {
+        run_replay(replay_job, run_dt, cancel, replay);
+      } catch (const SolverError& e) {
+        replay.status = "failed";
+        replay.message = e.what();
+      } catch (const InputError& e) {
+        replay.status = "failed";
+        replay.message = e.what();
+      }
+      if (log) {
+        std::lock_guard<std::mutex> lock(log_mutex);
+        char buf[64];
+        std::snprintf(buf, sizeof buf, ", %.1f s", replay.wall_time_s);
+        log("the wall under the run's loads (DT/2; DT/2, h/2)  " + replay.status + buf +
+            (replay.message.empty() ? "" : ": " + replay.message));
+      }
+      return;
+    }
     SensitivityVariant& var = s.variants[v];
     if (var.status != "ok") return;
     if (cancel_requested(cancel)) {
@@ -199,10 +372,13 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
       log(var.name + "  " + var.status + buf + (var.message.empty() ? "" : ": " + var.message));
     }
   };
+  // The replay (the longest task) first, then the reruns.
+  const std::size_t tasks = s.variants.size() + 1;
   auto worker = [&] {
-    for (std::size_t v = next++; v < s.variants.size(); v = next++) run_one(v);
+    for (std::size_t k = next++; k < tasks; k = next++)
+      run_one(k == 0 ? s.variants.size() : k - 1);
   };
-  const int n = std::max(1, std::min<int>(threads, static_cast<int>(s.variants.size())));
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(tasks)));
   if (n <= 1) {
     worker();
   } else {
@@ -214,6 +390,7 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
       });
     for (auto& t : pool) t.join();
   }
+  s.replay = replay;
   s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

@@ -530,6 +530,27 @@ void sensitivity_section(Document& doc, const DesignOutcome& d) {
     if (v.status != "ok")
       doc.line("Rerun " + v.name + ": " + v.status + (v.message.empty() ? "" : " (" + v.message + ")") +
                ".");
+  if (sv.replay && sv.replay->status == "ok") {
+    const WallReplay& w = *sv.replay;
+    doc.line("The wall under this run's own rock loads (one way, the rock path kept): the rocks' "
+             "load on the wall, FE step by FE step, applied to the same wall at DT/2 and to the "
+             "wall with h/2 at DT/2. The concrete checks read the wall's response; the others "
+             "read the rocks' loads, which are this run's. " + num(w.wall_time_s, 3) + " s.");
+    std::vector<std::vector<std::string>> wrows;
+    for (std::size_t c = 0; c < w.checks.size(); ++c) {
+      auto wpct = [&](int axis) {
+        const std::optional<double> x = w.change(axis, c);
+        return x ? num(100.0 * *x, 2) + " %" : std::string("-");
+      };
+      wrows.push_back({w.checks[c], num(w.run[c], 3), num(w.dt_half[c], 3), num(w.h_half[c], 3),
+                       wpct(0), wpct(1)});
+    }
+    doc.table({"check", "run", "DT/2", "DT/2, h/2", "dDT", "dh"}, wrows,
+              {0.3, 0.14, 0.14, 0.14, 0.14, 0.14});
+  } else if (sv.replay) {
+    doc.line("The wall under this run's own rock loads: " + sv.replay->status +
+             (sv.replay->message.empty() ? "" : " (" + sv.replay->message + ")") + ".");
+  }
   doc.line(std::to_string(converged) + " of " + std::to_string(sv.checks.size()) +
            " checks converge. A change on halving DT or doubling k_n also carries another rock "
            "path (the rocks' motion is chaotic); the ensemble (--ensemble N) measures that part "

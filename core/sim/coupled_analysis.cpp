@@ -514,6 +514,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     const Clock::time_point t_fe = Clock::now();
     const long rested = r.fe.steps_at_rest;
     fe_->step_transient(&load, r.fe, writer);
+    if (fe_load_observer_) fe_load_observer_(step, load);
     if (interface_record) interface_record->add(step, load, writer, step == n_steps);
     wall_load.add(step, load, r.wall_load, writer, step == n_steps);
     fe_moved = r.fe.steps_at_rest == rested;

@@ -125,6 +125,11 @@ class CoupledAnalysis {
   /// When the cancel flag stops run(), the checkpoint state (the results position, the FE and
   /// DEM states and the run's accumulators) goes to `*sink` before the stop is written.
   void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
+  /// Called after every FE step with the step's number (1-based) and the rocks' load on the
+  /// wall over it (the step-averaged nodal force the FE took, full DOF vector [N]): the design's
+  /// sensitivity replays it on other walls, one way (app/sensitivity.h).
+  using FeLoadObserver = std::function<void(long step, const Eigen::VectorXd& load)>;
+  void set_fe_load_observer(FeLoadObserver observer) { fe_load_observer_ = std::move(observer); }
 
   const FeAnalysis& fe() const { return *fe_; }
   const DemAnalysis& dem() const { return *dem_; }
@@ -135,6 +140,7 @@ class CoupledAnalysis {
  private:
   const Scene& scene_;
   const CancelFlag* cancel_ = nullptr;
+  FeLoadObserver fe_load_observer_;
   std::string* checkpoint_ = nullptr;
   std::unique_ptr<FeAnalysis> fe_;
   std::unique_ptr<PinballLayout> layout_;

@@ -69,6 +69,12 @@ add_test(NAME cli_rock_blocks
           $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
           ${CMAKE_CURRENT_BINARY_DIR}/out_rock_blocks)
 set_tests_properties(cli_rock_blocks PROPERTIES LABELS validation)
+# The wall under the run's own rock loads on one rock: the replay against the full reruns.
+add_test(NAME cli_wall_replay
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_wall_replay.py
+          $<TARGET_FILE:impactwall> ${PROJECT_SOURCE_DIR}/samples
+          ${CMAKE_CURRENT_BINARY_DIR}/out_wall_replay)
+set_tests_properties(cli_wall_replay PROPERTIES LABELS validation)
 # `impactwall design --ensemble 2` with its sensitivity: each rerun an ensemble of the same
 # rock paths, its table against the ensembles' own records.
 add_test(NAME cli_ensemble_sensitivity

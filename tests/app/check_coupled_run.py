@@ -271,6 +271,19 @@ for row, chk in zip(sv["checks"], des["checks"]):
     conv = all(c is not None and c < sv["tolerance"] for c in row["change"])
     if row["converged"] != conv:
         fail("sensitivity row %s: converged %s, changes %s" % (row["name"], row["converged"], row["change"]))
+# The wall under the run's own loads: the same rock path rerun (its run column is the design's
+# own concrete checks, bit for bit: the run is deterministic), and the changes from its values.
+w = sv.get("wall_replay")
+if not w or w["status"] != "ok":
+    fail("design.sensitivity.wall_replay: %s" % w)
+for c in w["checks"]:
+    chk = next(k for k in des["checks"] if k["name"] == c["name"])
+    if c["run"] != chk["utilization"]:
+        fail("wall replay %s: run %r, the design's %r (another rock path)" % (c["name"], c["run"], chk["utilization"]))
+    for axis, (ref, now) in enumerate(((c["run"], c["dt_half"]), (c["dt_half"], c["h_half"]))):
+        want = 0.0 if ref == now else abs(now - ref) / abs(ref)
+        if abs(c["change"][axis] - want) > 1e-12 * max(1.0, want):
+            fail("wall replay %s axis %d: change %r, from the values %r" % (c["name"], axis, c["change"][axis], want))
 with open(out + "/probes.csv") as f:
     rows = f.read().splitlines()
 if not rows[0].startswith("probe,node,x_m,y_m,t_s,sigma_xx_Pa") or len(rows) < 40:
