@@ -276,14 +276,14 @@ for row, chk in zip(sv["checks"], des["checks"]):
 w = sv.get("wall_replay")
 if not w or w["status"] != "ok":
     fail("design.sensitivity.wall_replay: %s" % w)
-for c in w["checks"]:
-    chk = next(k for k in des["checks"] if k["name"] == c["name"])
-    if c["run"] != chk["utilization"]:
-        fail("wall replay %s: run %r, the design's %r (another rock path)" % (c["name"], c["run"], chk["utilization"]))
-    for axis, (ref, now) in enumerate(((c["run"], c["dt_half"]), (c["dt_half"], c["h_half"]))):
+for wc in w["checks"]:
+    chk = next(k for k in des["checks"] if k["name"] == wc["name"])
+    if wc["run"] != chk["utilization"]:
+        fail("wall replay %s: run %r, the design's %r (another rock path)" % (wc["name"], wc["run"], chk["utilization"]))
+    for axis, (ref, now) in enumerate(((wc["run"], wc["dt_half"]), (wc["dt_half"], wc["h_half"]))):
         want = 0.0 if ref == now else abs(now - ref) / abs(ref)
-        if abs(c["change"][axis] - want) > 1e-12 * max(1.0, want):
-            fail("wall replay %s axis %d: change %r, from the values %r" % (c["name"], axis, c["change"][axis], want))
+        if abs(wc["change"][axis] - want) > 1e-12 * max(1.0, want):
+            fail("wall replay %s axis %d: change %r, from the values %r" % (wc["name"], axis, wc["change"][axis], want))
 with open(out + "/probes.csv") as f:
     rows = f.read().splitlines()
 if not rows[0].startswith("probe,node,x_m,y_m,t_s,sigma_xx_Pa") or len(rows) < 40:
