@@ -596,6 +596,19 @@ void check_pages(Document& doc, const CoupledRunResult& run, const DesignOutcome
         }
         doc.line(line + (sv.converged(k) ? ": converged within " : ": NOT converged within ") +
                  num(100.0 * sv.tolerance, 2) + " % (the Sensitivity section says why).");
+        // The wall's own discretization on this run's rock path, where it was replayed.
+        if (sv.replay && sv.replay->status == "ok")
+          for (std::size_t w = 0; w < sv.replay->checks.size(); ++w) {
+            if (sv.replay->checks[w] != c.name) continue;
+            const std::optional<double> dt = sv.replay->change(0, w), dh = sv.replay->change(1, w);
+            if (dt && dh && std::isfinite(*dt) && std::isfinite(*dh))
+              doc.line("Under this run's own rock loads (the rock path kept), halving DT moves it "
+                       "by " + num(100.0 * *dt, 3) + " % and halving the element size by " +
+                       num(100.0 * *dh, 3) + " %: the wall's discretization " +
+                       (*dt < sv.tolerance && *dh < sv.tolerance ? "converged" : "NOT converged") +
+                       " within " + num(100.0 * sv.tolerance, 2) + " %; the rest of the change "
+                       "above is the rock path's and the contact stiffness's.");
+          }
       }
     }
     doc.line("What would pass", true);
