@@ -353,10 +353,16 @@ int design_command(const std::string& scene_path, const std::vector<std::string>
   if (!quiet) {
     std::printf("design    %s: %s (governing: %s, utilization %.3g)\n", d.code_name.c_str(),
                 d.pass ? "PASS" : "FAIL", d.governing.c_str(), d.governing_utilization);
-    for (const auto& c : d.checks)
+    for (const auto& c : d.checks) {
+      // A check without its input (a bearing capacity not given...) says so, not "ok".
+      if (c.note.rfind("not checked: ", 0) == 0) {
+        std::printf("  %-22s %-4s  %s\n", c.name.c_str(), "-", c.note.c_str());
+        continue;
+      }
       std::printf("  %-22s %-4s  demand %-12.4g capacity %-12.4g %-6s u = %-8.3g %s%s\n",
                   c.name.c_str(), c.pass ? "ok" : "FAIL", c.demand, c.capacity, c.unit.c_str(),
                   c.utilization, c.clause.c_str(), c.unconfirmed ? " [UNCONFIRMED default]" : "");
+    }
     std::printf("          probe histories: %s\n", csv.c_str());
     if (d.sensitivity) {
       const iw::DesignSensitivity& sv = *d.sensitivity;
