@@ -62,8 +62,8 @@ FrictionalBase::FrictionalBase(const FeModel& model, const SupportSpec& spec)
     weight_.push_back(w);
     k_n_.push_back(spec.subgrade_modulus * w);
     k_t_.push_back(k_h * w);
-    const double mass = scale * m.coeff(2 * node, 2 * node);
-    c_n_.push_back(2.0 * zeta_ * std::sqrt(k_n_.back() * mass));
+    mass_.push_back(scale * m.coeff(2 * node, 2 * node));
+    c_n_.push_back(2.0 * zeta_ * std::sqrt(k_n_.back() * mass_.back()));
   }
   anchor_.assign(nodes_.size(), 0.0);
 }
@@ -79,16 +79,10 @@ SparseMatrix FrictionalBase::linear_stiffness(int n_dofs) const {
   return k;
 }
 
-double FrictionalBase::max_omega(const FeModel& model) const {
-  const SparseMatrix& m = model.mass();
-  double diagonal = 0.0;
-  for (int i = 0; i < model.mesh().n_nodes(); ++i) diagonal += m.coeff(2 * i, 2 * i);
-  const double scale = diagonal > 0.0 ? model.total_mass() / diagonal : 0.0;
+double FrictionalBase::max_omega() const {
   double omega = 0.0;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    const double mass = scale * m.coeff(2 * nodes_[i], 2 * nodes_[i]);
-    omega = std::max(omega, std::sqrt(std::max(k_n_[i], k_t_[i]) / mass));
-  }
+  for (std::size_t i = 0; i < nodes_.size(); ++i)
+    omega = std::max(omega, std::sqrt(std::max(k_n_[i], k_t_[i]) / mass_[i]));
   return omega;
 }
 

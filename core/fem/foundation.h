@@ -46,7 +46,7 @@ class FrictionalBase {
   SparseMatrix linear_stiffness(int n_dofs) const;
   /// The largest sqrt(k / m) of a base node's springs on its lumped mass [rad/s]: an explicit
   /// step needs dt well below 2 / omega.
-  double max_omega(const FeModel& model) const;
+  double max_omega() const;
 
   /// The base forces on the body [N] (full DOF vector `f`, overwritten) at the displacement
   /// `u` and velocity `v` (full vectors), and the tangential springs' anchors moved where a
@@ -68,6 +68,7 @@ class FrictionalBase {
   std::vector<int> nodes_;
   std::vector<double> weight_;        ///< integral of the node's shape function over the base x thickness [m^2]
   std::vector<double> k_n_, k_t_, c_n_;   ///< per node [N/m], [N/m], [N s/m]
+  std::vector<double> mass_;          ///< per node, the body's mass diagonal scaled to its total [kg]
   std::vector<double> anchor_;        ///< tangential springs' anchors [m] (u_x at zero force)
   std::vector<double> model_x_;       ///< the nodes' x [m]
   double mu_ = 0.0, y0_ = 0.0, x_min_ = 0.0, x_max_ = 0.0, length_ = 0.0;

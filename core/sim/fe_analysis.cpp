@@ -458,7 +458,7 @@ void FeAnalysis::begin_transient(FeRunResult& result, ResultsWriter* writer) {
   s.m_ff = model_->restrict_to_free(model_->mass());
   if (base_) {
     // The base forces are explicit: the step must resolve the stiffest base spring on its node.
-    const double omega = base_->max_omega(*model_);
+    const double omega = base_->max_omega();
     if (s.dt * omega > 0.25) {
       std::ostringstream msg;
       msg << scene_.source_path << ": analysis.transient.dt: " << s.dt
