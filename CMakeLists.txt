@@ -51,11 +51,14 @@ find_package(OpenMP COMPONENTS CXX)
 # Spectra is header-only.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymGEigsShiftSolver.h REQUIRED)
 
+# The layers, each linking only those before it (docs/design.md, "Layers"):
+# core -> meshing, standards -> workflows -> reports -> app (the CLI and the wizard).
 add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(standards)
-add_subdirectory(app)
+add_subdirectory(workflows)
 add_subdirectory(reports)
+add_subdirectory(app)
 
 if(IW_BUILD_TESTS)
   enable_testing()

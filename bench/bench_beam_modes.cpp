@@ -3,8 +3,8 @@
 // transient time per SS22 step, printed as one table (ratios to the coarsest T6 in one run).
 // Usage: bench_beam_modes [SAMPLES_DIR]. Timings: wall clock of one run on the machine it runs
 // on; compare rows within one run (the ratio columns), not across machines.
-#include "app/pipeline.h"
-#include "app/validation.h"
+#include "workflows/pipeline.h"
+#include "workflows/validation.h"
 #include "core/fem/fe_model.h"
 #include "core/io/scene_loader.h"
 #include "core/modal/modal.h"

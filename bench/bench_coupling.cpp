@@ -9,7 +9,7 @@
 // node; CoupledAnalysis warns above it). Printed side by side, ratios within one run.
 // Usage: bench_coupling [--quick] (--quick: dt0 only, pinballs only). Timings are wall clock
 // on the machine it runs on.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"

@@ -7,7 +7,7 @@
 // same state; it prints ns per step (thread CPU time, and wall time), the ratio within each
 // round and the relative difference of the two paths' displacements after the timed steps.
 // Usage: bench_ss22 [--rounds R] [--sizes e1,e2,...] (element_count of the finer meshes).
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/fe_analysis.h"
 #include "core/time/ss22.h"

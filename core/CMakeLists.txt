@@ -1,5 +1,7 @@
-# iw_core: FEM, time integration, modal analysis, scenes, results. Links Eigen (and Spectra,
-# header-only); HDF5 is used by core/io/results_writer.cpp and results_reader.cpp alone.
+# iw_core: FEM, time integration, modal analysis, DEM, contact, coupling, scenes, the drivers and
+# their results. Links Eigen (and Spectra, header-only); HDF5 is used by
+# core/io/results_writer.cpp and core/results/results_reader.cpp alone. Its folders are layered
+# (docs/design.md, "Layers"; scripts/check_layers.py).
 add_library(iw_core STATIC
   fem/mesh.cpp
   fem/material.cpp
@@ -11,12 +13,13 @@ add_library(iw_core STATIC
   time/ss22.cpp
   modal/modal.cpp
   scene/scene.cpp
+  scene/accuracy_presets.cpp
   io/scene_loader.cpp
   io/scene_loader_dem.cpp
   io/scene_loader_design.cpp
   io/results_writer.cpp
-  io/results_reader.cpp
-  io/summary.cpp
+  io/scene_writer.cpp
+  io/scene_diff.cpp
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
@@ -32,7 +35,10 @@ add_library(iw_core STATIC
   dem/dem_system.cpp
   coupling/pinballs.cpp
   stability/rigid_block.cpp
+  results/results_reader.cpp
+  results/summary.cpp
   parallel.cpp
+  state_stream.cpp
 )
 target_include_directories(iw_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_core SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})

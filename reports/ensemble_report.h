@@ -4,7 +4,7 @@
 // of Qt leaks through this header.
 #pragma once
 
-#include "app/ensemble.h"
+#include "workflows/ensemble.h"
 
 #include <string>
 
@@ -28,7 +28,7 @@ std::vector<std::string> write_ensemble_histograms(const std::string& dir,
                                                    const EnsembleReportInputs& in);
 
 /// ensemble.pdf (A4): settings, percentiles, the design checks on the 95th-percentile actions
-/// (standards/ via app/design.h), then the histograms. Throws std::runtime_error on failure.
+/// (standards/ via workflows/design.h), then the histograms. Throws std::runtime_error on failure.
 void write_ensemble_pdf(const std::string& path, const EnsembleReportInputs& in);
 
 }  // namespace iw

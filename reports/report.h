@@ -3,8 +3,8 @@
 // Qt 6 is found; nothing of Qt leaks through this header.
 #pragma once
 
-#include "app/design.h"
-#include "app/validation.h"
+#include "workflows/design.h"
+#include "workflows/validation.h"
 #include "core/fem/mesh.h"
 #include "core/scene/scene.h"
 #include "core/sim/coupled_analysis.h"
@@ -26,7 +26,7 @@ struct ReportInputs {
 };
 
 /// Writes the report to `path` (A4, several pages). Peaks that sit at a singular corner of the
-/// wall (singular_corners, app/design.h) get a note on the checks page with the value one
+/// wall (singular_corners, workflows/design.h) get a note on the checks page with the value one
 /// element away. Throws std::runtime_error when the file cannot be written.
 void write_report_pdf(const std::string& path, const ReportInputs& in);
 

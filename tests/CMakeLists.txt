@@ -26,3 +26,8 @@ add_subdirectory(standards)
 add_subdirectory(sim)
 add_subdirectory(hard)
 add_subdirectory(gui)
+
+# Includes and CMake links point one way only, down the layers (docs/design.md, "Layers").
+add_test(NAME layers COMMAND ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS unit)

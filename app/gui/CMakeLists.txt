@@ -9,8 +9,6 @@ endif()
 message(STATUS "impactwall: Qt 6 Widgets found, the design wizard impactwall-gui is built")
 
 add_library(iw_gui STATIC
-  scene_writer.cpp scene_writer.h
-  scene_diff.cpp
   scene_form.cpp scene_form.h
   views.cpp views.h
   run_worker.cpp run_worker.h
@@ -22,7 +20,7 @@ add_library(iw_gui STATIC
 set_target_properties(iw_gui PROPERTIES AUTOMOC ON)
 target_include_directories(iw_gui PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(iw_gui SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(iw_gui PUBLIC iw_app iw_reports Qt6::Widgets PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(iw_gui PUBLIC iw_workflows iw_reports Qt6::Widgets PRIVATE ${HDF5_C_LIBRARIES})
 target_compile_definitions(iw_gui PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
 iw_warnings(iw_gui)
 

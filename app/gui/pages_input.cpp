@@ -1,8 +1,8 @@
 // The input pages of the wizard: project and code, site, rocks, wall, accuracy.
 #include "app/gui/wizard.h"
 
-#include "app/gui/scene_writer.h"
-#include "app/pipeline.h"
+#include "core/io/scene_writer.h"
+#include "workflows/pipeline.h"
 
 #include <QBoxLayout>
 #include <QButtonGroup>

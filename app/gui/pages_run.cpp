@@ -1,8 +1,8 @@
 // The run, results and report pages of the wizard.
 #include "app/gui/wizard.h"
 
-#include "app/validation.h"
-#include "core/io/summary.h"
+#include "workflows/validation.h"
+#include "core/results/summary.h"
 #include "reports/report.h"
 
 #include <QAbstractButton>

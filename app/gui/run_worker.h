@@ -4,9 +4,9 @@
 // std::thread and reports back through queued calls on the controller's (interface) thread.
 #pragma once
 
-#include "app/design.h"
+#include "workflows/design.h"
 #include "app/gui/views.h"
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 
 #include <QObject>
 

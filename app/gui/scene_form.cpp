@@ -1,7 +1,7 @@
 // The wizard's model (see scene_form.h).
 #include "app/gui/scene_form.h"
 
-#include "app/gui/scene_writer.h"
+#include "core/io/scene_writer.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/accuracy.h"

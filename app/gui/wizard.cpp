@@ -1,7 +1,7 @@
 // The wizard window and the form-page machinery (see wizard.h).
 #include "app/gui/wizard.h"
 
-#include "app/gui/scene_writer.h"
+#include "core/io/scene_writer.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 

@@ -4,7 +4,7 @@
 // scratch arrays refilled by every force evaluation are not either.
 #include "core/dem/dem_system.h"
 
-#include "core/sim/checkpoint.h"
+#include "core/state_stream.h"
 
 namespace iw {
 namespace {

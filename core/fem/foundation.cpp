@@ -11,8 +11,8 @@
 
 namespace iw {
 
-FrictionalBase::FrictionalBase(const FeModel& model, const SupportSpec& spec)
-    : mu_(spec.friction), zeta_(spec.base_damping_ratio) {
+FrictionalBase::FrictionalBase(const FeModel& model, const FrictionalBaseSpec& spec)
+    : mu_(spec.friction), zeta_(spec.damping_ratio) {
   const FeMesh& mesh = model.mesh();
   const auto it = mesh.edge_sets.find(spec.set);
   if (it == mesh.edge_sets.end()) {

@@ -6,7 +6,6 @@
 #pragma once
 
 #include "core/fem/fe_model.h"
-#include "core/scene/scene.h"
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -28,12 +27,21 @@ struct BaseMotionHistory {
   std::vector<double> t, slide, rotation, uplift;   ///< [s], [m], [rad], [-]
 };
 
+/// A frictional base's parameters (a scene's [[supports]] with type = "frictional").
+struct FrictionalBaseSpec {
+  std::string set;                       ///< the base's edge set
+  double friction = 0.0;                 ///< mu [-]
+  double subgrade_modulus = 0.0;         ///< k_v: base pressure per settlement [Pa/m]
+  double shear_subgrade_modulus = 0.0;   ///< k_h [Pa/m]; 0 = k_v
+  double damping_ratio = 0.05;           ///< of each base spring on its node's mass [-]
+};
+
 class FrictionalBase {
  public:
   /// The base of `model` on the node set or edge set `spec.set` (an edge set: the tributary
   /// lengths come from its edges). Throws InputError when the set is not a flat horizontal edge
   /// set of the body's boundary or the parameters are out of range.
-  FrictionalBase(const FeModel& model, const SupportSpec& spec);
+  FrictionalBase(const FeModel& model, const FrictionalBaseSpec& spec);
 
   const std::vector<int>& nodes() const { return nodes_; }
   double level() const { return y0_; }                   ///< y of the base [m]

@@ -2,7 +2,7 @@
 // (long body, t is the length of the slice). Zienkiewicz & Taylor vol. 1, ch. 6.
 #pragma once
 
-#include "core/scene/scene.h"
+#include "core/fem/body_options.h"
 
 #include <Eigen/Core>
 

@@ -25,7 +25,7 @@
 
 #include "core/error.h"
 #include "core/io/scene_toml.h"
-#include "core/sim/accuracy.h"
+#include "core/scene/accuracy_presets.h"
 
 namespace iw {
 

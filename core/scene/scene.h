@@ -3,6 +3,9 @@
 // The file format is documented key by key in docs/scene-format.md.
 #pragma once
 
+#include "core/fem/body_options.h"   // PlaneModel, MassModel
+#include "core/time/time_function.h"  // TimeFunctionSpec
+
 #include <Eigen/Core>
 
 #include <array>
@@ -43,8 +46,6 @@ struct GeometrySpec {
   int element_count = 0;       ///< target number of elements (hit within 10 %)
 };
 
-enum class PlaneModel { stress, strain };
-enum class MassModel { consistent, lumped };
 
 struct BodySpec {
   std::string name;
@@ -70,18 +71,6 @@ struct SupportSpec {
   double base_damping_ratio = 0.05;      ///< of each base spring on its node's mass [-]
 };
 
-enum class TimeFunctionType { constant, step, ramp, pulse, table };
-
-/// Scales a load in time. constant: 1. step: 0 before t0, 1 from t0 on. ramp: 0 before t0,
-/// linear to 1 at t0 + duration, 1 after. pulse: 1 on [t0, t0 + duration), 0 elsewhere.
-/// table: piecewise linear through (t, factor) points, constant beyond the ends.
-struct TimeFunctionSpec {
-  TimeFunctionType type = TimeFunctionType::constant;
-  double t0 = 0.0;         ///< [s]
-  double duration = 0.0;   ///< [s] ramp and pulse
-  std::vector<double> times;    ///< [s] table, strictly increasing
-  std::vector<double> factors;  ///< [-] table
-};
 
 enum class LoadType { point, edge_pressure, gravity };
 

@@ -21,7 +21,7 @@
 #pragma once
 
 #include "core/coupling/pinballs.h"
-#include "core/io/wall_load.h"
+#include "core/stability/wall_load.h"
 #include "core/sim/dem_analysis.h"
 #include "core/sim/fe_analysis.h"
 #include "core/sim/pinball_interface.h"
@@ -127,7 +127,7 @@ class CoupledAnalysis {
   void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
   /// Called after every FE step with the step's number (1-based) and the rocks' load on the
   /// wall over it (the step-averaged nodal force the FE took, full DOF vector [N]): the design's
-  /// sensitivity replays it on other walls, one way (app/sensitivity.h).
+  /// sensitivity replays it on other walls, one way (workflows/sensitivity.h).
   using FeLoadObserver = std::function<void(long step, const Eigen::VectorXd& load)>;
   void set_fe_load_observer(FeLoadObserver observer) { fe_load_observer_ = std::move(observer); }
 

@@ -117,7 +117,9 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
                        "supports (the scene has " + std::to_string(scene.supports.size()) + ")");
     try {
       if (s.frictional) {
-        base_ = std::make_unique<FrictionalBase>(*model_, s);
+        base_ = std::make_unique<FrictionalBase>(
+            *model_, FrictionalBaseSpec{s.set, s.friction, s.subgrade_modulus,
+                                        s.shear_subgrade_modulus, s.base_damping_ratio});
         base_stiffness_ = base_->linear_stiffness(model_->n_dofs());
         model_->add_stiffness(base_stiffness_);
       } else {

@@ -5,7 +5,7 @@
 // so that mean x interval is the impulse of the interval exactly (up to round-off).
 #pragma once
 
-#include "core/io/wall_load.h"
+#include "core/stability/wall_load.h"
 
 #include <Eigen/Core>
 

@@ -4,11 +4,11 @@
 // (Housner 1963). Plain data and pure functions, so that each result can be checked by hand.
 //
 // Frame: x to the right, y up, the base flat at y = y_base between x_left and x_right. Loads are
-// WallLoadHistory resultants (core/io/wall_load.h). Masses, weights and loads are per the FE
+// WallLoadHistory resultants (core/stability/wall_load.h). Masses, weights and loads are per the FE
 // body's thickness, as the FE has them.
 #pragma once
 
-#include "core/io/wall_load.h"
+#include "core/stability/wall_load.h"
 
 #include <string>
 

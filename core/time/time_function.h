@@ -2,9 +2,22 @@
 // SS22 takes the load averaged over each time step (Zienkiewicz & Taylor vol. 1, 18.3).
 #pragma once
 
-#include "core/scene/scene.h"
+#include <vector>
 
 namespace iw {
+
+enum class TimeFunctionType { constant, step, ramp, pulse, table };
+
+/// Scales a load in time. constant: 1. step: 0 before t0, 1 from t0 on. ramp: 0 before t0,
+/// linear to 1 at t0 + duration, 1 after. pulse: 1 on [t0, t0 + duration), 0 elsewhere.
+/// table: piecewise linear through (t, factor) points, constant beyond the ends.
+struct TimeFunctionSpec {
+  TimeFunctionType type = TimeFunctionType::constant;
+  double t0 = 0.0;         ///< [s]
+  double duration = 0.0;   ///< [s] ramp and pulse
+  std::vector<double> times;    ///< [s] table, strictly increasing
+  std::vector<double> factors;  ///< [-] table
+};
 
 class TimeFunction {
  public:

@@ -1,13 +1,13 @@
 # The pipeline and the command-line tool end to end, and the validation suite.
-iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw_app)
-iw_add_test(test_ensemble LABEL unit SOURCES test_ensemble.cpp LIBS iw_app)
-iw_add_test(test_sensitivity LABEL unit SOURCES test_sensitivity.cpp LIBS iw_app)
-iw_add_test(test_check_explanation LABEL unit SOURCES test_check_explanation.cpp LIBS iw_app)
+iw_add_test(test_validation LABEL validation SOURCES test_validation.cpp LIBS iw_workflows)
+iw_add_test(test_ensemble LABEL unit SOURCES test_ensemble.cpp LIBS iw_workflows)
+iw_add_test(test_sensitivity LABEL unit SOURCES test_sensitivity.cpp LIBS iw_workflows)
+iw_add_test(test_check_explanation LABEL unit SOURCES test_check_explanation.cpp LIBS iw_workflows)
 iw_add_test(test_design_corners LABEL unit SOURCES test_design_corners.cpp
-  LIBS iw_app iw_test_meshes)
+  LIBS iw_workflows iw_test_meshes)
 # The CalculiX deck writer of `impactwall export` on hand-made runs.
 iw_add_test(test_export_calculix LABEL unit SOURCES test_export_calculix.cpp
-  LIBS iw_app iw_test_meshes)
+  LIBS iw_workflows iw_test_meshes)
 
 add_test(NAME cli_run_beam_sample
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_run.py $<TARGET_FILE:impactwall>

@@ -2,7 +2,7 @@
 // A section's width for a given edge stress from beam theory, the base friction that holds a
 // block's Coulomb slide under one impulse to the allowed slide (v0^2 / (2 mu g) = s), and the
 // wall height the highest rock point and the freeboard need.
-#include "app/design.h"
+#include "workflows/design.h"
 
 #include "core/stability/rigid_block.h"
 

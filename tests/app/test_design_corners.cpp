@@ -1,8 +1,8 @@
-// singular_corners and nodes_one_element_away (app/design.h) on hand-made meshes: the ends of a
+// singular_corners and nodes_one_element_away (workflows/design.h) on hand-made meshes: the ends of a
 // supported edge and a re-entrant corner are singular, free convex corners and nodes inside a
 // supported edge are not; the nodes one element away are the nearest corner nodes of the
 // elements around the node.
-#include "app/design.h"
+#include "workflows/design.h"
 
 #include "tests/fem/test_meshes.h"
 

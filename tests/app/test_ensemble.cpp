@@ -1,7 +1,7 @@
 // `impactwall ensemble` without running a scene: the distributions (parsing, refusals, their
 // moments), the seeding (by seed, sample and variable only), the nearest-rank percentile and the
 // exact text round trip the MPI gather relies on.
-#include "app/ensemble.h"
+#include "workflows/ensemble.h"
 #include "core/error.h"
 
 #include <gtest/gtest.h>

@@ -1,11 +1,11 @@
-// The CalculiX deck writer (app/export_calculix.h, docs/calculix.md) on hand-made runs: node,
+// The CalculiX deck writer (workflows/export_calculix.h, docs/calculix.md) on hand-made runs: node,
 // element and set counts and the element type; the amplitude tables keep the recorded impulse
 // of every node and direction (their integral against sum mean x interval); the step starts at
 // the first interface load when the wall rests before it; plane stress takes the thin section
 // with every force scaled; T6 keeps impactwall's node order; --exact ties one mid node per
 // edge; --static writes the scene's loads; and the refusals (no record, a record of zeros, an
 // element outside the mesh, --exact on T6).
-#include "app/export_calculix.h"
+#include "workflows/export_calculix.h"
 
 #include "core/error.h"
 #include "tests/fem/test_meshes.h"

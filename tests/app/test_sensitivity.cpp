@@ -2,7 +2,7 @@
 // scene (DT halved; the element size or count; k_n through the stiffness or the overlap), the
 // value a check is compared by, and the changes and the convergence flag as docs/accuracy.md
 // states them.
-#include "app/sensitivity.h"
+#include "workflows/sensitivity.h"
 #include "core/io/scene_loader.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // docs/design.md, Richardson extrapolation and the spectral peak finder recover known
 // answers, and the quick beam-mode validation passes every row (T6 within 0.5 % of the
 // mesh-converged 2D value, transient spectrum within 0.5 % of the modal frequencies).
-#include "app/validation.h"
+#include "workflows/validation.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // momentum conserved, rolling and sliding on a 30 degree incline, rolling resistance stopping
 // distance, a smooth pass over polyline joints, energy conservation of an elastic box, a
 // settling pile that creates no energy, removal of discs leaving the domain, initial overlaps.
-#include "app/validation_dem.h"
+#include "workflows/validation_dem.h"
 #include "core/contact/contact_laws.h"
 #include "core/dem/dem_system.h"
 #include "core/error.h"
@@ -78,7 +78,7 @@ TEST(dem_system, FreeFallIsExactUnderVelocityVerlet) {
 }
 
 // The restitution, incline and rolling-resistance set-ups are the validation suite's own
-// (app/validation_dem.cpp), so `impactwall validate` and these tests measure the same thing.
+// (workflows/validation_dem.cpp), so `impactwall validate` and these tests measure the same thing.
 TEST(dem_system, FloorReturnsTheRequestedRestitution) {
   for (double e : {0.1, 0.5, 0.9}) EXPECT_NEAR(dem_floor_restitution(e), e, 0.01 * e) << e;
 }

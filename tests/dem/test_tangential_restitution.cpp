@@ -4,7 +4,7 @@
 // at 30 and 60 degrees: where its contact sticks it leaves with R_t of its tangential velocity,
 // where Coulomb's cap binds it leaves at the Coulomb limit. The Hertz line contact's approach
 // by hand and its linear equivalent's energy (dem.stiffness = "materials").
-#include "app/validation_dem.h"
+#include "workflows/validation_dem.h"
 #include "core/contact/contact_laws.h"
 #include "core/dem/dem_system.h"
 #include "core/error.h"

@@ -3,10 +3,10 @@
 // values saves a scene equal to samples/impact_wall.toml, and a run stopped midway leaves a
 // valid partial results.h5 that the results and report pages show; the rocks page takes a
 // volume and a grading curve, opens and saves them, and stops on a grading the loader refuses.
-#include "app/design.h"
-#include "app/gui/scene_writer.h"
+#include "workflows/design.h"
+#include "core/io/scene_writer.h"
 #include "app/gui/wizard.h"
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 
 #include <hdf5.h>
@@ -205,9 +205,9 @@ void WizardTest::writer_reads_back_every_sample() {
   for (const auto& entry : std::filesystem::directory_iterator(kSamples)) {
     if (entry.path().extension() != ".toml") continue;
     const iw::Scene a = iw::load_scene_file(entry.path().string());
-    const std::string text = iw::gui::write_scene_toml(a, "round trip");
+    const std::string text = iw::write_scene_toml(a, "round trip");
     const iw::Scene b = iw::load_scene_text(text, entry.path().string(), {}, kSamples);
-    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    const std::vector<std::string> diff = iw::scene_differences(a, b);
     QVERIFY2(diff.empty(), (entry.path().filename().string() + ": " + (diff.empty() ? "" : diff[0])).c_str());
     ++n;
   }
@@ -220,35 +220,35 @@ void WizardTest::writer_reads_back_every_sample() {
     for (const QByteArray& line : in.readAll().split('\n'))
       if (!line.startsWith("dt = ") && !line.startsWith("safety = ")) text += line.toStdString() + "\n";
     const iw::Scene a = iw::load_scene_text(text, "preset.toml", {"accuracy=fine"}, kSamples);
-    const std::string written = iw::gui::write_scene_toml(a, "round trip");
+    const std::string written = iw::write_scene_toml(a, "round trip");
     QVERIFY(written.find("accuracy = \"fine\"") != std::string::npos);
     QVERIFY(written.find("\nsafety = ") == std::string::npos);
     const iw::Scene b = iw::load_scene_text(written, "preset.toml", {}, kSamples);
     QCOMPARE(b.accuracy, std::string("fine"));
-    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    const std::vector<std::string> diff = iw::scene_differences(a, b);
     QVERIFY2(diff.empty(), diff.empty() ? "" : diff[0].c_str());
     iw::Scene c = b;
     c.accuracy = "fast";
-    QCOMPARE(iw::gui::scene_differences(b, c).size(), std::size_t(1));
+    QCOMPARE(iw::scene_differences(b, c).size(), std::size_t(1));
   }
   // The sleep rule and its thresholds come back (they are written only with the rule on).
   {
     const iw::Scene a = iw::load_scene_file(
         kSamples + "/pile.toml", {"dem.sleep=true", "dem.sleep_time=0.2", "dem.wake_speed=0.05"});
-    const std::string written = iw::gui::write_scene_toml(a, "round trip");
+    const std::string written = iw::write_scene_toml(a, "round trip");
     QVERIFY(written.find("sleep = true") != std::string::npos);
     const iw::Scene b = iw::load_scene_text(written, "sleep.toml", {}, kSamples);
     QVERIFY(b.dem.sleep);
-    const std::vector<std::string> diff = iw::gui::scene_differences(a, b);
+    const std::vector<std::string> diff = iw::scene_differences(a, b);
     QVERIFY2(diff.empty(), diff.empty() ? "" : diff[0].c_str());
     iw::Scene c = b;
     c.dem.sleep_time = 0.3;
-    QCOMPARE(iw::gui::scene_differences(b, c).size(), std::size_t(1));
+    QCOMPARE(iw::scene_differences(b, c).size(), std::size_t(1));
   }
   // The comparison itself sees a change.
   iw::Scene a = iw::load_scene_file(kSamples + "/impact_wall.toml"), b = a;
   b.dem.sources[0].polygon[2].y() += 1e-9;
-  QCOMPARE(iw::gui::scene_differences(a, b).size(), std::size_t(1));
+  QCOMPARE(iw::scene_differences(a, b).size(), std::size_t(1));
 }
 
 void WizardTest::loader_messages_stop_next() {
@@ -384,7 +384,7 @@ void WizardTest::walk_through_with_the_paper_values() {
   QVERIFY2(w.save_scene(saved, &error), qPrintable(error));
   const iw::Scene mine = iw::load_scene_file(saved.toStdString());
   const iw::Scene paper = iw::load_scene_file(kSamples + "/impact_wall.toml");
-  const std::vector<std::string> diff = iw::gui::scene_differences(mine, paper);
+  const std::vector<std::string> diff = iw::scene_differences(mine, paper);
   std::string all;
   for (const auto& d : diff) all += d + "\n";
   QVERIFY2(diff.empty(), all.c_str());
@@ -697,7 +697,7 @@ void WizardTest::volume_and_grading_walk_through() {
   QString error;
   QVERIFY2(w.save_scene(path, &error), qPrintable(error));
   const iw::Scene back = iw::load_scene_file(path.toStdString());
-  const std::vector<std::string> diff = iw::gui::scene_differences(back, w.form().scene());
+  const std::vector<std::string> diff = iw::scene_differences(back, w.form().scene());
   QVERIFY2(diff.empty(), diff.empty() ? "" : diff.front().c_str());
   QCOMPARE(back.dem.sources[0].target_fraction, 0.4);
   QCOMPARE(back.dem.sources[0].count, 0);
@@ -745,7 +745,7 @@ void WizardTest::open_scene_with_volume_and_grading() {
   QVERIFY(p->findChild<QLabel*>("rocks.volume")->text().contains("m3 per m"));
   // Saved unchanged: the file reads back as the scene it was opened from.
   QVERIFY2(w.save_scene(tmp.path() + "/again.toml", &error), qPrintable(error));
-  const std::vector<std::string> diff = iw::gui::scene_differences(
+  const std::vector<std::string> diff = iw::scene_differences(
       iw::load_scene_file((tmp.path() + "/again.toml").toStdString()), iw::load_scene_file(path.toStdString()));
   QVERIFY2(diff.empty(), diff.empty() ? "" : diff.front().c_str());
 }

@@ -3,7 +3,7 @@
 # (no tunnelling) and no disc lost without being counted. Under the sanitizers (IW_SANITIZE) the
 # long runs are shortened, since the instrumented build is about ten times slower; the checks are
 # the same.
-iw_add_test(test_hard_cases LABEL hard SOURCES test_hard_cases.cpp LIBS iw_app)
+iw_add_test(test_hard_cases LABEL hard SOURCES test_hard_cases.cpp LIBS iw_workflows)
 if(IW_SANITIZE)
   target_compile_definitions(test_hard_cases PRIVATE IW_SANITIZED=1)
 endif()

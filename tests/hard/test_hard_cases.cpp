@@ -5,7 +5,7 @@
 // tolerance, no disc centre is ever inside the wall or below the ground (sampled 200 times per
 // run, through the progress callback), and every disc is either in the domain or counted as
 // removed. Some add the physics outcome the case is about (restitution, sliding without rolling).
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"

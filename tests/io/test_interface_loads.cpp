@@ -3,7 +3,7 @@
 // back bit for bit, also across the writer's buffer flushes; a file reopened for a resumed run
 // is cut back to the checkpoint's rows; misuse is refused.
 #include "core/coupling/pinballs.h"
-#include "core/io/results_reader.h"
+#include "core/results/results_reader.h"
 #include "core/io/results_writer.h"
 #include "core/sim/checkpoint.h"
 #include "core/sim/interface_record.h"

@@ -2,7 +2,7 @@
 // probes, a section, energy, discs, disc snapshots, DEM energy) is read back and compared
 // exactly (values are copied, never computed); coupled_snapshots pairs and interleaves; a
 // missing, foreign, damaged or incomplete file is an InputError naming the file and dataset.
-#include "core/io/results_reader.h"
+#include "core/results/results_reader.h"
 
 #include "core/error.h"
 #include "core/io/results_writer.h"

@@ -2,7 +2,7 @@
 // "fine"` only for a coupled scene and only without the keys it sets, and the run resolves DT to
 // the preset's fraction of the staggered contact limit 2 sqrt(m_node / k_n), computed here by
 // hand for the paper's beam (samples/beam_impact.toml).
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/accuracy.h"

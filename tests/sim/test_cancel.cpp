@@ -1,7 +1,7 @@
 // A run stopped by its cancel flag: the pipeline returns normally, says it was cancelled, and
 // leaves a results file that opens and ends at the time reached (its last snapshot is there),
 // and a summary.json that says so. One case per driver: FE transient, DEM, FE-DEM coupled.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Only the effects a scene calls for: summary.json's `effects` (RunOutcome's effect lists) names
 // exactly the contributors that were built, an FE-only scene builds no DEM, a DEM-only scene
 // builds no FE, and friction, rolling resistance, damping and gravity appear only when set.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 

@@ -9,7 +9,7 @@
 //    middle third (e = B / 6, the linear base pressure of a Winkler foundation reaching zero),
 //    and then tilts as a rigid block on a tensionless Winkler foundation;
 //  - a run stopped after it slid and resumed from its checkpoint ends bitwise as the whole.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/checkpoint.h"

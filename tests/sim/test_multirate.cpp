@@ -8,7 +8,7 @@
 // n = 4, the interface limit dem.safety x 2 sqrt(m_node / k_n) (a ratio of 3.5 for twice the
 // DT). Tolerances: 1 % at n = 2, 2 % at the limit. Above the limit the staggered contact on the
 // lightest node creates energy and the run is stopped.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"

@@ -3,7 +3,7 @@
 // first extra load ends the rest, and the response from then on is the one of a run that solved
 // every step (the same to round-off). summary.json reports the steps not solved. Both SS22
 // implementations (blocked, reference) give the same response to round-off.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/fe_analysis.h"
 

@@ -4,7 +4,7 @@
 // through its own checkpoint bytes), the FE vectors, and the figures each driver reports
 // (histories, peaks, ledgers, rocks passed). No results file: the CLI test
 // (tests/app/check_resume.py) compares those.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/checkpoint.h"

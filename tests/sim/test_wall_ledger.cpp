@@ -7,7 +7,7 @@
 // the same scene, 9 times the work before the pinball dashpots were shared: either would fail.
 // Cases with sustained contact: the pile of the paper's wall (the rocks reach the wall at about
 // 0.69 s and rest against it), and a rock sliding down the battered face under gravity.
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"
 

@@ -7,7 +7,7 @@
 // The case fails if the dashpots of the several pinballs under one rock are each sized as if
 // they were the only contact: e_n then falls with the pinball count (0.43 at 2 per edge, 0.36
 // at 8).
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"
 #include "core/sim/dem_analysis.h"

@@ -2,7 +2,7 @@
 // figure, shared by `impactwall validate` and the tests.
 #pragma once
 
-#include "app/validation.h"
+#include "workflows/validation.h"
 
 #include <string>
 

@@ -1,10 +1,10 @@
 // `impactwall study`: the cartesian product of a few scene keys, each variant run through
 // run_scene, its quantities of interest measured and compared with a reference.
-#include "app/study.h"
-#include "app/csv.h"
+#include "workflows/study.h"
+#include "workflows/csv.h"
 
-#include "app/pipeline.h"
-#include "app/validation.h"
+#include "workflows/pipeline.h"
+#include "workflows/validation.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 
@@ -247,7 +247,7 @@ StudyResult run_study(const StudyOptions& o) {
 
   if (o.reference == StudyReference::analytic) {
     res.reference_note = "analytic: Timoshenko (kappa = 5/6) f1, f2 of each variant's beam "
-                         "(app/validation.cpp); other quantities have no reference. Wall-time "
+                         "(workflows/validation.cpp); other quantities have no reference. Wall-time "
                          "ratios against the last variant";
     if (!analytic.empty()) res.reference = analytic.back();
     for (auto& v : res.variants) compute_errors(v, analytic[v.index - 1]);

@@ -4,7 +4,7 @@
 // check's value compared.
 #pragma once
 
-#include "app/design.h"
+#include "workflows/design.h"
 #include "core/sim/fe_analysis.h"
 
 #include <functional>

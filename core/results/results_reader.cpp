@@ -1,7 +1,7 @@
 // ResultsReader (see results_reader.h): the HDF5 C API, read-only. Each object is checked for
 // existence, type and shape before it is read, so a file cut short or from another program
 // gives a message naming the dataset rather than an HDF5 error stack.
-#include "core/io/results_reader.h"
+#include "core/results/results_reader.h"
 
 #include "core/error.h"
 

@@ -1,10 +1,10 @@
 // Run pipeline (see pipeline.h).
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 
 #include "core/error.h"
 #include "core/io/results_writer.h"
 #include "core/io/scene_loader.h"
-#include "core/io/summary.h"
+#include "core/results/summary.h"
 #include "core/sim/accuracy.h"
 #include "meshing/packing.h"
 #include "meshing/wall_mesher.h"

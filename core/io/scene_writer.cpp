@@ -1,13 +1,13 @@
 // Scene -> TOML (see scene_writer.h). The tables follow docs/scene-format.md; keys whose value is
 // the loader's default are still written, so the file says what the run uses.
-#include "app/gui/scene_writer.h"
+#include "core/io/scene_writer.h"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-namespace iw::gui {
+namespace iw {
 
 std::string toml_number(double v) {
   if (std::isnan(v)) return "nan";
@@ -15,6 +15,15 @@ std::string toml_number(double v) {
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   std::string s(buf, res.ptr);
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string toml_number(double v, int digits) {
+  if (!std::isfinite(v)) return toml_number(v);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  std::string s = buf;
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
@@ -397,4 +406,4 @@ std::string write_scene_toml(const Scene& scene, const std::string& header) {
   return w.text();
 }
 
-}  // namespace iw::gui
+}  // namespace iw

@@ -1,10 +1,10 @@
 // Field-by-field comparison of two scenes (see scene_writer.h): every field of the Scene
 // structures except the provenance (source path and text, hash, overrides).
-#include "app/gui/scene_writer.h"
+#include "core/io/scene_writer.h"
 
 #include <sstream>
 
-namespace iw::gui {
+namespace iw {
 namespace {
 
 class Diff {
@@ -320,4 +320,4 @@ std::vector<std::string> scene_differences(const Scene& a, const Scene& b) {
   return out;
 }
 
-}  // namespace iw::gui
+}  // namespace iw

@@ -1,6 +1,6 @@
 // DEM validation cases (see validation_dem.h). Each sets up a DemSystem directly, so that the
 // figure measures the engine alone.
-#include "app/validation_dem.h"
+#include "workflows/validation_dem.h"
 
 #include "core/contact/contact_laws.h"
 #include "core/dem/dem_system.h"

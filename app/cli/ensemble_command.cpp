@@ -1,10 +1,12 @@
 // The `impactwall ensemble` subcommand (see ensemble_command.h).
-#include "app/ensemble_command.h"
+#include "app/cli/ensemble_command.h"
 
-#include "app/ensemble.h"
+#include "app/cli/commands.h"
+
+#include "workflows/ensemble.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
-#include "core/io/summary.h"
+#include "core/results/summary.h"
 #ifdef IW_HAVE_REPORTS
 #include "reports/ensemble_report.h"
 #endif
@@ -22,6 +24,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <thread>
 
 namespace iw {
@@ -294,3 +297,16 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
 }
 
 }  // namespace iw
+
+namespace iw::cli {
+
+Command add_ensemble(CLI::App& app) {
+  auto cmd = std::make_shared<EnsembleCommand>();
+  CLI::App* sub = add_ensemble_command(app, *cmd);
+  return {sub, [cmd] {
+            install_stop_handlers();
+            return ensemble_command(*cmd, &stop_flag(), &stop_signal());
+          }};
+}
+
+}  // namespace iw::cli

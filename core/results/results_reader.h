@@ -7,7 +7,7 @@
 #include "core/fem/mesh.h"
 #include "core/io/results_writer.h"
 #include "core/fem/foundation.h"
-#include "core/io/wall_load.h"
+#include "core/stability/wall_load.h"
 #include "core/sim/coupled_analysis.h"
 #include "core/sim/fe_analysis.h"
 

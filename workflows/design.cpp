@@ -1,13 +1,13 @@
 // The design step (see design.h).
-#include "app/design.h"
+#include "workflows/design.h"
 
-#include "app/pipeline.h"
+#include "workflows/pipeline.h"
 #include "core/fem/elements.h"
 #include "core/fem/stress.h"
 #include "core/sim/fe_analysis.h"
 
 #include "core/error.h"
-#include "core/io/results_reader.h"
+#include "core/results/results_reader.h"
 #include "core/io/scene_loader.h"
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
-// Each design check explained for its page of the report (app/design.h, explain_checks): what
+// Each design check explained for its page of the report (workflows/design.h, explain_checks): what
 // governs it, and what the designer could change for it to pass.
-#include "app/design.h"
+#include "workflows/design.h"
 
 #include "core/stability/rigid_block.h"
 #include "standards/design_code.h"

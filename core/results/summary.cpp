@@ -1,8 +1,8 @@
 // summary.json writer (nlohmann::json).
-#include "core/io/summary.h"
+#include "core/results/summary.h"
 
 #include "core/error.h"
-#include "core/sim/accuracy.h"
+#include "core/scene/accuracy_presets.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,5 +1,5 @@
 // The CalculiX deck of a run (see export_calculix.h; the deck and its checks: docs/calculix.md).
-#include "app/export_calculix.h"
+#include "workflows/export_calculix.h"
 
 #include "core/error.h"
 #include "core/fem/fe_model.h"
@@ -88,7 +88,7 @@ void write_table(std::ostringstream& out, const std::string& name,
 const char* plane_word(PlaneModel p) { return p == PlaneModel::strain ? "strain" : "stress"; }
 
 // The run folder's scene: /meta/scene_text with summary.json's overrides, checked against
-// /meta@scene_sha256 (the same reconstruction as `impactwall report`, app/design.cpp).
+// /meta@scene_sha256 (the same reconstruction as `impactwall report`, workflows/design.cpp).
 Scene stored_scene(const StoredResults& h5, const std::string& summary_path) {
   namespace fs = std::filesystem;
   std::vector<std::string> overrides;

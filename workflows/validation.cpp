@@ -1,10 +1,10 @@
 // Beam-mode validation (seed paper 5.1): modal frequencies of T3 and T6 over a mesh sequence
 // against Euler-Bernoulli, Timoshenko and the Richardson-extrapolated 2D value, and the
 // frequencies read off the transient response's spectrum against the modal ones.
-#include "app/validation.h"
+#include "workflows/validation.h"
 
-#include "app/pipeline.h"
-#include "app/validation_dem.h"
+#include "workflows/pipeline.h"
+#include "workflows/validation_dem.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/coupled_analysis.h"

@@ -1,10 +1,11 @@
-// The design's own sensitivity study (app/sensitivity.h).
-#include "app/sensitivity.h"
+// The design's own sensitivity study (workflows/sensitivity.h).
+#include "workflows/sensitivity.h"
 
-#include "app/ensemble.h"
-#include "app/pipeline.h"
+#include "workflows/ensemble.h"
+#include "workflows/pipeline.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
+#include "core/io/scene_writer.h"
 #include "core/parallel.h"
 #include "core/sim/accuracy.h"
 #include "core/fem/elements.h"
@@ -25,15 +26,6 @@
 namespace iw {
 
 namespace {
-
-/// A float as TOML text: 9 significant digits, always with a point or an exponent.
-std::string toml_number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
 
 constexpr const char* kDtKey = "analysis.transient.dt=";
 
@@ -89,7 +81,7 @@ bool DesignSensitivity::converged(std::size_t c) const {
 }
 
 std::vector<SensitivityVariant> sensitivity_variants(const Scene& scene, double run_dt) {
-  const std::string dt = std::string(kDtKey) + toml_number(0.5 * run_dt);
+  const std::string dt = std::string(kDtKey) + toml_number(0.5 * run_dt, 9);
   std::vector<SensitivityVariant> out(3);
   out[0].name = "DT/2";
   out[0].overrides = {dt};
@@ -102,7 +94,7 @@ std::vector<SensitivityVariant> sensitivity_variants(const Scene& scene, double 
     out[1].status = "not run";
     out[1].message = "the wall's mesh is read from a file: there is no element size to halve";
   } else if (g.element_size > 0.0) {
-    out[1].overrides = {dt, geometry + "element_size=" + toml_number(0.5 * g.element_size)};
+    out[1].overrides = {dt, geometry + "element_size=" + toml_number(0.5 * g.element_size, 9)};
   } else {
     out[1].overrides = {dt, geometry + "element_count=" + std::to_string(4 * g.element_count)};
   }
@@ -115,8 +107,8 @@ std::vector<SensitivityVariant> sensitivity_variants(const Scene& scene, double 
   } else {
     // "auto" sets k_n from a target overlap f as k ~ 1 / f^2, so f / sqrt 2 doubles it.
     out[2].overrides = {dt, scene.dem.stiffness_auto
-                                ? "dem.max_overlap=" + toml_number(scene.dem.max_overlap / std::sqrt(2.0))
-                                : "dem.stiffness=" + toml_number(2.0 * scene.dem.stiffness)};
+                                ? "dem.max_overlap=" + toml_number(scene.dem.max_overlap / std::sqrt(2.0), 9)
+                                : "dem.stiffness=" + toml_number(2.0 * scene.dem.stiffness, 9)};
   }
   return out;
 }

@@ -1,12 +1,13 @@
 // `impactwall ensemble` (see ensemble.h).
-#include "app/ensemble.h"
-#include "app/csv.h"
+#include "workflows/ensemble.h"
+#include "workflows/csv.h"
 
-#include "app/pipeline.h"
-#include "app/study.h"
+#include "workflows/pipeline.h"
+#include "workflows/study.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
-#include "core/io/summary.h"
+#include "core/io/scene_writer.h"
+#include "core/results/summary.h"
 #include "core/parallel.h"
 #include "core/sim/accuracy.h"
 #include "core/sim/coupled_analysis.h"
@@ -89,13 +90,6 @@ class SampleRng {
  private:
   std::uint64_t state_ = 0;
 };
-
-/// A float as TOML text: 9 significant digits, always with a point or an exponent.
-std::string toml_float(double v) {
-  std::string s = fmt("%.9g", v);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
 
 bool parse_number(const std::string& text, double* out) {
   const std::string t = trim(text);
@@ -339,7 +333,7 @@ std::string ensemble_value(const EnsembleVariable& v, std::uint64_t seed, int sa
   std::string drawn;
   switch (v.kind) {
     case EnsembleVariable::Kind::uniform:
-      drawn = toml_float(v.a + (v.b - v.a) * rng.uniform());
+      drawn = toml_number(v.a + (v.b - v.a) * rng.uniform(), 9);
       break;
     case EnsembleVariable::Kind::normal: {
       int tries = 0;
@@ -350,7 +344,7 @@ std::string ensemble_value(const EnsembleVariable& v, std::uint64_t seed, int sa
               ": no value in [lo, hi] in 10000 draws; the interval is too far in the tail"));
         x = v.a + v.b * rng.normal();
       }
-      drawn = toml_float(x);
+      drawn = toml_number(x, 9);
       break;
     }
     case EnsembleVariable::Kind::integer: {

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "core/fem/mesh.h"
-#include "core/io/results_reader.h"
+#include "core/results/results_reader.h"
 #include "core/scene/scene.h"
 
 #include <string>

@@ -7,7 +7,7 @@
 // Percentiles are by nearest rank; the 95th-percentile actions go through the design code.
 #pragma once
 
-#include "app/design.h"
+#include "workflows/design.h"
 #include "core/sim/fe_analysis.h"
 
 #include <cstdint>
