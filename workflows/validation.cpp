@@ -1,4 +1,4 @@
-// Beam-mode validation (seed paper 5.1): modal frequencies of T3 and T6 over a mesh sequence
+// Beam-mode validation (Teixeira et al., section 5.1): modal frequencies of T3 and T6 over a mesh sequence
 // against Euler-Bernoulli, Timoshenko and the Richardson-extrapolated 2D value, and the
 // frequencies read off the transient response's spectrum against the modal ones.
 #include "workflows/validation.h"
@@ -420,7 +420,7 @@ ValidationReport run_validation(const ValidationOptions& options) {
       report.rows.push_back(row);
     }
   }
-  // Beam struck by two discs (seed 5.1, figure 4): the FE-DEM coupled response. The blows are
+  // Beam struck by two discs (Teixeira et al., section 5.1, figure 4): the FE-DEM coupled response. The blows are
   // antisymmetric, so mode 2 rings and mode 1 stays quiet; the frequency read off the spectrum
   // of the quarter-span deflection is compared with the modal f2 of the same mesh.
   {

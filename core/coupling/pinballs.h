@@ -1,4 +1,4 @@
-// Pinballs (seed section 4; docs/design.md, coupling/): massless discs embedded in the boundary
+// Pinballs (Teixeira et al., section 4; docs/design.md, coupling/): massless discs embedded in the boundary
 // elements of an FE body. Their centres and velocities are interpolated from the element's nodes
 // with the shape functions at the centre; the rotation they need for the tangential relative
 // velocity is the element's rigid rotation rate (1/2 curl v). The contact force on a pinball goes

@@ -1,4 +1,4 @@
-// CellGrid: Munjiza NBS contact search (seed section 3.1), counting sort into flat arrays.
+// CellGrid: Munjiza NBS contact search (Teixeira et al., section 3.1), counting sort into flat arrays.
 #include "core/dem/cell_grid.h"
 
 #include "core/parallel.h"

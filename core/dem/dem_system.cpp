@@ -39,17 +39,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The size of every chunk of a threaded DEM loop: listed pairs, disc sums, the candidate scan.
 // Chunks are summed in order and joined in order, so results do not depend on the thread count;
-// 1024 splits a 20,000-disc pile evenly over two threads (a few chunks of 4096 did not).
+// 1024 splits a 20,000-disc pile evenly over two threads, where a few chunks of 4096 did not
+// (bench/README.md, bench_dem_pile).
 constexpr std::size_t kChunk = 1024;
 
 // How far ahead of disc i the loops over listed pairs ask for the disc arrays: 512 discs, a
 // 4 KiB page of an array of doubles. The pairs of disc i reach discs a little after i in the
 // spatial order, so each array is met as a stream with gaps, which the hardware prefetch alone
-// does not keep ahead of once the arrays outgrow the caches. Measured on a settled strip of a
-// million discs, one thread: 169-177 against 158-166 ns per disc-step, mostly 159-162 (the
-// force accumulators asked for to be written: without that hint, no gain); 128, 256 and 768 to
-// 2048 discs ahead gained less (bench/README.md). Below the cache sizes it changes nothing
-// measurable.
+// does not keep ahead of once the arrays outgrow the caches. The distance, and the hint to write
+// the force accumulators, were chosen by measurement on a million-disc strip (bench/README.md,
+// "The pair loop's prefetch"); below the cache sizes it changes nothing measurable.
 constexpr std::size_t kFetchAhead = 512;
 
 // Asks for element i of each array, to be read (Write = 0) or written (Write = 1): a cache hint,

@@ -1,4 +1,4 @@
-// The DEM engine: discs with rotation (seed section 3), NBS contact search, linear
+// The DEM engine: discs with rotation (Teixeira et al., section 3), NBS contact search, linear
 // spring-dashpot normal and Cundall-Strack tangential contacts with per-pair history, rigid
 // polylines, optional rolling resistance and air drag, gravity as its own effect, the critical
 // time step, and an energy ledger. Integrator: velocity Verlet in kick-drift-kick form (second
@@ -34,7 +34,7 @@ struct ContactProperties {
   double tangential_restitution = 0.0;
 };
 
-/// Pinballs (seed section 4): massless discs embedded in the boundary elements of an FE body.
+/// Pinballs (Teixeira et al., section 4): massless discs embedded in the boundary elements of an FE body.
 /// The coupling sets their kinematics before every step (they move with the body, not by the
 /// integrator); the contact forces on them come back through DemSystem::pinball_forces().
 struct Pinballs {
@@ -44,7 +44,7 @@ struct Pinballs {
   std::vector<double> radius;   ///< [m]
   std::vector<int> body;        ///< FE body; indexes the surface properties
   /// The polyline surface (coupling.pinball_surface = "polyline", the default; empty: each
-  /// pinball is its sphere, the seed's). Pinball k's face point P_k = centre + r n_k lies on
+  /// pinball is its sphere, as in Teixeira et al.). Pinball k's face point P_k = centre + r n_k lies on
   /// its boundary edge, n_k = (face_nx, face_ny) the edge's outward unit normal in the
   /// undeformed body. A rock meets the polyline through the face points of each boundary loop,
   /// in the loop's direction (body on the left; `left` and `right` are the neighbours along

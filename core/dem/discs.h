@@ -1,5 +1,5 @@
 // Discs: the particles of the DEM half, held as a structure of arrays (docs/design.md, dem/;
-// seed section 3). Every other part refers to a disc by its index, never by pointer, so that the
+// Teixeira et al., section 3). Every other part refers to a disc by its index, never by pointer, so that the
 // arrays can grow and be handed whole to the contact search (CellGrid) and to the integrator.
 // A disc is a cylinder of thickness t seen end-on: m = rho pi r^2 t, I = m r^2 / 2.
 #pragma once
@@ -16,8 +16,8 @@ namespace iw {
 /// Large blocks come from mmap, page-aligned, so a dozen arrays of one size would all start at
 /// the same offset within a page, and the same element of each would fall in the same set of
 /// the 8-way L1 and L2 caches: the drift's and the kick's passes over 13 arrays then evict one
-/// another. Measured on a strip of a million discs: 221 against 172 ns per disc-step
-/// (bench/README.md). Below kStaggerBytes the plain allocator is used.
+/// another (measured on a million-disc strip: bench/README.md, bench_dem_pile). Below
+/// kStaggerBytes the plain allocator is used.
 template <class T>
 struct StaggeredAllocator {
   using value_type = T;

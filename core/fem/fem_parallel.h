@@ -9,9 +9,9 @@
 
 namespace iw::fem_detail {
 
-/// Items (elements or nodes) below which a loop does not open a parallel region: a T3
-/// element's stress costs about 0.5 us (bench_fe_threads), so 4096 of them are some 2 ms, far
-/// above a region's start-up; the coupled samples' walls (a few hundred elements) stay serial.
+/// Items (elements or nodes) below which a loop does not open a parallel region: 4096 T3
+/// elements' stresses take far longer than a region's start-up (bench/README.md,
+/// bench_fe_threads); the coupled samples' walls (a few hundred elements) stay serial.
 constexpr long kParallelMin = 4096;
 
 /// True when a loop over n items should run on threads.

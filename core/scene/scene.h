@@ -250,7 +250,7 @@ struct CouplingSpec {
   int pinballs_per_edge = 2;        ///< pinballs on each boundary edge, >= 1
   /// What a rock meets of the pinballs: the polyline through their face points on the
   /// boundary edges ("polyline", the default; Pinballs::face_nx) or their spheres ("spheres",
-  /// the seed's pinballs).
+  /// the pinballs of Teixeira et al.).
   bool pinball_spheres = false;
   int substeps = 0;                 ///< DEM steps per FE step n (dt = DT / n); 0 = auto
   double restitution_normal = 0.5;  ///< of the body's surface against a rock

@@ -1,4 +1,4 @@
-// FE-DEM coupled run (seed section 4; docs/design.md, sim/): one FE body (SS22 at DT) and the
+// FE-DEM coupled run (Teixeira et al., section 4; docs/design.md, sim/): one FE body (SS22 at DT) and the
 // discs (velocity Verlet at dt = DT / n) meet through pinballs.
 //
 // Lockstep with pinballs (one DEM step per FE step, the default coupling.interface = "solved"):

@@ -1,4 +1,4 @@
-// Zienkiewicz's SS22 single-step scheme for M u'' + C u' + K u = F (the seed paper, eqs. 2-4;
+// Zienkiewicz's SS22 single-step scheme for M u'' + C u' + K u = F (Teixeira et al., eqs. 2-4;
 // Zienkiewicz & Taylor vol. 1, ch. 18):
 //   S alpha = F_avg - C v_n - K (u_n + theta1 dt v_n),
 //   S = M + theta1 dt C + theta2 dt^2 / 2 K, factorized once per dt,

@@ -1,5 +1,5 @@
 # DEM half: discs, NBS contact search, contact laws, and the physics outcomes of the laws
-# (restitution, contact duration, critical step, oblique impact: validation-cases.md 7 and 9).
+# (restitution, contact duration, critical step, oblique impact: docs/validation.md, "Rocks (DEM)").
 iw_add_test(test_dem_grid LABEL unit SOURCES test_dem_grid.cpp)
 iw_add_test(test_contact_laws LABEL unit SOURCES test_contact_laws.cpp)
 iw_add_test(test_contact_validation LABEL validation SOURCES test_contact_validation.cpp)

@@ -1,4 +1,4 @@
-// Contact between two FE bodies through their pinballs (seed section 4: pinball-pinball
+// Contact between two FE bodies through their pinballs (Teixeira et al., section 4: pinball-pinball
 // contact between bodies). Each connected part of the mesh is a body. A block pushed into a free
 // block keeps the total momentum through the contact and the coupled energy ledger; a block set
 // on a supported block sends the weight of both to the supports once at rest; the two bodies

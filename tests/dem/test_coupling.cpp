@@ -1,4 +1,4 @@
-// FE-DEM coupling through pinballs (seed section 4): placement, kinematics of a rigid motion,
+// FE-DEM coupling through pinballs (Teixeira et al., section 4): placement, kinematics of a rigid motion,
 // force transfer that keeps force, moment and virtual work, a disc at rest on an FE block
 // sending exactly its weight to the supports, and the coupled energy ledger of an impact.
 #include "core/coupling/pinballs.h"
@@ -240,7 +240,7 @@ dt = 1e-4
 }
 
 // A frictionless disc sliding at 1 m/s along the top of the block, 1 mm above it at the start:
-// the pinballs' spheres, a row of bumps, take speed from it (the known drawback of the seed's
+// the pinballs' spheres, a row of bumps, take speed from it (the known drawback of the paper's
 // pinballs); the polyline through the pinballs' face points (the default surface) and the edge
 // mode, both the flat top itself, take none beyond round-off and the block's tilt.
 double sliding_speed_after(const std::string& coupling) {

@@ -1,5 +1,5 @@
 // Tests of Discs (mass and inertia of a disc of thickness t) and of CellGrid, the Munjiza NBS
-// contact search (seed section 3.1): the contact set must equal brute force exactly.
+// contact search (Teixeira et al., section 3.1): the contact set must equal brute force exactly.
 #include <gtest/gtest.h>
 
 #include <algorithm>
