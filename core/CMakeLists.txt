@@ -1,6 +1,6 @@
 # iw_core: FEM, time integration, modal analysis, DEM, contact, coupling, scenes, the drivers and
 # their results. Links Eigen (and Spectra, header-only); HDF5 is used by
-# core/io/results_writer.cpp and core/results/results_reader.cpp alone. Its folders are layered
+# core/io/hdf5.cpp and core/io/results_writer.cpp alone. Its folders are layered
 # (docs/design.md, "Layers"; scripts/check_layers.py).
 add_library(iw_core STATIC
   fem/mesh.cpp
@@ -17,6 +17,7 @@ add_library(iw_core STATIC
   io/scene_loader.cpp
   io/scene_loader_dem.cpp
   io/scene_loader_design.cpp
+  io/hdf5.cpp
   io/results_writer.cpp
   io/scene_writer.cpp
   io/scene_diff.cpp

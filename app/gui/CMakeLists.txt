@@ -19,8 +19,7 @@ add_library(iw_gui STATIC
 )
 set_target_properties(iw_gui PROPERTIES AUTOMOC ON)
 target_include_directories(iw_gui PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(iw_gui SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(iw_gui PUBLIC iw_workflows iw_reports Qt6::Widgets PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(iw_gui PUBLIC iw_workflows iw_reports Qt6::Widgets)
 target_compile_definitions(iw_gui PRIVATE IW_SOURCE_SAMPLES="${PROJECT_SOURCE_DIR}/samples")
 iw_warnings(iw_gui)
 

@@ -2,10 +2,10 @@
 #include "app/gui/run_worker.h"
 
 #include "core/error.h"
+#include "core/io/hdf5.h"
 #include "core/io/scene_loader.h"
 #include "core/sim/accuracy.h"
 
-#include <hdf5.h>
 
 #include <QMetaObject>
 
@@ -16,96 +16,40 @@
 
 namespace iw::gui {
 
-namespace {
-
-/// Closes an HDF5 handle with the matching call when it goes out of scope.
-class H5Handle {
- public:
-  H5Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~H5Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5Handle(const H5Handle&) = delete;
-  H5Handle& operator=(const H5Handle&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-/// Silences the HDF5 error stack printout for a scope (a missing dataset is expected here).
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-/// Number of rows of a dataset (0 when missing).
-hsize_t rows(hid_t file, const std::string& path) {
-  if (H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) return 0;
-  H5Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!ds.ok()) return 0;
-  H5Handle space(H5Dget_space(ds.get()), H5Sclose);
-  hsize_t dims[2] = {0, 0};
-  if (H5Sget_simple_extent_ndims(space.get()) < 1) return 0;
-  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-  return dims[0];
-}
-
-std::vector<double> read_doubles(hid_t file, const std::string& path) {
-  std::vector<double> out;
-  if (H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) return out;
-  H5Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!ds.ok()) return out;
-  H5Handle space(H5Dget_space(ds.get()), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (n <= 0) return out;
-  out.resize(static_cast<std::size_t>(n));
-  if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    out.clear();
-  return out;
-}
-
-}  // namespace
-
 std::optional<LiveFrame> read_last_snapshot(const std::string& results_h5, std::size_t& seen) {
-  QuietHdf5 quiet;
   std::error_code ec;
   if (!std::filesystem::exists(results_h5, ec)) return std::nullopt;
-  H5Handle file(H5Fopen(results_h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) return std::nullopt;
-  const hsize_t n = rows(file.get(), "/disc_time");
-  if (n == 0 || n == seen) return std::nullopt;
-  const std::string group = "/disc_snapshots/" + std::to_string(n - 1);
-  LiveFrame f;
-  const std::vector<double> times = read_doubles(file.get(), "/disc_time");
-  f.t = times.empty() ? 0.0 : times.back();
-  const std::vector<double> pos = read_doubles(file.get(), group + "/position");
-  f.discs.radius = read_doubles(file.get(), group + "/radius");
-  if (pos.size() != 2 * f.discs.radius.size()) return std::nullopt;
-  for (std::size_t i = 0; i < f.discs.radius.size(); ++i) {
-    f.discs.x.push_back(pos[2 * i]);
-    f.discs.y.push_back(pos[2 * i + 1]);
+  // The run writes the file as the view reads it: a dataset not there yet, or a file not yet
+  // complete, is a frame to wait for, not an error.
+  try {
+    const h5::ReadFile file(results_h5);
+    const std::size_t n = file.rows("/disc_time");
+    if (n == 0 || n == seen) return std::nullopt;
+    const std::string group = "/disc_snapshots/" + std::to_string(n - 1);
+    LiveFrame f;
+    const std::vector<double> times = file.doubles("/disc_time");
+    f.t = times.empty() ? 0.0 : times.back();
+    std::vector<std::size_t> dims;
+    const std::vector<double> pos = file.array(group + "/position", -1, dims);
+    f.discs.radius = file.doubles(group + "/radius");
+    if (pos.size() != 2 * f.discs.radius.size()) return std::nullopt;
+    for (std::size_t i = 0; i < f.discs.radius.size(); ++i) {
+      f.discs.x.push_back(pos[2 * i]);
+      f.discs.y.push_back(pos[2 * i + 1]);
+    }
+    const std::size_t s = file.rows("/time");
+    const std::string vm_path =
+        s > 0 ? "/snapshots/" + std::to_string(s - 1) + "/von_mises_nodal" : std::string();
+    if (!vm_path.empty() && file.exists(vm_path)) {
+      const std::vector<double> vm = file.array(vm_path, -1, dims);
+      f.von_mises =
+          Eigen::Map<const Eigen::VectorXd>(vm.data(), static_cast<Eigen::Index>(vm.size()));
+    }
+    seen = n;
+    return f;
+  } catch (const InputError&) {
+    return std::nullopt;
   }
-  const hsize_t s = rows(file.get(), "/time");
-  if (s > 0) {
-    const std::vector<double> vm =
-        read_doubles(file.get(), "/snapshots/" + std::to_string(s - 1) + "/von_mises_nodal");
-    f.von_mises = Eigen::Map<const Eigen::VectorXd>(vm.data(), static_cast<Eigen::Index>(vm.size()));
-  }
-  seen = n;
-  return f;
 }
 
 // ------------------------------------------------------------------------------- design run

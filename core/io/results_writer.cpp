@@ -15,6 +15,8 @@
 
 #include "core/error.h"
 
+#include "core/io/hdf5_handle.h"
+
 #include <hdf5.h>
 
 #include <algorithm>
@@ -37,6 +39,8 @@
 namespace iw {
 namespace {
 
+using h5::Hid;
+
 // Rows per chunk of the extendible datasets: 32 KiB of float64, large enough for deflate to
 // work well and small enough that the last, partly filled chunk is cheap to rewrite.
 constexpr hsize_t kChunkRows = 4096;
@@ -49,77 +53,6 @@ static_assert(sizeof(int) == 4, "results writer assumes a 32-bit int");
 
 using RowMajorXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMajorXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// Owns one HDF5 identifier. The destructor closes without checking because it only runs on the
-// unwinding path after an error was already thrown; normal paths call release() and check it.
-class Hid {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Hid() = default;
-  Hid(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Hid(Hid&& other) noexcept
-      : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
-  Hid& operator=(Hid&& other) noexcept {
-    if (this != &other) {
-      discard();
-      id_ = std::exchange(other.id_, H5I_INVALID_HID);
-      closer_ = other.closer_;
-    }
-    return *this;
-  }
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  ~Hid() { discard(); }
-
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-
-  /// Closes now and returns HDF5's status (0 when there was nothing to close).
-  herr_t release() {
-    if (id_ < 0) return 0;
-    const herr_t status = closer_(id_);
-    id_ = H5I_INVALID_HID;
-    return status;
-  }
-
- private:
-  void discard() noexcept {
-    if (id_ >= 0 && closer_ != nullptr) closer_(id_);
-    id_ = H5I_INVALID_HID;
-  }
-  hid_t id_ = H5I_INVALID_HID;
-  Closer closer_ = nullptr;
-};
-
-// Gathers the HDF5 error stack (innermost first) into one line for the exception message.
-struct ErrorText {
-  std::string innermost;
-  std::string api_function;
-};
-
-herr_t collect_error(unsigned n, const H5E_error2_t* err, void* client) {
-  auto* text = static_cast<ErrorText*>(client);
-  if (n == 0) {
-    text->innermost = err->desc != nullptr ? err->desc : "";
-    char minor[128] = {0};
-    if (H5Eget_msg(err->min_num, nullptr, minor, sizeof minor) > 0) {
-      text->innermost += std::string(" (") + minor + ")";
-    }
-  }
-  // Walking upward, the last entry is the public API function that failed.
-  if (err->func_name != nullptr) text->api_function = err->func_name;
-  return 0;
-}
-
-std::string hdf5_error_text() {
-  ErrorText text;
-  if (H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect_error, &text) < 0) {
-    return "HDF5 error (stack unavailable)";
-  }
-  H5Eclear2(H5E_DEFAULT);
-  if (text.innermost.empty() && text.api_function.empty()) return "HDF5 error";
-  return text.api_function + ": " + text.innermost;
-}
 
 // HDF5 object names must not contain '/' (it would silently become a path) and "." names the
 // parent itself; set, probe and section names come from user input, hence InputError.
@@ -244,7 +177,7 @@ struct ResultsWriter::Impl {
 
   [[noreturn]] void fail(const std::string& action, const std::string& object) const {
     throw std::runtime_error("results file '" + h5_path + "': " + action + " " + object + ": " +
-                             hdf5_error_text());
+                             h5::error_text());
   }
   hid_t check_id(hid_t id, const char* action, const std::string& object) const {
     if (id < 0) fail(action, object);
@@ -820,7 +753,7 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsMeta& meta
   if (file < 0) {
     // The folder exists, so this is permissions, a directory in the way or a file locked by
     // another process: all things the user can fix.
-    throw InputError("results file '" + h5_path + "': cannot create it: " + hdf5_error_text());
+    throw InputError("results file '" + h5_path + "': cannot create it: " + h5::error_text());
   }
   d.file = Hid(file, H5Fclose);
 
@@ -871,7 +804,7 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   // Read-only for the checks, so that a refusal leaves the file's bytes as they were.
   const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0)
-    throw InputError("results file '" + h5_path + "': cannot open it: " + hdf5_error_text());
+    throw InputError("results file '" + h5_path + "': cannot open it: " + h5::error_text());
   d.file = Hid(file, H5Fclose);
   const auto refuse = [&](const std::string& why) {
     throw InputError("results file '" + h5_path + "': " + why + "; it was left as it is");
@@ -935,7 +868,7 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   const hid_t writable = H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   if (writable < 0)
     throw InputError("results file '" + h5_path + "': cannot open it for writing: " +
-                     hdf5_error_text());
+                     h5::error_text());
   d.file = Hid(writable, H5Fclose);
   const htri_t deflate = H5Zfilter_avail(H5Z_FILTER_DEFLATE);
   if (deflate < 0) d.fail("cannot query the deflate filter for", "/");
