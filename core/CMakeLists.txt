@@ -24,6 +24,7 @@ add_library(iw_core STATIC
   sim/fe_analysis.cpp
   sim/dem_analysis.cpp
   sim/coupled_analysis.cpp
+  sim/coupled_watch.cpp
   sim/pinball_interface.cpp
   sim/interface_record.cpp
   sim/checkpoint.cpp

@@ -5,6 +5,7 @@
 #include "core/fem/stress.h"
 #include "core/io/results_writer.h"
 #include "core/sim/checkpoint.h"
+#include "core/sim/coupled_watch.h"
 #include "core/sim/pinball_interface.h"
 #include "core/sim/interface_record.h"
 #include "core/sim/snapshot_schedule.h"
@@ -155,42 +156,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   for (const auto& e : r.dem.effects)
     if (std::find(r.effects.begin(), r.effects.end(), e) == r.effects.end()) r.effects.push_back(e);
 
-  // Wall line and uphill side.
-  const double x_lo = mesh.nodes.col(0).minCoeff(), x_hi = mesh.nodes.col(0).maxCoeff();
-  double x_mean = 0.0;
-  for (double x : sim.discs().x) x_mean += x;
-  x_mean /= std::max<std::size_t>(1, sim.discs().size());
-  const bool uphill_left = x_mean < 0.5 * (x_lo + x_hi);
-  // Per rock (by its scene index, DemSystem::ids()): passed over the wall, and its largest
-  // speed at the wall line (negative: never there; its square decides when to take the root).
-  int id_end = 0;
-  for (int id : sim.ids()) id_end = std::max(id_end, id + 1);
-  std::vector<char> passed(static_cast<std::size_t>(id_end), 0);
-  std::vector<double> speed_at_wall(static_cast<std::size_t>(id_end), -1.0),
-      speed2_at_wall(static_cast<std::size_t>(id_end), -1.0);
+  // The rocks at the wall line, against the wall's horizontal extent.
+  RockWatch rocks(sim, mesh.nodes.col(0).minCoeff(), mesh.nodes.col(0).maxCoeff());
   r.highest_at_wall = -std::numeric_limits<double>::infinity();
-  auto watch_rocks = [&]() {
-    const Discs& d = sim.discs();
-    const std::vector<int>& ids = sim.ids();
-    for (std::size_t i = 0; i < d.size(); ++i) {
-      const double x = d.x[i], rad = d.radius[i];
-      const std::size_t id = static_cast<std::size_t>(ids[i]);
-      if (x >= x_lo - rad && x <= x_hi + rad) {
-        r.highest_at_wall = std::max(r.highest_at_wall, d.y[i] + rad);
-        const double v2 = d.vx[i] * d.vx[i] + d.vy[i] * d.vy[i];
-        if (v2 > speed2_at_wall[id]) {
-          speed2_at_wall[id] = v2;
-          speed_at_wall[id] = std::max(speed_at_wall[id], std::hypot(d.vx[i], d.vy[i]));
-        }
-        r.max_energy_at_wall = std::max(
-            r.max_energy_at_wall, 0.5 * (d.mass[i] * v2 + d.inertia[i] * d.omega[i] * d.omega[i]));
-      }
-      if (uphill_left ? x > x_hi : x < x_lo) passed[id] = 1;
-    }
-  };
-  auto count_passed = [&]() {
-    return static_cast<std::uint64_t>(std::count(passed.begin(), passed.end(), 1));
-  };
 
   // Coupled ledger: DEM total without the transfer, plus the FE energy without the coupling
   // load's work; constant up to the coupling error.
@@ -216,54 +184,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     return std::abs(sim.energy().transferred - fe_->extra_work()) / scale;
   };
 
-  // Nodal stress histories, to find the critical nodes at the end (float: 16 B per node and
-  // record).
-  const int n_nodes = mesh.n_nodes();
-  std::vector<float> hist;
-  std::vector<double> hist_t;
-  std::vector<double> peak(static_cast<std::size_t>(n_nodes), 0.0);
-  std::vector<double> peak_t(static_cast<std::size_t>(n_nodes), 0.0);
-  // Nodal stresses are recovered when critical nodes are asked for or the design is checked.
-  const bool want_critical = scene_.coupling.critical_nodes > 0 || scene_.design.enabled;
-  // The last nodal stresses recovered, valid while the FE has not moved since (steps it
-  // skipped at rest leave u as it was, so their records repeat the same values).
-  StressField stress;
-  bool stress_current = false;
-  std::unique_ptr<StressRecovery> recovery;
-  if (want_critical) recovery = std::make_unique<StressRecovery>(model);
-  auto record_nodes = [&](double t, const Eigen::VectorXd& u) {
-    if (!want_critical) return;
-    if (!stress_current) {
-      recovery->recover(u, stress);
-      stress_current = true;
-    }
-    const StressField& s = stress;
-    hist_t.push_back(t);
-    for (int i = 0; i < n_nodes; ++i) {
-      const double vm = s.von_mises_nodal(i);
-      // Principal stresses of the nodal (averaged) state.
-      const double c = 0.5 * (s.nodal(i, 0) + s.nodal(i, 1));
-      const double rad = std::hypot(0.5 * (s.nodal(i, 0) - s.nodal(i, 1)), s.nodal(i, 2));
-      if (c + rad > r.max_tension) {
-        r.max_tension = c + rad;
-        r.max_tension_node = i;
-        r.max_tension_time = t;
-      }
-      if (rad - c > r.max_compression) {
-        r.max_compression = rad - c;
-        r.max_compression_node = i;
-        r.max_compression_time = t;
-      }
-      hist.push_back(static_cast<float>(s.nodal(i, 0)));
-      hist.push_back(static_cast<float>(s.nodal(i, 1)));
-      hist.push_back(static_cast<float>(s.nodal(i, 2)));
-      hist.push_back(static_cast<float>(vm));
-      if (vm > peak[static_cast<std::size_t>(i)] || hist_t.size() == 1) {
-        peak[static_cast<std::size_t>(i)] = vm;
-        peak_t[static_cast<std::size_t>(i)] = t;
-      }
-    }
-  };
+  // The nodal stresses, recovered when critical nodes are asked for or the design is checked.
+  NodeStressHistory nodes(model, scene_.coupling.critical_nodes > 0 || scene_.design.enabled);
 
   // output.interface_loads: the coupling load of every FE step (core/sim/interface_record.h).
   std::unique_ptr<InterfaceRecord> interface_record;
@@ -317,21 +239,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     fe_->save_transient(out, r.fe);
     sim.save_state(out);
     out.put<std::int64_t>(next_step);
-    out.put(uphill_left);
-    out.put<std::uint64_t>(count_passed());
-    for (int id = 0; id < id_end; ++id)
-      if (passed[static_cast<std::size_t>(id)] != 0) out.put(id);
-    out.put<std::uint64_t>(static_cast<std::uint64_t>(
-        std::count_if(speed_at_wall.begin(), speed_at_wall.end(), [](double v) { return v >= 0.0; })));
-    for (int id = 0; id < id_end; ++id)
-      if (speed_at_wall[static_cast<std::size_t>(id)] >= 0.0) {
-        out.put(id);
-        out.put(speed_at_wall[static_cast<std::size_t>(id)]);
-      }
-    out.put(hist);
-    out.put(hist_t);
-    out.put(peak);
-    out.put(peak_t);
+    rocks.save(out);
+    nodes.save(out);
     out.put<std::uint64_t>(schedule.taken());
     out.put<std::int64_t>(last_snapshot);
     out.put<std::uint64_t>(r.snapshots.size());
@@ -363,26 +272,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     sim.restore_state(*resume);
     first_step = static_cast<long>(resume->get<std::int64_t>());
     if (first_step < 1 || first_step > n_steps + 1) resume->damaged("its step is outside the run");
-    bool uphill = uphill_left;
-    resume->get(uphill);
-    if (uphill != uphill_left) resume->damaged("its wall side differs from the scene's");
-    auto rock = [&](int id) {
-      if (id < 0 || id >= id_end) resume->damaged("it names a rock the scene does not have");
-      return static_cast<std::size_t>(id);
-    };
-    for (std::uint64_t k = resume->count(4); k > 0; --k) passed[rock(resume->get<int>())] = 1;
-    for (std::uint64_t k = resume->count(12); k > 0; --k) {
-      const std::size_t id = rock(resume->get<int>());
-      speed_at_wall[id] = resume->get<double>();
-      speed2_at_wall[id] = speed_at_wall[id] * speed_at_wall[id];
-    }
-    resume->get(hist);
-    resume->get(hist_t);
-    resume->get(peak);
-    resume->get(peak_t);
-    if (peak.size() != static_cast<std::size_t>(n_nodes) || peak_t.size() != peak.size() ||
-        hist.size() != hist_t.size() * 4 * static_cast<std::size_t>(want_critical ? n_nodes : 0))
-      resume->damaged("its stress histories do not fit the scene's mesh");
+    rocks.restore(*resume);
+    nodes.restore(*resume);
     schedule.set_taken(resume->get<std::uint64_t>());
     last_snapshot = static_cast<long>(resume->get<std::int64_t>());
     r.snapshots.resize(resume->count(8));
@@ -410,9 +301,9 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       dem_->write_initial(*writer);
       dem_->write_energy(*writer, 0.0);
     }
-    record_nodes(0.0, fe_->displacement());
+    nodes.record(0.0, fe_->displacement(), r);
     maybe_disc_snapshot(0);
-    watch_rocks();
+    rocks.observe(sim, r);
     r.dem.max_speed = sim.max_speed();
   }
 
@@ -446,7 +337,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       if (interface_record) interface_record->close(writer);
       wall_load.close(r.wall_load, writer);
       dem_->check(r.dem);
-      if ((step - 1) % probe_every != 0) record_nodes(fe_->transient_time(), fe_->displacement());
+      if ((step - 1) % probe_every != 0) nodes.record(fe_->transient_time(), fe_->displacement(), r);
       if (writer) dem_->write_energy(*writer, r.max_relative_energy_error);
       if (last_snapshot != step - 1) disc_snapshot(step - 1);
       break;
@@ -518,7 +409,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     if (interface_record) interface_record->add(step, load, writer, step == n_steps);
     wall_load.add(step, load, r.wall_load, writer, step == n_steps);
     fe_moved = r.fe.steps_at_rest == rested;
-    if (fe_moved) stress_current = false;
+    if (fe_moved) nodes.moved();
     const Clock::time_point t_fe_done = Clock::now();
     r.phases.fe_solve += seconds(t_fe, t_fe_done);
     {
@@ -528,7 +419,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
       dem_timed = dem_now;
     }
     dem_->check(r.dem);
-    watch_rocks();
+    rocks.observe(sim, r);
     // The ledger is evaluated on the same steps with or without a results file, so that its
     // largest error does not depend on what is written.
     const bool energy_step = step % energy_every == 0 || step == n_steps;
@@ -578,7 +469,7 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
     }
     if (step % probe_every == 0 || step == n_steps) {
       fe_->displacement(u_rec);
-      record_nodes(fe_->transient_time(), u_rec);
+      nodes.record(fe_->transient_time(), u_rec, r);
     }
     maybe_disc_snapshot(step);
     if (progress && (step % report_every == 0 || step == n_steps))
@@ -595,65 +486,8 @@ CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallb
   }
 
   // Critical nodes: the K highest peaks.
-  if (want_critical && !hist_t.empty()) {
-    std::vector<int> order(static_cast<std::size_t>(n_nodes));
-    std::iota(order.begin(), order.end(), 0);
-    const std::size_t k_nodes =
-        std::min<std::size_t>(static_cast<std::size_t>(scene_.coupling.critical_nodes), order.size());
-    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k_nodes),
-                      order.end(), [&](int a, int b) {
-                        return peak[static_cast<std::size_t>(a)] > peak[static_cast<std::size_t>(b)];
-                      });
-    for (std::size_t q = 0; q < k_nodes; ++q) {
-      const int node = order[q];
-      NodeHistory h;
-      h.node = node;
-      h.position = mesh.nodes.row(node).transpose();
-      h.max_von_mises = peak[static_cast<std::size_t>(node)];
-      h.time_of_max = peak_t[static_cast<std::size_t>(node)];
-      h.t = hist_t;
-      for (std::size_t rec = 0; rec < hist_t.size(); ++rec) {
-        const std::size_t at = (rec * static_cast<std::size_t>(n_nodes) + static_cast<std::size_t>(node)) * 4;
-        h.sigma_xx.push_back(hist[at]);
-        h.sigma_yy.push_back(hist[at + 1]);
-        h.sigma_xy.push_back(hist[at + 2]);
-        h.von_mises.push_back(hist[at + 3]);
-      }
-      if (writer) {
-        const std::string name = "critical_" + std::to_string(q + 1);
-        writer->add_probe(name, h.position.x(), h.position.y(), node);
-        for (std::size_t rec = 0; rec < h.t.size(); ++rec)
-          writer->append_probe(name, h.t[rec], h.sigma_xx[rec], h.sigma_yy[rec], h.sigma_xy[rec],
-                               h.von_mises[rec]);
-      }
-      r.critical.push_back(std::move(h));
-    }
-  }
-
-  r.passed = static_cast<int>(count_passed());
-  const double thickness = scene_.dem.thickness;
-  // A block (dem.rocks = "blocks") is a sphere spread over the effective width b: its volume
-  // in the model is (4/3) pi r^3 t / b, the disc's area times 4 r / (3 b).
-  auto block_share = [&](double radius) {
-    return scene_.dem.blocks ? 4.0 * radius / (3.0 * scene_.dem.effective_width) : 1.0;
-  };
-  for (std::size_t i = 0; i < sim.discs().size(); ++i)
-    if (passed[static_cast<std::size_t>(sim.ids()[i])] == 0) {
-      ++r.retained;
-      r.retained_volume += std::numbers::pi * sim.discs().radius[i] * sim.discs().radius[i] *
-                           thickness * block_share(sim.discs().radius[i]);
-    }
-  std::vector<double> v;
-  for (double speed : speed_at_wall)
-    if (speed >= 0.0) v.push_back(speed);
-  r.rocks_at_wall = static_cast<int>(v.size());
-  if (!v.empty()) {
-    std::sort(v.begin(), v.end());
-    // Nearest-rank 95th percentile.
-    const std::size_t rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
-    r.speed_95_at_wall = v[std::max<std::size_t>(rank, 1) - 1];
-    r.max_speed_at_wall = v.back();
-  }
+  nodes.finish(mesh, scene_.coupling.critical_nodes, writer, r);
+  rocks.finish(sim, scene_.dem.thickness, scene_.dem.blocks ? scene_.dem.effective_width : 0.0, r);
   r.time_reached = r.fe.time_reached = r.dem.time_reached = fe_->transient_time();
   r.dem.cancelled = r.cancelled;
   r.dem.discs_removed = sim.removed_count();
