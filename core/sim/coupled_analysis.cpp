@@ -16,6 +16,7 @@
 #include <limits>
 #include <numeric>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace iw {
@@ -122,400 +123,500 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
 
 CoupledAnalysis::~CoupledAnalysis() = default;
 
-CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
-                                      StateIn* resume) {
-  const auto start = std::chrono::steady_clock::now();
-  CoupledRunResult r;
-  r.dem = dem_->setup();
-  DemSystem& sim = dem_->system();
-  const FeModel& model = fe_->model();
-  const FeMesh& mesh = model.mesh();
-  const int n_sub = dem_->substeps();
-  const double big = scene_.transient.dt, dt = sim.parameters().dt;
-  r.substeps = n_sub;
-  r.fe_dt = big;
-  r.dem_dt = dt;
-  r.pinballs = static_cast<int>(sim.pinballs().size());
-  r.mode = loops_ ? "edges" : "pinballs";
-  r.node_mass_min = node_mass_min_;
-  r.pinball_radius_min = loops_ ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; !loops_ && k < layout_->size(); ++k) {
-    r.pinball_radius_min = std::min(r.pinball_radius_min, layout_->radius(k));
-    r.pinball_radius_max = std::max(r.pinball_radius_max, layout_->radius(k));
+// One coupled run from its start (or a checkpoint) to its end: the loop's state, and the
+// begin / step / stop / finish parts of CoupledAnalysis::run.
+class CoupledAnalysis::Run {
+ public:
+  Run(CoupledAnalysis& a, ResultsWriter* writer, const ProgressCallback& progress,
+      StateIn* resume);
+  long first_step() const { return first_step_; }
+  long n_steps() const { return n_steps_; }
+  /// FE step `step` (1-based) with the DEM steps within it, and what is recorded after it.
+  void step(long step);
+  /// The cancel flag stopped the run before `step`: the checkpoint, then every series closed at
+  /// the state reached.
+  void stop(long step);
+  CoupledRunResult finish();
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  void describe();
+  void begin_records(StateIn* resume);
+  void restore(StateIn& in);
+  std::string save(long next_step);
+  /// The DEM steps of FE step `step`: the pinballs (or the driven edges) moved over the step,
+  /// and the rocks' impulse on the wall gathered into impulse_.
+  void dem_steps();
+  /// The coupled and wall ledgers on the steps that evaluate them; throws SolverError when the
+  /// coupling created energy or the interface solve failed.
+  void check_ledgers(long step);
+  void disc_snapshot(long step);
+  void maybe_disc_snapshot(long step) {
+    if (schedule_.due(step)) disc_snapshot(step);
+  }
+  /// Coupled ledger: DEM total without the transfer, plus the FE energy without the coupling
+  /// load's work; constant up to the coupling error.
+  double coupled_energy() const {
+    return sim_.energy().total() - sim_.energy().transferred + fe_.transient_energy_without_extra();
+  }
+  double coupled_error(double energy) const {
+    const double scale =
+        std::max({sim_.energy_scale(), fe_.kinetic_energy() + fe_.strain_energy(), 1e-300});
+    return std::abs(energy - e0_) / scale;
+  }
+  /// Wall ledger: the work the rocks did on the wall (the DEM's booking) against the work the
+  /// coupling load did on it (the FE's), relative to the wall's own energy: the largest kinetic
+  /// plus strain energy it has had (above a static start) plus the largest work it had received
+  /// (docs/design.md, "FE-DEM coupling").
+  double wall_error() {
+    wall_energy_peak_ = std::max(wall_energy_peak_, fe_.kinetic_energy() + fe_.strain_energy() -
+                                                        fe_.initial_strain_energy());
+    wall_work_peak_ = std::max(wall_work_peak_, std::abs(fe_.extra_work()));
+    const double scale = std::max(wall_energy_peak_ + wall_work_peak_, 1e-300);
+    return std::abs(sim_.energy().transferred - fe_.extra_work()) / scale;
   }
 
+  CoupledAnalysis& a_;
+  const Scene& scene_;
+  FeAnalysis& fe_;
+  DemAnalysis& dem_;
+  ResultsWriter* writer_;
+  const ProgressCallback& progress_;
+  const Clock::time_point start_ = Clock::now();
+  CoupledRunResult r_;
+  DemSystem& sim_;
+  const FeModel& model_;
+  const FeMesh& mesh_;
+  const int n_sub_;
+  const double big_, dt_;   ///< the FE step DT and the DEM step [s]
+  long n_steps_ = 0, first_step_ = 1;
+  std::optional<RockWatch> rocks_;
+  std::optional<NodeStressHistory> nodes_;
+  double e0_ = 0.0, wall_energy_peak_ = 0.0, wall_work_peak_ = 0.0;
+  /// output.interface_loads: the coupling load of every FE step (core/sim/interface_record.h).
+  std::unique_ptr<InterfaceRecord> interface_record_;
+  std::optional<WallLoadRecord> wall_load_;
+  SnapshotSchedule schedule_;
+  long last_snapshot_ = -1;
+  /// The interface solved within the step: lockstep (one DEM step per FE step) with pinballs.
+  std::unique_ptr<PinballInterface> interface_;
+  // Buffers of the loop, sized once: no heap allocation per step.
+  Pinballs base_;   ///< the pinballs' kinematics at the start of the FE step
+  DrivenEdges edge_base_, edge_start_, edge_rate_;
+  Eigen::VectorXd impulse_, load_, u_n_, v_n_, u_rec_;
+  std::vector<double> start_x_, start_y_, rate_x_, rate_y_;
+  long energy_every_ = 1, report_every_ = 1;
+  bool fe_moved_ = true;   ///< u_n, v_n and base are to be taken from the FE state
+  double dem_timed_ = 0.0;   ///< DEM phase sums at the last look
+};
+
+CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer,
+                          const ProgressCallback& progress, StateIn* resume)
+    : a_(a),
+      scene_(a.scene_),
+      fe_(*a.fe_),
+      dem_(*a.dem_),
+      writer_(writer),
+      progress_(progress),
+      r_{},
+      sim_((r_.dem = dem_.setup(), dem_.system())),
+      model_(fe_.model()),
+      mesh_(model_.mesh()),
+      n_sub_(dem_.substeps()),
+      big_(scene_.transient.dt),
+      dt_(sim_.parameters().dt) {
+  describe();
   // A resumed run sets up the FE part again without writing it (the file has it already).
-  ResultsWriter* first = resume ? nullptr : writer;
-  fe_->run_static_and_modal(r.fe, first);
-  fe_->set_energy_every(kEnergyEvery);
-  fe_->begin_transient(r.fe, first);
-  const long n_steps = fe_->transient_steps();
-  r.dem.steps = n_steps * n_sub;
-  r.dem.duration = static_cast<double>(n_steps) * big;
-  for (const auto& e : r.fe.effects) r.effects.push_back(e);
-  for (const auto& e : r.dem.effects)
-    if (std::find(r.effects.begin(), r.effects.end(), e) == r.effects.end()) r.effects.push_back(e);
+  ResultsWriter* first = resume ? nullptr : writer_;
+  fe_.run_static_and_modal(r_.fe, first);
+  fe_.set_energy_every(kEnergyEvery);
+  fe_.begin_transient(r_.fe, first);
+  n_steps_ = fe_.transient_steps();
+  r_.dem.steps = n_steps_ * n_sub_;
+  r_.dem.duration = static_cast<double>(n_steps_) * big_;
+  for (const auto& e : r_.fe.effects) r_.effects.push_back(e);
+  for (const auto& e : r_.dem.effects)
+    if (std::find(r_.effects.begin(), r_.effects.end(), e) == r_.effects.end())
+      r_.effects.push_back(e);
 
   // The rocks at the wall line, against the wall's horizontal extent.
-  RockWatch rocks(sim, mesh.nodes.col(0).minCoeff(), mesh.nodes.col(0).maxCoeff());
-  r.highest_at_wall = -std::numeric_limits<double>::infinity();
-
-  // Coupled ledger: DEM total without the transfer, plus the FE energy without the coupling
-  // load's work; constant up to the coupling error.
-  auto coupled_energy = [&]() {
-    return sim.energy().total() - sim.energy().transferred + fe_->transient_energy_without_extra();
-  };
-  double e0 = coupled_energy();
-  auto coupled_error = [&](double energy) {
-    const double scale =
-        std::max({sim.energy_scale(), fe_->kinetic_energy() + fe_->strain_energy(), 1e-300});
-    return std::abs(energy - e0) / scale;
-  };
-  // Wall ledger: the work the rocks did on the wall (the DEM's booking) against the work the
-  // coupling load did on it (the FE's), relative to the wall's own energy: the largest kinetic
-  // plus strain energy it has had (above a static start) plus the largest work it had received
-  // (docs/design.md, "FE-DEM coupling").
-  double wall_energy_peak = 0.0, wall_work_peak = 0.0;
-  auto wall_error = [&]() {
-    wall_energy_peak = std::max(wall_energy_peak, fe_->kinetic_energy() + fe_->strain_energy() -
-                                                      fe_->initial_strain_energy());
-    wall_work_peak = std::max(wall_work_peak, std::abs(fe_->extra_work()));
-    const double scale = std::max(wall_energy_peak + wall_work_peak, 1e-300);
-    return std::abs(sim.energy().transferred - fe_->extra_work()) / scale;
-  };
-
+  rocks_.emplace(sim_, mesh_.nodes.col(0).minCoeff(), mesh_.nodes.col(0).maxCoeff());
+  r_.highest_at_wall = -std::numeric_limits<double>::infinity();
+  e0_ = coupled_energy();
   // The nodal stresses, recovered when critical nodes are asked for or the design is checked.
-  NodeStressHistory nodes(model, scene_.coupling.critical_nodes > 0 || scene_.design.enabled);
-
-  // output.interface_loads: the coupling load of every FE step (core/sim/interface_record.h).
-  std::unique_ptr<InterfaceRecord> interface_record;
-  if (scene_.output.interface_loads) {
-    interface_record = std::make_unique<InterfaceRecord>(
-        InterfaceRecord::reachable_nodes(mesh, *layout_), model.n_dofs(),
-        scene_.output.interface_loads_every, big);
-    if (writer && !resume) interface_record->start(*writer);
+  nodes_.emplace(model_, scene_.coupling.critical_nodes > 0 || scene_.design.enabled);
+  begin_records(resume);
+  if (resume) {
+    restore(*resume);
+  } else {
+    if (writer_) {
+      dem_.write_initial(*writer_);
+      dem_.write_energy(*writer_, 0.0);
+    }
+    nodes_->record(0.0, fe_.displacement(), r_);
+    maybe_disc_snapshot(0);
+    rocks_->observe(sim_, r_);
+    r_.dem.max_speed = sim_.max_speed();
   }
 
+  const Pinballs& pins = sim_.pinballs();
+  base_ = pins;
+  const DrivenEdges& edges = sim_.driven_edges();
+  edge_base_ = edge_start_ = edge_rate_ = edges;
+  const Eigen::Index n = model_.n_dofs();
+  impulse_.resize(n);
+  load_.resize(n);
+  u_n_.resize(n);
+  v_n_.resize(n);
+  u_rec_.resize(n);
+  start_x_.resize(pins.size());
+  start_y_.resize(pins.size());
+  rate_x_.resize(pins.size());
+  rate_y_.resize(pins.size());
+  energy_every_ = std::max<long>(1, n_steps_ / 2000);
+  report_every_ = std::max<long>(1, n_steps_ / 200);
+  sim_.set_phase_timing(true);
+}
+
+void CoupledAnalysis::Run::describe() {
+  r_.substeps = n_sub_;
+  r_.fe_dt = big_;
+  r_.dem_dt = dt_;
+  r_.pinballs = static_cast<int>(sim_.pinballs().size());
+  r_.mode = a_.loops_ ? "edges" : "pinballs";
+  r_.node_mass_min = a_.node_mass_min_;
+  r_.pinball_radius_min = a_.loops_ ? 0.0 : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; !a_.loops_ && k < a_.layout_->size(); ++k) {
+    r_.pinball_radius_min = std::min(r_.pinball_radius_min, a_.layout_->radius(k));
+    r_.pinball_radius_max = std::max(r_.pinball_radius_max, a_.layout_->radius(k));
+  }
+}
+
+void CoupledAnalysis::Run::begin_records(StateIn* resume) {
+  if (scene_.output.interface_loads) {
+    interface_record_ = std::make_unique<InterfaceRecord>(
+        InterfaceRecord::reachable_nodes(mesh_, *a_.layout_), model_.n_dofs(),
+        scene_.output.interface_loads_every, big_);
+    if (writer_ && !resume) interface_record_->start(*writer_);
+  }
   // Rows of about 0.1 ms (whole FE steps): fine enough for the rigid-block checks to see every
   // contact pulse (a few ms long), and independent of the output settings.
-  const int wall_every = std::max(1, static_cast<int>(std::floor(1e-4 / big + 1e-9)));
-  WallLoadRecord wall_load(mesh, InterfaceRecord::reachable_nodes(mesh, *layout_), wall_every,
-                           big);
-  if (writer && !resume) WallLoadRecord::start(*writer);
+  const int wall_every = std::max(1, static_cast<int>(std::floor(1e-4 / big_ + 1e-9)));
+  wall_load_.emplace(mesh_, InterfaceRecord::reachable_nodes(mesh_, *a_.layout_), wall_every,
+                     big_);
+  if (writer_ && !resume) WallLoadRecord::start(*writer_);
+  schedule_ = SnapshotSchedule(scene_.output.snapshots, big_, n_steps_);
+  if (n_sub_ == 1 && !a_.loops_ && scene_.coupling.interface_solve)
+    interface_ = std::make_unique<PinballInterface>(fe_, *a_.layout_);
+}
 
-  SnapshotSchedule schedule(scene_.output.snapshots, big, n_steps);
-  long last_snapshot = -1;
-  auto disc_snapshot = [&](long step) {
-    last_snapshot = step;
-    if (writer) dem_->write_snapshot(*writer);
-    // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
-    CoupledSnapshot snap;
-    snap.t = static_cast<double>(step) * big;
-    const Discs& d = sim.discs();
-    snap.x.assign(d.x.begin(), d.x.end());
-    snap.y.assign(d.y.begin(), d.y.end());
-    snap.radius.assign(d.radius.begin(), d.radius.end());
-    snap.displacement = fe_->displacement();
-    snap.von_mises = recover_stress(model, snap.displacement).von_mises_nodal;
-    r.snapshots.push_back(std::move(snap));
-  };
-  auto maybe_disc_snapshot = [&](long step) {
-    if (schedule.due(step)) disc_snapshot(step);
-  };
-  // The interface solved within the step: lockstep (one DEM step per FE step) with pinballs.
-  std::unique_ptr<PinballInterface> interface;
-  if (n_sub == 1 && !loops_ && scene_.coupling.interface_solve)
-    interface = std::make_unique<PinballInterface>(*fe_, *layout_);
-  // Checkpoint: everything the loop carries from one FE step to the next.
-  auto save_state = [&](long next_step) {
-    StateOut out;
-    if (writer) {
-      const ResultsPosition at = writer->position();
-      put_position(out, &at);
-    } else {
-      put_position(out, nullptr);
-    }
-    out.tag("coupled_run");
-    fe_->save_transient(out, r.fe);
-    sim.save_state(out);
-    out.put<std::int64_t>(next_step);
-    rocks.save(out);
-    nodes.save(out);
-    out.put<std::uint64_t>(schedule.taken());
-    out.put<std::int64_t>(last_snapshot);
-    out.put<std::uint64_t>(r.snapshots.size());
-    for (const CoupledSnapshot& c : r.snapshots) {
-      out.put(c.t);
-      out.put(c.x);
-      out.put(c.y);
-      out.put(c.radius);
-      out.put(c.displacement);
-      out.put(c.von_mises);
-    }
-    for (double x : {e0, wall_energy_peak, wall_work_peak, r.wall_relative_energy_error_max,
-                     r.highest_at_wall, r.max_tension, r.max_tension_time, r.max_compression,
-                     r.max_compression_time, r.max_relative_energy_error, r.dem.max_speed,
-                     r.dem.max_relative_energy_error})
-      out.put(x);
-    out.put(r.max_tension_node);
-    out.put(r.max_compression_node);
-    if (interface) interface->save(out);
-    if (interface_record) interface_record->save(out);
-    wall_load.save(out, r.wall_load);
-    out.tag("coupled_run_end");
-    return out.take();
-  };
-  long first_step = 1;
-  if (resume) {
-    resume->tag("coupled_run");
-    fe_->restore_transient(*resume, r.fe);
-    sim.restore_state(*resume);
-    first_step = static_cast<long>(resume->get<std::int64_t>());
-    if (first_step < 1 || first_step > n_steps + 1) resume->damaged("its step is outside the run");
-    rocks.restore(*resume);
-    nodes.restore(*resume);
-    schedule.set_taken(resume->get<std::uint64_t>());
-    last_snapshot = static_cast<long>(resume->get<std::int64_t>());
-    r.snapshots.resize(resume->count(8));
-    for (CoupledSnapshot& c : r.snapshots) {
-      resume->get(c.t);
-      resume->get(c.x);
-      resume->get(c.y);
-      resume->get(c.radius);
-      resume->get(c.displacement);
-      resume->get(c.von_mises);
-    }
-    for (double* x : {&e0, &wall_energy_peak, &wall_work_peak, &r.wall_relative_energy_error_max,
-                      &r.highest_at_wall, &r.max_tension, &r.max_tension_time,
-                      &r.max_compression, &r.max_compression_time, &r.max_relative_energy_error,
-                      &r.dem.max_speed, &r.dem.max_relative_energy_error})
-      resume->get(*x);
-    resume->get(r.max_tension_node);
-    resume->get(r.max_compression_node);
-    if (interface) interface->restore(*resume);
-    if (interface_record) interface_record->restore(*resume);
-    wall_load.restore(*resume, r.wall_load);
-    resume->tag("coupled_run_end");
+void CoupledAnalysis::Run::disc_snapshot(long step) {
+  last_snapshot_ = step;
+  if (writer_) dem_.write_snapshot(*writer_);
+  // A light copy for reports: the rocks and the wall's displacement and nodal von Mises.
+  CoupledSnapshot snap;
+  snap.t = static_cast<double>(step) * big_;
+  const Discs& d = sim_.discs();
+  snap.x.assign(d.x.begin(), d.x.end());
+  snap.y.assign(d.y.begin(), d.y.end());
+  snap.radius.assign(d.radius.begin(), d.radius.end());
+  snap.displacement = fe_.displacement();
+  snap.von_mises = recover_stress(model_, snap.displacement).von_mises_nodal;
+  r_.snapshots.push_back(std::move(snap));
+}
+
+// Checkpoint: everything the loop carries from one FE step to the next.
+std::string CoupledAnalysis::Run::save(long next_step) {
+  StateOut out;
+  if (writer_) {
+    const ResultsPosition at = writer_->position();
+    put_position(out, &at);
   } else {
-    if (writer) {
-      dem_->write_initial(*writer);
-      dem_->write_energy(*writer, 0.0);
-    }
-    nodes.record(0.0, fe_->displacement(), r);
-    maybe_disc_snapshot(0);
-    rocks.observe(sim, r);
-    r.dem.max_speed = sim.max_speed();
+    put_position(out, nullptr);
+  }
+  out.tag("coupled_run");
+  fe_.save_transient(out, r_.fe);
+  sim_.save_state(out);
+  out.put<std::int64_t>(next_step);
+  rocks_->save(out);
+  nodes_->save(out);
+  out.put<std::uint64_t>(schedule_.taken());
+  out.put<std::int64_t>(last_snapshot_);
+  out.put<std::uint64_t>(r_.snapshots.size());
+  for (const CoupledSnapshot& c : r_.snapshots) {
+    out.put(c.t);
+    out.put(c.x);
+    out.put(c.y);
+    out.put(c.radius);
+    out.put(c.displacement);
+    out.put(c.von_mises);
+  }
+  for (double x : {e0_, wall_energy_peak_, wall_work_peak_, r_.wall_relative_energy_error_max,
+                   r_.highest_at_wall, r_.max_tension, r_.max_tension_time, r_.max_compression,
+                   r_.max_compression_time, r_.max_relative_energy_error, r_.dem.max_speed,
+                   r_.dem.max_relative_energy_error})
+    out.put(x);
+  out.put(r_.max_tension_node);
+  out.put(r_.max_compression_node);
+  if (interface_) interface_->save(out);
+  if (interface_record_) interface_record_->save(out);
+  wall_load_->save(out, r_.wall_load);
+  out.tag("coupled_run_end");
+  return out.take();
+}
+
+void CoupledAnalysis::Run::restore(StateIn& in) {
+  in.tag("coupled_run");
+  fe_.restore_transient(in, r_.fe);
+  sim_.restore_state(in);
+  first_step_ = static_cast<long>(in.get<std::int64_t>());
+  if (first_step_ < 1 || first_step_ > n_steps_ + 1) in.damaged("its step is outside the run");
+  rocks_->restore(in);
+  nodes_->restore(in);
+  schedule_.set_taken(in.get<std::uint64_t>());
+  last_snapshot_ = static_cast<long>(in.get<std::int64_t>());
+  r_.snapshots.resize(in.count(8));
+  for (CoupledSnapshot& c : r_.snapshots) {
+    in.get(c.t);
+    in.get(c.x);
+    in.get(c.y);
+    in.get(c.radius);
+    in.get(c.displacement);
+    in.get(c.von_mises);
+  }
+  for (double* x : {&e0_, &wall_energy_peak_, &wall_work_peak_,
+                    &r_.wall_relative_energy_error_max, &r_.highest_at_wall, &r_.max_tension,
+                    &r_.max_tension_time, &r_.max_compression, &r_.max_compression_time,
+                    &r_.max_relative_energy_error, &r_.dem.max_speed,
+                    &r_.dem.max_relative_energy_error})
+    in.get(*x);
+  in.get(r_.max_tension_node);
+  in.get(r_.max_compression_node);
+  if (interface_) interface_->restore(in);
+  if (interface_record_) interface_record_->restore(in);
+  wall_load_->restore(in, r_.wall_load);
+  in.tag("coupled_run_end");
+}
+
+void CoupledAnalysis::Run::stop(long step) {
+  if (a_.checkpoint_) *a_.checkpoint_ = save(step);
+  // Stopped: the state reached closes every series and is the last snapshot.
+  r_.cancelled = true;
+  fe_.stop_transient(r_.fe, writer_);
+  if (interface_record_) interface_record_->close(writer_);
+  wall_load_->close(r_.wall_load, writer_);
+  dem_.check(r_.dem);
+  if ((step - 1) % scene_.output.probe_every != 0)
+    nodes_->record(fe_.transient_time(), fe_.displacement(), r_);
+  if (writer_) dem_.write_energy(*writer_, r_.max_relative_energy_error);
+  if (last_snapshot_ != step - 1) disc_snapshot(step - 1);
+}
+
+void CoupledAnalysis::Run::dem_steps() {
+  Pinballs& pins = sim_.pinballs();
+  DrivenEdges& edges = sim_.driven_edges();
+  const PinballLayout& layout = *a_.layout_;
+  // A step the FE skipped at rest (FeAnalysis: the body in equilibrium, its loads unchanged)
+  // left u and v as they were: u_n, v_n and the kinematics from them still hold.
+  if (fe_moved_) {
+    fe_.displacement(u_n_);
+    fe_.velocity(v_n_);
+    if (a_.loops_) a_.loops_->kinematics(u_n_, v_n_, edge_base_);
+    else layout.kinematics(u_n_, v_n_, base_);
+  }
+  if (a_.loops_) {
+    // Edge mode: the same straight path for every boundary vertex.
+    for (std::size_t l = 0; l < edges.size(); ++l)
+      for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
+        edge_start_.lines[l].points[q] = edges.lines[l].points[q];
+        edge_rate_.velocity[l][q] = (edge_base_.lines[l].points[q] +
+                                     big_ * edge_base_.velocity[l][q] - edges.lines[l].points[q]) /
+                                    big_;
+      }
   }
 
-  Pinballs& pins = sim.pinballs();
-  Pinballs base = pins;   // kinematics at the start of the FE step
-
-  DrivenEdges& edges = sim.driven_edges();
-  DrivenEdges edge_base = edges, edge_start = edges, edge_rate = edges;
-  // Buffers of the loop, sized once: no heap allocation per step.
-  Eigen::VectorXd impulse(model.n_dofs()), load(model.n_dofs()), u_n(model.n_dofs()),
-      v_n(model.n_dofs()), u_rec(model.n_dofs());
-  std::vector<double> start_x(pins.size()), start_y(pins.size()), rate_x(pins.size()),
-      rate_y(pins.size());
-  const long energy_every = std::max<long>(1, n_steps / 2000);
-  const long report_every = std::max<long>(1, n_steps / 200);
-  const int probe_every = scene_.output.probe_every;
-  bool fe_moved = true;   // u_n, v_n and base are to be taken from the FE state
-  using Clock = std::chrono::steady_clock;
-  auto seconds = [](Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double>(b - a).count();
-  };
-  sim.set_phase_timing(true);
-  double dem_timed = 0.0;   // DEM phase sums at the last look
-  for (long step = first_step; step <= n_steps; ++step) {
-    const Clock::time_point t_step = Clock::now();
-    if (cancel_requested(cancel_)) {
-      if (checkpoint_) *checkpoint_ = save_state(step);
-      // Stopped: the state reached closes every series and is the last snapshot.
-      r.cancelled = true;
-      fe_->stop_transient(r.fe, writer);
-      if (interface_record) interface_record->close(writer);
-      wall_load.close(r.wall_load, writer);
-      dem_->check(r.dem);
-      if ((step - 1) % probe_every != 0) nodes.record(fe_->transient_time(), fe_->displacement(), r);
-      if (writer) dem_->write_energy(*writer, r.max_relative_energy_error);
-      if (last_snapshot != step - 1) disc_snapshot(step - 1);
-      break;
-    }
-    // A step the FE skipped at rest (FeAnalysis: the body in equilibrium, its loads unchanged)
-    // left u and v as they were: u_n, v_n and the kinematics from them still hold.
-    if (fe_moved) {
-      fe_->displacement(u_n);
-      fe_->velocity(v_n);
-      if (loops_) loops_->kinematics(u_n, v_n, edge_base);
-      else layout_->kinematics(u_n, v_n, base);
-    }
-    if (loops_) {
-      // Edge mode: the same straight path for every boundary vertex.
-      for (std::size_t l = 0; l < edges.size(); ++l)
-        for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
-          edge_start.lines[l].points[q] = edges.lines[l].points[q];
-          edge_rate.velocity[l][q] = (edge_base.lines[l].points[q] +
-                                      big * edge_base.velocity[l][q] - edges.lines[l].points[q]) /
-                                     big;
-        }
-    }
-
-    impulse.setZero();
-    if (interface) {
-      // Lockstep with pinballs: the interface is solved within the step, so that the pinballs
-      // end where the FE step under their forces ends (pinball_interface.h).
-      sim.begin_step();
-      interface->solve(sim, u_n, big);
-      sim.end_step();
-      for (const PinballForce& f : sim.pinball_forces())
-        layout_->scatter_force(f.pinball, dt * f.force, dt * f.moment, impulse);
-    }
-    // Otherwise (substeps, or the edge mode) each pinball moves on a straight path from where
-    // the DEM last had it to the FE prediction for the end of the step, x_n + DT v_n: its path
-    // is continuous and its velocity is its actual rate, so the DEM ledger sees no jumps; the
-    // prediction error of the previous step (second order in DT) is spread over this one.
-    for (std::size_t q = 0; !interface && q < pins.size(); ++q) {
-      start_x[q] = pins.x[q];
-      start_y[q] = pins.y[q];
-      rate_x[q] = (base.x[q] + big * base.vx[q] - start_x[q]) / big;
-      rate_y[q] = (base.y[q] + big * base.vy[q] - start_y[q]) / big;
-    }
-    for (int k = 1; !interface && k <= n_sub; ++k) {
-      const double s = k * dt;
-      for (std::size_t q = 0; q < pins.size(); ++q) {
-        pins.x[q] = start_x[q] + s * rate_x[q];
-        pins.y[q] = start_y[q] + s * rate_y[q];
-        pins.vx[q] = rate_x[q];
-        pins.vy[q] = rate_y[q];
-        pins.omega[q] = base.omega[q];
-      }
-      for (std::size_t l = 0; l < edges.size(); ++l)
-        for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
-          edges.lines[l].points[q] = edge_start.lines[l].points[q] + s * edge_rate.velocity[l][q];
-          edges.velocity[l][q] = edge_rate.velocity[l][q];
-        }
-      sim.step();
-      for (const PinballForce& f : sim.pinball_forces())
-        layout_->scatter_force(f.pinball, dt * f.force, dt * f.moment, impulse);
-      if (loops_)
-        for (const EdgeForce& f : sim.edge_forces()) loops_->scatter_force(f, dt, impulse);
-    }
-    load = impulse / big;
-    const Clock::time_point t_fe = Clock::now();
-    const long rested = r.fe.steps_at_rest;
-    fe_->step_transient(&load, r.fe, writer);
-    if (fe_load_observer_) fe_load_observer_(step, load);
-    if (interface_record) interface_record->add(step, load, writer, step == n_steps);
-    wall_load.add(step, load, r.wall_load, writer, step == n_steps);
-    fe_moved = r.fe.steps_at_rest == rested;
-    if (fe_moved) nodes.moved();
-    const Clock::time_point t_fe_done = Clock::now();
-    r.phases.fe_solve += seconds(t_fe, t_fe_done);
-    {
-      const DemSystem::PhaseTimes p = sim.phase_times();
-      const double dem_now = p.detection + p.forces + p.integration;
-      r.phases.coupling += seconds(t_step, t_fe) - (dem_now - dem_timed);
-      dem_timed = dem_now;
-    }
-    dem_->check(r.dem);
-    rocks.observe(sim, r);
-    // The ledger is evaluated on the same steps with or without a results file, so that its
-    // largest error does not depend on what is written.
-    const bool energy_step = step % energy_every == 0 || step == n_steps;
-    const bool write_energy = writer && energy_step;
-    if (energy_step || step % kEnergyEvery == 0) {
-      // The ledger (between evaluations NaN still stops the run at once: step_transient checks
-      // the FE state through its work sums every step).
-      const double energy = coupled_energy();
-      const double error = coupled_error(energy);
-      if (!std::isfinite(error))
-        throw SolverError(scene_.source_path +
-                          ": the coupled state became NaN or infinite at t = " +
-                          std::to_string(fe_->transient_time()) + " s");
-      r.max_relative_energy_error = std::max(r.max_relative_energy_error, error);
-      r.wall_relative_energy_error = wall_error();
-      r.wall_relative_energy_error_max =
-          std::max(r.wall_relative_energy_error_max, r.wall_relative_energy_error);
-      if (energy > e0 && error > scene_.dem.energy_tolerance) {
-        std::ostringstream msg;
-        msg.precision(3);
-        msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error
-            << " % of the energy in motion) by t = " << fe_->transient_time()
-            << " s: analysis.transient.dt = " << big << " s is too long for the contact on the "
-            << "lightest node (staggered limit " << staggered_limit_
-            << " s); lower analysis.transient.dt to " << scene_.dem.safety * staggered_limit_
-            << " s or below, or soften dem.stiffness";
-        throw SolverError(msg.str());
-      }
-      // With the interface solved the wall ledger is exact to the solve's tolerance: once the
-      // wall holds a share of the rocks' energy worth the name, a wall ledger off by more than
-      // kWallLedgerStop means the solve failed, and the run stops (its stresses would carry
-      // that error). The predicted interface lags by a step at every contact onset, so its
-      // ledger is only reported (and warned about at the end).
-      if (interface && r.wall_relative_energy_error > kWallLedgerStop &&
-          wall_energy_peak + wall_work_peak > kWallShareFloor * sim.energy_scale()) {
-        std::ostringstream msg;
-        msg.precision(3);
-        msg << scene_.source_path << ": the wall's ledger is off by "
-            << 100.0 * r.wall_relative_energy_error << " % by t = " << fe_->transient_time()
-            << " s (work of the rocks on the wall " << sim.energy().transferred
-            << " J, work the wall received " << fe_->extra_work() << " J; interface solve: "
-            << interface->stats().unconverged << " steps unconverged): lower "
-            << "analysis.transient.dt (now " << big << " s)";
-        throw SolverError(msg.str());
-      }
-      if (write_energy) dem_->write_energy(*writer, error);
-    }
-    if (step % probe_every == 0 || step == n_steps) {
-      fe_->displacement(u_rec);
-      nodes.record(fe_->transient_time(), u_rec, r);
-    }
-    maybe_disc_snapshot(step);
-    if (progress && (step % report_every == 0 || step == n_steps))
-      progress(static_cast<double>(step) / static_cast<double>(n_steps));
-    r.phases.output += seconds(t_fe_done, Clock::now());
-    ++r.phases.steps;
+  impulse_.setZero();
+  if (interface_) {
+    // Lockstep with pinballs: the interface is solved within the step, so that the pinballs
+    // end where the FE step under their forces ends (pinball_interface.h).
+    sim_.begin_step();
+    interface_->solve(sim_, u_n_, big_);
+    sim_.end_step();
+    for (const PinballForce& f : sim_.pinball_forces())
+      layout.scatter_force(f.pinball, dt_ * f.force, dt_ * f.moment, impulse_);
+    return;
   }
-  {
-    const DemSystem::PhaseTimes p = sim.phase_times();
-    r.phases.detection = p.detection;
-    r.phases.contact_forces = p.forces;
-    r.phases.dem_integration = p.integration;
-    sim.set_phase_timing(false);
+  // Otherwise (substeps, or the edge mode) each pinball moves on a straight path from where
+  // the DEM last had it to the FE prediction for the end of the step, x_n + DT v_n: its path
+  // is continuous and its velocity is its actual rate, so the DEM ledger sees no jumps; the
+  // prediction error of the previous step (second order in DT) is spread over this one.
+  for (std::size_t q = 0; q < pins.size(); ++q) {
+    start_x_[q] = pins.x[q];
+    start_y_[q] = pins.y[q];
+    rate_x_[q] = (base_.x[q] + big_ * base_.vx[q] - start_x_[q]) / big_;
+    rate_y_[q] = (base_.y[q] + big_ * base_.vy[q] - start_y_[q]) / big_;
   }
+  for (int k = 1; k <= n_sub_; ++k) {
+    const double s = k * dt_;
+    for (std::size_t q = 0; q < pins.size(); ++q) {
+      pins.x[q] = start_x_[q] + s * rate_x_[q];
+      pins.y[q] = start_y_[q] + s * rate_y_[q];
+      pins.vx[q] = rate_x_[q];
+      pins.vy[q] = rate_y_[q];
+      pins.omega[q] = base_.omega[q];
+    }
+    for (std::size_t l = 0; l < edges.size(); ++l)
+      for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
+        edges.lines[l].points[q] = edge_start_.lines[l].points[q] + s * edge_rate_.velocity[l][q];
+        edges.velocity[l][q] = edge_rate_.velocity[l][q];
+      }
+    sim_.step();
+    for (const PinballForce& f : sim_.pinball_forces())
+      layout.scatter_force(f.pinball, dt_ * f.force, dt_ * f.moment, impulse_);
+    if (a_.loops_)
+      for (const EdgeForce& f : sim_.edge_forces()) a_.loops_->scatter_force(f, dt_, impulse_);
+  }
+}
 
-  // Critical nodes: the K highest peaks.
-  nodes.finish(mesh, scene_.coupling.critical_nodes, writer, r);
-  rocks.finish(sim, scene_.dem.thickness, scene_.dem.blocks ? scene_.dem.effective_width : 0.0, r);
-  r.time_reached = r.fe.time_reached = r.dem.time_reached = fe_->transient_time();
-  r.dem.cancelled = r.cancelled;
-  r.dem.discs_removed = sim.removed_count();
-  r.dem.final_energy = sim.energy();
-  r.dem.initial_energy = sim.initial_energy();
-  r.transferred = sim.energy().transferred;
-  r.received = fe_->extra_work();
-  r.fe_numerical_dissipation = fe_->numerical_dissipation();
-  r.interface_solved = interface != nullptr;
-  if (interface) r.interface = interface->stats();
-  r.wall_relative_energy_error = wall_error();
-  r.warnings = warnings_;
-  if (r.wall_relative_energy_error > kWallLedgerWarn) {
+void CoupledAnalysis::Run::check_ledgers(long step) {
+  // The ledger is evaluated on the same steps with or without a results file, so that its
+  // largest error does not depend on what is written.
+  const bool energy_step = step % energy_every_ == 0 || step == n_steps_;
+  const bool write_energy = writer_ && energy_step;
+  if (!energy_step && step % kEnergyEvery != 0) return;
+  // The ledger (between evaluations NaN still stops the run at once: step_transient checks
+  // the FE state through its work sums every step).
+  const double energy = coupled_energy();
+  const double error = coupled_error(energy);
+  if (!std::isfinite(error))
+    throw SolverError(scene_.source_path + ": the coupled state became NaN or infinite at t = " +
+                      std::to_string(fe_.transient_time()) + " s");
+  r_.max_relative_energy_error = std::max(r_.max_relative_energy_error, error);
+  r_.wall_relative_energy_error = wall_error();
+  r_.wall_relative_energy_error_max =
+      std::max(r_.wall_relative_energy_error_max, r_.wall_relative_energy_error);
+  if (energy > e0_ && error > scene_.dem.energy_tolerance) {
     std::ostringstream msg;
     msg.precision(3);
-    msg << "the wall's ledger is off by " << 100.0 * r.wall_relative_energy_error
-        << " % at the end (work of the rocks on the wall " << r.transferred
-        << " J, work the wall received " << r.received << " J): the wall's stresses carry an "
-        << "error of that order; lower analysis.transient.dt (now " << big << " s)";
-    r.warnings.push_back(msg.str());
+    msg << scene_.source_path << ": the FE-DEM coupling created energy (" << 100.0 * error
+        << " % of the energy in motion) by t = " << fe_.transient_time()
+        << " s: analysis.transient.dt = " << big_ << " s is too long for the contact on the "
+        << "lightest node (staggered limit " << a_.staggered_limit_
+        << " s); lower analysis.transient.dt to " << scene_.dem.safety * a_.staggered_limit_
+        << " s or below, or soften dem.stiffness";
+    throw SolverError(msg.str());
   }
-  r.staggered_limit = staggered_limit_;
-  for (const auto& w : r.fe.warnings) r.warnings.push_back(w);
-  for (const auto& w : r.dem.warnings) r.warnings.push_back(w);
-  if (writer) writer->flush();
-  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.fe.wall_time_s = r.dem.wall_time_s = r.wall_time_s;
-  return r;
+  // With the interface solved the wall ledger is exact to the solve's tolerance: once the
+  // wall holds a share of the rocks' energy worth the name, a wall ledger off by more than
+  // kWallLedgerStop means the solve failed, and the run stops (its stresses would carry
+  // that error). The predicted interface lags by a step at every contact onset, so its
+  // ledger is only reported (and warned about at the end).
+  if (interface_ && r_.wall_relative_energy_error > kWallLedgerStop &&
+      wall_energy_peak_ + wall_work_peak_ > kWallShareFloor * sim_.energy_scale()) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << scene_.source_path << ": the wall's ledger is off by "
+        << 100.0 * r_.wall_relative_energy_error << " % by t = " << fe_.transient_time()
+        << " s (work of the rocks on the wall " << sim_.energy().transferred
+        << " J, work the wall received " << fe_.extra_work() << " J; interface solve: "
+        << interface_->stats().unconverged << " steps unconverged): lower "
+        << "analysis.transient.dt (now " << big_ << " s)";
+    throw SolverError(msg.str());
+  }
+  if (write_energy) dem_.write_energy(*writer_, error);
+}
+
+void CoupledAnalysis::Run::step(long step) {
+  auto seconds = [](Clock::time_point x, Clock::time_point y) {
+    return std::chrono::duration<double>(y - x).count();
+  };
+  const Clock::time_point t_step = Clock::now();
+  dem_steps();
+  load_ = impulse_ / big_;
+  const Clock::time_point t_fe = Clock::now();
+  const long rested = r_.fe.steps_at_rest;
+  fe_.step_transient(&load_, r_.fe, writer_);
+  if (a_.fe_load_observer_) a_.fe_load_observer_(step, load_);
+  if (interface_record_) interface_record_->add(step, load_, writer_, step == n_steps_);
+  wall_load_->add(step, load_, r_.wall_load, writer_, step == n_steps_);
+  fe_moved_ = r_.fe.steps_at_rest == rested;
+  if (fe_moved_) nodes_->moved();
+  const Clock::time_point t_fe_done = Clock::now();
+  r_.phases.fe_solve += seconds(t_fe, t_fe_done);
+  {
+    const DemSystem::PhaseTimes p = sim_.phase_times();
+    const double dem_now = p.detection + p.forces + p.integration;
+    r_.phases.coupling += seconds(t_step, t_fe) - (dem_now - dem_timed_);
+    dem_timed_ = dem_now;
+  }
+  dem_.check(r_.dem);
+  rocks_->observe(sim_, r_);
+  check_ledgers(step);
+  if (step % scene_.output.probe_every == 0 || step == n_steps_) {
+    fe_.displacement(u_rec_);
+    nodes_->record(fe_.transient_time(), u_rec_, r_);
+  }
+  maybe_disc_snapshot(step);
+  if (progress_ && (step % report_every_ == 0 || step == n_steps_))
+    progress_(static_cast<double>(step) / static_cast<double>(n_steps_));
+  r_.phases.output += seconds(t_fe_done, Clock::now());
+  ++r_.phases.steps;
+}
+
+CoupledRunResult CoupledAnalysis::Run::finish() {
+  {
+    const DemSystem::PhaseTimes p = sim_.phase_times();
+    r_.phases.detection = p.detection;
+    r_.phases.contact_forces = p.forces;
+    r_.phases.dem_integration = p.integration;
+    sim_.set_phase_timing(false);
+  }
+  // Critical nodes: the K highest peaks.
+  nodes_->finish(mesh_, scene_.coupling.critical_nodes, writer_, r_);
+  rocks_->finish(sim_, scene_.dem.thickness, scene_.dem.blocks ? scene_.dem.effective_width : 0.0,
+                 r_);
+  r_.time_reached = r_.fe.time_reached = r_.dem.time_reached = fe_.transient_time();
+  r_.dem.cancelled = r_.cancelled;
+  r_.dem.discs_removed = sim_.removed_count();
+  r_.dem.final_energy = sim_.energy();
+  r_.dem.initial_energy = sim_.initial_energy();
+  r_.transferred = sim_.energy().transferred;
+  r_.received = fe_.extra_work();
+  r_.fe_numerical_dissipation = fe_.numerical_dissipation();
+  r_.interface_solved = interface_ != nullptr;
+  if (interface_) r_.interface = interface_->stats();
+  r_.wall_relative_energy_error = wall_error();
+  r_.warnings = a_.warnings_;
+  if (r_.wall_relative_energy_error > kWallLedgerWarn) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "the wall's ledger is off by " << 100.0 * r_.wall_relative_energy_error
+        << " % at the end (work of the rocks on the wall " << r_.transferred
+        << " J, work the wall received " << r_.received << " J): the wall's stresses carry an "
+        << "error of that order; lower analysis.transient.dt (now " << big_ << " s)";
+    r_.warnings.push_back(msg.str());
+  }
+  r_.staggered_limit = a_.staggered_limit_;
+  for (const auto& w : r_.fe.warnings) r_.warnings.push_back(w);
+  for (const auto& w : r_.dem.warnings) r_.warnings.push_back(w);
+  if (writer_) writer_->flush();
+  r_.wall_time_s = std::chrono::duration<double>(Clock::now() - start_).count();
+  r_.fe.wall_time_s = r_.dem.wall_time_s = r_.wall_time_s;
+  return std::move(r_);
+}
+
+CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
+                                      StateIn* resume) {
+  Run run(*this, writer, progress, resume);
+  for (long step = run.first_step(); step <= run.n_steps(); ++step) {
+    if (cancel_requested(cancel_)) {
+      run.stop(step);
+      break;
+    }
+    run.step(step);
+  }
+  return run.finish();
 }
 
 }  // namespace iw

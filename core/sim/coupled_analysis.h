@@ -138,6 +138,7 @@ class CoupledAnalysis {
   double staggered_limit() const { return staggered_limit_; }
 
  private:
+  class Run;   // one run's loop state and its begin / step / stop / finish (coupled_analysis.cpp)
   const Scene& scene_;
   const CancelFlag* cancel_ = nullptr;
   FeLoadObserver fe_load_observer_;
