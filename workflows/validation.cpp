@@ -18,6 +18,7 @@
 #include <complex>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <numbers>
 #include <sstream>
 
@@ -222,19 +223,47 @@ std::string ValidationReport::json() const {
   return nlohmann::json{{"rows", j}, {"all_pass", all_pass()}}.dump(2);
 }
 
-ValidationReport run_validation(const ValidationOptions& options) {
-  auto log = [&](const std::string& s) { if (options.log) options.log(s); };
-  const std::string path = (std::filesystem::path(options.samples_dir) / "beam_modes.toml").string();
-  const Scene base = load_scene_file(path);
-  const BodySpec& body = base.bodies.front();
-  const MaterialSpec& mat = base.material(body.material);
+namespace {
+
+/// The beam of samples/beam_modes.toml and its closed-form frequencies (modes 1 and 2).
+struct Beam {
+  std::string path;
+  Scene base;
+  double eb[2] = {0.0, 0.0}, tim[2] = {0.0, 0.0};   ///< Euler-Bernoulli, Timoshenko [Hz]
+  const BodySpec& body() const { return base.bodies.front(); }
+};
+
+Beam load_beam(const std::string& samples_dir) {
+  Beam b;
+  b.path = (std::filesystem::path(samples_dir) / "beam_modes.toml").string();
+  b.base = load_scene_file(b.path);
+  const BodySpec& body = b.body();
+  const MaterialSpec& mat = b.base.material(body.material);
   const double length = body.geometry.width, depth = body.geometry.height;
   const double e = mat.youngs_modulus, nu = mat.poisson_ratio, rho = mat.density;
-  const double eb[2] = {euler_bernoulli_frequency(1, length, depth, e, rho),
-                        euler_bernoulli_frequency(2, length, depth, e, rho)};
-  const double tim[2] = {timoshenko_frequency(1, length, depth, e, nu, rho, 5.0 / 6.0),
-                         timoshenko_frequency(2, length, depth, e, nu, rho, 5.0 / 6.0)};
+  for (int k = 0; k < 2; ++k) {
+    b.eb[k] = euler_bernoulli_frequency(k + 1, length, depth, e, rho);
+    b.tim[k] = timoshenko_frequency(k + 1, length, depth, e, nu, rho, 5.0 / 6.0);
+  }
+  return b;
+}
 
+struct Sequence {
+  std::string support;
+  int order;
+  std::vector<double> sizes;
+};
+
+struct Level {
+  double h;
+  int dofs;
+  double f[2];
+};
+
+using Log = std::function<void(const std::string&)>;
+
+/// The mesh sequences of each support model and element order.
+std::vector<Sequence> beam_sequences(bool quick) {
   // Two support models. "face": u_y = 0 on the whole end faces and u_x = 0 at the left
   // mid-height node; the 2D problem then has the separable solution u_x ~ cos(n pi x / L),
   // u_y ~ sin(n pi x / L), no singularity, and the mesh sequence converges algebraically, so
@@ -242,11 +271,6 @@ ValidationReport run_validation(const ValidationOptions& options) {
   // paper): pin and roller at the mid-height nodes; a concentrated reaction has a logarithmic
   // displacement singularity in 2D, so the frequency keeps falling by a constant amount per
   // halving of h and has no mesh-converged limit: the table shows that drift.
-  struct Sequence {
-    std::string support;
-    int order;
-    std::vector<double> sizes;
-  };
   // (Built with push_back: GCC 12 gives a false maybe-uninitialized warning on a braced list of
   // structs holding strings.)
   std::vector<Sequence> sequences;
@@ -257,7 +281,7 @@ ValidationReport run_validation(const ValidationOptions& options) {
     seq.sizes = std::move(sizes);
     sequences.push_back(std::move(seq));
   };
-  if (options.quick) {
+  if (quick) {
     add("face", 1, {0.25, 0.125, 0.0625});
     add("face", 2, {0.5, 0.25, 0.125});
     add("point", 2, {0.5, 0.25, 0.125});
@@ -266,15 +290,16 @@ ValidationReport run_validation(const ValidationOptions& options) {
     add("face", 2, {0.5, 0.25, 0.125, 0.0625});
     add("point", 2, {0.5, 0.25, 0.125, 0.0625});
   }
-  struct Level {
-    double h;
-    int dofs;
-    double f[2];
-  };
+  return sequences;
+}
+
+/// The first two bending frequencies of the beam on each mesh of each sequence.
+std::vector<std::vector<Level>> beam_levels(const Beam& beam, const std::vector<Sequence>& sequences,
+                                            const Log& log) {
   std::vector<std::vector<Level>> levels(sequences.size());
   for (std::size_t s = 0; s < sequences.size(); ++s)
     for (double h : sequences[s].sizes) {
-      Scene scene = base;
+      Scene scene = beam.base;
       scene.transient.enabled = false;
       scene.static_analysis.enabled = false;
       scene.output = OutputSpec{};
@@ -288,7 +313,7 @@ ValidationReport run_validation(const ValidationOptions& options) {
         scene.supports.clear();
         for (const char* set : {"left", "left_mid", "right"}) {
           SupportSpec support;
-          support.body = body.name;
+          support.body = beam.body().name;
           support.set = set;
           support.fix_x = std::string(set) == "left_mid";
           support.fix_y = !support.fix_x;
@@ -308,15 +333,17 @@ ValidationReport run_validation(const ValidationOptions& options) {
       levels[s].push_back(level);
     }
 
-  // The mesh-converged 2D value (face supports): Richardson on the T6 sequence.
-  double converged[2];
-  for (int k = 0; k < 2; ++k) {
-    std::vector<double> values;
-    for (const auto& l : levels[1]) values.push_back(l.f[k]);
-    converged[k] = richardson(values, 4.0, nullptr);
-  }
+  return levels;
+}
 
-  ValidationReport report;
+/// The modal rows: each mesh of each sequence against the converged 2D value (face
+/// supports) or, for information, Timoshenko (point supports).
+void append_beam_mode_rows(ValidationReport& report, const Beam& beam,
+                           const std::vector<Sequence>& sequences,
+                           const std::vector<std::vector<Level>>& levels,
+                           const double converged[2]) {
+  const double* eb = beam.eb;
+  const double* tim = beam.tim;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     const bool is_t6 = sequences[s].order == 2;
     const bool face = sequences[s].support == "face";
@@ -377,154 +404,191 @@ ValidationReport run_validation(const ValidationOptions& options) {
     }
   }
 
+}
+
   // Transient: the sample's suddenly applied load (at quarter span, so that the antisymmetric
   // mode 2 is excited as well as mode 1), frequencies from the spectrum of the quarter-span
   // displacement, against the modal frequencies of the same mesh.
-  {
-    Scene scene = base;
-    scene.modal.enabled = true;
-    scene.modal.n_modes = 4;
-    scene.output.snapshots.clear();
-    if (options.quick) scene.transient.duration = std::min(scene.transient.duration, 0.12);
-    FeAnalysis analysis(scene, mesh_scene_body(scene));
-    const FeRunResult r = analysis.run(nullptr);
-    const std::vector<int> bending = bending_modes(*r.modal);
-    const ProbeHistory* probe = nullptr;
-    for (const auto& p : r.probes)
-      if (p.name == "quarter_span") probe = &p;
-    if (!probe) throw InputError(path + ": output.probes: the validation needs a probe 'quarter_span'");
-    const std::vector<double> peaks =
-        spectral_peaks(probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
-    log("beam_modes: transient spectrum peaks:" +
-        [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
-    for (int k = 0; k < 2; ++k) {
-      ValidationRow row;
-      row.case_name = "beam_point";
-      row.quantity = "f" + std::to_string(k + 1) + " transient";
-      row.element = body.order == 1 ? "T3" : "T6";
-      row.mesh = "sample mesh, " + std::to_string(analysis.model().n_free()) + " DOF";
-      row.unit = "Hz";
-      row.euler_bernoulli = eb[k];
-      row.timoshenko = tim[k];
-      row.converged = converged[k];
-      const double modal_f = r.modal->frequency_hz[bending.at(static_cast<std::size_t>(k))];
-      row.versus = "modal";
-      row.tolerance_percent = 0.5;
-      if (static_cast<int>(peaks.size()) > k) {
-        row.value = peaks[static_cast<std::size_t>(k)];
-        row.error_percent = 100.0 * (row.value - modal_f) / modal_f;
-        row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
-      }
-      row.note = "vs modal " + fmt(modal_f, 3) + " Hz on the same mesh: " +
-                 fmt(row.error_percent, 3) + " %";
-      report.rows.push_back(row);
+void append_beam_transient_rows(ValidationReport& report, const Beam& beam, bool quick,
+                                const double converged[2], const Log& log) {
+  const double* eb = beam.eb;
+  const double* tim = beam.tim;
+  const Scene& base = beam.base;
+  const BodySpec& body = beam.body();
+  const std::string& path = beam.path;
+  Scene scene = base;
+  scene.modal.enabled = true;
+  scene.modal.n_modes = 4;
+  scene.output.snapshots.clear();
+  if (quick) scene.transient.duration = std::min(scene.transient.duration, 0.12);
+  FeAnalysis analysis(scene, mesh_scene_body(scene));
+  const FeRunResult r = analysis.run(nullptr);
+  const std::vector<int> bending = bending_modes(*r.modal);
+  const ProbeHistory* probe = nullptr;
+  for (const auto& p : r.probes)
+    if (p.name == "quarter_span") probe = &p;
+  if (!probe) throw InputError(path + ": output.probes: the validation needs a probe 'quarter_span'");
+  const std::vector<double> peaks =
+      spectral_peaks(probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
+  log("beam_modes: transient spectrum peaks:" +
+      [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
+  for (int k = 0; k < 2; ++k) {
+    ValidationRow row;
+    row.case_name = "beam_point";
+    row.quantity = "f" + std::to_string(k + 1) + " transient";
+    row.element = body.order == 1 ? "T3" : "T6";
+    row.mesh = "sample mesh, " + std::to_string(analysis.model().n_free()) + " DOF";
+    row.unit = "Hz";
+    row.euler_bernoulli = eb[k];
+    row.timoshenko = tim[k];
+    row.converged = converged[k];
+    const double modal_f = r.modal->frequency_hz[bending.at(static_cast<std::size_t>(k))];
+    row.versus = "modal";
+    row.tolerance_percent = 0.5;
+    if (static_cast<int>(peaks.size()) > k) {
+      row.value = peaks[static_cast<std::size_t>(k)];
+      row.error_percent = 100.0 * (row.value - modal_f) / modal_f;
+      row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
     }
+    row.note = "vs modal " + fmt(modal_f, 3) + " Hz on the same mesh: " +
+               fmt(row.error_percent, 3) + " %";
+    report.rows.push_back(row);
   }
+}
+
   // Beam struck by two discs (Teixeira et al., section 5.1, figure 4): the FE-DEM coupled response. The blows are
   // antisymmetric, so mode 2 rings and mode 1 stays quiet; the frequency read off the spectrum
   // of the quarter-span deflection is compared with the modal f2 of the same mesh.
-  {
-    const std::string impact_path =
-        (std::filesystem::path(options.samples_dir) / "beam_impact.toml").string();
-    if (options.log) options.log("beam_impact: two discs strike the beam (coupled run)");
-    const Scene scene = load_scene_file(impact_path);
-    CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
-    const CoupledRunResult r = analysis.run(nullptr);
-    const ProbeHistory* probe = nullptr;
-    for (const auto& p : r.fe.probes)
-      if (p.name == "quarter_span") probe = &p;
-    if (!probe || !r.fe.modal)
-      throw InputError(impact_path + ": the validation needs [analysis.modal] and a probe "
-                                     "'quarter_span'");
-    const std::vector<int> bending = bending_modes(*r.fe.modal);
-    const double f1 = r.fe.modal->frequency_hz[bending.at(0)];
-    const double f2 = r.fe.modal->frequency_hz[bending.at(1)];
-    const std::vector<double> peaks = spectral_peaks(
-        probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
-    log("beam_impact: response spectrum peaks:" +
-        [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
-    ValidationRow row;
-    row.case_name = "beam_impact";
-    row.quantity = "f2 response";
-    row.element = body.order == 1 ? "T3" : "T6";
-    row.mesh = "sample mesh, " + std::to_string(analysis.fe().model().n_free()) + " DOF";
-    row.unit = "Hz";
-    row.euler_bernoulli = eb[1];
-    row.timoshenko = tim[1];
-    row.versus = "modal";
-    row.tolerance_percent = 0.5;
-    // The strongest peak near f2, and no peak near f1 (the symmetric mode is not excited).
-    double best = 0.0;
-    bool mode1 = false;
-    for (double p : peaks) {
-      if (std::abs(p - f2) < std::abs(best - f2)) best = p;
-      if (std::abs(p - f1) < 0.05 * f1) mode1 = true;
-    }
-    row.value = best;
-    row.error_percent = 100.0 * (best - f2) / f2;
-    row.pass = best > 0.0 && std::abs(row.error_percent) <= row.tolerance_percent && !mode1;
-    row.note = "vs modal " + fmt(f2, 3) + " Hz on the same mesh; mode 1 (" + fmt(f1, 3) +
-               " Hz) " + (mode1 ? "excited (should not be)" : "not excited") +
-               "; coupled energy error " + fmt(100.0 * r.max_relative_energy_error, 2) + " %";
-    report.rows.push_back(row);
+void append_beam_impact_row(ValidationReport& report, const Beam& beam,
+                            const std::string& samples_dir, const Log& log) {
+  const double* eb = beam.eb;
+  const double* tim = beam.tim;
+  const BodySpec& body = beam.body();
+  const std::string impact_path =
+      (std::filesystem::path(samples_dir) / "beam_impact.toml").string();
+  log("beam_impact: two discs strike the beam (coupled run)");
+  const Scene scene = load_scene_file(impact_path);
+  CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
+  const CoupledRunResult r = analysis.run(nullptr);
+  const ProbeHistory* probe = nullptr;
+  for (const auto& p : r.fe.probes)
+    if (p.name == "quarter_span") probe = &p;
+  if (!probe || !r.fe.modal)
+    throw InputError(impact_path + ": the validation needs [analysis.modal] and a probe "
+                                   "'quarter_span'");
+  const std::vector<int> bending = bending_modes(*r.fe.modal);
+  const double f1 = r.fe.modal->frequency_hz[bending.at(0)];
+  const double f2 = r.fe.modal->frequency_hz[bending.at(1)];
+  const std::vector<double> peaks = spectral_peaks(
+      probe->uy, scene.transient.dt * scene.output.probe_every, 10.0, 400.0, 0.03);
+  log("beam_impact: response spectrum peaks:" +
+      [&] { std::string s; for (double p : peaks) s += " " + fmt(p, 2); return s; }() + " Hz");
+  ValidationRow row;
+  row.case_name = "beam_impact";
+  row.quantity = "f2 response";
+  row.element = body.order == 1 ? "T3" : "T6";
+  row.mesh = "sample mesh, " + std::to_string(analysis.fe().model().n_free()) + " DOF";
+  row.unit = "Hz";
+  row.euler_bernoulli = eb[1];
+  row.timoshenko = tim[1];
+  row.versus = "modal";
+  row.tolerance_percent = 0.5;
+  // The strongest peak near f2, and no peak near f1 (the symmetric mode is not excited).
+  double best = 0.0;
+  bool mode1 = false;
+  for (double p : peaks) {
+    if (std::abs(p - f2) < std::abs(best - f2)) best = p;
+    if (std::abs(p - f1) < 0.05 * f1) mode1 = true;
   }
+  row.value = best;
+  row.error_percent = 100.0 * (best - f2) / f2;
+  row.pass = best > 0.0 && std::abs(row.error_percent) <= row.tolerance_percent && !mode1;
+  row.note = "vs modal " + fmt(f2, 3) + " Hz on the same mesh; mode 1 (" + fmt(f1, 3) +
+             " Hz) " + (mode1 ? "excited (should not be)" : "not excited") +
+             "; coupled energy error " + fmt(100.0 * r.max_relative_energy_error, 2) + " %";
+  report.rows.push_back(row);
+}
+
   // One rock against the paper's wall (samples/one_rock.toml): where the energy the rock loses
   // went (docs/validation.md, "The wall's side"). Parts: the rock's dashpots and sliding (the
   // DEM ledger), the wall's vibration at the end (kinetic + strain) and what the wall itself
   // dissipated (Rayleigh damping, SS22's numerical dissipation), and the interface error (work
   // of the rocks on the wall less the work the wall received). Reference: they add up to the
   // rock's loss; tolerance 1 %.
-  {
-    const std::string path =
-        (std::filesystem::path(options.samples_dir) / "one_rock.toml").string();
-    if (options.log) options.log("one_rock: where the rock's energy goes (coupled run)");
-    const Scene scene = load_scene_file(path);
-    CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
-    const CoupledRunResult r = analysis.run(nullptr);
-    const DemEnergy& e = r.dem.final_energy;
-    const double loss = r.dem.initial_energy - e.kinetic - e.potential - e.spring_normal -
-                        e.spring_tangential;
-    const double rock = e.damping_normal + e.damping_tangential;
-    const double sliding = e.friction + e.rolling + e.drag;
-    const FeAnalysis& fe = analysis.fe();
-    const double vibration = fe.kinetic_energy() + fe.strain_energy() - fe.initial_strain_energy();
-    const double wall_loss = fe.rayleigh_dissipation() + fe.numerical_dissipation();
-    const double interface = r.transferred - r.received;
-    const double parts = rock + sliding + vibration + wall_loss + interface;
-    ValidationRow row;
-    row.case_name = "one_rock";
-    row.quantity = "energy split";
-    row.element = scene.bodies.at(0).order == 2 ? "T6" : "T3";
-    row.mesh = "sample mesh";
-    row.value = parts / loss;
-    row.unit = "-";
-    row.versus = "analytic";
-    row.analytic = 1.0;
-    row.error_percent = 100.0 * (row.value - 1.0);
-    row.tolerance_percent = 1.0;
-    row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
-    auto share = [&](double x) { return fmt(x, 1) + " J (" + fmt(100.0 * x / loss, 1) + " %)"; };
-    // The rebound along the impact face's normal (the rock's path is fixed by the scene).
-    const Discs& d = analysis.dem().system().discs();
-    const Eigen::Vector2d v0 = scene.dem.discs.at(0).velocity;
-    // The impact face's outward normal: the batter (base - top) over the height when the back
-    // is vertical, half of it each side otherwise.
-    const GeometrySpec& g = scene.bodies.at(0).geometry;
-    double batter = 0.0;
-    if (g.type == GeometryType::trapezoid && g.vertical != VerticalFace::impact)
-      batter = (g.base_width - g.top_width) * (g.vertical == VerticalFace::back ? 1.0 : 0.5);
-    const Eigen::Vector2d n =
-        Eigen::Vector2d(-(g.height > 0.0 ? g.height : 1.0), batter).normalized();
-    const double e_n = -(d.vx[0] * n.x() + d.vy[0] * n.y()) / v0.dot(n);
-    row.note = "rebound e_n " + fmt(e_n, 3) + " (asked 0.5 against a rigid surface); the rock lost " +
-               fmt(loss, 1) + " J: its dashpots " + share(rock) +
-               ", sliding " + share(sliding) + ", wall vibration " + share(vibration) +
-               ", wall damping " + share(wall_loss) + ", interface error " + share(interface);
-    report.rows.push_back(row);
+void append_one_rock_row(ValidationReport& report, const std::string& samples_dir,
+                         const Log& log) {
+  const std::string path =
+      (std::filesystem::path(samples_dir) / "one_rock.toml").string();
+  log("one_rock: where the rock's energy goes (coupled run)");
+  const Scene scene = load_scene_file(path);
+  CoupledAnalysis analysis(scene, mesh_scene_body(scene), scene_discs(scene));
+  const CoupledRunResult r = analysis.run(nullptr);
+  const DemEnergy& e = r.dem.final_energy;
+  const double loss = r.dem.initial_energy - e.kinetic - e.potential - e.spring_normal -
+                      e.spring_tangential;
+  const double rock = e.damping_normal + e.damping_tangential;
+  const double sliding = e.friction + e.rolling + e.drag;
+  const FeAnalysis& fe = analysis.fe();
+  const double vibration = fe.kinetic_energy() + fe.strain_energy() - fe.initial_strain_energy();
+  const double wall_loss = fe.rayleigh_dissipation() + fe.numerical_dissipation();
+  const double interface = r.transferred - r.received;
+  const double parts = rock + sliding + vibration + wall_loss + interface;
+  ValidationRow row;
+  row.case_name = "one_rock";
+  row.quantity = "energy split";
+  row.element = scene.bodies.at(0).order == 2 ? "T6" : "T3";
+  row.mesh = "sample mesh";
+  row.value = parts / loss;
+  row.unit = "-";
+  row.versus = "analytic";
+  row.analytic = 1.0;
+  row.error_percent = 100.0 * (row.value - 1.0);
+  row.tolerance_percent = 1.0;
+  row.pass = std::abs(row.error_percent) <= row.tolerance_percent;
+  auto share = [&](double x) { return fmt(x, 1) + " J (" + fmt(100.0 * x / loss, 1) + " %)"; };
+  // The rebound along the impact face's normal (the rock's path is fixed by the scene).
+  const Discs& d = analysis.dem().system().discs();
+  const Eigen::Vector2d v0 = scene.dem.discs.at(0).velocity;
+  // The impact face's outward normal: the batter (base - top) over the height when the back
+  // is vertical, half of it each side otherwise.
+  const GeometrySpec& g = scene.bodies.at(0).geometry;
+  double batter = 0.0;
+  if (g.type == GeometryType::trapezoid && g.vertical != VerticalFace::impact)
+    batter = (g.base_width - g.top_width) * (g.vertical == VerticalFace::back ? 1.0 : 0.5);
+  const Eigen::Vector2d n =
+      Eigen::Vector2d(-(g.height > 0.0 ? g.height : 1.0), batter).normalized();
+  const double e_n = -(d.vx[0] * n.x() + d.vy[0] * n.y()) / v0.dot(n);
+  row.note = "rebound e_n " + fmt(e_n, 3) + " (asked 0.5 against a rigid surface); the rock lost " +
+             fmt(loss, 1) + " J: its dashpots " + share(rock) +
+             ", sliding " + share(sliding) + ", wall vibration " + share(vibration) +
+             ", wall damping " + share(wall_loss) + ", interface error " + share(interface);
+  report.rows.push_back(row);
+}
+
+}  // namespace
+
+ValidationReport run_validation(const ValidationOptions& options) {
+  const Log log = [&](const std::string& s) { if (options.log) options.log(s); };
+  const Beam beam = load_beam(options.samples_dir);
+  const std::vector<Sequence> sequences = beam_sequences(options.quick);
+  const std::vector<std::vector<Level>> levels = beam_levels(beam, sequences, log);
+  // The mesh-converged 2D value (face supports): Richardson on the T6 sequence.
+  double converged[2];
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> values;
+    for (const auto& l : levels[1]) values.push_back(l.f[k]);
+    converged[k] = richardson(values, 4.0, nullptr);
   }
-  if (options.log) options.log("dem: restitution, incline, rolling resistance");
+
+
+  ValidationReport report;
+  append_beam_mode_rows(report, beam, sequences, levels, converged);
+  append_beam_transient_rows(report, beam, options.quick, converged, log);
+  append_beam_impact_row(report, beam, options.samples_dir, log);
+  append_one_rock_row(report, options.samples_dir, log);
+  log("dem: restitution, incline, rolling resistance");
   append_dem_validation(report, options.samples_dir);
-  if (options.log) options.log("stability: the wall as a rigid block");
+  log("stability: the wall as a rigid block");
   append_rigid_block_validation(report);
   return report;
 }
