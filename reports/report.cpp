@@ -618,16 +618,14 @@ void check_pages(Document& doc, const CoupledRunResult& run, const DesignOutcome
 
 }  // namespace
 
-void write_report_pdf(const std::string& path, const ReportInputs& in) {
-  ensure_gui();
+namespace {
+
+/// The report's first page: verdict.
+void verdict_page(Document& doc, const ReportInputs& in,
+                  const std::vector<SingularCorner>& corners) {
   const Scene& scene = *in.scene;
-  const FeMesh& mesh = *in.mesh;
   const CoupledRunResult& run = *in.run;
   const DesignOutcome& d = *in.design;
-  const std::vector<SingularCorner> corners = singular_corners(scene, mesh);
-  Document doc(path);
-
-  // ---- first page: verdict
   doc.line("impactwall design report", true, 18);
   doc.line(scene.title.empty() ? scene.source_path : scene.title, false, 12);
   doc.skip(20);
@@ -713,7 +711,15 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
              "marked UNCONFIRMED in the checks table and should be confirmed against the code "
              "text before signing.");
 
-  // ---- basis of design and inputs
+}
+
+/// The report's basis of design and inputs.
+void basis_page(Document& doc, const ReportInputs& in,
+                const std::vector<SingularCorner>& /*corners*/) {
+  const Scene& scene = *in.scene;
+  const FeMesh& mesh = *in.mesh;
+  const CoupledRunResult& run = *in.run;
+  const DesignOutcome& d = *in.design;
   doc.new_page();
   doc.heading("Basis of design");
   const standards::DesignInputs& di = d.inputs;
@@ -774,7 +780,15 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
                           num(m.friction, 3)});
   doc.table({"input", "value"}, inputs, {0.25, 0.75});
 
-  // ---- checks
+}
+
+/// The report's checks.
+void checks_page(Document& doc, const ReportInputs& in,
+                 const std::vector<SingularCorner>& /*corners*/) {
+  const Scene& scene = *in.scene;
+  const FeMesh& mesh = *in.mesh;
+  const CoupledRunResult& run = *in.run;
+  const DesignOutcome& d = *in.design;
   doc.heading("Checks");
   std::vector<std::vector<std::string>> rows;
   for (const auto& c : d.checks)
@@ -815,7 +829,14 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
   sensitivity_section(doc, d);
   check_pages(doc, run, d);
 
-  // ---- geometry and snapshots
+}
+
+/// The report's geometry and snapshots.
+void geometry_page(Document& doc, const ReportInputs& in,
+                   const std::vector<SingularCorner>& /*corners*/) {
+  const Scene& scene = *in.scene;
+  const FeMesh& mesh = *in.mesh;
+  const CoupledRunResult& run = *in.run;
   doc.new_page();
   doc.heading("Geometry, mesh and snapshots");
   double vm_max = 0.0, u_max = 0.0;
@@ -853,7 +874,12 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
     if (k % 2 == 1 || k + 1 == run.snapshots.size()) doc.skip(panel_h + 12);
   }
 
-  // ---- histories
+}
+
+/// The report's histories.
+void histories_page(Document& doc, const ReportInputs& in,
+                    const std::vector<SingularCorner>& corners) {
+  const CoupledRunResult& run = *in.run;
   doc.new_page();
   doc.heading("Histories");
   const QColor colours[] = {QColor(200, 30, 30), QColor(30, 90, 200), QColor(20, 150, 60),
@@ -914,7 +940,12 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
              {n, v, m});
   }
 
-  // ---- energy ledger
+}
+
+/// The report's energy ledger.
+void ledger_section(Document& doc, const ReportInputs& in,
+                    const std::vector<SingularCorner>& /*corners*/) {
+  const CoupledRunResult& run = *in.run;
   doc.heading("Energy ledger");
   const DemEnergy& e = run.dem.final_energy;
   doc.table({"term", "energy [J]"},
@@ -931,7 +962,11 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
              {"coupled balance error (largest, relative)", num(100.0 * run.max_relative_energy_error, 3) + " %"}},
             {0.6, 0.4});
 
-  // ---- validation appendix
+}
+
+/// The report's validation appendix.
+void validation_appendix(Document& doc, const ReportInputs& in,
+                         const std::vector<SingularCorner>& /*corners*/) {
   doc.new_page();
   doc.heading("Validation appendix");
   if (in.validation) {
@@ -948,7 +983,13 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
     doc.line("Validation appendix skipped (not run for this report).");
   }
 
-  // ---- provenance
+}
+
+/// The report's provenance.
+void provenance_section(Document& doc, const ReportInputs& in,
+                        const std::vector<SingularCorner>& /*corners*/) {
+  const Scene& scene = *in.scene;
+  const CoupledRunResult& run = *in.run;
   doc.heading("Provenance");
   std::vector<std::vector<std::string>> provenance = {
       {"program", in.program_version},
@@ -965,6 +1006,22 @@ void write_report_pdf(const std::string& path, const ReportInputs& in) {
                   " DEM steps, wall time " + num(run.wall_time_s, 3) + " s"}};
   if (!in.rebuilt.empty()) provenance.push_back({"report rebuilt", in.rebuilt});
   doc.table({"item", "value"}, provenance, {0.25, 0.75});
+}
+
+}  // namespace
+
+void write_report_pdf(const std::string& path, const ReportInputs& in) {
+  ensure_gui();
+  const std::vector<SingularCorner> corners = singular_corners(*in.scene, *in.mesh);
+  Document doc(path);
+  verdict_page(doc, in, corners);
+  basis_page(doc, in, corners);
+  checks_page(doc, in, corners);
+  geometry_page(doc, in, corners);
+  histories_page(doc, in, corners);
+  ledger_section(doc, in, corners);
+  validation_appendix(doc, in, corners);
+  provenance_section(doc, in, corners);
 }
 
 }  // namespace iw
