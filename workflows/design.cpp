@@ -565,62 +565,17 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
   return d;
 }
 
-void add_design_to_summary(const std::string& summary_path, const DesignOutcome& d) {
-  using nlohmann::json;
-  json j;
-  {
-    std::ifstream in(summary_path);
-    if (!in) throw InputError(summary_path + ": cannot read");
-    in >> j;
-  }
-  json checks = json::array();
-  auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  for (const auto& c : d.checks)
-    checks.push_back({{"name", c.name},
-                      {"demand", finite(c.demand)},
-                      {"capacity", finite(c.capacity)},
-                      {"utilization", finite(c.utilization)},
-                      {"pass", c.pass},
-                      {"unit", c.unit},
-                      {"clause", c.clause},
-                      {"unconfirmed", c.unconfirmed},
-                      {"note", c.note}});
-  j["design"] = {{"code", d.code_id},
-                 {"code_name", d.code_name},
-                 {"verdict", d.pass ? "pass" : "fail"},
-                 {"governing", d.governing},
-                 {"governing_utilization", finite(d.governing_utilization)},
-                 {"risk_life", standards::risk_name(d.inputs.risk_life)},
-                 {"risk_property", standards::risk_name(d.inputs.risk_property)},
-                 {"concrete", d.inputs.concrete},
-                 {"gamma_c", d.inputs.gamma_c},
-                 {"service_life_years", d.inputs.service_life_years},
-                 {"peak_stress",
-                  {{"tension_Pa", d.max_tension},
-                   {"tension_time_s", d.max_tension_time},
-                   {"tension_node", d.max_tension_node},
-                   {"compression_Pa", d.max_compression},
-                   {"compression_time_s", d.max_compression_time},
-                   {"compression_node", d.max_compression_node}}},
-                 {"checks", checks}};
-  if (d.results.section_computed)
-    j["design"]["section_stress"] = {{"section", d.results.section_name},
-                                     {"tension_Pa", d.results.section_tension},
-                                     {"tension_time_s", d.results.section_tension_time},
-                                     {"compression_Pa", d.results.section_compression},
-                                     {"compression_time_s", d.results.section_compression_time}};
-  json corners = json::array();
-  for (const CornerMeshCheck& c : d.corner_mesh)
-    corners.push_back({{"node", c.node},
-                       {"where", c.where},
-                       {"elements", {c.elements_coarse, c.elements_fine}},
-                       {"corner_von_mises_Pa", {c.corner_coarse, c.corner_fine}},
-                       {"inside_x_m", c.inside.x()},
-                       {"inside_y_m", c.inside.y()},
-                       {"inside_von_mises_Pa", {c.inside_coarse, c.inside_fine}}});
-  j["design"]["corner_mesh_check"] = corners;
-  const StabilityDetail& st = d.stability;
-  auto stat = [&](const ResultantLoad& l, const StaticStability& s) {
+namespace {
+
+using nlohmann::json;
+
+/// A number, or null where it is not finite (JSON has no inf or NaN).
+json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+/// design.stability: the block, the pile at rest, Rankine's thrust, the design volume, the
+/// impacts and the frictional base.
+json stability_json(const StabilityDetail& st) {
+  auto stat = [](const ResultantLoad& l, const StaticStability& s) {
     return json{{"thrust_x_N", l.fx},
                 {"thrust_y_N", l.fy},
                 {"toe_x_m", s.x_toe},
@@ -684,109 +639,172 @@ void add_design_to_summary(const std::string& summary_path, const DesignOutcome&
                                     {"tilt_max_rad", {st.run_tilt_left, st.run_tilt_right}},
                                     {"uplift_max", st.run_uplift_max},
                                     {"checked", st.impact_computed}};
-  j["design"]["stability"] = stability;
-  if (d.ensemble) {
-    const DesignEnsemble& e = *d.ensemble;
-    json rows = json::array();
-    for (const DesignEnsembleCheck& c : e.checks)
-      rows.push_back({{"name", c.name},
+  return stability;
+}
+
+/// design.ensemble: the checks on the ensemble's 95th percentiles.
+json ensemble_json(const DesignEnsemble& e) {
+  json rows = json::array();
+  for (const DesignEnsembleCheck& c : e.checks)
+    rows.push_back({{"name", c.name},
+                    {"demand", finite(c.demand)},
+                    {"capacity", finite(c.capacity)},
+                    {"utilization", finite(c.utilization)},
+                    {"pass", c.pass},
+                    {"utilization_ci",
+                     {c.utilization_low ? finite(*c.utilization_low) : json(nullptr),
+                      c.utilization_high ? finite(*c.utilization_high) : json(nullptr)}}});
+  return {
+      {"samples", e.samples},
+      {"finished", e.finished},
+      {"failed", e.failed},
+      {"seed", e.seed},
+      {"varied", e.varied},
+      {"wall_time_s", e.wall_time_s},
+      {"method", "the design code's checks on the 95th percentiles (nearest rank) of the "
+                 "finished samples; utilization_ci: the checks at the order statistics that "
+                 "bound the 95th percentile with 95 % confidence (null: too few samples)"},
+      {"ranks", {{"p95", e.rank_p95}, {"low", e.rank_low}, {"high", e.rank_high}}},
+      {"coverage", e.coverage},
+      {"verdict", e.pass ? "pass" : "fail"},
+      {"governing", e.governing},
+      {"governing_utilization", finite(e.governing_utilization)},
+      {"checks", rows}};
+}
+
+/// design.sensitivity.wall_replay: the wall alone under the run's own rock loads.
+json replay_json(const WallReplay& w) {
+    json checks = json::array();
+  for (std::size_t c = 0; c < w.checks.size(); ++c) {
+    json change = json::array();
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::optional<double> x = w.change(axis, c);
+      change.push_back(x ? finite(*x) : json(nullptr));
+    }
+    checks.push_back({{"name", w.checks[c]},
+                      {"run", c < w.run.size() ? finite(w.run[c]) : json(nullptr)},
+                      {"dt_half", c < w.dt_half.size() ? finite(w.dt_half[c]) : json(nullptr)},
+                      {"h_half", c < w.h_half.size() ? finite(w.h_half[c]) : json(nullptr)},
+                      {"change", change}});
+  }
+  return {{"status", w.status},
+            {"message", w.message},
+            {"wall_time_s", w.wall_time_s},
+            {"method", "the run's rock load on the wall, FE step by FE step, applied one way "
+                       "to the same wall at DT/2 and to the wall with h/2 at DT/2 (shared "
+                       "by the shape functions at the coarse nodes); the concrete checks "
+                       "compared at the run's record instants; change: |DT/2 - run| / |run|, "
+                       "|h/2 - DT/2| / |DT/2|"},
+            {"checks", checks}};
+}
+
+/// design.sensitivity: each check in the run and the reruns, and the wall replay.
+json sensitivity_json(const DesignSensitivity& sv) {
+  json variants = json::array();
+  for (const SensitivityVariant& v : sv.variants)
+    variants.push_back({{"name", v.name},
+                        {"overrides", v.overrides},
+                        {"status", v.status},
+                        {"message", v.message},
+                        {"steps", v.steps},
+                        {"wall_time_s", v.wall_time_s}});
+  json rows = json::array();
+  for (std::size_t c = 0; c < sv.checks.size(); ++c) {
+    json values = json::array();
+    for (const SensitivityVariant& v : sv.variants)
+      values.push_back(c < v.values.size() ? finite(v.values[c]) : json(nullptr));
+    json change = json::array();
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::optional<double> x = sv.change(axis, c);
+      change.push_back(x ? finite(*x) : json(nullptr));
+    }
+    rows.push_back({{"name", sv.checks[c]},
+                    {"quantity", sv.quantity[c]},
+                    {"run", finite(sv.run[c])},
+                    {"variants", values},
+                    {"change", change},
+                    {"converged", sv.converged(c)}});
+  }
+  json sampling = json::array();
+  for (double x : sv.sampling) sampling.push_back(finite(x));
+  const json replay = sv.replay ? replay_json(*sv.replay) : json(nullptr);
+  return {
+      {"ensemble_samples", sv.ensemble_samples},
+      {"sampling", sampling},
+      {"tolerance", sv.tolerance},
+      {"wall_time_s", sv.wall_time_s},
+      {"run_wall_time_s", sv.run_wall_time_s},
+      {"method", std::string(sv.ensemble_samples > 0
+                                 ? "on the 95th percentiles of ensembles of the same rock "
+                                   "paths (the same packing seeds): "
+                                 : "on one rock path: ") +
+                 "each check's value (its utilization, or its demand where the capacity is 0) "
+                 "rerun with DT halved, then also the element size halved, then instead k_n "
+                 "doubled; change: |DT/2 - run| / |run|, |h/2 - DT/2| / |DT/2|, "
+                 "|2 k_n - DT/2| / |DT/2| (null: a rerun did not finish or the value left 0)"},
+      {"variants", variants},
+      {"checks", rows},
+      {"wall_replay", replay}};
+}
+
+}  // namespace
+
+void add_design_to_summary(const std::string& summary_path, const DesignOutcome& d) {
+  using nlohmann::json;
+  json j;
+  {
+    std::ifstream in(summary_path);
+    if (!in) throw InputError(summary_path + ": cannot read");
+    in >> j;
+  }
+  json checks = json::array();
+  for (const auto& c : d.checks)
+    checks.push_back({{"name", c.name},
                       {"demand", finite(c.demand)},
                       {"capacity", finite(c.capacity)},
                       {"utilization", finite(c.utilization)},
                       {"pass", c.pass},
-                      {"utilization_ci",
-                       {c.utilization_low ? finite(*c.utilization_low) : json(nullptr),
-                        c.utilization_high ? finite(*c.utilization_high) : json(nullptr)}}});
-    j["design"]["ensemble"] = {
-        {"samples", e.samples},
-        {"finished", e.finished},
-        {"failed", e.failed},
-        {"seed", e.seed},
-        {"varied", e.varied},
-        {"wall_time_s", e.wall_time_s},
-        {"method", "the design code's checks on the 95th percentiles (nearest rank) of the "
-                   "finished samples; utilization_ci: the checks at the order statistics that "
-                   "bound the 95th percentile with 95 % confidence (null: too few samples)"},
-        {"ranks", {{"p95", e.rank_p95}, {"low", e.rank_low}, {"high", e.rank_high}}},
-        {"coverage", e.coverage},
-        {"verdict", e.pass ? "pass" : "fail"},
-        {"governing", e.governing},
-        {"governing_utilization", finite(e.governing_utilization)},
-        {"checks", rows}};
-  }
-  if (d.sensitivity) {
-    const DesignSensitivity& sv = *d.sensitivity;
-    json variants = json::array();
-    for (const SensitivityVariant& v : sv.variants)
-      variants.push_back({{"name", v.name},
-                          {"overrides", v.overrides},
-                          {"status", v.status},
-                          {"message", v.message},
-                          {"steps", v.steps},
-                          {"wall_time_s", v.wall_time_s}});
-    json rows = json::array();
-    for (std::size_t c = 0; c < sv.checks.size(); ++c) {
-      json values = json::array();
-      for (const SensitivityVariant& v : sv.variants)
-        values.push_back(c < v.values.size() ? finite(v.values[c]) : json(nullptr));
-      json change = json::array();
-      for (int axis = 0; axis < 3; ++axis) {
-        const std::optional<double> x = sv.change(axis, c);
-        change.push_back(x ? finite(*x) : json(nullptr));
-      }
-      rows.push_back({{"name", sv.checks[c]},
-                      {"quantity", sv.quantity[c]},
-                      {"run", finite(sv.run[c])},
-                      {"variants", values},
-                      {"change", change},
-                      {"converged", sv.converged(c)}});
-    }
-    json sampling = json::array();
-    for (double x : sv.sampling) sampling.push_back(finite(x));
-    json replay = nullptr;
-    if (sv.replay) {
-      const WallReplay& w = *sv.replay;
-      json checks = json::array();
-      for (std::size_t c = 0; c < w.checks.size(); ++c) {
-        json change = json::array();
-        for (int axis = 0; axis < 2; ++axis) {
-          const std::optional<double> x = w.change(axis, c);
-          change.push_back(x ? finite(*x) : json(nullptr));
-        }
-        checks.push_back({{"name", w.checks[c]},
-                          {"run", c < w.run.size() ? finite(w.run[c]) : json(nullptr)},
-                          {"dt_half", c < w.dt_half.size() ? finite(w.dt_half[c]) : json(nullptr)},
-                          {"h_half", c < w.h_half.size() ? finite(w.h_half[c]) : json(nullptr)},
-                          {"change", change}});
-      }
-      replay = {{"status", w.status},
-                {"message", w.message},
-                {"wall_time_s", w.wall_time_s},
-                {"method", "the run's rock load on the wall, FE step by FE step, applied one way "
-                           "to the same wall at DT/2 and to the wall with h/2 at DT/2 (shared "
-                           "by the shape functions at the coarse nodes); the concrete checks "
-                           "compared at the run's record instants; change: |DT/2 - run| / |run|, "
-                           "|h/2 - DT/2| / |DT/2|"},
-                {"checks", checks}};
-    }
-    j["design"]["sensitivity"] = {
-        {"ensemble_samples", sv.ensemble_samples},
-        {"sampling", sampling},
-        {"tolerance", sv.tolerance},
-        {"wall_time_s", sv.wall_time_s},
-        {"run_wall_time_s", sv.run_wall_time_s},
-        {"method", std::string(sv.ensemble_samples > 0
-                                   ? "on the 95th percentiles of ensembles of the same rock "
-                                     "paths (the same packing seeds): "
-                                   : "on one rock path: ") +
-                   "each check's value (its utilization, or its demand where the capacity is 0) "
-                   "rerun with DT halved, then also the element size halved, then instead k_n "
-                   "doubled; change: |DT/2 - run| / |run|, |h/2 - DT/2| / |DT/2|, "
-                   "|2 k_n - DT/2| / |DT/2| (null: a rerun did not finish or the value left 0)"},
-        {"variants", variants},
-        {"checks", rows},
-        {"wall_replay", replay}};
-  }
+                      {"unit", c.unit},
+                      {"clause", c.clause},
+                      {"unconfirmed", c.unconfirmed},
+                      {"note", c.note}});
+  j["design"] = {{"code", d.code_id},
+                 {"code_name", d.code_name},
+                 {"verdict", d.pass ? "pass" : "fail"},
+                 {"governing", d.governing},
+                 {"governing_utilization", finite(d.governing_utilization)},
+                 {"risk_life", standards::risk_name(d.inputs.risk_life)},
+                 {"risk_property", standards::risk_name(d.inputs.risk_property)},
+                 {"concrete", d.inputs.concrete},
+                 {"gamma_c", d.inputs.gamma_c},
+                 {"service_life_years", d.inputs.service_life_years},
+                 {"peak_stress",
+                  {{"tension_Pa", d.max_tension},
+                   {"tension_time_s", d.max_tension_time},
+                   {"tension_node", d.max_tension_node},
+                   {"compression_Pa", d.max_compression},
+                   {"compression_time_s", d.max_compression_time},
+                   {"compression_node", d.max_compression_node}}},
+                 {"checks", checks}};
+  if (d.results.section_computed)
+    j["design"]["section_stress"] = {{"section", d.results.section_name},
+                                     {"tension_Pa", d.results.section_tension},
+                                     {"tension_time_s", d.results.section_tension_time},
+                                     {"compression_Pa", d.results.section_compression},
+                                     {"compression_time_s", d.results.section_compression_time}};
+  json corners = json::array();
+  for (const CornerMeshCheck& c : d.corner_mesh)
+    corners.push_back({{"node", c.node},
+                       {"where", c.where},
+                       {"elements", {c.elements_coarse, c.elements_fine}},
+                       {"corner_von_mises_Pa", {c.corner_coarse, c.corner_fine}},
+                       {"inside_x_m", c.inside.x()},
+                       {"inside_y_m", c.inside.y()},
+                       {"inside_von_mises_Pa", {c.inside_coarse, c.inside_fine}}});
+  j["design"]["corner_mesh_check"] = corners;
+  j["design"]["stability"] = stability_json(d.stability);
+  if (d.ensemble) j["design"]["ensemble"] = ensemble_json(*d.ensemble);
+  if (d.sensitivity) j["design"]["sensitivity"] = sensitivity_json(*d.sensitivity);
   const std::string tmp = summary_path + ".tmp";
   {
     std::ofstream out(tmp);
