@@ -907,130 +907,95 @@ class SummaryJson {
 
 namespace {
 
-StoredDesignRun load_design_run_checked(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InputError(dir + ": no such folder (give the output folder of `impactwall design`)");
-  StoredDesignRun out;
-  out.results_path = (fs::path(dir) / "results.h5").string();
-  out.summary_path = (fs::path(dir) / "summary.json").string();
-  const StoredResults h5 = read_results(out.results_path);
-  const SummaryJson sum(out.summary_path);
-  if (h5.mesh.n_nodes() == 0 || !h5.has_discs)
-    throw InputError(
-        out.results_path + ": not a coupled run (FE wall and rocks): it has no " +
-        (h5.mesh.n_nodes() == 0 ? "FE mesh (/mesh/nodes is empty)" : "discs (/discs)") +
-        "; `impactwall report` rebuilds the report of `impactwall design`");
-  if (!sum.has("coupling"))
-    throw InputError(out.summary_path + ": no `coupling` block: not a coupled run");
-  if (!sum.has("design"))
-    throw InputError(out.summary_path + ": no `design` block: written by `impactwall run`, not "
-                     "`impactwall design`");
-  if (sum.text("scene.sha256") != h5.meta.scene_sha256)
-    throw InputError(out.summary_path + ": scene.sha256 differs from /meta@scene_sha256 of " +
-                     out.results_path + ": the two files come from different runs");
-
-  // The scene as the run had it: the stored text with the stored overrides.
-  // Relative paths in the scene (a .msh file) against the scene's folder at run time (files of
-  // older versions lack /meta@scene_dir: the stored path's folder then).
-  const std::string base = !h5.meta.scene_dir.empty()
-                               ? h5.meta.scene_dir
-                               : fs::path(h5.meta.scene_path).parent_path().string();
-  out.scene = load_scene_text(h5.meta.scene_text, h5.meta.scene_path, sum.texts("scene.overrides"),
-                              base.empty() ? "." : base);
-  if (out.scene.sha256 != h5.meta.scene_sha256)
-    throw InputError(out.results_path + ": /meta/scene_text with summary.json's overrides does "
-                     "not hash to /meta@scene_sha256 (the file was altered)");
-  out.mesh = h5.mesh;
-  out.program_version = h5.meta.program_version;
-  out.created = h5.created;
-  out.stored_verdict = sum.text("design.verdict");
-  out.stored_governing = sum.text("design.governing");
-  if (sum.has("design.ensemble")) {
-    DesignEnsemble e;
-    e.samples = static_cast<int>(sum.integer("design.ensemble.samples"));
-    e.finished = static_cast<int>(sum.integer("design.ensemble.finished"));
-    e.failed = static_cast<int>(sum.integer("design.ensemble.failed"));
-    e.seed = static_cast<std::uint64_t>(sum.integer("design.ensemble.seed"));
-    e.varied = sum.texts("design.ensemble.varied");
-    e.wall_time_s = sum.number("design.ensemble.wall_time_s");
-    e.rank_p95 = static_cast<int>(sum.integer("design.ensemble.ranks.p95"));
-    e.rank_low = static_cast<int>(sum.integer("design.ensemble.ranks.low"));
-    e.rank_high = static_cast<int>(sum.integer("design.ensemble.ranks.high"));
-    e.coverage = sum.number("design.ensemble.coverage");
-    e.pass = sum.text("design.ensemble.verdict") == "pass";
-    e.governing = sum.text("design.ensemble.governing");
-    e.governing_utilization = sum.number("design.ensemble.governing_utilization");
-    // Infinite utilizations are stored as null (read back as -inf by number()): +inf here.
-    auto value = [](const nlohmann::json& v) {
-      return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
-    };
-    for (const nlohmann::json& c : sum.at("design.ensemble.checks")) {
-      DesignEnsembleCheck k;
-      k.name = c.at("name").get<std::string>();
-      k.demand = value(c.at("demand"));
-      k.capacity = value(c.at("capacity"));
-      k.utilization = value(c.at("utilization"));
-      k.pass = c.at("pass").get<bool>();
-      const nlohmann::json& ci = c.at("utilization_ci");
-      if (!ci.at(0).is_null()) k.utilization_low = ci.at(0).get<double>();
-      if (!ci.at(1).is_null()) k.utilization_high = ci.at(1).get<double>();
-      e.checks.push_back(k);
-    }
-    if (std::isinf(e.governing_utilization)) e.governing_utilization = -e.governing_utilization;
-    out.ensemble = e;
+/// design.ensemble as summary.json stores it.
+DesignEnsemble stored_ensemble(const SummaryJson& sum) {
+  DesignEnsemble e;
+  e.samples = static_cast<int>(sum.integer("design.ensemble.samples"));
+  e.finished = static_cast<int>(sum.integer("design.ensemble.finished"));
+  e.failed = static_cast<int>(sum.integer("design.ensemble.failed"));
+  e.seed = static_cast<std::uint64_t>(sum.integer("design.ensemble.seed"));
+  e.varied = sum.texts("design.ensemble.varied");
+  e.wall_time_s = sum.number("design.ensemble.wall_time_s");
+  e.rank_p95 = static_cast<int>(sum.integer("design.ensemble.ranks.p95"));
+  e.rank_low = static_cast<int>(sum.integer("design.ensemble.ranks.low"));
+  e.rank_high = static_cast<int>(sum.integer("design.ensemble.ranks.high"));
+  e.coverage = sum.number("design.ensemble.coverage");
+  e.pass = sum.text("design.ensemble.verdict") == "pass";
+  e.governing = sum.text("design.ensemble.governing");
+  e.governing_utilization = sum.number("design.ensemble.governing_utilization");
+  // Infinite utilizations are stored as null (read back as -inf by number()): +inf here.
+  auto value = [](const nlohmann::json& v) {
+    return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
+  };
+  for (const nlohmann::json& c : sum.at("design.ensemble.checks")) {
+    DesignEnsembleCheck k;
+    k.name = c.at("name").get<std::string>();
+    k.demand = value(c.at("demand"));
+    k.capacity = value(c.at("capacity"));
+    k.utilization = value(c.at("utilization"));
+    k.pass = c.at("pass").get<bool>();
+    const nlohmann::json& ci = c.at("utilization_ci");
+    if (!ci.at(0).is_null()) k.utilization_low = ci.at(0).get<double>();
+    if (!ci.at(1).is_null()) k.utilization_high = ci.at(1).get<double>();
+    e.checks.push_back(k);
   }
-  if (sum.has("design.sensitivity")) {
-    DesignSensitivity sv;
-    sv.tolerance = sum.number("design.sensitivity.tolerance");
-    sv.wall_time_s = sum.number("design.sensitivity.wall_time_s");
-    sv.run_wall_time_s = sum.number("design.sensitivity.run_wall_time_s");
-    if (sum.has("design.sensitivity.ensemble_samples"))
-      sv.ensemble_samples = static_cast<int>(sum.number("design.sensitivity.ensemble_samples"));
-    if (sum.has("design.sensitivity.sampling"))
-      for (const nlohmann::json& x : sum.at("design.sensitivity.sampling"))
-        sv.sampling.push_back(x.is_null() ? std::numeric_limits<double>::quiet_NaN()
-                                          : x.get<double>());
-    auto value = [](const nlohmann::json& v) {
-      return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
-    };
-    for (const nlohmann::json& v : sum.at("design.sensitivity.variants")) {
-      SensitivityVariant var;
-      var.name = v.at("name").get<std::string>();
-      var.overrides = v.at("overrides").get<std::vector<std::string>>();
-      var.status = v.at("status").get<std::string>();
-      var.message = v.at("message").get<std::string>();
-      var.steps = v.at("steps").get<long>();
-      var.wall_time_s = v.at("wall_time_s").get<double>();
-      sv.variants.push_back(var);
-    }
-    for (const nlohmann::json& c : sum.at("design.sensitivity.checks")) {
-      sv.checks.push_back(c.at("name").get<std::string>());
-      sv.quantity.push_back(c.at("quantity").get<std::string>());
-      sv.run.push_back(value(c.at("run")));
-      const nlohmann::json& values = c.at("variants");
-      for (std::size_t k = 0; k < sv.variants.size() && k < values.size(); ++k)
-        if (sv.variants[k].status == "ok") sv.variants[k].values.push_back(value(values.at(k)));
-    }
-    if (sum.has("design.sensitivity.wall_replay") &&
-        !sum.at("design.sensitivity.wall_replay").is_null()) {
-      const nlohmann::json& w = sum.at("design.sensitivity.wall_replay");
-      WallReplay r;
-      r.status = w.at("status").get<std::string>();
-      r.message = w.at("message").get<std::string>();
-      r.wall_time_s = w.at("wall_time_s").get<double>();
-      for (const nlohmann::json& c : w.at("checks")) {
-        r.checks.push_back(c.at("name").get<std::string>());
-        r.run.push_back(value(c.at("run")));
-        r.dt_half.push_back(value(c.at("dt_half")));
-        r.h_half.push_back(value(c.at("h_half")));
-      }
-      sv.replay = r;
-    }
-    out.sensitivity = sv;
-  }
+  if (std::isinf(e.governing_utilization)) e.governing_utilization = -e.governing_utilization;
+  return e;
+}
 
+/// design.sensitivity as summary.json stores it.
+DesignSensitivity stored_sensitivity(const SummaryJson& sum) {
+  DesignSensitivity sv;
+  sv.tolerance = sum.number("design.sensitivity.tolerance");
+  sv.wall_time_s = sum.number("design.sensitivity.wall_time_s");
+  sv.run_wall_time_s = sum.number("design.sensitivity.run_wall_time_s");
+  if (sum.has("design.sensitivity.ensemble_samples"))
+    sv.ensemble_samples = static_cast<int>(sum.number("design.sensitivity.ensemble_samples"));
+  if (sum.has("design.sensitivity.sampling"))
+    for (const nlohmann::json& x : sum.at("design.sensitivity.sampling"))
+      sv.sampling.push_back(x.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                        : x.get<double>());
+  auto value = [](const nlohmann::json& v) {
+    return v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+  };
+  for (const nlohmann::json& v : sum.at("design.sensitivity.variants")) {
+    SensitivityVariant var;
+    var.name = v.at("name").get<std::string>();
+    var.overrides = v.at("overrides").get<std::vector<std::string>>();
+    var.status = v.at("status").get<std::string>();
+    var.message = v.at("message").get<std::string>();
+    var.steps = v.at("steps").get<long>();
+    var.wall_time_s = v.at("wall_time_s").get<double>();
+    sv.variants.push_back(var);
+  }
+  for (const nlohmann::json& c : sum.at("design.sensitivity.checks")) {
+    sv.checks.push_back(c.at("name").get<std::string>());
+    sv.quantity.push_back(c.at("quantity").get<std::string>());
+    sv.run.push_back(value(c.at("run")));
+    const nlohmann::json& values = c.at("variants");
+    for (std::size_t k = 0; k < sv.variants.size() && k < values.size(); ++k)
+      if (sv.variants[k].status == "ok") sv.variants[k].values.push_back(value(values.at(k)));
+  }
+  if (sum.has("design.sensitivity.wall_replay") &&
+      !sum.at("design.sensitivity.wall_replay").is_null()) {
+    const nlohmann::json& w = sum.at("design.sensitivity.wall_replay");
+    WallReplay r;
+    r.status = w.at("status").get<std::string>();
+    r.message = w.at("message").get<std::string>();
+    r.wall_time_s = w.at("wall_time_s").get<double>();
+    for (const nlohmann::json& c : w.at("checks")) {
+      r.checks.push_back(c.at("name").get<std::string>());
+      r.run.push_back(value(c.at("run")));
+      r.dt_half.push_back(value(c.at("dt_half")));
+      r.h_half.push_back(value(c.at("h_half")));
+    }
+    sv.replay = r;
+  }
+  return sv;
+}
+
+/// The run's figures (CoupledRunResult) from summary.json, with the histories from results.h5.
+void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun& out) {
   CoupledRunResult& r = out.run;
   FeRunResult& fe = r.fe;
   DemRunResult& dem = r.dem;
@@ -1147,6 +1112,51 @@ StoredDesignRun load_design_run_checked(const std::string& dir) {
   r.snapshots = coupled_snapshots(h5);
   if (h5.wall_load) r.wall_load = *h5.wall_load;
   if (h5.base_motion) r.fe.base_motion = *h5.base_motion;
+}
+
+StoredDesignRun load_design_run_checked(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir + ": no such folder (give the output folder of `impactwall design`)");
+  StoredDesignRun out;
+  out.results_path = (fs::path(dir) / "results.h5").string();
+  out.summary_path = (fs::path(dir) / "summary.json").string();
+  const StoredResults h5 = read_results(out.results_path);
+  const SummaryJson sum(out.summary_path);
+  if (h5.mesh.n_nodes() == 0 || !h5.has_discs)
+    throw InputError(
+        out.results_path + ": not a coupled run (FE wall and rocks): it has no " +
+        (h5.mesh.n_nodes() == 0 ? "FE mesh (/mesh/nodes is empty)" : "discs (/discs)") +
+        "; `impactwall report` rebuilds the report of `impactwall design`");
+  if (!sum.has("coupling"))
+    throw InputError(out.summary_path + ": no `coupling` block: not a coupled run");
+  if (!sum.has("design"))
+    throw InputError(out.summary_path + ": no `design` block: written by `impactwall run`, not "
+                     "`impactwall design`");
+  if (sum.text("scene.sha256") != h5.meta.scene_sha256)
+    throw InputError(out.summary_path + ": scene.sha256 differs from /meta@scene_sha256 of " +
+                     out.results_path + ": the two files come from different runs");
+
+  // The scene as the run had it: the stored text with the stored overrides.
+  // Relative paths in the scene (a .msh file) against the scene's folder at run time (files of
+  // older versions lack /meta@scene_dir: the stored path's folder then).
+  const std::string base = !h5.meta.scene_dir.empty()
+                               ? h5.meta.scene_dir
+                               : fs::path(h5.meta.scene_path).parent_path().string();
+  out.scene = load_scene_text(h5.meta.scene_text, h5.meta.scene_path, sum.texts("scene.overrides"),
+                              base.empty() ? "." : base);
+  if (out.scene.sha256 != h5.meta.scene_sha256)
+    throw InputError(out.results_path + ": /meta/scene_text with summary.json's overrides does "
+                     "not hash to /meta@scene_sha256 (the file was altered)");
+  out.mesh = h5.mesh;
+  out.program_version = h5.meta.program_version;
+  out.created = h5.created;
+  out.stored_verdict = sum.text("design.verdict");
+  out.stored_governing = sum.text("design.governing");
+  if (sum.has("design.ensemble")) out.ensemble = stored_ensemble(sum);
+  if (sum.has("design.sensitivity")) out.sensitivity = stored_sensitivity(sum);
+  stored_run(sum, h5, out);
   return out;
 }
 
