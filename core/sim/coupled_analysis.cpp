@@ -9,6 +9,7 @@
 #include "core/sim/pinball_interface.h"
 #include "core/sim/interface_record.h"
 #include "core/sim/snapshot_schedule.h"
+#include "core/sim/step_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -127,15 +128,15 @@ CoupledAnalysis::~CoupledAnalysis() = default;
 // begin / step / stop / finish parts of CoupledAnalysis::run.
 class CoupledAnalysis::Run {
  public:
-  Run(CoupledAnalysis& a, ResultsWriter* writer, const ProgressCallback& progress,
-      StateIn* resume);
+  Run(CoupledAnalysis& a, ResultsWriter* writer, StateIn* resume);
   long first_step() const { return first_step_; }
   long n_steps() const { return n_steps_; }
   /// FE step `step` (1-based) with the DEM steps within it, and what is recorded after it.
   void step(long step);
-  /// The cancel flag stopped the run before `step`: the checkpoint, then every series closed at
-  /// the state reached.
+  /// The cancel flag stopped the run before `step`: every series closed at the state reached.
   void stop(long step);
+  /// The checkpoint of a run to go on with step `next_step` (after the results position).
+  void save(StateOut& out, long next_step);
   CoupledRunResult finish();
 
  private:
@@ -144,7 +145,6 @@ class CoupledAnalysis::Run {
   void describe();
   void begin_records(StateIn* resume);
   void restore(StateIn& in);
-  std::string save(long next_step);
   /// The DEM steps of FE step `step`: the pinballs (or the driven edges) moved over the step,
   /// and the rocks' impulse on the wall gathered into impulse_.
   void dem_steps();
@@ -182,7 +182,6 @@ class CoupledAnalysis::Run {
   FeAnalysis& fe_;
   DemAnalysis& dem_;
   ResultsWriter* writer_;
-  const ProgressCallback& progress_;
   const Clock::time_point start_ = Clock::now();
   CoupledRunResult r_;
   DemSystem& sim_;
@@ -206,19 +205,17 @@ class CoupledAnalysis::Run {
   DrivenEdges edge_base_, edge_start_, edge_rate_;
   Eigen::VectorXd impulse_, load_, u_n_, v_n_, u_rec_;
   std::vector<double> start_x_, start_y_, rate_x_, rate_y_;
-  long energy_every_ = 1, report_every_ = 1;
+  long energy_every_ = 1;
   bool fe_moved_ = true;   ///< u_n, v_n and base are to be taken from the FE state
   double dem_timed_ = 0.0;   ///< DEM phase sums at the last look
 };
 
-CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer,
-                          const ProgressCallback& progress, StateIn* resume)
+CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer, StateIn* resume)
     : a_(a),
       scene_(a.scene_),
       fe_(*a.fe_),
       dem_(*a.dem_),
       writer_(writer),
-      progress_(progress),
       r_{},
       sim_((r_.dem = dem_.setup(), dem_.system())),
       model_(fe_.model()),
@@ -275,7 +272,6 @@ CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer,
   rate_x_.resize(pins.size());
   rate_y_.resize(pins.size());
   energy_every_ = std::max<long>(1, n_steps_ / 2000);
-  report_every_ = std::max<long>(1, n_steps_ / 200);
   sim_.set_phase_timing(true);
 }
 
@@ -327,14 +323,7 @@ void CoupledAnalysis::Run::disc_snapshot(long step) {
 }
 
 // Checkpoint: everything the loop carries from one FE step to the next.
-std::string CoupledAnalysis::Run::save(long next_step) {
-  StateOut out;
-  if (writer_) {
-    const ResultsPosition at = writer_->position();
-    put_position(out, &at);
-  } else {
-    put_position(out, nullptr);
-  }
+void CoupledAnalysis::Run::save(StateOut& out, long next_step) {
   out.tag("coupled_run");
   fe_.save_transient(out, r_.fe);
   sim_.save_state(out);
@@ -363,7 +352,6 @@ std::string CoupledAnalysis::Run::save(long next_step) {
   if (interface_record_) interface_record_->save(out);
   wall_load_->save(out, r_.wall_load);
   out.tag("coupled_run_end");
-  return out.take();
 }
 
 void CoupledAnalysis::Run::restore(StateIn& in) {
@@ -400,7 +388,6 @@ void CoupledAnalysis::Run::restore(StateIn& in) {
 }
 
 void CoupledAnalysis::Run::stop(long step) {
-  if (a_.checkpoint_) *a_.checkpoint_ = save(step);
   // Stopped: the state reached closes every series and is the last snapshot.
   r_.cancelled = true;
   fe_.stop_transient(r_.fe, writer_);
@@ -558,8 +545,6 @@ void CoupledAnalysis::Run::step(long step) {
     nodes_->record(fe_.transient_time(), u_rec_, r_);
   }
   maybe_disc_snapshot(step);
-  if (progress_ && (step % report_every_ == 0 || step == n_steps_))
-    progress_(static_cast<double>(step) / static_cast<double>(n_steps_));
   r_.phases.output += seconds(t_fe_done, Clock::now());
   ++r_.phases.steps;
 }
@@ -608,14 +593,11 @@ CoupledRunResult CoupledAnalysis::Run::finish() {
 
 CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
                                       StateIn* resume) {
-  Run run(*this, writer, progress, resume);
-  for (long step = run.first_step(); step <= run.n_steps(); ++step) {
-    if (cancel_requested(cancel_)) {
-      run.stop(step);
-      break;
-    }
-    run.step(step);
-  }
+  Run run(*this, writer, resume);
+  run_steps(
+      run.first_step(), run.n_steps(), cancel_, checkpoint_, writer, progress,
+      [&](long step) { run.step(step); }, [&](StateOut& out, long step) { run.save(out, step); },
+      [&](long step) { run.stop(step); });
   return run.finish();
 }
 

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/io/results_writer.h"
 #include "core/sim/checkpoint.h"
+#include "core/sim/step_loop.h"
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
@@ -409,7 +410,6 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
   // NaN stops the run with the likely cause.
   const long check_every = std::max<long>(1, std::min<long>(100, n_steps / 1000 + 1));
   const long energy_every = std::max<long>(1, n_steps / 2000);
-  const long report_every = std::max<long>(1, n_steps / 200);
   long first_step = 1;
   if (resume) {
     // The state after step first_step - 1, as the stopped run had it.
@@ -430,39 +430,29 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
     maybe_snapshot(0);
     r.max_speed = sim.max_speed();
   }
-  for (long step = first_step; step <= n_steps; ++step) {
-    if (cancel_requested(cancel_)) {
-      if (checkpoint_) {
-        StateOut out;
-        if (writer) {
-          const ResultsPosition at = writer->position();
-          put_position(out, &at);
-        } else {
-          put_position(out, nullptr);
-        }
-        out.tag("dem_run");
-        sim.save_state(out);
-        out.put<std::int64_t>(step);
-        out.put<std::uint64_t>(schedule.taken());
-        out.put<std::int64_t>(last_snapshot);
-        out.put(r.max_speed);
-        out.put(r.max_relative_energy_error);
-        out.tag("dem_run_end");
-        *checkpoint_ = out.take();
-      }
-      // Stopped: the state reached is the last snapshot, so the results show where it ended.
-      r.cancelled = true;
-      check(r);
-      if (writer && last_snapshot != step - 1) write_snapshot(*writer);
-      break;
-    }
+  auto step = [&](long k) {
     sim.step();
-    if (step % check_every == 0 || step == n_steps) check(r);
-    if (writer && (step % energy_every == 0 || step == n_steps)) write_energy(*writer);
-    maybe_snapshot(step);
-    if (progress && (step % report_every == 0 || step == n_steps))
-      progress(static_cast<double>(step) / static_cast<double>(n_steps));
-  }
+    if (k % check_every == 0 || k == n_steps) check(r);
+    if (writer && (k % energy_every == 0 || k == n_steps)) write_energy(*writer);
+    maybe_snapshot(k);
+  };
+  auto save = [&](StateOut& out, long k) {
+    out.tag("dem_run");
+    sim.save_state(out);
+    out.put<std::int64_t>(k);
+    out.put<std::uint64_t>(schedule.taken());
+    out.put<std::int64_t>(last_snapshot);
+    out.put(r.max_speed);
+    out.put(r.max_relative_energy_error);
+    out.tag("dem_run_end");
+  };
+  auto stop = [&](long k) {
+    // Stopped: the state reached is the last snapshot, so the results show where it ended.
+    r.cancelled = true;
+    check(r);
+    if (writer && last_snapshot != k - 1) write_snapshot(*writer);
+  };
+  run_steps(first_step, n_steps, cancel_, checkpoint_, writer, progress, step, save, stop);
   r.time_reached = sim.time();
   r.discs_removed = sim.removed_count();
   r.final_energy = sim.energy();

@@ -6,6 +6,7 @@
 #include "core/io/results_writer.h"
 #include "core/modal/modal.h"
 #include "core/sim/checkpoint.h"
+#include "core/sim/step_loop.h"
 #include "core/sim/snapshot_schedule.h"
 #include "core/time/ss22.h"
 #include "core/time/time_function.h"
@@ -352,29 +353,11 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
   if (scene_.transient.enabled) {
     begin_transient(result, first);
     if (resume) restore_transient(*resume, result);
-    const long n_steps = tr_->n_steps;
-    const int report_every = std::max<long>(1, n_steps / 200);
-    for (long n = tr_->step; n < n_steps; ++n) {
-      if (cancel_requested(cancel_)) {
-        if (checkpoint_) {
-          StateOut out;
-          if (writer) {
-            const ResultsPosition at = writer->position();
-            put_position(out, &at);
-          } else {
-            put_position(out, nullptr);
-          }
-          save_transient(out, result);
-          *checkpoint_ = out.take();
-        }
-        stop_transient(result, writer);
-        break;
-      }
-      step_transient(nullptr, result, writer);
-      const long step = n + 1;
-      if (progress && (step % report_every == 0 || step == n_steps))
-        progress(static_cast<double>(step) / static_cast<double>(n_steps));
-    }
+    run_steps(
+        tr_->step + 1, tr_->n_steps, cancel_, checkpoint_, writer, progress,
+        [&](long) { step_transient(nullptr, result, writer); },
+        [&](StateOut& out, long) { save_transient(out, result); },
+        [&](long) { stop_transient(result, writer); });
     result.time_reached = transient_time();
   }
   if (writer) writer->flush();
