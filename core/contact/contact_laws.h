@@ -1,5 +1,5 @@
 // Contact laws of the DEM as pure functions of kinematics, parameters and history (docs/design.md,
-// contact/): no particle or wall pointers, so each law is testable alone.
+// contact/): no particle or boundary pointers, so each law is testable alone.
 //  - normal spring-dashpot, seed eq. 5, never tensile; damping from the restitution coefficient,
 //    both the classical unclipped relation and its inverse for the clipped force (Schwager &
 //    Poeschel, Granular Matter 9 (2007) 465);
@@ -93,7 +93,7 @@ struct LineContactEquivalent {
 
 // ---------------------------------------------------------------------- masses and time step
 
-/// Effective (reduced) mass m1 m2 / (m1 + m2); an infinite mass (a rigid wall) gives the other.
+/// Effective (reduced) mass m1 m2 / (m1 + m2); an infinite mass (a rigid boundary) gives the other.
 [[nodiscard]] inline double effective_mass(double m1, double m2) {
   if (std::isinf(m1)) {
     return m2;
@@ -106,7 +106,7 @@ struct LineContactEquivalent {
 
 /// Effective mass of the tangential spring, with rotational inertia:
 /// 1/m_t = 1/m1 + 1/m2 + r1^2/I1 + r2^2/I2 (m_eff / 3 for two solid discs). Infinite masses or
-/// inertias (a wall) contribute 0.
+/// inertias (a rigid boundary) contribute 0.
 [[nodiscard]] inline double tangential_effective_mass(double m1, double m2, double r1, double r2,
                                                       double i1, double i2) {
   // A tangential impulse J at the contact point changes the contact-point velocity of disc k by

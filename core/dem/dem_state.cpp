@@ -77,7 +77,7 @@ void DemSystem::save_state(StateOut& out) const {
   out.put(ids_);
   // Verlet lists and the positions of their last build.
   put_pairs(out, pairs_);
-  put_couples(out, wall_candidates_);
+  put_couples(out, boundary_candidates_);
   out.put(x_ref_);
   out.put(y_ref_);
   out.put(neighbours_stale_);
@@ -96,7 +96,7 @@ void DemSystem::save_state(StateOut& out) const {
     keyed_pair_history(keyed);
     put_history(keyed);
   }
-  put_history(wall_history_);
+  put_history(boundary_history_);
   // Pinballs: kinematics, candidates, histories and the forces of the last evaluation.
   const Pinballs& p = pinballs_;
   for (const auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) out.put(*v);
@@ -164,7 +164,7 @@ void DemSystem::restore_state(StateIn& in) {
     if (v->size() != n) in.damaged("disc arrays of different lengths");
   if (d.material.size() != n || ids_.size() != n) in.damaged("disc arrays of different lengths");
   get_pairs(in, pairs_);
-  get_couples(in, wall_candidates_);
+  get_couples(in, boundary_candidates_);
   in.get(x_ref_);
   in.get(y_ref_);
   in.get(neighbours_stale_);
@@ -178,7 +178,7 @@ void DemSystem::restore_state(StateIn& in) {
   };
   get_history(pair_history_);   // placed into the list below
   history_keyed_ = true;
-  get_history(wall_history_);
+  get_history(boundary_history_);
   Pinballs& p = pinballs_;
   for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) in.get(*v);
   in.get(p.body);
@@ -238,8 +238,8 @@ void DemSystem::restore_state(StateIn& in) {
     if (q.i >= n || q.j >= n_pins) in.damaged("a disc-pinball pair is out of range");
   for (const auto& q : pin_pin_pairs_)
     if (q.i >= q.j || q.j >= n_pins) in.damaged("a pinball pair is out of range");
-  for (const auto& c : wall_candidates_)
-    if (c.first >= n || c.second >= lines_.size()) in.damaged("a wall candidate is out of range");
+  for (const auto& c : boundary_candidates_)
+    if (c.first >= n || c.second >= lines_.size()) in.damaged("a boundary candidate is out of range");
   for (const auto& c : edge_candidates_)
     if (c.first >= n || c.second >= n_lines) in.damaged("an edge candidate is out of range");
   for (int m : d.material)

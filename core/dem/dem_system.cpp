@@ -156,7 +156,7 @@ class HistoryWalk {
 std::uint64_t pair_key(std::size_t i, std::size_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint64_t>(j);
 }
-std::uint64_t wall_key(std::size_t disc, int line, int segment) {
+std::uint64_t boundary_key(std::size_t disc, int line, int segment) {
   return (static_cast<std::uint64_t>(disc) << 32) | (static_cast<std::uint64_t>(line) << 20) |
          static_cast<std::uint64_t>(segment);
 }
@@ -199,16 +199,16 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
       if (!(k > 0.0)) throw InputError(std::string("dem: a ") + what + " stiffness must be > 0");
   };
   check_table(parameters_.pair_stiffness, nm * nm, "rock-rock");
-  check_table(parameters_.wall_stiffness, nm * nb, "rock-boundary");
+  check_table(parameters_.boundary_stiffness, nm * nb, "rock-boundary");
   check_table(parameters_.surface_stiffness, nm * surfaces_.size(), "rock-FE body");
   pair_laws_.resize(nm * nm);
   for (std::size_t a = 0; a < nm; ++a)
     for (std::size_t b = 0; b < nm; ++b)
       pair_laws_[a * nm + b] = law_for_pair(static_cast<int>(a), static_cast<int>(b));
-  wall_laws_.resize(nm * nb);
+  boundary_laws_.resize(nm * nb);
   for (std::size_t a = 0; a < nm; ++a)
     for (std::size_t b = 0; b < nb; ++b)
-      wall_laws_[a * nb + b] = law_for_wall(static_cast<int>(a), static_cast<int>(b));
+      boundary_laws_[a * nb + b] = law_for_boundary(static_cast<int>(a), static_cast<int>(b));
   for (const auto& l : pair_laws_) {
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
@@ -295,7 +295,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
       throw InputError("dem: a driven edge refers to FE body " +
                        std::to_string(edges_.lines[l].boundary));
   }
-  for (const auto& l : wall_laws_) {
+  for (const auto& l : boundary_laws_) {
     friction_on_ |= l.mu > 0.0;
     rolling_on_ |= l.mu_r > 0.0;
   }
@@ -347,9 +347,9 @@ void DemSystem::check_initial_overlaps() {
   }
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t l = 0; l < lines_.size(); ++l) {
-      wall_contacts_.clear();
-      polyline_contacts(lines_[l], {discs_.x[i], discs_.y[i]}, discs_.radius[i], wall_contacts_);
-      for (const auto& c : wall_contacts_) {
+      boundary_contacts_.clear();
+      polyline_contacts(lines_[l], {discs_.x[i], discs_.y[i]}, discs_.radius[i], boundary_contacts_);
+      for (const auto& c : boundary_contacts_) {
         if (c.overlap <= 1e-9 * discs_.radius[i]) continue;
         ++total;
         if (reported++ < 5)
@@ -359,11 +359,11 @@ void DemSystem::check_initial_overlaps() {
     }
   for (std::size_t l = 0; l < edges_.size(); ++l)
     for (std::size_t i = 0; i < n; ++i) {
-      wall_contacts_.clear();
+      boundary_contacts_.clear();
       polyline_contacts(edges_.lines[l], {discs_.x[i], discs_.y[i]}, discs_.radius[i],
-                        wall_contacts_);
+                        boundary_contacts_);
       const bool inside = inside_closed_polyline(edges_.lines[l], {discs_.x[i], discs_.y[i]});
-      if (wall_contacts_.empty() && !inside) continue;
+      if (boundary_contacts_.empty() && !inside) continue;
       ++total;
       if (reported++ < 5)
         msg << " disc " << i << (inside ? " starts inside" : " overlaps") << " FE body "
@@ -449,11 +449,11 @@ DemSystem::PairLaw DemSystem::with_stiffness(PairLaw law, double k_n, double r_t
   return law;
 }
 
-DemSystem::PairLaw DemSystem::law_for_wall(int a, int b) const {
+DemSystem::PairLaw DemSystem::law_for_boundary(int a, int b) const {
   // Against a boundary the boundary's own properties govern (it is the surface the rock meets);
   // the stiffness is the pair's.
   return law_of_surface(boundaries_[static_cast<std::size_t>(b)],
-                        kind_stiffness(parameters_.wall_stiffness,
+                        kind_stiffness(parameters_.boundary_stiffness,
                                        static_cast<std::size_t>(a) * boundaries_.size() +
                                            static_cast<std::size_t>(b)));
 }
@@ -569,7 +569,7 @@ double DemSystem::critical_time_step(const Discs& discs,
                                      double node_mass) {
   if (discs.size() == 0) return kInf;
   const double m_min = *std::min_element(discs.mass.begin(), discs.mass.end());
-  double zn_pair = 0.0, zt_pair = 0.0, zn_wall = 0.0, zt_wall = 0.0;
+  double zn_pair = 0.0, zt_pair = 0.0, zn_boundary = 0.0, zt_boundary = 0.0;
   for (const auto& a : materials)
     for (const auto& b : materials) {
       zn_pair = std::max(zn_pair, clipped_damping_ratio_for_restitution(
@@ -578,8 +578,8 @@ double DemSystem::critical_time_step(const Discs& discs,
                                       a.restitution_tangential * b.restitution_tangential)));
     }
   for (const auto& b : boundaries) {
-    zn_wall = std::max(zn_wall, clipped_damping_ratio_for_restitution(b.restitution_normal));
-    zt_wall = std::max(zt_wall, damping_ratio_from_restitution(b.restitution_tangential));
+    zn_boundary = std::max(zn_boundary, clipped_damping_ratio_for_restitution(b.restitution_normal));
+    zt_boundary = std::max(zt_boundary, damping_ratio_from_restitution(b.restitution_tangential));
   }
   double dt = kInf;
   // Two of the lightest discs: m_eff = m/2, tangential m_t = m_eff/3 (solid discs).
@@ -588,8 +588,8 @@ double DemSystem::critical_time_step(const Discs& discs,
     dt = std::min(dt, iw::critical_time_step(k_t, 0.5 * m_min / 3.0, zt_pair));
   }
   if (has_boundaries) {
-    dt = std::min(dt, iw::critical_time_step(k_n, m_min, zn_wall));
-    dt = std::min(dt, iw::critical_time_step(k_t, m_min / 3.0, zt_wall));
+    dt = std::min(dt, iw::critical_time_step(k_n, m_min, zn_boundary));
+    dt = std::min(dt, iw::critical_time_step(k_t, m_min / 3.0, zt_boundary));
   }
   const double m_surface = node_mass > 0.0 ? m_min * node_mass / (m_min + node_mass) : m_min;
   for (const auto& s : surfaces) {
@@ -872,16 +872,16 @@ void DemSystem::compute_forces(bool trial) {
   // One contact: force on disc 2, torques on both, rolling resistance, energy terms, history.
   // It writes only its arguments, so the disc-disc chunks can call it in parallel.
   struct Contact {
-    Eigen::Vector2d force;   // on disc 2 (the disc, for a wall contact)
+    Eigen::Vector2d force;   // on disc 2 (the disc, for a boundary, edge or pinball contact)
     double torque_1, torque_2;
   };
-  auto law = [dt](bool wall_contact, const PairLaw& pl, const DiscPairKinematics& kin,
+  auto law = [dt](bool surface_contact, const PairLaw& pl, const DiscPairKinematics& kin,
                             double m_eff, double m_t, double r1, double r2, double i_eff,
                             double omega_rel, const Eigen::Vector2d& spring_prev,
                             Eigen::Vector2d& spring_next, auto& rec, double& spring_n,
                             double& spring_t, double& friction, double& tangential_fixed)
                             __attribute__((always_inline)) -> Contact {
-    // A wall, edge or pinball contact fills a ContactRecord, a disc-disc one a PairRecord.
+    // A boundary, edge or pinball contact fills a ContactRecord, a disc-disc one a PairRecord.
     constexpr bool full = std::is_same_v<std::remove_cvref_t<decltype(rec)>, ContactRecord>;
     const double k_n = pl.k_n, k_t = pl.k_t;
     double c_n = damping_coefficient(pl.zeta_n, m_eff, k_n);
@@ -926,7 +926,7 @@ void DemSystem::compute_forces(bool trial) {
     const PairTorques tq = contact_torques(kin.normal, r1, r2, force);
     double roll_on_2 = 0.0;
     if (pl.mu_r > 0.0 && omega_rel != 0.0) {
-      const double r_eff = wall_contact ? r2 : r1 * r2 / (r1 + r2);
+      const double r_eff = surface_contact ? r2 : r1 * r2 / (r1 + r2);
       const double cap = std::abs(omega_rel) * i_eff / dt;   // do not reverse the spin
       const double m_r = std::min(pl.mu_r * r_eff * f_n, cap);
       roll_on_2 = -std::copysign(m_r, omega_rel);
@@ -935,7 +935,7 @@ void DemSystem::compute_forces(bool trial) {
     if constexpr (full) rec.force = force;
     return {force, tq.on_1 - roll_on_2, tq.on_2 + roll_on_2};
   };
-  // A wall, edge or pinball contact (serial): the law, its record, the force on the disc.
+  // A boundary, edge or pinball contact (serial): the law, its record, the force on the disc.
   auto apply = [&](std::size_t i, const PairLaw& pl, const DiscPairKinematics& kin, double m_eff,
                    double m_t, double r1, double r2, double i_eff, double omega_rel,
                    const Eigen::Vector2d& spring_prev,
@@ -1004,7 +1004,7 @@ void DemSystem::compute_forces(bool trial) {
     }
   };
 
-  // Contact history of the wall, edge and pinball contacts: the previous step's list is sorted
+  // Contact history of the boundary, edge and pinball contacts: the previous step's list is sorted
   // by key and each loop below meets its keys in ascending order (HistoryWalk). (The disc-disc
   // springs are kept in place along the Verlet list instead.)
 
@@ -1218,9 +1218,9 @@ void DemSystem::compute_forces(bool trial) {
     for (const auto& [i, l] : candidates) {
       const RigidPolyline& line = lines[l];
       const Eigen::Vector2d c(d.x[i], d.y[i]);
-      wall_contacts_.clear();
-      polyline_contacts(line, c, d.radius[i], wall_contacts_);
-      for (const auto& bc : wall_contacts_) {
+      boundary_contacts_.clear();
+      polyline_contacts(line, c, d.radius[i], boundary_contacts_);
+      for (const auto& bc : boundary_contacts_) {
         double s = 0.0;
         Eigen::Vector2d v_surface = Eigen::Vector2d::Zero();
         if (velocity) {
@@ -1233,7 +1233,7 @@ void DemSystem::compute_forces(bool trial) {
         const DiscPairKinematics kin = disc_pair_kinematics(
             bc.point, v_surface, 0.0, 0.0, c, {d.vx[i], d.vy[i]}, d.omega[i], d.radius[i]);
         if (kin.overlap <= 0.0) continue;
-        const std::uint64_t key = wall_key(i, static_cast<int>(l), bc.segment);
+        const std::uint64_t key = boundary_key(i, static_cast<int>(l), bc.segment);
         const Eigen::Vector2d prev = walk.spring_of(key);
         const double m = d.mass[i];
         const double m_t = tangential_effective_mass(kInf, m, 0.0, d.radius[i], kInf, d.inertia[i]);
@@ -1253,9 +1253,9 @@ void DemSystem::compute_forces(bool trial) {
     std::swap(history, next_history);
   };
   const std::size_t nb = boundaries_.size();
-  polyline_loop(lines_, wall_candidates_, nullptr, wall_history_, next_wall_history_,
+  polyline_loop(lines_, boundary_candidates_, nullptr, boundary_history_, next_boundary_history_,
                 [&](std::size_t i, const RigidPolyline& line) -> const PairLaw& {
-                  return wall_laws_[static_cast<std::size_t>(d.material[i]) * nb +
+                  return boundary_laws_[static_cast<std::size_t>(d.material[i]) * nb +
                                     static_cast<std::size_t>(line.boundary)];
                 },
                 nullptr);
@@ -1504,7 +1504,7 @@ void DemSystem::refresh_neighbours() {
     };
     const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
     if (static_cast<long>(n) <= kParallelDiscs || thread_count() <= 1) {
-      scan(0, n, wall_contacts_, out);
+      scan(0, n, boundary_contacts_, out);
       return;
     }
     if (candidate_chunks_.size() < n_chunks) candidate_chunks_.resize(n_chunks);
@@ -1519,7 +1519,7 @@ void DemSystem::refresh_neighbours() {
     for (std::size_t k = 0; k < n_chunks; ++k)
       out.insert(out.end(), candidate_chunks_[k].begin(), candidate_chunks_[k].end());
   };
-  candidates(lines_, wall_candidates_);
+  candidates(lines_, boundary_candidates_);
   candidates(edges_.lines, edge_candidates_);
   edge_ref_.resize(edges_.size());
   for (std::size_t l = 0; l < edges_.size(); ++l) edge_ref_[l] = edges_.lines[l].points;
@@ -1556,23 +1556,23 @@ void DemSystem::remove_escaped() {
     const double x = d.x[i] - parameters_.dt * d.vx[i], y = d.y[i] - parameters_.dt * d.vy[i];
     energy_.removed += 0.5 * d.mass[i] * (vx * vx + vy * vy) + 0.5 * d.inertia[i] * w * w -
                        d.mass[i] * (g.x() * x + g.y() * y);
-    auto rename_pairs = [&](std::vector<History>& h, bool wall) {
+    auto rename_pairs = [&](std::vector<History>& h, bool one_disc) {
       std::vector<History> kept;
       for (const auto& e : h) {
         std::size_t a = static_cast<std::size_t>(e.key >> 32);
         std::size_t b = static_cast<std::size_t>(e.key & 0xffffffffu);
-        if (a == i || (!wall && b == i)) continue;
+        if (a == i || (!one_disc && b == i)) continue;
         if (a == last) a = i;
-        if (!wall && b == last) b = i;
-        if (!wall && a > b) std::swap(a, b);
-        kept.push_back({wall ? ((static_cast<std::uint64_t>(a) << 32) | b) : pair_key(a, b),
+        if (!one_disc && b == last) b = i;
+        if (!one_disc && a > b) std::swap(a, b);
+        kept.push_back({one_disc ? ((static_cast<std::uint64_t>(a) << 32) | b) : pair_key(a, b),
                         e.spring});
       }
       std::sort(kept.begin(), kept.end(), [](auto& x, auto& y) { return x.key < y.key; });
       h = std::move(kept);
     };
     rename_pairs(pair_history_, false);
-    rename_pairs(wall_history_, true);
+    rename_pairs(boundary_history_, true);
     rename_pairs(pin_history_, true);
     rename_pairs(edge_history_, true);
     auto move_last = [&](auto& v) {
@@ -1850,7 +1850,7 @@ void DemSystem::account_dissipation() {
     return Eigen::Vector2d(d.vx[k] - d.omega[k] * arm.y(), d.vy[k] + d.omega[k] * arm.x());
   };
   // The records in groups: one per chunk of listed pairs (in pair_records_, or in the chunks
-  // when they ran on threads), then the wall, edge and pinball contacts (records_). Each group
+  // when they ran on threads), then the boundary, edge and pinball contacts (records_). Each group
   // is summed in order and the groups joined in order.
   const std::size_t n_pair_groups = records_threaded_ ? (pairs_.size() + kChunk - 1) / kChunk
                                                       : record_groups_.size();
@@ -1894,11 +1894,11 @@ void DemSystem::account_dissipation() {
         e.damping_tangential -= rec.tangential_force.dot(v_rel) * dt;
         continue;
       }
-      const bool wall = rec.j == kNoDisc;
-      const std::size_t disc2 = wall ? rec.i : rec.j;
+      const bool surface = rec.j == kNoDisc;
+      const std::size_t disc2 = surface ? rec.i : rec.j;
       Eigen::Vector2d v_rel = contact_velocity(disc2, -rec.r2 * rec.normal);
       double omega_rel = d.omega[disc2];
-      if (!wall) {
+      if (!surface) {
         v_rel -= contact_velocity(rec.i, rec.r1 * rec.normal);
         omega_rel -= d.omega[rec.i];
       } else if (rec.driven) {

@@ -125,7 +125,7 @@ struct DemParameters {
   /// k_n of each contact kind [N/m] (dem.stiffness = "materials"; k_t scales with it as
   /// tangential_stiffness / normal_stiffness); empty: normal_stiffness for every contact.
   std::vector<double> pair_stiffness;      ///< rock-rock, n_materials x n_materials
-  std::vector<double> wall_stiffness;      ///< rock-boundary, n_materials x n_boundaries
+  std::vector<double> boundary_stiffness;      ///< rock-boundary, n_materials x n_boundaries
   std::vector<double> surface_stiffness;   ///< rock-FE body, n_materials x n_bodies
   double dt = 0.0;                    ///< [s]
   std::optional<Eigen::Vector2d> gravity;   ///< [m/s^2]; none = no gravity effect
@@ -275,7 +275,7 @@ class DemSystem {
   double energy_scale() const { return energy_scale_; }   ///< denominator of the error [J]
   int removed_count() const { return removed_count_; }
   std::size_t n_contacts() const {
-    return (history_keyed_ ? pair_history_.size() : pair_contacts_) + wall_history_.size() +
+    return (history_keyed_ ? pair_history_.size() : pair_contacts_) + boundary_history_.size() +
            pin_history_.size() + pin_pin_history_.size();
   }
   double max_speed() const;   ///< [m/s] of the discs in the domain
@@ -424,7 +424,7 @@ class DemSystem {
   template <class Kick>
   std::pair<double, double> kick_and_sum(Kick&& kick);
   PairLaw law_for_pair(int mat_a, int mat_b) const;
-  PairLaw law_for_wall(int mat, int boundary) const;
+  PairLaw law_for_boundary(int mat, int boundary) const;
   PairLaw law_of_surface(const ContactProperties& surface, double k_n) const;
   /// `law` with the normal stiffness k_n and k_t = k_n tangential_stiffness / normal_stiffness;
   /// with r_t > 0 (R_t) the tangential spring that returns it, undamped
@@ -446,7 +446,7 @@ class DemSystem {
   std::vector<ContactProperties> boundaries_;
   DemParameters parameters_;
   std::vector<PairLaw> pair_laws_;   ///< n_materials x n_materials
-  std::vector<PairLaw> wall_laws_;   ///< n_materials x n_boundaries
+  std::vector<PairLaw> boundary_laws_;   ///< n_materials x n_boundaries
   bool friction_on_ = false, rolling_on_ = false;
 
   CellGrid grid_;
@@ -459,7 +459,7 @@ class DemSystem {
   bool records_threaded_ = false;   ///< the pair records are in chunks_, not in pair_records_
   /// Pairs of each disc, in pair order (CSR): entries pair index x 2, + 1 where the disc is j.
   std::vector<std::uint32_t> disc_pairs_start_, disc_pairs_, cursor_scratch_;
-  std::vector<std::pair<std::size_t, std::size_t>> wall_candidates_;   ///< (disc, polyline)
+  std::vector<std::pair<std::size_t, std::size_t>> boundary_candidates_;   ///< (disc, polyline)
   /// Per chunk of discs: the (disc, polyline) couples of the threaded candidate search.
   std::vector<std::vector<std::pair<std::size_t, std::size_t>>> candidate_chunks_;
   DiscArray<double> x_ref_, y_ref_;   ///< positions at the last build
@@ -479,8 +479,8 @@ class DemSystem {
   /// start, or a restored state, or discs removed (indices renamed), to the next list build.
   std::vector<History> pair_history_;
   bool history_keyed_ = true;
-  std::vector<History> wall_history_, next_wall_history_;
-  std::vector<BoundaryContact> wall_contacts_;
+  std::vector<History> boundary_history_, next_boundary_history_;
+  std::vector<BoundaryContact> boundary_contacts_;
   Pinballs pinballs_;
   std::vector<ContactProperties> surfaces_;
   std::vector<PairLaw> surface_laws_;   ///< n_materials x n_bodies (the body's surface governs)
@@ -512,7 +512,7 @@ class DemSystem {
   /// contacts are evaluated (as each chunk of disc pairs sums its own): sliding loss, and
   /// -(change of the tangential spring energy + sliding loss) [J].
   double records_friction_ = 0.0, records_fixed_ = 0.0;
-  std::vector<ContactRecord> records_;   ///< wall, edge and pinball contacts
+  std::vector<ContactRecord> records_;   ///< boundary, edge and pinball contacts
   std::vector<PairRecord> pair_records_;  ///< disc-disc contacts (one-thread evaluation)
   double released_spring_energy_ = 0.0;
   /// The normal dashpots' work of the last step, dt times their power at its end: half of it is

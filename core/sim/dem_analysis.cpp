@@ -75,7 +75,7 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
   };
   // Kinds without rocks of their material are never met: they take the stiffest kind's k_n.
   p.pair_stiffness.assign(nm * nm, 0.0);
-  p.wall_stiffness.assign(nm * nb, 0.0);
+  p.boundary_stiffness.assign(nm * nb, 0.0);
   const std::size_t nbody = coupling ? coupling->fe.surfaces.size() : 0;
   p.surface_stiffness.assign(nm * nbody, 0.0);
   if (k_given == 0.0 && coupling && nbody > 0 && coupling->surface_compliance.size() != nbody)
@@ -95,7 +95,7 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
     }
     for (std::size_t b = 0; b < nb; ++b) {
       const BoundarySpec& bs = dem.boundaries[b];
-      p.wall_stiffness[a * nb + b] =
+      p.boundary_stiffness[a * nb + b] =
           kind("rock-boundary " + ma.name + "/" + bs.name, mass(a), radius[a], ca, radius[a],
                compliance(bs.youngs_modulus, bs.poisson_ratio));
     }
@@ -111,7 +111,7 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
   if (k_given > 0.0) {
     // Reported only: every contact keeps the scene's k_n.
     p.pair_stiffness.clear();
-    p.wall_stiffness.clear();
+    p.boundary_stiffness.clear();
     p.surface_stiffness.clear();
     r.surface_stiffness = 0.0;
     return;
@@ -119,7 +119,7 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
   if (!(k_max > 0.0))
     throw InputError(scene.source_path + ": dem.stiffness = \"materials\": no rock to size a "
                      "contact on");
-  for (auto* table : {&p.pair_stiffness, &p.wall_stiffness, &p.surface_stiffness})
+  for (auto* table : {&p.pair_stiffness, &p.boundary_stiffness, &p.surface_stiffness})
     for (double& k : *table)
       if (k == 0.0) k = k_max;
   p.normal_stiffness = k_max;

@@ -94,7 +94,7 @@ TEST(line_contact, TheEquivalentSpringStoresTheImpactEnergyAtTheSameApproach) {
 }
 
 TEST(contact_kinds, EachBoundaryContactTakesItsOwnStiffness) {
-  // Two discs, each falling on its own floor with its own k_n (DemParameters::wall_stiffness):
+  // Two discs, each falling on its own floor with its own k_n (DemParameters::boundary_stiffness):
   // undamped (e_n = 1), each contact lasts pi sqrt(m / k) of its own k.
   const double k1 = 1e7, k2 = 4e7, rho = 2600.0, r = 0.1;
   Discs discs;
@@ -106,7 +106,7 @@ TEST(contact_kinds, EachBoundaryContactTakesItsOwnStiffness) {
   p.normal_stiffness = k2;
   p.tangential_stiffness = 2.0 / 7.0 * k2;
   p.dt = 0.002 * std::numbers::pi * std::sqrt(m / k2);
-  p.wall_stiffness = {k1, k2};
+  p.boundary_stiffness = {k1, k2};
   RigidPolyline a, b;
   a.points = {{-1.0, 0.0}, {1.0, 0.0}};
   a.boundary = 0;
@@ -123,7 +123,7 @@ TEST(contact_kinds, EachBoundaryContactTakesItsOwnStiffness) {
   EXPECT_NEAR(in_contact[0], std::numbers::pi * std::sqrt(m / k1), 0.01 * std::sqrt(m / k1));
   EXPECT_NEAR(in_contact[1], std::numbers::pi * std::sqrt(m / k2), 0.01 * std::sqrt(m / k2));
   // A table of the wrong size is refused.
-  p.wall_stiffness = {k1};
+  p.boundary_stiffness = {k1};
   EXPECT_THROW(DemSystem(discs, {floor}, {a, b}, {floor, floor}, p), InputError);
 }
 
