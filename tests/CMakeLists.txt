@@ -31,3 +31,10 @@ add_subdirectory(gui)
 add_test(NAME layers COMMAND ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers PROPERTIES LABELS unit)
+
+# No new production function over 100 lines; the listed ones may only shrink
+# (scripts/function_lengths_allowed.txt).
+add_test(NAME function_lengths
+         COMMAND ${SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_function_lengths.py
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(function_lengths PROPERTIES LABELS unit)
