@@ -38,11 +38,10 @@ const SectionHistory* StoredResults::section(const std::string& name) const {
   return nullptr;
 }
 
-StoredResults read_results(const std::string& path) {
-  const File f(path);
-  StoredResults r;
-  r.path = path;
+namespace {
 
+/// /meta and /mesh.
+void read_meta_and_mesh(const File& f, StoredResults& r) {
   r.meta.program_version = f.attr_string("/meta", "program_version");
   r.meta.scene_sha256 = f.attr_string("/meta", "scene_sha256");
   r.meta.scene_path = f.attr_string("/meta", "scene_path");
@@ -64,6 +63,10 @@ StoredResults read_results(const std::string& path) {
   for (const std::string& name : f.children("/mesh/edge_sets"))
     r.mesh.edge_sets[name] = f.int_matrix("/mesh/edge_sets/" + name, r.mesh.order + 1);
 
+}
+
+/// The FE snapshots (/time, /snapshots).
+void read_snapshots(const File& f, StoredResults& r) {
   const std::vector<double> times = f.doubles("/time");
   const Eigen::Index n = r.mesh.n_nodes(), e = r.mesh.n_elements();
   for (std::size_t k = 0; k < times.size(); ++k) {
@@ -81,6 +84,10 @@ StoredResults read_results(const std::string& path) {
     r.snapshots.push_back(std::move(s));
   }
 
+}
+
+/// The probe and section histories.
+void read_probes_and_sections(const File& f, StoredResults& r) {
   for (const std::string& name : f.children("/probes")) {
     const std::string g = "/probes/" + name;
     ProbeHistory p;
@@ -120,6 +127,10 @@ StoredResults read_results(const std::string& path) {
   same_length(f, "/energy", en.t.size(),
               {&en.kinetic, &en.strain, &en.external_work, &en.damping_dissipated});
 
+}
+
+/// The discs: their initial state and snapshots.
+void read_discs(const File& f, StoredResults& r) {
   r.has_discs = f.exists("/discs");
   if (r.has_discs) {
     r.disc_ids = f.ints("/discs/initial/id");
@@ -151,6 +162,10 @@ StoredResults read_results(const std::string& path) {
       r.disc_snapshots.push_back(std::move(s));
     }
   }
+}
+
+/// The series beside them: the DEM ledger, the interface load, the wall load and the base motion.
+void read_records(const File& f, StoredResults& r) {
   if (f.exists("/dem_energy")) {
     r.dem_energy.emplace_back("t", f.doubles("/dem_energy/t"));
     for (const std::string& name : f.children("/dem_energy")) {
@@ -211,6 +226,20 @@ StoredResults read_results(const std::string& path) {
     same_length(f, g, b.t.size(), {&b.slide, &b.rotation, &b.uplift});
     r.base_motion = std::move(b);
   }
+}
+
+}  // namespace
+
+StoredResults read_results(const std::string& path) {
+  const File f(path);
+  StoredResults r;
+  r.path = path;
+
+  read_meta_and_mesh(f, r);
+  read_snapshots(f, r);
+  read_probes_and_sections(f, r);
+  read_discs(f, r);
+  read_records(f, r);
   return r;
 }
 
