@@ -554,6 +554,11 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
   d.corner_mesh = corner_mesh_checks(scene, mesh, {run.max_tension_node, run.max_compression_node},
                                      &d.corner_mesh_not_measured);
   d.checks = code->checks(d.inputs, d.results);
+  set_verdict(d);
+  return d;
+}
+
+void set_verdict(DesignOutcome& d) {
   d.pass = true;
   for (const auto& c : d.checks) {
     d.pass = d.pass && c.pass;
@@ -562,7 +567,6 @@ DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const Coup
       d.governing_utilization = c.utilization;
     }
   }
-  return d;
 }
 
 namespace {

@@ -202,6 +202,10 @@ standards::DesignResults design_results(const Scene& scene, const FeMesh& mesh,
 void add_stability(standards::DesignResults& r, const StabilityDetail& st);
 DesignOutcome evaluate_design(const Scene& scene, const FeMesh& mesh, const CoupledRunResult& run);
 
+/// d.pass (every check passes) and the governing check: the one of highest utilization (the
+/// first of them on a tie).
+void set_verdict(DesignOutcome& d);
+
 /// Adds the `design` block to an existing summary.json (atomically rewritten).
 void add_design_to_summary(const std::string& summary_path, const DesignOutcome& d);
 /// Every probe history (scene probes and critical nodes) as CSV: probe, node, x, y, t,

@@ -643,14 +643,7 @@ std::optional<DesignOutcome> ensemble_design(const Scene& base, const EnsembleRe
     c.note = "not checked: no wall energy capacity given ([design] energy_capacity)";
     d.checks.push_back(c);
   }
-  d.pass = true;
-  for (const auto& c : d.checks) {
-    d.pass = d.pass && c.pass;
-    if (d.governing.empty() || c.utilization > d.governing_utilization) {
-      d.governing = c.name;
-      d.governing_utilization = c.utilization;
-    }
-  }
+  set_verdict(d);
   return d;
 }
 
