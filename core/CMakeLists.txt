@@ -35,6 +35,11 @@ add_library(iw_core STATIC
   contact/contact_laws.cpp
   contact/boundary_contact.cpp
   dem/dem_system.cpp
+  dem/dem_forces.cpp
+  dem/dem_pinballs.cpp
+  dem/dem_neighbours.cpp
+  dem/dem_sleep.cpp
+  dem/dem_ledger.cpp
   coupling/pinballs.cpp
   stability/rigid_block.cpp
   results/results_reader.cpp

@@ -1,4 +1,4 @@
-// Contact laws (docs/design.md, contact/; seed eqs. 5 and 6). See contact_laws.h for the
+// Contact laws (docs/design.md, contact/; Teixeira et al., eqs. 5 and 6). See contact_laws.h for the
 // conventions: n from disc 1 to disc 2, forces returned are those on disc 2. The per-contact laws
 // (normal and tangential force, kinematics, torques, effective masses, dashpot coefficient) are
 // inline in the header; this file holds the restitution inversions and the time-step helpers.

@@ -1,9 +1,9 @@
 // Contact laws of the DEM as pure functions of kinematics, parameters and history (docs/design.md,
 // contact/): no particle or boundary pointers, so each law is testable alone.
-//  - normal spring-dashpot, seed eq. 5, never tensile; damping from the restitution coefficient,
+//  - normal spring-dashpot, Teixeira et al. eq. 5, never tensile; damping from the restitution coefficient,
 //    both the classical unclipped relation and its inverse for the clipped force (Schwager &
 //    Poeschel, Granular Matter 9 (2007) 465);
-//  - tangential Cundall-Strack spring-dashpot with Coulomb cap, seed eq. 6;
+//  - tangential Cundall-Strack spring-dashpot with Coulomb cap, Teixeira et al. eq. 6;
 //  - disc-disc kinematics, effective masses, the critical time step.
 // Sign conventions: the normal n points from disc 1 to disc 2; every returned force is the force
 // ON DISC 2 (disc 1 receives its opposite); angles and torques are counter-clockwise positive.
@@ -21,7 +21,7 @@ namespace iw {
 
 // ---------------------------------------------------------------------------- normal (eq. 5)
 
-/// Normal force magnitude [N], seed eq. 5: F_n = k_n delta + c_n d(delta)/dt, clipped at 0
+/// Normal force magnitude [N], Teixeira et al. eq. 5: F_n = k_n delta + c_n d(delta)/dt, clipped at 0
 /// (a contact never pulls). 0 when delta <= 0 (no contact).
 /// k_n [N/m], c_n [N s/m], delta: overlap [m], delta_dot: its rate [m/s].
 [[nodiscard]] inline double normal_force(double k_n, double c_n, double delta, double delta_dot) {
@@ -258,7 +258,7 @@ struct TangentialResult {
                                 ///< slip, the part of the trial elongation not kept in the spring
 };
 
-/// Cundall-Strack tangential law, seed eq. 6. xi_prev: spring of the previous step [m]; n: unit
+/// Cundall-Strack tangential law, Teixeira et al. eq. 6. xi_prev: spring of the previous step [m]; n: unit
 /// contact normal (current); v_t: tangential relative velocity of disc 2's contact point with
 /// respect to disc 1's [m/s] (from disc_pair_kinematics); dt [s]; k_t [N/m]; c_t [N s/m];
 /// mu [-]; f_n: normal force magnitude (>= 0) [N].

@@ -1,5 +1,5 @@
-// CellGrid: the contact search of the DEM, Munjiza's no-binary-search (NBS) cell grid (seed
-// section 3.1; Munjiza & Andrews 1998). Square cells of side at least the largest contact
+// CellGrid: the contact search of the DEM, Munjiza's no-binary-search (NBS) cell grid
+// (Teixeira et al., section 3.1; Munjiza & Andrews 1998). Square cells of side at least the largest contact
 // distance (largest diameter plus the margin); a disc belongs to the cell holding its centre; each
 // disc tests the discs of its own cell and of its 8 neighbours and keeps those with a larger
 // index, so every pair is found once and the pairs come out in (i, j) order without sorting the

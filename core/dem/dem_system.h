@@ -5,6 +5,7 @@
 // order; forces use the half-step velocity, which the critical-step formula assumes).
 #pragma once
 
+#include "core/contact/contact_force.h"
 #include "core/contact/contact_laws.h"
 #include "core/contact/boundary_contact.h"
 #include "core/dem/cell_grid.h"
@@ -302,17 +303,7 @@ class DemSystem {
   void restore_state(StateIn& in);
 
  private:
-  void step_parts();   ///< the body of step()
-  void step_begin_parts();
-  void step_end_parts();
-  struct PairLaw {
-    double zeta_n, zeta_t, mu, mu_r;
-    double k_n = 0.0, k_t = 0.0;   ///< the contact's stiffnesses [N/m] (set by with_stiffness)
-    /// The normal dashpot as the discrete scheme needs it (contact_laws.h, DiscreteDamping and
-    /// onset_damping_share); off for the disc-pinball contacts, which the interface solve takes.
-    bool discrete = false;
-    DiscreteDamping damping{};
-  };
+  // ---- Types shared by the parts.
   struct History {
     std::uint64_t key;
     Eigen::Vector2d spring;
@@ -350,7 +341,7 @@ class DemSystem {
     double fx = 0.0, fy = 0.0;
     double torque[2] = {0.0, 0.0};
   };
-  /// What one chunk of listed pairs produced (see compute_forces).
+  /// What one chunk of listed pairs produced (see disc_pair_forces).
   struct PairChunk {
     std::vector<PairRecord> records;
     std::size_t contacts = 0;   ///< pairs in contact
@@ -359,6 +350,10 @@ class DemSystem {
     /// need the full-step velocities: -(change of spring energy + sliding loss) [J].
     double friction = 0.0, tangential_fixed = 0.0;
   };
+  /// The spring energies summed over one force evaluation [J].
+  struct SpringSums {
+    double normal = 0.0, tangential = 0.0;
+  };
   /// Loops over discs run on threads only above this many discs (below, a parallel region
   /// costs more than it saves; the results are the same either way).
   static constexpr long kParallelDiscs = 4096;
@@ -366,29 +361,84 @@ class DemSystem {
     double transferred = 0.0, damping_normal = 0.0, friction = 0.0, damping_tangential = 0.0,
            rolling = 0.0;
   };
-  /// Fills disc_pairs_start_ / disc_pairs_ from pairs_.
-  void index_pairs_by_disc();
-  /// The disc-disc history of the list, by key (the pairs in contact).
-  void keyed_pair_history(std::vector<History>& out) const;
-  /// Places pair_history_ into the list just built (pair_spring_, pair_touching_), releasing the
-  /// spring energy of keys no longer listed; pair_history_ is then empty.
-  void place_pair_history();
+
+  // ---- Construction and laws (dem_system.cpp).
+  ContactLaw law_for_pair(int mat_a, int mat_b) const;
+  ContactLaw law_for_boundary(int mat, int boundary) const;
+  ContactLaw law_of_surface(const ContactProperties& surface, double k_n) const;
+  /// `law` with the normal stiffness k_n and k_t = k_n tangential_stiffness / normal_stiffness;
+  /// with r_t > 0 (R_t) the tangential spring that returns it, undamped
+  /// (tangential_stiffness_ratio_for_restitution).
+  ContactLaw with_stiffness(ContactLaw law, double k_n, double r_t) const;
+  /// k_n of a contact kind: table[index], or the scene's normal_stiffness without a table.
+  double kind_stiffness(const std::vector<double>& table, std::size_t index) const;
+  /// The law of disc `disc` against FE body `body`.
+  const ContactLaw& surface_law(std::size_t disc, int body) const {
+    return surface_laws_[static_cast<std::size_t>(discs_.material[disc]) * surfaces_.size() +
+                         static_cast<std::size_t>(body)];
+  }
+  /// The time step, the discs' materials, the polylines' boundaries, the stiffness tables.
+  void check_inputs() const;
+  /// The pinball and driven-edge arrays: sizes, neighbours, bodies; pin_reach_.
+  void check_fe_contacts();
+  /// The laws of the FE bodies' surfaces against the rocks and against each other.
+  void build_surface_laws();
+  void check_initial_overlaps();
+
+  // ---- Stepping (dem_system.cpp).
+  void step_parts();   ///< the body of step()
+  void step_begin_parts();
+  void step_end_parts();
+  void remove_escaped();
+  /// kick(i) for every disc and the sums of disc_energy after it, in one pass.
+  template <class Kick>
+  std::pair<double, double> kick_and_sum(Kick&& kick);
+
+  // ---- Forces (dem_forces.cpp).
   /// All forces; `trial`: only the disc-pinball contacts into pin_trial_, nothing changed.
   void compute_forces(bool trial = false);
-  template <class Law>
-  void pinball_contacts(const Law& law, bool commit, double& spring_normal,
-                        double& spring_tangential);
+  /// The accumulators at zero, plus gravity and air drag.
+  void reset_forces();
+  /// The disc-disc contacts of the Verlet list, on one thread or on threads (the same bits).
+  void disc_pair_forces(SpringSums& springs);
+  void disc_pair_forces_threaded(std::size_t n_chunks, bool fold_reset);
+  /// The listed pairs of chunk c: each contact's law, spring and record, handed to `emit`.
+  template <class Emit>
+  void pair_chunk(std::size_t c, PairChunk& out, Emit&& emit);
+  /// The disc-polyline contacts of `candidates`: rigid boundaries (no `velocity`) or driven
+  /// edges (their vertex velocities, and `forces` for the body).
+  template <class LawOf>
+  void polyline_forces(const std::vector<RigidPolyline>& lines,
+                       const std::vector<std::pair<std::size_t, std::size_t>>& candidates,
+                       const std::vector<std::vector<Eigen::Vector2d>>* velocity,
+                       std::vector<History>& history, std::vector<History>& next_history,
+                       LawOf&& law_of, std::vector<EdgeForce>* forces, SpringSums& springs);
+  /// The ledger's record of a contact of disc i against a surface (j = kNoDisc).
+  static ContactRecord surface_record(std::size_t i, const ContactState& c, const ContactForce& f);
   /// Pinball-pinball contacts between bodies (part of compute_forces).
-  [[gnu::noinline]] void body_contacts(double& spring_normal, double& spring_tangential);
-  void refresh_neighbours();
-  /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
-  void find_neighbours(double margin);
-  void account_dissipation();
-  /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.
-  void update_sleep();
-  /// Wakes the discs in waking_ (state 2): adds the forces of their contacts with other
-  /// sleepers, skipped by the force evaluation, and marks them awake and not still.
-  void wake_marked();
+  [[gnu::noinline]] void body_contacts(SpringSums& springs);
+
+  // ---- Disc-pinball contacts (dem_pinballs.cpp).
+  /// The disc-pinball contacts into pin_trial_ and, when `commit`, their forces, records,
+  /// history and energies.
+  void pinball_contacts(bool commit, SpringSums& springs);
+  void sphere_pinball_contacts(bool commit, SpringSums& springs);
+  /// The sphere pinballs' overlaps and damping shares (pin_overlap_, pin_share_).
+  void sphere_pinball_shares();
+  void polyline_pinball_contacts(bool commit, SpringSums& springs);
+  /// One polyline contact of disc i (centre `centre`) found as `bc`: false when apart.
+  bool polyline_pinball_contact(bool commit, std::size_t i, const Eigen::Vector2d& centre,
+                                const BoundaryContact& bc, std::uint64_t key,
+                                const Eigen::Vector2d& prev, int& contact, SpringSums& springs);
+  /// pin_spring_ for pin_found_ from a disc's springs h[h0, h1); `release` takes those left.
+  template <class Release>
+  void match_polyline_springs(const std::vector<History>& h, std::size_t h0, std::size_t h1,
+                              Release&& release);
+  /// One disc-pinball contact's law (cs holds the kinematics, r1 and the spring): the force,
+  /// (when `commit`) the energy terms, and the interface solve's slopes.
+  ContactForce driven_contact(bool commit, const ContactLaw& law, ContactState& cs,
+                              std::size_t i, double omega_surface, SpringSums& springs,
+                              double& slope, double& slope_t);
   /// The polyline surface (Pinballs): segment s of pinball k is 2 k (from P_k) and, at a
   /// corner, 2 k + 1 (from V_k). Its end points and their pinballs; false when k has no such
   /// segment.
@@ -402,42 +452,39 @@ class DemSystem {
   /// the pinball segment.
   void pin_polyline_contacts(std::size_t i, std::size_t q0, std::size_t q1,
                              std::vector<BoundaryContact>& out) const;
-  /// One disc-pinball contact's law (part of pinball_contacts): the force, record and (when
-  /// `commit`) energy terms, and the interface solve's slopes.
-  template <class Law>
-  auto driven_contact(const Law& law, bool commit, const PairLaw& pl,
-                      const DiscPairKinematics& kin, std::size_t i, double r1,
-                      double omega_surface, const Eigen::Vector2d& prev, Eigen::Vector2d& next,
-                      ContactRecord& rec, double& spring_normal, double& spring_tangential,
-                      double& slope, double& slope_t);
-  /// The disc-pinball contacts of the polyline surface (part of pinball_contacts).
-  template <class Law>
-  void polyline_pinball_contacts(const Law& law, bool commit, double& spring_normal,
-                                 double& spring_tangential);
-  void remove_escaped();
+
+  // ---- Neighbour list (dem_neighbours.cpp).
+  void refresh_neighbours();
+  /// The grid search: disc pairs and (disc, pinball) couples closer than `margin`.
+  void find_neighbours(double margin);
+  /// The disc-polyline couples within the skin, in (disc, line) order.
+  void polyline_candidates(const std::vector<RigidPolyline>& lines,
+                           std::vector<std::pair<std::size_t, std::size_t>>& out);
+  /// Fills disc_pairs_start_ / disc_pairs_ from pairs_.
+  void index_pairs_by_disc();
+  /// The disc-disc history of the list, by key (the pairs in contact).
+  void keyed_pair_history(std::vector<History>& out) const;
+  /// Places pair_history_ into the list just built (pair_spring_, pair_touching_), releasing the
+  /// spring energy of keys no longer listed; pair_history_ is then empty.
+  void place_pair_history();
+
+  // ---- Sleep rule (dem_sleep.cpp).
+  /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.
+  void update_sleep();
+  /// Wakes the discs in waking_ (state 2): adds the forces of their contacts with other
+  /// sleepers, skipped by the force evaluation, and marks them awake and not still.
+  void wake_marked();
+
+  // ---- Energy ledger (dem_ledger.cpp).
+  void account_dissipation();
+  /// The ledger terms of chunk g's disc-disc records, and of the other contacts' records.
+  void pair_group_ledger(std::size_t g, LedgerSums& e) const;
+  void surface_ledger(LedgerSums& e) const;
+  /// Velocity of disc k's material point at `arm` from its centre [m/s].
+  Eigen::Vector2d contact_point_velocity(std::size_t k, const Eigen::Vector2d& arm) const;
   /// Kinetic and potential energy from the discs, or from `sums` (kinetic, potential) when
   /// step() has summed them in its second-kick pass.
   void update_energy_after_step(const std::pair<double, double>* sums = nullptr);
-  /// Disc i's kinetic and potential energy (the terms update_energy_after_step sums).
-  std::pair<double, double> energy_terms(std::size_t i, const Eigen::Vector2d& g) const;
-  /// kick(i) for every disc and the sums of energy_terms after it, in one pass.
-  template <class Kick>
-  std::pair<double, double> kick_and_sum(Kick&& kick);
-  PairLaw law_for_pair(int mat_a, int mat_b) const;
-  PairLaw law_for_boundary(int mat, int boundary) const;
-  PairLaw law_of_surface(const ContactProperties& surface, double k_n) const;
-  /// `law` with the normal stiffness k_n and k_t = k_n tangential_stiffness / normal_stiffness;
-  /// with r_t > 0 (R_t) the tangential spring that returns it, undamped
-  /// (tangential_stiffness_ratio_for_restitution).
-  PairLaw with_stiffness(PairLaw law, double k_n, double r_t) const;
-  /// k_n of a contact kind: table[index], or the scene's normal_stiffness without a table.
-  double kind_stiffness(const std::vector<double>& table, std::size_t index) const;
-  /// The law of disc `disc` against FE body `body`.
-  const PairLaw& surface_law(std::size_t disc, int body) const {
-    return surface_laws_[static_cast<std::size_t>(discs_.material[disc]) * surfaces_.size() +
-                         static_cast<std::size_t>(body)];
-  }
-  void check_initial_overlaps();
 
   Discs discs_;
   std::vector<int> ids_;
@@ -445,8 +492,8 @@ class DemSystem {
   std::vector<RigidPolyline> lines_;
   std::vector<ContactProperties> boundaries_;
   DemParameters parameters_;
-  std::vector<PairLaw> pair_laws_;   ///< n_materials x n_materials
-  std::vector<PairLaw> boundary_laws_;   ///< n_materials x n_boundaries
+  std::vector<ContactLaw> pair_laws_;   ///< n_materials x n_materials
+  std::vector<ContactLaw> boundary_laws_;   ///< n_materials x n_boundaries
   bool friction_on_ = false, rolling_on_ = false;
 
   CellGrid grid_;
@@ -483,7 +530,7 @@ class DemSystem {
   std::vector<BoundaryContact> boundary_contacts_;
   Pinballs pinballs_;
   std::vector<ContactProperties> surfaces_;
-  std::vector<PairLaw> surface_laws_;   ///< n_materials x n_bodies (the body's surface governs)
+  std::vector<ContactLaw> surface_laws_;   ///< n_materials x n_bodies (the body's surface governs)
   std::vector<DiscPair> pin_pairs_;     ///< (disc, pinball) candidates, sorted
   std::vector<History> pin_history_, next_pin_history_;
   std::vector<double> pin_overlap_, pin_share_;   ///< per listed disc-pinball pair, scratch
@@ -498,7 +545,7 @@ class DemSystem {
   std::vector<PinballForce> pinball_forces_;
   bool multi_body_ = false;             ///< pinballs of more than one body: they touch
   std::vector<double> pinball_mass_;
-  std::vector<PairLaw> body_pair_laws_; ///< n_bodies x n_bodies
+  std::vector<ContactLaw> body_pair_laws_; ///< n_bodies x n_bodies
   std::vector<DiscPair> pin_pin_pairs_; ///< (pinball, pinball) of two bodies, sorted
   std::vector<History> pin_pin_history_, next_pin_pin_history_;
   DrivenEdges edges_;

@@ -239,8 +239,8 @@ struct DemSpec {
 
 // ------------------------------------------------------------------------- FE-DEM coupling
 
-/// How discs meet an FE body. pinballs: massless discs embedded in the boundary elements (seed
-/// section 4). edges: the discs meet the boundary edges themselves (smooth, no bumps).
+/// How discs meet an FE body. pinballs: massless discs embedded in the boundary elements
+/// (Teixeira et al., section 4). edges: the discs meet the boundary edges themselves (smooth, no bumps).
 enum class CouplingMode { pinballs, edges };
 
 /// Built when a scene has both FE bodies and discs.

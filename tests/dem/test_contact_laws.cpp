@@ -1,4 +1,4 @@
-// Unit tests of the contact laws (core/contact/contact_laws.h; seed eqs. 5 and 6): hand values
+// Unit tests of the contact laws (core/contact/contact_laws.h; Teixeira et al., eqs. 5 and 6): hand values
 // of the kinematics, the Cundall-Strack spring (stick, Coulomb cap, rescale, rotation, Newton's
 // third law), effective masses, damping formulas.
 #include <gtest/gtest.h>
@@ -8,6 +8,7 @@
 #include <numbers>
 #include <utility>
 
+#include "core/contact/contact_force.h"
 #include "core/contact/contact_laws.h"
 
 namespace iw {
@@ -285,6 +286,84 @@ TEST(contact_tangential, NewtonsThirdLawFromTheOtherSide) {
     EXPECT_NEAR((a.spring + b.spring).norm(), 0.0, 1e-18);
     EXPECT_DOUBLE_EQ(a.friction_dissipation, b.friction_dissipation);
   }
+}
+
+// contact_force (core/contact/contact_force.h): the whole law of one contact, by hand.
+ContactState approaching_pair() {
+  // Two discs, r = 0.1 m each, overlap 1 mm, approaching at 2 m/s, sliding 1 m/s tangentially.
+  ContactState c;
+  c.kin = disc_pair_kinematics({0, 0}, {1, 0}, 0.0, 0.1, {0.199, 0}, {-1, 1}, 0.0, 0.1);
+  c.m_eff = 2.0;
+  c.m_t = 2.0 / 3.0;
+  c.r1 = c.r2 = 0.1;
+  c.i_eff = 0.005;
+  return c;
+}
+
+TEST(contact_force, NormalSpringDashpotAndLedgerTerms) {
+  // No friction, no tangential spring: f = (k delta + c delta_dot) n, c = 2 zeta sqrt(m k).
+  ContactLaw law;
+  law.zeta_n = 0.3;
+  law.k_n = 1e6;
+  const ContactState c = approaching_pair();
+  ASSERT_NEAR(c.kin.overlap, 1e-3, 1e-15);
+  ASSERT_NEAR(c.kin.overlap_rate, 2.0, 1e-15);
+  const ContactForce f = contact_force(law, c, 1e-5);
+  const double c_n = 2.0 * 0.3 * std::sqrt(2.0 * 1e6);
+  EXPECT_NEAR(f.force.x(), 1e6 * 1e-3 + c_n * 2.0, 1e-9);
+  EXPECT_NEAR(f.force.y(), 0.0, 1e-12);
+  EXPECT_NEAR(f.damping_normal, c_n * 2.0, 1e-9);
+  EXPECT_NEAR(f.spring_normal, 0.5 * 1e6 * 1e-6, 1e-15);
+  EXPECT_EQ(f.spring_tangential, 0.0);
+  EXPECT_EQ(f.friction, 0.0);
+  EXPECT_EQ(f.spring, Vector2d::Zero());
+  // A force along the line of centres has no moment about either centre.
+  EXPECT_NEAR(f.torque_1, 0.0, 1e-12);
+  EXPECT_NEAR(f.torque_2, 0.0, 1e-12);
+}
+
+TEST(contact_force, SlidingIsCappedAndTheLedgerKeepsTheLoss) {
+  // mu = 0.5 caps the tangential force at 0.5 f_n; the sliding loss is booked and the spring
+  // is reset to the cap, so fixed = -(spring change + loss).
+  ContactLaw law;
+  law.k_n = 1e6;
+  law.k_t = 2e5;
+  law.mu = 0.5;
+  const ContactState c = approaching_pair();
+  const double dt = 1e-2;   // v_t dt = 10 mm: the trial force k_t xi = 2000 N > mu f_n = 500 N
+  const ContactForce f = contact_force(law, c, dt);
+  const double f_n = 1e6 * 1e-3;
+  EXPECT_NEAR(f.tangential_force.norm(), 0.5 * f_n, 1e-9);
+  EXPECT_NEAR(f.tangential_force.y(), -0.5 * f_n, 1e-9);   // opposes the slip of disc 2 (+y)
+  EXPECT_NEAR(f.spring.norm(), 0.5 * f_n / 2e5, 1e-15);
+  EXPECT_NEAR(f.spring_tangential, 0.5 * 2e5 * f.spring.squaredNorm(), 1e-15);
+  EXPECT_GT(f.friction, 0.0);
+  EXPECT_NEAR(f.tangential_fixed, -(f.spring_tangential + f.friction), 1e-15);
+  // The tangential force at the rim turns both discs the same way: equal torques r f_t.
+  EXPECT_NEAR(f.torque_1, f.torque_2, 1e-9);
+  EXPECT_NEAR(std::abs(f.torque_2), 0.1 * 0.5 * f_n, 1e-9);
+}
+
+TEST(contact_force, RollingTorqueOpposesTheSpinAndCannotReverseIt) {
+  ContactLaw law;
+  law.k_n = 1e6;
+  law.mu_r = 0.1;
+  ContactState c = approaching_pair();
+  c.omega_rel = 2.0;
+  const double f_n = 1e6 * 1e-3;
+  // Disc-disc: r_eff = r1 r2 / (r1 + r2) = 0.05 m; M = mu_r r_eff f_n = 5 N m against the spin.
+  ContactForce f = contact_force(law, c, 1e-5);
+  EXPECT_NEAR(f.rolling_torque, -0.1 * 0.05 * f_n, 1e-12);
+  EXPECT_NEAR(f.torque_2, -0.1 * 0.05 * f_n, 1e-9);
+  EXPECT_NEAR(f.torque_1, 0.1 * 0.05 * f_n, 1e-9);
+  // Against a surface the rolling radius is the disc's own (r2 = 0.1 m).
+  c.surface = true;
+  f = contact_force(law, c, 1e-5);
+  EXPECT_NEAR(f.rolling_torque, -0.1 * 0.1 * f_n, 1e-12);
+  // A slow spin: the cap |omega| i_eff / dt = 1e-4 * 0.005 / 1e-5 = 0.05 N m holds it.
+  c.omega_rel = -1e-4;
+  f = contact_force(law, c, 1e-5);
+  EXPECT_NEAR(f.rolling_torque, 1e-4 * 0.005 / 1e-5, 1e-12);
 }
 
 }  // namespace
