@@ -2,7 +2,7 @@
 // discrete scheme's damping), the Cundall-Strack tangential spring with its Coulomb cap,
 // rolling resistance, the torques on both sides, and the energy terms the DEM ledger sums
 // (docs/design.md, "Contact laws"). The DEM engine calls contact_force() for every kind of
-// contact (disc-disc, disc-boundary, disc-driven edge, disc-pinball, pinball-pinball), so one
+// contact (disc-disc, disc-boundary, disc-FE edge, disc-pinball, pinball-pinball), so one
 // function holds the law. Defined inline, always inlined: the engine's pair loop runs it for
 // every contact of every step, and a call there costs more than the law.
 #pragma once

@@ -183,7 +183,7 @@ void PinballLayout::scatter_force(std::size_t k, const Eigen::Vector2d& force, d
   }
 }
 
-BoundaryLoops::BoundaryLoops(const FeMesh& mesh, int body) : mesh_(mesh), body_(body) {
+EdgeLayout::EdgeLayout(const FeMesh& mesh, int body) : mesh_(mesh), body_(body) {
   const std::vector<int> part = mesh_parts(mesh);
   std::vector<int> node_part(static_cast<std::size_t>(mesh.n_nodes()), 0);
   for (int e = 0; e < mesh.n_elements(); ++e)
@@ -212,8 +212,8 @@ BoundaryLoops::BoundaryLoops(const FeMesh& mesh, int body) : mesh_(mesh), body_(
   }
 }
 
-DrivenEdges BoundaryLoops::initial() const {
-  DrivenEdges e;
+FeEdges EdgeLayout::initial() const {
+  FeEdges e;
   for (std::size_t l = 0; l < loops_.size(); ++l) {
     const std::vector<int>& loop = loops_[l];
     RigidPolyline line;
@@ -226,8 +226,8 @@ DrivenEdges BoundaryLoops::initial() const {
   return e;
 }
 
-void BoundaryLoops::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
-                               DrivenEdges& out) const {
+void EdgeLayout::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                               FeEdges& out) const {
   for (std::size_t l = 0; l < loops_.size(); ++l)
     for (std::size_t k = 0; k < loops_[l].size(); ++k) {
       const int node = loops_[l][k];
@@ -237,7 +237,7 @@ void BoundaryLoops::kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& 
     }
 }
 
-void BoundaryLoops::scatter_force(const EdgeForce& f, double factor, Eigen::VectorXd& out) const {
+void EdgeLayout::scatter_force(const EdgeForce& f, double factor, Eigen::VectorXd& out) const {
   const std::vector<int>& loop = loops_[f.line];
   const std::size_t a = static_cast<std::size_t>(f.segment);
   const int na = loop[a], nb = loop[(a + 1) % loop.size()];

@@ -73,19 +73,19 @@ class PinballLayout {
   std::vector<Eigen::MatrixXd> dn_centre_;   ///< their x, y derivatives [n x 2]
 };
 
-/// The smooth coupling mode: the boundary of the body as closed polylines through its boundary
+/// The edge mode: the boundary of the body as closed polylines through its boundary
 /// nodes (corners, and for T6 the mid-edge nodes between them), body on the left. A vertex is a
 /// node: it moves with the node's displacement and velocity, and a force at parameter s of a
 /// segment goes to its two end nodes as (1 - s) and s (force and moment kept). A loop's body
 /// index is `body` + the mesh part it bounds; the loops of two parts do not touch each other
 /// (edge-edge contact is not built: the pinball mode is the one for several bodies).
-class BoundaryLoops {
+class EdgeLayout {
  public:
-  explicit BoundaryLoops(const FeMesh& mesh, int body = 0);
+  explicit EdgeLayout(const FeMesh& mesh, int body = 0);
   [[nodiscard]] const std::vector<std::vector<int>>& nodes() const { return loops_; }
-  [[nodiscard]] DrivenEdges initial() const;
+  [[nodiscard]] FeEdges initial() const;
   /// Vertex positions and velocities of `out` from the full u, v vectors.
-  void kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v, DrivenEdges& out) const;
+  void kinematics(const Eigen::VectorXd& u, const Eigen::VectorXd& v, FeEdges& out) const;
   /// Adds the nodal forces of `f` (scaled by `factor`) to the full force vector.
   void scatter_force(const EdgeForce& f, double factor, Eigen::VectorXd& out) const;
 

@@ -1,5 +1,5 @@
 // The DEM engine's force evaluation (see dem_system.h): the force accumulators, the disc-disc
-// pairs of the Verlet list, the disc-polyline contacts (rigid boundaries and driven edges) and
+// pairs of the Verlet list, the disc-polyline contacts (rigid boundaries and FE edges) and
 // the pinball-pinball contacts between FE bodies. Every contact goes through one law,
 // contact_force() (core/contact/contact_force.h); the disc-pinball contacts are in
 // dem_pinballs.cpp.
@@ -34,8 +34,8 @@ void DemSystem::compute_forces(bool trial) {
   records_friction_ = records_fixed_ = 0.0;
   pair_records_.clear();
   disc_pair_forces(springs);
-  // Disc-polyline contacts: rigid boundaries (at rest) and, in the smooth coupling mode, the
-  // driven edges of an FE body.
+  // Disc-polyline contacts: rigid boundaries (at rest) and, in the edge mode, the
+  // FE edges of an FE body.
   const std::size_t nb = boundaries_.size();
   polyline_forces(lines_, boundary_candidates_, nullptr, boundary_history_,
                   next_boundary_history_,
@@ -316,7 +316,7 @@ void DemSystem::polyline_forces(const std::vector<RigidPolyline>& lines,
                                 std::vector<History>& history, std::vector<History>& next_history,
                                 LawOf&& law_of, std::vector<EdgeForce>* forces,
                                 SpringSums& springs) {
-  // Each vertex of a driven edge has its velocity, interpolated along a segment. The surface is
+  // Each vertex of an FE edge has its velocity, interpolated along a segment. The surface is
   // far heavier than a rock, so the dashpots are sized on the rock's mass.
   Discs& d = discs_;
   const double dt = parameters_.dt;

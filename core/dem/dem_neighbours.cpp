@@ -162,7 +162,7 @@ void DemSystem::refresh_neighbours() {
 
 void DemSystem::polyline_candidates(const std::vector<RigidPolyline>& lines,
                                     std::vector<std::pair<std::size_t, std::size_t>>& out) {
-  // Disc-polyline couples within the skin, rigid boundaries and driven edges alike, in (disc,
+  // Disc-polyline couples within the skin, rigid boundaries and FE edges alike, in (disc,
   // line) order. Above kParallelDiscs discs on threads: the discs in chunks of kChunk, each
   // chunk's couples in a list of its own, the lists joined in chunk order (the same list on any
   // number of threads).

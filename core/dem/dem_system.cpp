@@ -151,13 +151,13 @@ void DemSystem::check_fe_contacts() {
     if (!(pinballs_.radius[k] > 0.0)) throw InputError("dem: a pinball radius must be > 0");
   }
   if (edges_.velocity.size() != edges_.lines.size())
-    throw InputError("dem: driven edges need one velocity list per line");
+    throw InputError("dem: FE edges need one velocity list per line");
   for (std::size_t l = 0; l < edges_.size(); ++l) {
     if (edges_.velocity[l].size() != edges_.lines[l].points.size())
-      throw InputError("dem: a driven edge needs one velocity per vertex");
+      throw InputError("dem: an FE edge needs one velocity per vertex");
     if (edges_.lines[l].boundary < 0 ||
         static_cast<std::size_t>(edges_.lines[l].boundary) >= surfaces_.size())
-      throw InputError("dem: a driven edge refers to FE body " +
+      throw InputError("dem: an FE edge refers to FE body " +
                        std::to_string(edges_.lines[l].boundary));
   }
 }

@@ -63,16 +63,16 @@ struct Pinballs {
   [[nodiscard]] bool polyline() const { return !face_nx.empty(); }
 };
 
-/// The boundary of an FE body as moving polylines, for the smooth coupling mode: a disc meets
+/// The boundary of an FE body as moving polylines, for the edge mode: a disc meets
 /// the edges themselves (faces and vertices, as a rigid polyline), and the force goes to the
 /// edge's end vertices. The coupling sets the vertex positions and velocities before each step.
-struct DrivenEdges {
+struct FeEdges {
   std::vector<RigidPolyline> lines;   ///< `boundary` = the FE body (indexes the surfaces)
   std::vector<std::vector<Eigen::Vector2d>> velocity;   ///< per line, per vertex [m/s]
   [[nodiscard]] std::size_t size() const { return lines.size(); }
 };
 
-/// The force a disc put on a driven edge: on the body, at `point`, which lies on segment
+/// The force a disc put on an FE edge: on the body, at `point`, which lies on segment
 /// `segment` of line `line` at parameter s in [0, 1] from its start vertex.
 struct EdgeForce {
   std::size_t line;
@@ -82,11 +82,11 @@ struct EdgeForce {
   Eigen::Vector2d force;
 };
 
-/// What an FE body shows the discs: pinballs, or driven edges, and the contact properties of
+/// What an FE body shows the discs: pinballs, or FE edges, and the contact properties of
 /// each body's surface.
 struct FeContacts {
   Pinballs pinballs;
-  DrivenEdges edges;
+  FeEdges edges;
   std::vector<ContactProperties> surfaces;   ///< per FE body
   /// Mass behind each pinball [kg] (its element's nodal mass): sizes the dashpots of
   /// pinball-pinball contacts between bodies. Required when the pinballs belong to more than
@@ -111,7 +111,7 @@ struct PinballForce {
 /// spin are set to zero (the kinetic energy it still had is booked as DemEnergy::slept) and it is
 /// no longer integrated; a contact between two sleeping discs is not evaluated (both are frozen:
 /// its force cannot change and moves nothing). A sleeping disc wakes when a neighbour in the
-/// Verlet list (an awake disc, a pinball, or a driven edge's vertex) moves faster than
+/// Verlet list (an awake disc, a pinball, or an FE edge's vertex) moves faster than
 /// `wake_speed`; a disc next to such a neighbour is not still either.
 struct SleepParameters {
   bool enabled = false;
@@ -167,7 +167,7 @@ class DemSystem {
   DemSystem(Discs discs, std::vector<ContactProperties> materials,
             std::vector<RigidPolyline> lines, std::vector<ContactProperties> boundaries,
             DemParameters parameters);
-  /// With FE bodies (pinballs or driven edges): `fe.surfaces[b]` are the contact properties of
+  /// With FE bodies (pinballs or FE edges): `fe.surfaces[b]` are the contact properties of
   /// body b's surface (they govern a disc-pinball or disc-edge contact, as a boundary's do).
   /// Pinballs of one body never touch each other; pinballs of two different bodies do
   /// (pinball-pinball contact, built only when the pinballs belong to more than one body): the
@@ -181,7 +181,7 @@ class DemSystem {
 
   /// Critical step of the stiffest contact on the lightest disc, damping included (normal and
   /// tangential springs, disc-disc and disc-boundary): (2/w)(sqrt(1 + zeta^2) - zeta).
-  /// With FE `surfaces` (pinballs or driven edges), also the lightest disc against a node of
+  /// With FE `surfaces` (pinballs or FE edges), also the lightest disc against a node of
   /// mass `node_mass` behind the surface (effective mass m M / (m + M); 0 = rigid).
   static double critical_time_step(const Discs& discs,
                                    const std::vector<ContactProperties>& materials,
@@ -260,9 +260,9 @@ class DemSystem {
   const Pinballs& pinballs() const { return pinballs_; }
   /// Forces on the pinballs from the last force evaluation (at the end of the last step).
   const std::vector<PinballForce>& pinball_forces() const { return pinball_forces_; }
-  /// Driven edges, for the coupling to move before each step (sizes must not change).
-  DrivenEdges& driven_edges() { return edges_; }
-  /// Forces on the driven edges from the last force evaluation.
+  /// FE edges, for the coupling to move before each step (sizes must not change).
+  FeEdges& fe_edges() { return edges_; }
+  /// Forces on the FE edges from the last force evaluation.
   const std::vector<EdgeForce>& edge_forces() const { return edge_forces_; }
 
   const Discs& discs() const { return discs_; }
@@ -311,7 +311,7 @@ class DemSystem {
   /// What a contact did in the last force evaluation, for the dissipation ledger.
   struct ContactRecord {
     std::size_t i = 0, j = 0;        ///< j = kNoDisc for a boundary or pinball contact
-    bool driven = false;             ///< against a pinball or a driven edge (a moving body)
+    bool driven = false;             ///< against a pinball or an FE edge (a moving body)
     bool both_driven = false;        ///< pinball-pinball: i and j are pinballs of two bodies
     /// Of the body's contact point (pinball-pinball: of j's point less i's point) [m/s].
     Eigen::Vector2d surface_velocity = Eigen::Vector2d::Zero();
@@ -548,7 +548,7 @@ class DemSystem {
   std::vector<ContactLaw> body_pair_laws_; ///< n_bodies x n_bodies
   std::vector<DiscPair> pin_pin_pairs_; ///< (pinball, pinball) of two bodies, sorted
   std::vector<History> pin_pin_history_, next_pin_pin_history_;
-  DrivenEdges edges_;
+  FeEdges edges_;
   std::vector<std::pair<std::size_t, std::size_t>> edge_candidates_;   ///< (disc, line)
   std::vector<History> edge_history_, next_edge_history_;
   std::vector<EdgeForce> edge_forces_;

@@ -100,7 +100,7 @@ std::string body_list(const Scene& s) {
 }
 
 // `body` of a support, load, probe or section: optional when the scene has exactly one body.
-std::string body_ref(const Tbl& t, const Scene& s) {
+std::string body_ref(const TomlTable& t, const Scene& s) {
   if (s.bodies.empty())
     t.fail_here("refers to an FE body, but the scene has no [[bodies]] (a DEM-only scene)");
   if (!t.has("body")) {
@@ -116,7 +116,7 @@ std::string body_ref(const Tbl& t, const Scene& s) {
 // A generated mesh beyond this is a typo in the sizing, not a model for a 2D wall.
 constexpr double kMaxElements = 1e7;
 
-void read_sizing(const Tbl& g, GeometrySpec& geo, double area) {
+void read_sizing(const TomlTable& g, GeometrySpec& geo, double area) {
   const bool size = g.has("element_size"), count = g.has("element_count");
   if (size && count) g.fail("element_count", "give either element_size or element_count, not both");
   if (!size && !count) g.fail_here("one of element_size [m] or element_count is required");
@@ -133,7 +133,7 @@ void read_sizing(const Tbl& g, GeometrySpec& geo, double area) {
   }
 }
 
-GeometrySpec read_geometry(const Tbl& g, const std::string& base_dir) {
+GeometrySpec read_geometry(const TomlTable& g, const std::string& base_dir) {
   static const Names all = {"type",       "origin",       "width",        "height",
                             "structured", "base_width",   "top_width",    "vertical",
                             "file",       "element_size", "element_count"};
@@ -184,9 +184,9 @@ GeometrySpec read_geometry(const Tbl& g, const std::string& base_dir) {
   return geo;
 }
 
-void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Scene& s) {
+void read_materials_and_bodies(const TomlTable& root, const std::string& base_dir, Scene& s) {
   UniqueNames material_names, body_names;
-  root.each("materials", [&](const Tbl& m) {
+  root.each("materials", [&](const TomlTable& m) {
     m.only({"name", "E", "nu", "rho", "damping_ratio"});
     MaterialSpec spec;
     spec.name = m.str("name");
@@ -197,7 +197,7 @@ void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Sce
     spec.damping_ratio = m.num_or("damping_ratio", kRatio, half_open(0.0, 0.5), 0.0);
     s.materials.push_back(spec);
   });
-  root.each("bodies", [&](const Tbl& b) {
+  root.each("bodies", [&](const TomlTable& b) {
     b.only({"name", "material", "thickness", "plane", "order", "mass", "geometry"});
     BodySpec spec;
     spec.name = b.str("name");
@@ -220,15 +220,15 @@ void read_materials_and_bodies(const Tbl& root, const std::string& base_dir, Sce
       spec.order = static_cast<int>(i->get());
     }
     spec.mass = static_cast<MassModel>(b.choice_or("mass", {"consistent", "lumped"}, 0));
-    const std::optional<Tbl> g = b.table("geometry");
+    const std::optional<TomlTable> g = b.table("geometry");
     if (!g) b.missing("geometry", "a [bodies.geometry] table with a type");
     spec.geometry = read_geometry(*g, base_dir);
     s.bodies.push_back(spec);
   });
 }
 
-void read_supports(const Tbl& root, Scene& s) {
-  root.each("supports", [&](const Tbl& t) {
+void read_supports(const TomlTable& root, Scene& s) {
+  root.each("supports", [&](const TomlTable& t) {
     SupportSpec sp;
     sp.frictional = t.choice_or("type", {"fixed", "frictional"}, 0) == 1;
     if (sp.frictional) {
@@ -264,9 +264,9 @@ void read_supports(const Tbl& root, Scene& s) {
   });
 }
 
-TimeFunctionSpec read_time(const Tbl& load) {
+TimeFunctionSpec read_time(const TomlTable& load) {
   TimeFunctionSpec tf;
-  const std::optional<Tbl> t = load.table("time");
+  const std::optional<TomlTable> t = load.table("time");
   if (!t) return tf;
   static const Names types = {"constant", "step", "ramp", "pulse", "table"};
   static const Names all = {"type", "t0", "duration", "times", "factors"};
@@ -310,7 +310,7 @@ TimeFunctionSpec read_time(const Tbl& load) {
 }
 
 // Exactly one of `set` and `at` locates a point load or a probe.
-void read_point_location(const Tbl& t, std::string& set, std::optional<Eigen::Vector2d>& at) {
+void read_point_location(const TomlTable& t, std::string& set, std::optional<Eigen::Vector2d>& at) {
   const bool has_set = t.has("set"), has_at = t.has("at");
   if (has_set && has_at) t.fail("at", "give either set or at, not both");
   if (!has_set && !has_at)
@@ -321,11 +321,11 @@ void read_point_location(const Tbl& t, std::string& set, std::optional<Eigen::Ve
     at = t.vec2("at", kLength, closed(-1e4, 1e4));
 }
 
-void read_loads(const Tbl& root, Scene& s) {
+void read_loads(const TomlTable& root, Scene& s) {
   static const Names types = {"point", "edge_pressure", "gravity"};
   static const Names all = {"type", "body", "time",     "force",
                             "set",  "at",   "pressure", "acceleration"};
-  root.each("loads", [&](const Tbl& t) {
+  root.each("loads", [&](const TomlTable& t) {
     LoadSpec ld;
     const std::size_t kind = t.choice("type", types);
     ld.type = static_cast<LoadType>(kind);
@@ -353,8 +353,8 @@ void read_loads(const Tbl& root, Scene& s) {
   });
 }
 
-void read_damping(const Tbl& root, const Scene& s, DampingSpec& d) {
-  const std::optional<Tbl> t = root.table("damping");
+void read_damping(const TomlTable& root, const Scene& s, DampingSpec& d) {
+  const std::optional<TomlTable> t = root.table("damping");
   if (!t) return;
   t->only({"type", "a0", "a1", "targets"});
   for (std::size_t i = 0; i < s.materials.size(); ++i)
@@ -418,7 +418,7 @@ void read_damping(const Tbl& root, const Scene& s, DampingSpec& d) {
 // A preset (core/sim/accuracy.h) sets DT as a fraction of the staggered contact limit, which is
 // known only once the body is meshed (resolve_accuracy), and dem.safety now; the keys it sets
 // are then not given as well, so that a scene never says two things about its step.
-void read_accuracy(const Tbl& root, Scene& s) {
+void read_accuracy(const TomlTable& root, Scene& s) {
   if (!root.has("accuracy")) return;
   const std::vector<std::string> names = accuracy_preset_names();
   const AccuracyPreset& preset =
@@ -432,10 +432,10 @@ void read_accuracy(const Tbl& root, Scene& s) {
   const std::string both = "not with " + given + ", which sets analysis.transient.dt = " +
                            fmt(preset.dt_factor) + " x the staggered contact limit and dem.safety = " +
                            fmt(preset.dem_safety) + ": give accuracy or the per-key values, not both";
-  if (const std::optional<Tbl> a = root.table("analysis"))
-    if (const std::optional<Tbl> tr = a->table("transient"))
+  if (const std::optional<TomlTable> a = root.table("analysis"))
+    if (const std::optional<TomlTable> tr = a->table("transient"))
       if (tr->has("dt")) tr->fail("dt", both);
-  if (const std::optional<Tbl> d = root.table("dem")) {
+  if (const std::optional<TomlTable> d = root.table("dem")) {
     if (d->has("safety")) d->fail("safety", both);
     if (!s.dem.dt_auto) d->fail("dt", both);
   }
@@ -446,8 +446,8 @@ void read_accuracy(const Tbl& root, Scene& s) {
 constexpr const char* kDiscsNeedTransient =
     "a scene with discs needs [analysis.transient] with its duration";
 
-void read_analysis(const Tbl& root, Scene& s) {
-  const std::optional<Tbl> a = root.table("analysis");
+void read_analysis(const TomlTable& root, Scene& s) {
+  const std::optional<TomlTable> a = root.table("analysis");
   if (!a && s.dem.enabled) root.missing("analysis", kDiscsNeedTransient);
   if (!a)
     root.missing("analysis",
@@ -456,18 +456,18 @@ void read_analysis(const Tbl& root, Scene& s) {
   const bool fe = !s.bodies.empty();
   const std::string no_body =
       "needs an FE body ([[bodies]]); a DEM-only scene runs [analysis.transient] only";
-  if (const std::optional<Tbl> st = a->table("static")) {
+  if (const std::optional<TomlTable> st = a->table("static")) {
     st->only({});
     if (!fe) st->fail_here(no_body);
     s.static_analysis.enabled = true;
   }
-  if (const std::optional<Tbl> m = a->table("modal")) {
+  if (const std::optional<TomlTable> m = a->table("modal")) {
     m->only({"modes"});
     if (!fe) m->fail_here(no_body);
     s.modal.enabled = true;
     s.modal.n_modes = static_cast<int>(m->integer_or("modes", 1, 200, 6));
   }
-  if (const std::optional<Tbl> tr = a->table("transient")) {
+  if (const std::optional<TomlTable> tr = a->table("transient")) {
     tr->only({"duration", "dt", "theta1", "theta2", "initial"});
     TransientAnalysisSpec& t = s.transient;
     t.enabled = true;
@@ -503,8 +503,8 @@ void read_analysis(const Tbl& root, Scene& s) {
   if (s.dem.enabled && !s.transient.enabled) a->fail_here(kDiscsNeedTransient);
 }
 
-void read_output(const Tbl& root, Scene& s) {
-  const std::optional<Tbl> t = root.table("output");
+void read_output(const TomlTable& root, Scene& s) {
+  const std::optional<TomlTable> t = root.table("output");
   if (!t) return;
   t->only({"snapshots", "probe_every", "probes", "sections", "interface_loads",
            "interface_loads_every"});
@@ -534,7 +534,7 @@ void read_output(const Tbl& root, Scene& s) {
   if (t->has("interface_loads_every") && !out.interface_loads)
     t->fail("interface_loads_every", "only with interface_loads = true");
   UniqueNames probe_names, section_names;
-  t->each("probes", [&](const Tbl& p) {
+  t->each("probes", [&](const TomlTable& p) {
     p.only({"name", "body", "set", "at"});
     ProbeSpec spec;
     spec.name = p.str("name");
@@ -543,7 +543,7 @@ void read_output(const Tbl& root, Scene& s) {
     read_point_location(p, spec.set, spec.at);
     out.probes.push_back(spec);
   });
-  t->each("sections", [&](const Tbl& p) {
+  t->each("sections", [&](const TomlTable& p) {
     p.only({"name", "body", "set"});
     SectionSpec spec;
     spec.name = p.str("name");
@@ -556,7 +556,7 @@ void read_output(const Tbl& root, Scene& s) {
 
 void read_scene(const Checker& c, const toml::table& root_table, const std::string& base_dir,
                 Scene& s) {
-  const Tbl root(c, root_table, "");
+  const TomlTable root(c, root_table, "");
   root.only({"title", "materials", "bodies", "supports", "loads", "damping", "gravity", "dem",
              "coupling", "design", "analysis", "output", "accuracy"});
   if (root.has("title")) s.title = root.str("title", false);

@@ -33,7 +33,7 @@ struct Contact {
   double e_n, e_t, mu, mu_r, r_t;
 };
 
-Contact read_contact(const Tbl& t) {
+Contact read_contact(const TomlTable& t) {
   // R_t (the rock centre's tangential restitution) or e_t (the tangential dashpot), not both.
   if (t.has("R_t") && t.has("e_t"))
     t.fail("R_t", "give R_t (the tangential restitution of the rock's centre) or e_t (the "
@@ -46,7 +46,7 @@ Contact read_contact(const Tbl& t) {
 
 // E and nu of a rock material (required) or a boundary (optional: rigid) under
 // dem.stiffness = "materials"; refused otherwise, where they would do nothing.
-void read_elastic(const Tbl& t, const DemSpec& dem, bool required, double& e, double& nu) {
+void read_elastic(const TomlTable& t, const DemSpec& dem, bool required, double& e, double& nu) {
   if (!dem.stiffness_materials) {
     for (std::string_view key : {"E", "nu"})
       if (t.has(key))
@@ -61,7 +61,7 @@ void read_elastic(const Tbl& t, const DemSpec& dem, bool required, double& e, do
 }
 
 // `material` of a disc or source: optional when [dem] has exactly one material.
-std::string rock_material_ref(const Tbl& t, const DemSpec& dem) {
+std::string rock_material_ref(const TomlTable& t, const DemSpec& dem) {
   std::vector<std::string> names;
   for (const RockMaterialSpec& m : dem.materials) names.push_back(m.name);
   if (!t.has("material")) {
@@ -98,7 +98,7 @@ bool segments_touch(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
 }
 
 // A source polygon (closed implicitly) must be simple and enclose an area.
-void check_polygon(const Tbl& t, const std::vector<Eigen::Vector2d>& poly) {
+void check_polygon(const TomlTable& t, const std::vector<Eigen::Vector2d>& poly) {
   const std::size_t n = poly.size();
   auto edge = [n](std::size_t i) {
     return "edge " + std::to_string(i) + " (points " + std::to_string(i) + " to " +
@@ -123,7 +123,7 @@ void check_polygon(const Tbl& t, const std::vector<Eigen::Vector2d>& poly) {
     t.fail("polygon", "encloses no area (all points on one line or repeated)");
 }
 
-void read_grading(const Tbl& g, RockSourceSpec& src) {
+void read_grading(const TomlTable& g, RockSourceSpec& src) {
   g.only({"radius", "passing"});
   src.grading_radius = g.num_array("radius", kLength, positive(1e3));
   src.grading_passing = g.num_array("passing", kRatio, closed(0.0, 1.0));
@@ -149,7 +149,7 @@ void read_grading(const Tbl& g, RockSourceSpec& src) {
                "): every disc is at most the largest radius");
 }
 
-void read_source(const Tbl& t, DemSpec& dem) {
+void read_source(const TomlTable& t, DemSpec& dem) {
   t.only(
       {"polygon", "count", "target_fraction", "radius", "grading", "seed", "material", "velocity"});
   RockSourceSpec src;
@@ -185,7 +185,7 @@ void read_source(const Tbl& t, DemSpec& dem) {
           a->get(1), t.sub("radius") + "[1]",
           "r_max must be >= r_min = " + fmt(src.r_min) + " (got " + fmt(src.r_max) + ", unit m)");
   } else {
-    const std::optional<Tbl> g = t.table("grading");
+    const std::optional<TomlTable> g = t.table("grading");
     read_grading(*g, src);
   }
   src.seed = static_cast<unsigned>(t.integer_or("seed", 0, 4294967295LL, 1));
@@ -194,7 +194,7 @@ void read_source(const Tbl& t, DemSpec& dem) {
   dem.sources.push_back(std::move(src));
 }
 
-void read_boundary(const Tbl& t, DemSpec& dem, UniqueNames& names) {
+void read_boundary(const TomlTable& t, DemSpec& dem, UniqueNames& names) {
   t.only({"name", "points", "closed", "e_n", "e_t", "R_t", "mu", "rolling_resistance", "E", "nu"});
   BoundarySpec b;
   b.name = t.str("name");
@@ -227,7 +227,7 @@ void read_boundary(const Tbl& t, DemSpec& dem, UniqueNames& names) {
   dem.boundaries.push_back(std::move(b));
 }
 
-void read_settings(const Tbl& d, DemSpec& dem) {
+void read_settings(const TomlTable& d, DemSpec& dem) {
   dem.thickness = d.num_or("thickness", kLength, positive(1e4), 1.0);
   // What a disc stands for (docs/design.md, "What a 2D rock stands for").
   dem.blocks = d.choice_or("rocks", {"rows", "blocks"}, 0) == 1;
@@ -305,13 +305,13 @@ void read_settings(const Tbl& d, DemSpec& dem) {
 
 }  // namespace
 
-void read_dem(const Tbl& root, Scene& s) {
-  if (const std::optional<Tbl> g = root.table("gravity")) {
+void read_dem(const TomlTable& root, Scene& s) {
+  if (const std::optional<TomlTable> g = root.table("gravity")) {
     g->only({"acceleration"});
     s.gravity =
         g->vec2_or("acceleration", kAcceleration, closed(-1e5, 1e5), Eigen::Vector2d(0.0, -9.81));
   }
-  const std::optional<Tbl> d = root.table("dem");
+  const std::optional<TomlTable> d = root.table("dem");
   DemSpec& dem = s.dem;
   if (d) {
     d->only({"thickness", "stiffness", "max_overlap", "impact_speed", "tangential_stiffness_ratio",
@@ -321,7 +321,7 @@ void read_dem(const Tbl& root, Scene& s) {
     read_settings(*d, dem);
 
     UniqueNames material_names, boundary_names;
-    d->each("materials", [&](const Tbl& m) {
+    d->each("materials", [&](const TomlTable& m) {
       m.only({"name", "rho", "e_n", "e_t", "R_t", "mu", "rolling_resistance", "E", "nu"});
       RockMaterialSpec spec;
       spec.name = m.str("name");
@@ -340,7 +340,7 @@ void read_dem(const Tbl& root, Scene& s) {
       if (d->has("materials")) d->fail("materials", "at least one [[dem.materials]] is needed");
       d->fail_here("at least one [[dem.materials]] is needed");
     }
-    d->each("discs", [&](const Tbl& t) {
+    d->each("discs", [&](const TomlTable& t) {
       t.only({"position", "velocity", "omega", "radius", "material"});
       DiscSpec disc;
       disc.position = t.vec2("position", kLength, kCoord);
@@ -350,8 +350,8 @@ void read_dem(const Tbl& root, Scene& s) {
       disc.material = rock_material_ref(t, dem);
       dem.discs.push_back(disc);
     });
-    d->each("sources", [&](const Tbl& t) { read_source(t, dem); });
-    d->each("boundaries", [&](const Tbl& t) { read_boundary(t, dem, boundary_names); });
+    d->each("sources", [&](const TomlTable& t) { read_source(t, dem); });
+    d->each("boundaries", [&](const TomlTable& t) { read_boundary(t, dem, boundary_names); });
   }
   dem.enabled = !dem.discs.empty() || !dem.sources.empty();
   if (s.gravity && !dem.enabled)
@@ -360,8 +360,8 @@ void read_dem(const Tbl& root, Scene& s) {
               "[[loads]] entry with type = \"gravity\"");
 }
 
-void read_coupling(const Tbl& root, Scene& s) {
-  const std::optional<Tbl> c = root.table("coupling");
+void read_coupling(const TomlTable& root, Scene& s) {
+  const std::optional<TomlTable> c = root.table("coupling");
   CouplingSpec& cs = s.coupling;
   cs.enabled = s.dem.enabled && !s.bodies.empty();
   if (!c) return;
@@ -393,14 +393,14 @@ void read_coupling(const Tbl& root, Scene& s) {
   cs.interface_solve = c->choice_or("interface", {"solved", "predicted"}, 0) == 0;
 }
 
-void check_dem_against_analysis(const Tbl& root, const Scene& s) {
+void check_dem_against_analysis(const TomlTable& root, const Scene& s) {
   if (s.coupling.enabled && s.dem.enabled && !s.dem.dt_auto && s.coupling.substeps > 0)
     root.table("dem")->fail(
         "dt", "a scene with FE bodies and discs steps the discs at analysis.transient.dt / "
               "coupling.substeps; give dem.dt (the largest DEM step) or coupling.substeps, not "
               "both");
   if (!s.dem.enabled || s.dem.dt_auto) return;
-  const Tbl d = *root.table("dem");
+  const TomlTable d = *root.table("dem");
   const double duration = s.transient.duration;
   if (s.dem.dt > duration)
     d.fail("dt", "must be <= analysis.transient.duration = " + fmt(duration) + " (got " +

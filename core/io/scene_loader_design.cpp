@@ -19,8 +19,8 @@ const Quantity kAngle{"rad", {{"rad", 1.0}, {"deg", 0.017453292519943295}}};
 
 }  // namespace
 
-void read_design(const Tbl& root, Scene& s) {
-  const std::optional<Tbl> d = root.table("design");
+void read_design(const TomlTable& root, Scene& s) {
+  const std::optional<TomlTable> d = root.table("design");
   if (!d) return;
   d->only({"code", "risk_life", "risk_property", "concrete", "gamma_c", "base_friction",
            "factor_overturning", "factor_sliding", "freeboard", "design_volume", "storage_factor",

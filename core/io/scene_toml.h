@@ -302,9 +302,9 @@ inline Eigen::Vector2d to_vec2(const Checker& c, const toml::node& n, const std:
 
 // One TOML table being read: typed accessors that fail with the key's location, or the table's
 // location when a required key is missing.
-class Tbl {
+class TomlTable {
  public:
-  Tbl(const Checker& c, const toml::table& t, std::string path)
+  TomlTable(const Checker& c, const toml::table& t, std::string path)
       : c_(c), t_(t), path_(std::move(path)) {}
 
   const Checker& checker() const { return c_; }
@@ -456,10 +456,10 @@ class Tbl {
       out.push_back(to_vec2(c_, *a->get(i), sub(key) + "[" + std::to_string(i) + "]", q, r));
     return out;
   }
-  std::optional<Tbl> table(std::string_view key) const {
+  std::optional<TomlTable> table(std::string_view key) const {
     const toml::node* n = get(key);
     if (n == nullptr) return std::nullopt;
-    if (const auto* t = n->as_table()) return Tbl(c_, *t, sub(key));
+    if (const auto* t = n->as_table()) return TomlTable(c_, *t, sub(key));
     fail(key, "must be a table (got " + describe(*n) + ")");
   }
   // Calls fn(entry) for each table of an array of tables ([[key]]).
@@ -476,7 +476,7 @@ class Tbl {
       const toml::node& e = *a->get(i);
       const toml::table* t = e.as_table();
       if (t == nullptr) c_.fail(&e, p, "must be a table (got " + describe(e) + ")");
-      fn(Tbl(c_, *t, p));
+      fn(TomlTable(c_, *t, p));
     }
   }
 
@@ -489,7 +489,7 @@ class Tbl {
 // Rejects a second entry with the same name, pointing at the first.
 class UniqueNames {
  public:
-  void add(const Tbl& t, const std::string& name) {
+  void add(const TomlTable& t, const std::string& name) {
     auto [it, fresh] = first_.emplace(name, t.sub("name"));
     if (!fresh)
       t.fail("name", "duplicate name " + in_quotes(name) + " (first used at " + it->second + ")");
@@ -671,7 +671,8 @@ inline bool all_digits(std::string_view s) {
   throw InputError("--set " + spec + ": " + msg);
 }
 
-struct Step {
+// One part of a --set key path: a key, or an array index written [N].
+struct PathPart {
   std::string key;
   bool bracket = false;  // written [N]
 };
@@ -685,7 +686,7 @@ inline void apply_override(toml::table& root, const std::string& spec, Checker& 
   };
   const std::string path = trim(spec.substr(0, eq)), raw = trim(spec.substr(eq + 1));
 
-  std::vector<Step> steps;
+  std::vector<PathPart> steps;
   for (std::size_t i = 0; i <= path.size();) {
     std::size_t j = i;
     while (j < path.size() && is_bare_key_char(path[j])) ++j;
@@ -729,7 +730,7 @@ inline void apply_override(toml::table& root, const std::string& spec, Checker& 
   toml::node* cur = &root;
   std::string walked;
   for (std::size_t k = 0; k < steps.size(); ++k) {
-    const Step& st = steps[k];
+    const PathPart& st = steps[k];
     const bool last = k + 1 == steps.size();
     toml::node* next = nullptr;
     if (toml::table* t = cur->as_table()) {
@@ -777,9 +778,9 @@ struct Scene;
 namespace scene_toml {
 // scene_loader_dem.cpp: [gravity] and [dem], read after the FE bodies (fills Scene::dem and
 // Scene::gravity); then, after [analysis], the DEM checks that need the analysis.
-void read_dem(const Tbl& root, Scene& s);
-void check_dem_against_analysis(const Tbl& root, const Scene& s);
-void read_coupling(const Tbl& root, Scene& s);
-void read_design(const Tbl& root, Scene& s);
+void read_dem(const TomlTable& root, Scene& s);
+void check_dem_against_analysis(const TomlTable& root, const Scene& s);
+void read_coupling(const TomlTable& root, Scene& s);
+void read_design(const TomlTable& root, Scene& s);
 }  // namespace scene_toml
 }  // namespace iw

@@ -51,17 +51,17 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
   const bool edges = scene.coupling.mode == CouplingMode::edges;
   layout_ = std::make_unique<PinballLayout>(model.mesh(),
                                             edges ? 1 : scene.coupling.pinballs_per_edge, 0);
-  if (edges) loops_ = std::make_unique<BoundaryLoops>(model.mesh(), 0);
+  if (edges) edge_layout_ = std::make_unique<EdgeLayout>(model.mesh(), 0);
 
   DemCouplingInputs in;
-  if (edges) in.fe.edges = loops_->initial();
+  if (edges) in.fe.edges = edge_layout_->initial();
   else in.fe.pinballs = layout_->initial();
   if (!edges && !scene.coupling.pinball_spheres) layout_->add_faces(in.fe.pinballs);
   if (scene.transient.static_start) {
     // The discs meet the body where it rests under its own loads.
     const Eigen::VectorXd u0 = model.solve_static(fe_->load_at(0.0));
     const Eigen::VectorXd v0 = Eigen::VectorXd::Zero(model.n_dofs());
-    if (edges) loops_->kinematics(u0, v0, in.fe.edges);
+    if (edges) edge_layout_->kinematics(u0, v0, in.fe.edges);
     else layout_->kinematics(u0, v0, in.fe.pinballs);
   }
   const CouplingSpec& c = scene.coupling;
@@ -145,7 +145,7 @@ class CoupledAnalysis::Run {
   void describe();
   void begin_records(StateIn* resume);
   void restore(StateIn& in);
-  /// The DEM steps of FE step `step`: the pinballs (or the driven edges) moved over the step,
+  /// The DEM steps of FE step `step`: the pinballs (or the FE edges) moved over the step,
   /// and the rocks' impulse on the wall gathered into impulse_.
   void dem_steps();
   /// The coupled and wall ledgers on the steps that evaluate them; throws SolverError when the
@@ -202,7 +202,7 @@ class CoupledAnalysis::Run {
   std::unique_ptr<PinballInterface> interface_;
   // Buffers of the loop, sized once: no heap allocation per step.
   Pinballs base_;   ///< the pinballs' kinematics at the start of the FE step
-  DrivenEdges edge_base_, edge_start_, edge_rate_;
+  FeEdges edge_base_, edge_start_, edge_rate_;
   Eigen::VectorXd impulse_, load_, u_n_, v_n_, u_rec_;
   std::vector<double> start_x_, start_y_, rate_x_, rate_y_;
   long energy_every_ = 1;
@@ -259,7 +259,7 @@ CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer, StateIn* re
 
   const Pinballs& pins = sim_.pinballs();
   base_ = pins;
-  const DrivenEdges& edges = sim_.driven_edges();
+  const FeEdges& edges = sim_.fe_edges();
   edge_base_ = edge_start_ = edge_rate_ = edges;
   const Eigen::Index n = model_.n_dofs();
   impulse_.resize(n);
@@ -280,10 +280,10 @@ void CoupledAnalysis::Run::describe() {
   r_.fe_dt = big_;
   r_.dem_dt = dt_;
   r_.pinballs = static_cast<int>(sim_.pinballs().size());
-  r_.mode = a_.loops_ ? "edges" : "pinballs";
+  r_.mode = a_.edge_layout_ ? "edges" : "pinballs";
   r_.node_mass_min = a_.node_mass_min_;
-  r_.pinball_radius_min = a_.loops_ ? 0.0 : std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; !a_.loops_ && k < a_.layout_->size(); ++k) {
+  r_.pinball_radius_min = a_.edge_layout_ ? 0.0 : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; !a_.edge_layout_ && k < a_.layout_->size(); ++k) {
     r_.pinball_radius_min = std::min(r_.pinball_radius_min, a_.layout_->radius(k));
     r_.pinball_radius_max = std::max(r_.pinball_radius_max, a_.layout_->radius(k));
   }
@@ -303,7 +303,7 @@ void CoupledAnalysis::Run::begin_records(StateIn* resume) {
                      big_);
   if (writer_ && !resume) WallLoadRecord::start(*writer_);
   schedule_ = SnapshotSchedule(scene_.output.snapshots, big_, n_steps_);
-  if (n_sub_ == 1 && !a_.loops_ && scene_.coupling.interface_solve)
+  if (n_sub_ == 1 && !a_.edge_layout_ && scene_.coupling.interface_solve)
     interface_ = std::make_unique<PinballInterface>(fe_, *a_.layout_);
 }
 
@@ -402,17 +402,17 @@ void CoupledAnalysis::Run::stop(long step) {
 
 void CoupledAnalysis::Run::dem_steps() {
   Pinballs& pins = sim_.pinballs();
-  DrivenEdges& edges = sim_.driven_edges();
+  FeEdges& edges = sim_.fe_edges();
   const PinballLayout& layout = *a_.layout_;
   // A step the FE skipped at rest (FeAnalysis: the body in equilibrium, its loads unchanged)
   // left u and v as they were: u_n, v_n and the kinematics from them still hold.
   if (fe_moved_) {
     fe_.displacement(u_n_);
     fe_.velocity(v_n_);
-    if (a_.loops_) a_.loops_->kinematics(u_n_, v_n_, edge_base_);
+    if (a_.edge_layout_) a_.edge_layout_->kinematics(u_n_, v_n_, edge_base_);
     else layout.kinematics(u_n_, v_n_, base_);
   }
-  if (a_.loops_) {
+  if (a_.edge_layout_) {
     // Edge mode: the same straight path for every boundary vertex.
     for (std::size_t l = 0; l < edges.size(); ++l)
       for (std::size_t q = 0; q < edges.lines[l].points.size(); ++q) {
@@ -461,8 +461,9 @@ void CoupledAnalysis::Run::dem_steps() {
     sim_.step();
     for (const PinballForce& f : sim_.pinball_forces())
       layout.scatter_force(f.pinball, dt_ * f.force, dt_ * f.moment, impulse_);
-    if (a_.loops_)
-      for (const EdgeForce& f : sim_.edge_forces()) a_.loops_->scatter_force(f, dt_, impulse_);
+    if (a_.edge_layout_)
+      for (const EdgeForce& f : sim_.edge_forces())
+        a_.edge_layout_->scatter_force(f, dt_, impulse_);
   }
 }
 

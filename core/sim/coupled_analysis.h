@@ -145,7 +145,7 @@ class CoupledAnalysis {
   std::string* checkpoint_ = nullptr;
   std::unique_ptr<FeAnalysis> fe_;
   std::unique_ptr<PinballLayout> layout_;
-  std::unique_ptr<BoundaryLoops> loops_;   ///< edge mode only
+  std::unique_ptr<EdgeLayout> edge_layout_;   ///< edge mode only
   std::unique_ptr<DemAnalysis> dem_;
   double node_mass_min_ = 0.0;
   double staggered_limit_ = 0.0;

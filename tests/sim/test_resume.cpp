@@ -88,7 +88,7 @@ iw::Scene beam_impact(bool edges) {
   const std::vector<std::string> overrides = {"analysis.transient.duration=0.002",
                                               "output.snapshots=[0.0, 0.001, 0.002]"};
   if (!edges) return sample("beam_impact.toml", overrides);
-  // The smooth coupling mode: the beam's boundary as driven edges instead of pinballs.
+  // The edge mode: the beam's boundary as FE edges instead of pinballs.
   const std::string path = std::string(IW_SOURCE_DIR) + "/samples/beam_impact.toml";
   std::ifstream in(path);
   std::stringstream buffer;
