@@ -14,6 +14,7 @@ add_library(iw_core STATIC
   modal/modal.cpp
   scene/scene.cpp
   scene/accuracy_presets.cpp
+  scene/scene_fields.cpp
   io/scene_loader.cpp
   io/scene_loader_dem.cpp
   io/scene_loader_design.cpp

@@ -2,6 +2,10 @@
 // structures except the provenance (source path and text, hash, overrides).
 #include "core/io/scene_writer.h"
 
+#include "core/scene/scene_fields.h"
+
+#include <variant>
+
 #include <sstream>
 
 namespace iw {
@@ -283,29 +287,10 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
 
 void design(Diff& d, const DesignSpec& g, const DesignSpec& h) {
   d.eq("design.enabled", g.enabled, h.enabled);
-  d.eq("design.code", g.code, h.code);
-  d.eq("design.risk_life", g.risk_life, h.risk_life);
-  d.eq("design.risk_property", g.risk_property, h.risk_property);
-  d.eq("design.concrete", g.concrete, h.concrete);
-  d.eq("design.gamma_c", g.gamma_c, h.gamma_c);
-  d.eq("design.base_friction", g.base_friction, h.base_friction);
-  d.eq("design.factor_overturning", g.factor_overturning, h.factor_overturning);
-  d.eq("design.factor_sliding", g.factor_sliding, h.factor_sliding);
-  d.eq("design.freeboard", g.freeboard, h.freeboard);
-  d.eq("design.design_volume", g.design_volume, h.design_volume);
-  d.eq("design.storage_factor", g.storage_factor, h.storage_factor);
-  d.eq("design.service_life", g.service_life_years, h.service_life_years);
-  d.eq("design.block_volume", g.block_volume, h.block_volume);
-  d.eq("design.unit_weight", g.unit_weight, h.unit_weight);
-  d.eq("design.gamma_dp", g.gamma_dp, h.gamma_dp);
-  d.eq("design.gamma_vol", g.gamma_vol, h.gamma_vol);
-  d.eq("design.gamma_gamma", g.gamma_gamma, h.gamma_gamma);
-  d.eq("design.gamma_tr", g.gamma_tr, h.gamma_tr);
-  d.eq("design.energy_capacity", g.energy_capacity, h.energy_capacity);
-  d.eq("design.allowed_slide", g.allowed_slide, h.allowed_slide);
-  d.eq("design.allowed_rotation", g.allowed_rotation, h.allowed_rotation);
-  d.eq("design.bearing_capacity", g.bearing_capacity, h.bearing_capacity);
-  d.eq("design.factor_bearing", g.factor_bearing, h.factor_bearing);
+  for (const auto& f : design_fields()) {
+    const std::string key = "design." + std::string(f.key);
+    std::visit([&](auto member) { d.eq(key, g.*member, h.*member); }, f.member);
+  }
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // the loader's default are still written, so the file says what the run uses.
 #include "core/io/scene_writer.h"
 
+#include "core/scene/scene_fields.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -329,29 +331,16 @@ void write_dem(Writer& w, const Scene& s) {
 void write_design(Writer& w, const DesignSpec& g) {
   if (!g.enabled) return;
   w.header("[design]");
-  w.str("code", g.code);
-  w.str("risk_life", g.risk_life);
-  w.str("risk_property", g.risk_property);
-  w.str("concrete", g.concrete);
-  w.num("gamma_c", g.gamma_c);
-  w.num("base_friction", g.base_friction);
-  if (g.factor_overturning) w.num("factor_overturning", *g.factor_overturning);
-  if (g.factor_sliding) w.num("factor_sliding", *g.factor_sliding);
-  w.num("freeboard", g.freeboard);
-  w.num("design_volume", g.design_volume);
-  w.num("storage_factor", g.storage_factor);
-  w.num("service_life", g.service_life_years);
-  w.num("block_volume", g.block_volume);
-  w.num("unit_weight", g.unit_weight);
-  w.num("gamma_dp", g.gamma_dp);
-  w.num("gamma_vol", g.gamma_vol);
-  w.num("gamma_gamma", g.gamma_gamma);
-  w.num("gamma_tr", g.gamma_tr);
-  w.num("energy_capacity", g.energy_capacity);
-  w.num("allowed_slide", g.allowed_slide);
-  w.num("allowed_rotation", g.allowed_rotation);
-  w.num("bearing_capacity", g.bearing_capacity);
-  if (g.factor_bearing) w.num("factor_bearing", *g.factor_bearing);
+  for (const auto& f : design_fields()) {
+    const std::string key(f.key);
+    if (auto* m = std::get_if<double DesignSpec::*>(&f.member)) {
+      w.num(key, g.*(*m));
+    } else if (auto* o = std::get_if<std::optional<double> DesignSpec::*>(&f.member)) {
+      if (g.*(*o)) w.num(key, *(g.*(*o)));   // unset: the code's default, not written
+    } else {
+      w.str(key, g.*std::get<std::string DesignSpec::*>(f.member));
+    }
+  }
 }
 
 void write_analysis_output(Writer& w, const Scene& s) {
