@@ -4,6 +4,7 @@
 #include "core/io/scene_writer.h"
 #include "core/error.h"
 #include "core/io/scene_loader.h"
+#include "core/scene/scene_fields.h"
 
 #include <QBoxLayout>
 #include <QCloseEvent>
@@ -21,12 +22,42 @@
 
 #include <filesystem>
 #include <fstream>
+#include <variant>
 
 namespace iw::gui {
 
 namespace {
 
 const char* kErrorStyle = "border: 1px solid #c62828; background: #fff3f3;";
+
+// What a key means, from the scene's field lists (core/scene/scene_fields.h): its meaning, unit,
+// accepted values and default, as docs/scene-format.md gives them; empty for a key no list
+// holds yet.
+QString field_help(const std::string& key) {
+  const std::string prefix = "design.";
+  if (key.rfind(prefix, 0) != 0) return {};
+  for (const auto& f : design_fields()) {
+    if (key.substr(prefix.size()) != f.key) continue;
+    QString text = QString::fromUtf8(f.help.data(), static_cast<qsizetype>(f.help.size()));
+    if (!f.unit.empty())
+      text += QStringLiteral(" [") +
+              QString::fromUtf8(f.unit.data(), static_cast<qsizetype>(f.unit.size())) + "]";
+    if (std::holds_alternative<double DesignSpec::*>(f.member)) {
+      const FieldRange& r = f.range;
+      text += QObject::tr("\nAllowed: %1%2, %3%4; default %5")
+                  .arg(r.lo_open ? "(" : "[")
+                  .arg(r.lo)
+                  .arg(r.hi)
+                  .arg(r.hi_open ? ")" : "]")
+                  .arg(f.default_number);
+      if (!f.default_note.empty())
+        text += " (" + QString::fromUtf8(f.default_note.data(),
+                                         static_cast<qsizetype>(f.default_note.size())) + ")";
+    }
+    return text;
+  }
+  return {};
+}
 
 std::string cell_text(QTableWidget* t, int r, int c) {
   const QTableWidgetItem* it = t->item(r, c);
@@ -61,8 +92,10 @@ void FormPage::add_error_label(QBoxLayout* layout) {
 QLineEdit* FormPage::line(const std::string& key, Reader read, const QString& unit_hint) {
   auto* e = new QLineEdit(this);
   e->setObjectName(QString::fromStdString(key));
+  const QString help = field_help(key);
   e->setToolTip(QString::fromStdString(key) +
                 (unit_hint.isEmpty() ? QString() : QStringLiteral(" [") + unit_hint + "]") +
+                (help.isEmpty() ? QString() : QStringLiteral("\n") + help) +
                 tr("\nA number in SI units, or a value with a unit such as \"15 cm\"."));
   if (!unit_hint.isEmpty()) e->setPlaceholderText(unit_hint);
   form().own(key, id_);
@@ -109,6 +142,8 @@ QComboBox* FormPage::choice(const std::string& key,
                             const std::vector<std::pair<QString, std::string>>& items, Reader read) {
   auto* c = new QComboBox(this);
   c->setObjectName(QString::fromStdString(key));
+  if (const QString help = field_help(key); !help.isEmpty())
+    c->setToolTip(QString::fromStdString(key) + QStringLiteral("\n") + help);
   for (const auto& [label, value] : items) c->addItem(label, QString::fromStdString(value));
   form().own(key, id_);
   connect(c, &QComboBox::currentIndexChanged, this, [this, key, c](int index) {

@@ -8,6 +8,7 @@
 #include "app/gui/wizard.h"
 #include "workflows/pipeline.h"
 #include "core/io/scene_loader.h"
+#include "core/scene/scene_fields.h"
 
 #include <hdf5.h>
 
@@ -198,6 +199,7 @@ class WizardTest : public QObject {
   void volume_and_grading_walk_through();
   void open_scene_with_volume_and_grading();
   void bad_grading_shows_the_loader_message();
+  void design_fields_explain_themselves();
 };
 
 void WizardTest::writer_reads_back_every_sample() {
@@ -779,6 +781,30 @@ void WizardTest::bad_grading_shows_the_loader_message() {
   QVERIFY(set_points(p, "dem.sources[0].grading", {{0.06, 0.0}, {0.1, 0.6}, {0.15, 1.0}}));
   QVERIFY2(w.button(QWizard::NextButton)->isEnabled(), qPrintable(page_error(w)));
   QVERIFY(page_error(w).isEmpty());
+}
+
+// The [design] fields' tooltips say what the scene's field list says (core/scene/scene_fields.h):
+// meaning, unit, range and default, the same words docs/scene-format.md gives.
+void WizardTest::design_fields_explain_themselves() {
+  DesignWizard w;
+  int seen = 0;
+  for (const auto& f : iw::design_fields()) {
+    const QString name =
+        QStringLiteral("design.") + QString::fromUtf8(f.key.data(), qsizetype(f.key.size()));
+    QWidget* field = w.findChild<QLineEdit*>(name);
+    if (!field) field = w.findChild<QComboBox*>(name);
+    if (!field) continue;   // not every key has a field in the wizard
+    ++seen;
+    const QString tip = field->toolTip();
+    QVERIFY2(tip.contains(QString::fromUtf8(f.help.data(), qsizetype(f.help.size()))),
+             qPrintable(name + ": " + tip));
+    if (!f.unit.empty())
+      QVERIFY2(tip.contains(QString::fromUtf8(f.unit.data(), qsizetype(f.unit.size()))),
+               qPrintable(name + ": " + tip));
+  }
+  QVERIFY(seen >= 10);
+  const QString tip = w.findChild<QLineEdit*>("design.gamma_c")->toolTip();
+  QVERIFY2(tip.contains("[1, 3]") && tip.contains("default 1.4"), qPrintable(tip));
 }
 
 QTEST_MAIN(WizardTest)
