@@ -775,9 +775,9 @@ void basis_page(Document& doc, const ReportInputs& in,
       {"accuracy", accuracy_statement(scene, run)}};
   for (const auto& m : scene.dem.materials)
     inputs.push_back({"rock material " + m.name,
-                      "rho = " + num(m.density, 4) + " kg/m3, e_n = " + num(m.restitution_normal, 3) +
-                          ", e_t = " + num(m.restitution_tangential, 3) + ", mu = " +
-                          num(m.friction, 3)});
+                      "rho = " + num(m.rho, 4) + " kg/m3, e_n = " + num(m.e_n, 3) +
+                          ", e_t = " + num(m.e_t, 3) + ", mu = " +
+                          num(m.mu, 3)});
   doc.table({"input", "value"}, inputs, {0.25, 0.75});
 
 }

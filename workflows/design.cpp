@@ -470,9 +470,9 @@ StabilityDetail stability_detail(const Scene& scene, const FeMesh& mesh,
   const int dir = from_left ? -1 : 1;   // toward uphill
   const double x_back = from_left ? b.x_left : b.x_right;
   const RockMaterialSpec* rock = rock_material(scene);
-  st.friction_angle = std::atan(rock ? rock->friction : 0.5);
+  st.friction_angle = std::atan(rock ? rock->mu : 0.5);
   st.ka = (1.0 - std::sin(st.friction_angle)) / (1.0 + std::sin(st.friction_angle));
-  st.unit_weight = (rock ? rock->density : 2600.0) * g * st.solid_fraction;
+  st.unit_weight = (rock ? rock->rho : 2600.0) * g * st.solid_fraction;
   if (!run.snapshots.empty()) {
     const CoupledSnapshot& last = run.snapshots.back();
     double top = b.y_base;

@@ -78,7 +78,7 @@ DropRebound sample_drop_rebound(const std::string& scene_path) {
   DemSystem& sim = analysis.system();
   const double g = scene.gravity->norm(), r = sim.discs().radius[0];
   DropRebound out;
-  out.requested = scene.dem.boundaries[0].restitution_normal;
+  out.requested = scene.dem.boundaries[0].e_n;
   out.dt_fraction = analysis.setup().dt / analysis.setup().dt_critical;
   // The floor is the line y = y_floor (the sample's is horizontal); the disc meets it at
   // y = y_floor + r. Free flight keeps v^2 / 2 + g y exactly in the scheme (constant force).

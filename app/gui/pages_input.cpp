@@ -162,15 +162,15 @@ SitePage::SitePage(DesignWizard* w)
   auto* ground = group(tr("Ground surface (against the rocks)"), this, &f);
   f->addRow(tr("Normal restitution e_n"),
             with_typical(line("dem.boundaries[0].e_n",
-                              [](const Scene& s) { return num(s.dem.boundaries[0].restitution_normal); }),
+                              [](const Scene& s) { return num(s.dem.boundaries[0].e_n); }),
                          kRestitutionNormal));
   f->addRow(tr("Tangential restitution e_t"),
             with_typical(line("dem.boundaries[0].e_t",
-                              [](const Scene& s) { return num(s.dem.boundaries[0].restitution_tangential); }),
+                              [](const Scene& s) { return num(s.dem.boundaries[0].e_t); }),
                          kRestitutionTangential));
   f->addRow(tr("Friction mu"),
             with_typical(line("dem.boundaries[0].mu",
-                              [](const Scene& s) { return num(s.dem.boundaries[0].friction); }),
+                              [](const Scene& s) { return num(s.dem.boundaries[0].mu); }),
                          kFriction));
   left->addWidget(ground);
   auto* zone = group(tr("Accumulation zone"), this, &f);
@@ -308,30 +308,30 @@ RocksPage::RocksPage(DesignWizard* w)
   auto* mat = group(tr("Rock material"), this, &f);
   f->addRow(tr("Density [kg/m3]"),
             with_typical(line("dem.materials[0].rho",
-                              [](const Scene& s) { return num(s.dem.materials[0].density); }, "kg/m3"),
+                              [](const Scene& s) { return num(s.dem.materials[0].rho); }, "kg/m3"),
                          kDensity));
   f->addRow(tr("Normal restitution e_n"),
             with_typical(line("dem.materials[0].e_n",
-                              [](const Scene& s) { return num(s.dem.materials[0].restitution_normal); }),
+                              [](const Scene& s) { return num(s.dem.materials[0].e_n); }),
                          kRestitutionNormal));
   f->addRow(tr("Tangential restitution e_t"),
             with_typical(line("dem.materials[0].e_t",
-                              [](const Scene& s) { return num(s.dem.materials[0].restitution_tangential); }),
+                              [](const Scene& s) { return num(s.dem.materials[0].e_t); }),
                          kRestitutionTangential));
   f->addRow(tr("Friction mu"),
             with_typical(line("dem.materials[0].mu",
-                              [](const Scene& s) { return num(s.dem.materials[0].friction); }),
+                              [](const Scene& s) { return num(s.dem.materials[0].mu); }),
                          kFriction));
   left->addWidget(mat);
   auto* wall = group(tr("Rock against the wall's concrete"), this, &f);
   f->addRow(tr("Normal restitution e_n"),
-            with_typical(line("coupling.e_n", [](const Scene& s) { return num(s.coupling.restitution_normal); }),
+            with_typical(line("coupling.e_n", [](const Scene& s) { return num(s.coupling.e_n); }),
                          kRestitutionNormal));
   f->addRow(tr("Tangential restitution e_t"),
-            with_typical(line("coupling.e_t", [](const Scene& s) { return num(s.coupling.restitution_tangential); }),
+            with_typical(line("coupling.e_t", [](const Scene& s) { return num(s.coupling.e_t); }),
                          kRestitutionTangential));
   f->addRow(tr("Friction mu"),
-            with_typical(line("coupling.mu", [](const Scene& s) { return num(s.coupling.friction); }),
+            with_typical(line("coupling.mu", [](const Scene& s) { return num(s.coupling.mu); }),
                          kFriction));
   left->addWidget(wall);
   add_error_label(left);
@@ -435,7 +435,7 @@ void RocksPage::pack_now() {
                        .arg(packed_)
                        .arg(ms, 0, 'f', 0)
                        .arg(area, 0, 'g', 3)
-                       .arg(area * s.dem.thickness * s.dem.materials[0].density / 1000.0, 0, 'g', 3);
+                       .arg(area * s.dem.thickness * s.dem.materials[0].rho / 1000.0, 0, 'g', 3);
     if (src.count <= 0 && zone > 0.0)
       text += tr(" Packed fraction %1 of the zone (target %2).")
                   .arg(area / zone, 0, 'g', 3)

@@ -22,7 +22,7 @@ struct ContactLaw {
   double zeta_n = 0.0;   ///< normal damping ratio [-]
   double zeta_t = 0.0;   ///< tangential damping ratio [-]
   double mu = 0.0;       ///< sliding friction coefficient [-]
-  double mu_r = 0.0;     ///< rolling resistance coefficient [-]
+  double rolling_resistance = 0.0;   ///< mu_r, the rolling resistance coefficient [-]
   double k_n = 0.0;      ///< normal stiffness [N/m]
   double k_t = 0.0;      ///< tangential stiffness [N/m]
   /// The normal dashpot as the discrete scheme needs it (DiscreteDamping and
@@ -98,10 +98,10 @@ struct ContactForce {
   }
   const PairTorques tq = contact_torques(kin.normal, c.r1, c.r2, force);
   double roll_on_2 = 0.0;
-  if (law.mu_r > 0.0 && c.omega_rel != 0.0) {
+  if (law.rolling_resistance > 0.0 && c.omega_rel != 0.0) {
     const double r_eff = c.surface ? c.r2 : c.r1 * c.r2 / (c.r1 + c.r2);
     const double cap = std::abs(c.omega_rel) * c.i_eff / dt;   // do not reverse the spin
-    const double m_r = std::min(law.mu_r * r_eff * f_n, cap);
+    const double m_r = std::min(law.rolling_resistance * r_eff * f_n, cap);
     roll_on_2 = -std::copysign(m_r, c.omega_rel);
   }
   out.rolling_torque = roll_on_2;

@@ -49,7 +49,7 @@ DemSystem::DemSystem(Discs discs, std::vector<ContactProperties> materials,
   auto note_effects = [&](const std::vector<ContactLaw>& laws, bool rolling) {
     for (const auto& l : laws) {
       friction_on_ |= l.mu > 0.0;
-      rolling_on_ |= rolling && l.mu_r > 0.0;
+      rolling_on_ |= rolling && l.rolling_resistance > 0.0;
     }
   };
   note_effects(pair_laws_, true);
@@ -183,13 +183,13 @@ void DemSystem::build_surface_laws() {
         const ContactProperties& pb = surfaces_[b];
         body_pair_laws_[a * nbody + b] = with_stiffness(
             {clipped_damping_ratio_for_restitution(
-                 std::sqrt(pa.restitution_normal * pb.restitution_normal)),
+                 std::sqrt(pa.e_n * pb.e_n)),
              damping_ratio_from_restitution(
-                 std::sqrt(pa.restitution_tangential * pb.restitution_tangential)),
-             std::min(pa.friction, pb.friction), 0.0, 0.0, 0.0, false, {}},
+                 std::sqrt(pa.e_t * pb.e_t)),
+             std::min(pa.mu, pb.mu), 0.0, 0.0, 0.0, false, {}},
             parameters_.normal_stiffness,
-            pa.tangential_restitution > 0.0 && pb.tangential_restitution > 0.0
-                ? std::sqrt(pa.tangential_restitution * pb.tangential_restitution)
+            pa.R_t > 0.0 && pb.R_t > 0.0
+                ? std::sqrt(pa.R_t * pb.R_t)
                 : 0.0);
       }
   }
@@ -280,18 +280,18 @@ void DemSystem::check_initial_overlaps() {
 ContactLaw DemSystem::law_for_pair(int a, int b) const {
   const ContactProperties& pa = materials_[static_cast<std::size_t>(a)];
   const ContactProperties& pb = materials_[static_cast<std::size_t>(b)];
-  const double e_n = std::sqrt(pa.restitution_normal * pb.restitution_normal);
-  const double e_t = std::sqrt(pa.restitution_tangential * pb.restitution_tangential);
+  const double e_n = std::sqrt(pa.e_n * pb.e_n);
+  const double e_t = std::sqrt(pa.e_t * pb.e_t);
   // R_t where both materials give it (their geometric mean), else e_t's dashpot.
-  const bool r_t = pa.tangential_restitution > 0.0 && pb.tangential_restitution > 0.0;
+  const bool r_t = pa.R_t > 0.0 && pb.R_t > 0.0;
   return with_stiffness({clipped_damping_ratio_for_restitution(e_n),
-                         damping_ratio_from_restitution(e_t), std::min(pa.friction, pb.friction),
+                         damping_ratio_from_restitution(e_t), std::min(pa.mu, pb.mu),
                          std::min(pa.rolling_resistance, pb.rolling_resistance), 0.0, 0.0, true,
                          discrete_damping_for_restitution(e_n)},
                         kind_stiffness(parameters_.pair_stiffness,
                                        static_cast<std::size_t>(a) * materials_.size() +
                                            static_cast<std::size_t>(b)),
-                        r_t ? std::sqrt(pa.tangential_restitution * pb.tangential_restitution)
+                        r_t ? std::sqrt(pa.R_t * pb.R_t)
                             : 0.0);
 }
 
@@ -324,11 +324,11 @@ ContactLaw DemSystem::law_for_boundary(int a, int b) const {
 }
 
 ContactLaw DemSystem::law_of_surface(const ContactProperties& pb, double k_n) const {
-  return with_stiffness({clipped_damping_ratio_for_restitution(pb.restitution_normal),
-                         damping_ratio_from_restitution(pb.restitution_tangential), pb.friction,
+  return with_stiffness({clipped_damping_ratio_for_restitution(pb.e_n),
+                         damping_ratio_from_restitution(pb.e_t), pb.mu,
                          pb.rolling_resistance, 0.0, 0.0, true,
-                         discrete_damping_for_restitution(pb.restitution_normal)},
-                        k_n, pb.tangential_restitution);
+                         discrete_damping_for_restitution(pb.e_n)},
+                        k_n, pb.R_t);
 }
 
 double DemSystem::critical_time_step(const Discs& discs,
@@ -343,13 +343,13 @@ double DemSystem::critical_time_step(const Discs& discs,
   for (const auto& a : materials)
     for (const auto& b : materials) {
       zn_pair = std::max(zn_pair, clipped_damping_ratio_for_restitution(
-                                      std::sqrt(a.restitution_normal * b.restitution_normal)));
+                                      std::sqrt(a.e_n * b.e_n)));
       zt_pair = std::max(zt_pair, damping_ratio_from_restitution(std::sqrt(
-                                      a.restitution_tangential * b.restitution_tangential)));
+                                      a.e_t * b.e_t)));
     }
   for (const auto& b : boundaries) {
-    zn_boundary = std::max(zn_boundary, clipped_damping_ratio_for_restitution(b.restitution_normal));
-    zt_boundary = std::max(zt_boundary, damping_ratio_from_restitution(b.restitution_tangential));
+    zn_boundary = std::max(zn_boundary, clipped_damping_ratio_for_restitution(b.e_n));
+    zt_boundary = std::max(zt_boundary, damping_ratio_from_restitution(b.e_t));
   }
   double dt = kInf;
   // Two of the lightest discs: m_eff = m/2, tangential m_t = m_eff/3 (solid discs).
@@ -364,9 +364,9 @@ double DemSystem::critical_time_step(const Discs& discs,
   const double m_surface = node_mass > 0.0 ? m_min * node_mass / (m_min + node_mass) : m_min;
   for (const auto& s : surfaces) {
     dt = std::min(dt, iw::critical_time_step(
-                          k_n, m_surface, clipped_damping_ratio_for_restitution(s.restitution_normal)));
+                          k_n, m_surface, clipped_damping_ratio_for_restitution(s.e_n)));
     dt = std::min(dt, iw::critical_time_step(k_t, m_surface / 3.0,
-                                             damping_ratio_from_restitution(s.restitution_tangential)));
+                                             damping_ratio_from_restitution(s.e_t)));
   }
   return dt;
 }

@@ -24,15 +24,16 @@ namespace iw {
 class StateOut;
 class StateIn;
 
-/// Contact properties of a rock material or a boundary.
+/// Contact properties of a rock material or a boundary, named as the scene's keys are
+/// (docs/scene-format.md).
 struct ContactProperties {
-  double restitution_normal = 0.5;       ///< e_n in (0, 1]
-  double restitution_tangential = 0.9;   ///< e_t in (0, 1]
-  double friction = 0.5;                 ///< mu
-  double rolling_resistance = 0.0;       ///< mu_r [-]
+  double e_n = 0.5;                  ///< normal restitution in (0, 1]
+  double e_t = 0.9;                  ///< tangential restitution of the spring-dashpot in (0, 1]
+  double mu = 0.5;                   ///< sliding friction
+  double rolling_resistance = 0.0;   ///< mu_r [-]
   /// R_t in [1/3, 1]: the tangential restitution of the rock's centre (docs/design.md,
   /// "Tangential restitution R_t"); 0: not given, the tangential dashpot follows e_t.
-  double tangential_restitution = 0.0;
+  double R_t = 0.0;
 };
 
 /// Pinballs (Teixeira et al., section 4): massless discs embedded in the boundary elements of an FE body.

@@ -221,13 +221,13 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
       const auto &m = x.materials[i], &n = y.materials[i];
       const std::string k = at("dem.materials", i);
       d.eq(k + ".name", m.name, n.name);
-      d.eq(k + ".rho", m.density, n.density);
-      d.eq(k + ".e_n", m.restitution_normal, n.restitution_normal);
-      d.eq(k + ".e_t", m.restitution_tangential, n.restitution_tangential);
-      d.eq(k + ".R_t", m.tangential_restitution, n.tangential_restitution);
+      d.eq(k + ".rho", m.rho, n.rho);
+      d.eq(k + ".e_n", m.e_n, n.e_n);
+      d.eq(k + ".e_t", m.e_t, n.e_t);
+      d.eq(k + ".R_t", m.R_t, n.R_t);
       d.eq(k + ".E", m.youngs_modulus, n.youngs_modulus);
       d.eq(k + ".nu", m.poisson_ratio, n.poisson_ratio);
-      d.eq(k + ".mu", m.friction, n.friction);
+      d.eq(k + ".mu", m.mu, n.mu);
       d.eq(k + ".rolling_resistance", m.rolling_resistance, n.rolling_resistance);
     }
   if (d.sizes("dem.discs", x.discs.size(), y.discs.size()))
@@ -262,12 +262,12 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
       d.eq(k + ".name", m.name, n.name);
       d.points(k + ".points", m.points, n.points);
       d.eq(k + ".closed", m.closed, n.closed);
-      d.eq(k + ".e_n", m.restitution_normal, n.restitution_normal);
-      d.eq(k + ".e_t", m.restitution_tangential, n.restitution_tangential);
-      d.eq(k + ".R_t", m.tangential_restitution, n.tangential_restitution);
+      d.eq(k + ".e_n", m.e_n, n.e_n);
+      d.eq(k + ".e_t", m.e_t, n.e_t);
+      d.eq(k + ".R_t", m.R_t, n.R_t);
       d.eq(k + ".E", m.youngs_modulus, n.youngs_modulus);
       d.eq(k + ".nu", m.poisson_ratio, n.poisson_ratio);
-      d.eq(k + ".mu", m.friction, n.friction);
+      d.eq(k + ".mu", m.mu, n.mu);
       d.eq(k + ".rolling_resistance", m.rolling_resistance, n.rolling_resistance);
     }
   const CouplingSpec &c = a.coupling, &e = b.coupling;
@@ -276,10 +276,10 @@ void dem(Diff& d, const Scene& a, const Scene& b) {
   d.eq("coupling.pinballs_per_edge", c.pinballs_per_edge, e.pinballs_per_edge);
   d.eq("coupling.pinball_surface", c.pinball_spheres, e.pinball_spheres);
   d.eq("coupling.substeps", c.substeps, e.substeps);
-  d.eq("coupling.e_n", c.restitution_normal, e.restitution_normal);
-  d.eq("coupling.e_t", c.restitution_tangential, e.restitution_tangential);
-  d.eq("coupling.R_t", c.tangential_restitution, e.tangential_restitution);
-  d.eq("coupling.mu", c.friction, e.friction);
+  d.eq("coupling.e_n", c.e_n, e.e_n);
+  d.eq("coupling.e_t", c.e_t, e.e_t);
+  d.eq("coupling.R_t", c.R_t, e.R_t);
+  d.eq("coupling.mu", c.mu, e.mu);
   d.eq("coupling.rolling_resistance", c.rolling_resistance, e.rolling_resistance);
   d.eq("coupling.critical_nodes", c.critical_nodes, e.critical_nodes);
   d.eq("coupling.interface", c.interface_solve, e.interface_solve);

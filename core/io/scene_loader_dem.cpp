@@ -30,7 +30,7 @@ std::string point_text(const Eigen::Vector2d& p) {
 
 // Contact coefficients shared by rock materials and boundaries.
 struct Contact {
-  double e_n, e_t, mu, mu_r, r_t;
+  double e_n, e_t, mu, rolling_resistance, R_t;   // named as the keys are
 };
 
 Contact read_contact(const TomlTable& t) {
@@ -218,11 +218,11 @@ void read_boundary(const TomlTable& t, DemSpec& dem, UniqueNames& names) {
                        "implied (drop the last point)");
   }
   const Contact k = read_contact(t);
-  b.restitution_normal = k.e_n;
-  b.restitution_tangential = k.e_t;
-  b.friction = k.mu;
-  b.rolling_resistance = k.mu_r;
-  b.tangential_restitution = k.r_t;
+  b.e_n = k.e_n;
+  b.e_t = k.e_t;
+  b.mu = k.mu;
+  b.rolling_resistance = k.rolling_resistance;
+  b.R_t = k.R_t;
   read_elastic(t, dem, false, b.youngs_modulus, b.poisson_ratio);
   dem.boundaries.push_back(std::move(b));
 }
@@ -326,13 +326,13 @@ void read_dem(const TomlTable& root, Scene& s) {
       RockMaterialSpec spec;
       spec.name = m.str("name");
       material_names.add(m, spec.name);
-      spec.density = m.num_or("rho", kDensity, positive(1e5), 2600.0);
+      spec.rho = m.num_or("rho", kDensity, positive(1e5), 2600.0);
       const Contact k = read_contact(m);
-      spec.restitution_normal = k.e_n;
-      spec.restitution_tangential = k.e_t;
-      spec.friction = k.mu;
-      spec.rolling_resistance = k.mu_r;
-      spec.tangential_restitution = k.r_t;
+      spec.e_n = k.e_n;
+      spec.e_t = k.e_t;
+      spec.mu = k.mu;
+      spec.rolling_resistance = k.rolling_resistance;
+      spec.R_t = k.R_t;
       read_elastic(m, dem, true, spec.youngs_modulus, spec.poisson_ratio);
       dem.materials.push_back(spec);
     });
@@ -384,11 +384,11 @@ void read_coupling(const TomlTable& root, Scene& s) {
       cs.substeps = static_cast<int>(c->integer_or("substeps", 1, 100000, 1));
   }
   const Contact k = read_contact(*c);
-  cs.restitution_normal = k.e_n;
-  cs.restitution_tangential = k.e_t;
-  cs.friction = k.mu;
-  cs.rolling_resistance = k.mu_r;
-  cs.tangential_restitution = k.r_t;
+  cs.e_n = k.e_n;
+  cs.e_t = k.e_t;
+  cs.mu = k.mu;
+  cs.rolling_resistance = k.rolling_resistance;
+  cs.R_t = k.R_t;
   cs.critical_nodes = static_cast<int>(c->integer_or("critical_nodes", 0, 100, 3));
   cs.interface_solve = c->choice_or("interface", {"solved", "predicted"}, 0) == 0;
 }

@@ -261,12 +261,12 @@ void write_dem(Writer& w, const Scene& s) {
   for (const RockMaterialSpec& m : d.materials) {
     w.header("[[dem.materials]]");
     w.str("name", m.name);
-    w.num("rho", m.density);
-    w.num("e_n", m.restitution_normal);
+    w.num("rho", m.rho);
+    w.num("e_n", m.e_n);
     // R_t and e_t exclude each other (the loader refuses both).
-    if (m.tangential_restitution > 0.0) w.num("R_t", m.tangential_restitution);
-    else w.num("e_t", m.restitution_tangential);
-    w.num("mu", m.friction);
+    if (m.R_t > 0.0) w.num("R_t", m.R_t);
+    else w.num("e_t", m.e_t);
+    w.num("mu", m.mu);
     w.num("rolling_resistance", m.rolling_resistance);
     if (d.stiffness_materials) {   // refused under the other rules
       w.num("E", m.youngs_modulus);
@@ -300,10 +300,10 @@ void write_dem(Writer& w, const Scene& s) {
     w.str("name", b.name);
     w.key("points", points(b.points));
     w.boolean("closed", b.closed);
-    w.num("e_n", b.restitution_normal);
-    if (b.tangential_restitution > 0.0) w.num("R_t", b.tangential_restitution);
-    else w.num("e_t", b.restitution_tangential);
-    w.num("mu", b.friction);
+    w.num("e_n", b.e_n);
+    if (b.R_t > 0.0) w.num("R_t", b.R_t);
+    else w.num("e_t", b.e_t);
+    w.num("mu", b.mu);
     w.num("rolling_resistance", b.rolling_resistance);
     if (d.stiffness_materials && b.youngs_modulus > 0.0) {   // without E: rigid
       w.num("E", b.youngs_modulus);
@@ -318,10 +318,10 @@ void write_dem(Writer& w, const Scene& s) {
     if (c.mode == CouplingMode::pinballs && c.pinball_spheres) w.str("pinball_surface", "spheres");
     if (c.substeps > 0) w.integer("substeps", c.substeps);
     else w.str("substeps", "auto");
-    w.num("e_n", c.restitution_normal);
-    if (c.tangential_restitution > 0.0) w.num("R_t", c.tangential_restitution);
-    else w.num("e_t", c.restitution_tangential);
-    w.num("mu", c.friction);
+    w.num("e_n", c.e_n);
+    if (c.R_t > 0.0) w.num("R_t", c.R_t);
+    else w.num("e_t", c.e_t);
+    w.num("mu", c.mu);
     w.num("rolling_resistance", c.rolling_resistance);
     w.integer("critical_nodes", c.critical_nodes);
     if (!c.interface_solve) w.str("interface", "predicted");

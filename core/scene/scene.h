@@ -146,14 +146,15 @@ struct OutputSpec {
 /// of the restitutions, the smaller friction and rolling coefficients).
 struct RockMaterialSpec {
   std::string name;
-  double density = 2600.0;          ///< rho [kg/m^3]
-  double restitution_normal = 0.5;  ///< e_n in (0, 1]
-  double restitution_tangential = 0.9;  ///< e_t in (0, 1] (tangential spring-dashpot, see design.md)
-  double friction = 0.5;            ///< mu >= 0
+  double rho = 2600.0;              ///< density [kg/m^3]
+  // The contact parameters, named as the scene's keys are (docs/scene-format.md).
+  double e_n = 0.5;                 ///< normal restitution in (0, 1]
+  double e_t = 0.9;                 ///< tangential restitution of the spring-dashpot in (0, 1]
+  double mu = 0.5;                  ///< sliding friction >= 0
   double rolling_resistance = 0.0;  ///< mu_r >= 0 [-]: resisting torque mu_r r F_n (0 = off)
-  /// R_t in [1/3, 1], the tangential restitution of the rock's centre (`R_t`, instead of e_t;
-  /// docs/scene-format.md); 0 = not given.
-  double tangential_restitution = 0.0;
+  /// The tangential restitution of the rock's centre in [1/3, 1] (instead of e_t); 0 = not
+  /// given.
+  double R_t = 0.0;
   /// Elastic constants for dem.stiffness = "materials" (`E`, `nu`): 0 = not given.
   double youngs_modulus = 0.0;      ///< [Pa]
   double poisson_ratio = 0.25;
@@ -186,11 +187,12 @@ struct BoundarySpec {
   std::string name;
   std::vector<Eigen::Vector2d> points;   ///< >= 2 [m]
   bool closed = false;
-  double restitution_normal = 0.5;
-  double restitution_tangential = 0.9;
-  double friction = 0.5;
+  // The contact parameters against a rock, named as the scene's keys are.
+  double e_n = 0.5;
+  double e_t = 0.9;
+  double mu = 0.5;
   double rolling_resistance = 0.0;
-  double tangential_restitution = 0.0;   ///< R_t (0 = not given: e_t)
+  double R_t = 0.0;   ///< 0 = not given: e_t
   /// Elastic constants for dem.stiffness = "materials": 0 = a rigid boundary.
   double youngs_modulus = 0.0;           ///< [Pa]
   double poisson_ratio = 0.25;
@@ -253,11 +255,12 @@ struct CouplingSpec {
   /// the pinballs of Teixeira et al.).
   bool pinball_spheres = false;
   int substeps = 0;                 ///< DEM steps per FE step n (dt = DT / n); 0 = auto
-  double restitution_normal = 0.5;  ///< of the body's surface against a rock
-  double restitution_tangential = 0.9;
-  double friction = 0.5;
+  // The contact parameters of the body's surface against a rock, named as the scene's keys are.
+  double e_n = 0.5;
+  double e_t = 0.9;
+  double mu = 0.5;
   double rolling_resistance = 0.0;
-  double tangential_restitution = 0.0;   ///< R_t (0 = not given: e_t)
+  double R_t = 0.0;   ///< 0 = not given: e_t
   int critical_nodes = 3;           ///< K nodes with the highest peak von Mises, reported
   /// Lockstep pinball coupling: the interface solved within each step ("solved", the default)
   /// or the pinballs' end predicted from the FE state at its start ("predicted", the scheme

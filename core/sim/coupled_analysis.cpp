@@ -68,8 +68,8 @@ CoupledAnalysis::CoupledAnalysis(const Scene& scene, FeMesh mesh,
   // Every connected part of the mesh is a body of its own, with the coupling's surface.
   const int n_bodies = layout_->n_bodies();
   in.fe.surfaces.assign(static_cast<std::size_t>(std::max(1, n_bodies)),
-                        {c.restitution_normal, c.restitution_tangential, c.friction,
-                         c.rolling_resistance, c.tangential_restitution});
+                        {c.e_n, c.e_t, c.mu,
+                         c.rolling_resistance, c.R_t});
   {
     // The wall's elastic constants, for dem.stiffness = "materials".
     const Elastic2D& m = model.material();

@@ -24,8 +24,9 @@ std::string fmt(double v) {
   return s.str();
 }
 
-ContactProperties contact_of(double e_n, double e_t, double mu, double mu_r, double r_t) {
-  return {e_n, e_t, mu, mu_r, r_t};
+ContactProperties contact_of(double e_n, double e_t, double mu, double rolling_resistance,
+                             double R_t) {
+  return {e_n, e_t, mu, rolling_resistance, R_t};
 }
 
 }  // namespace
@@ -51,7 +52,7 @@ void DemAnalysis::materials_stiffness(const Scene& scene, const Discs& discs,
   auto compliance = [](double e, double nu) { return e > 0.0 ? (1.0 - nu * nu) / e : 0.0; };
   auto mass = [&](std::size_t a) {
     const double area = std::numbers::pi * radius[a] * radius[a];
-    return dem.materials[a].density * t *
+    return dem.materials[a].rho * t *
            (dem.blocks ? area * (4.0 / 3.0) * radius[a] / dem.effective_width : area);
   };
   for (std::size_t a = 0; a < nm; ++a)
@@ -133,8 +134,8 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   std::vector<ContactProperties> materials;
   for (const auto& m : dem.materials) {
     material_names_.push_back(m.name);
-    materials.push_back(contact_of(m.restitution_normal, m.restitution_tangential, m.friction,
-                                   m.rolling_resistance, m.tangential_restitution));
+    materials.push_back(contact_of(m.e_n, m.e_t, m.mu,
+                                   m.rolling_resistance, m.R_t));
   }
   auto material_index = [&](const std::string& name) {
     if (name.empty() && dem.materials.size() == 1) return 0;
@@ -146,7 +147,7 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
   for (const auto& s : specs) {
     const int m = material_index(s.material);
     const std::size_t i = discs.add_disc(s.position.x(), s.position.y(), s.radius,
-                                         dem.materials[static_cast<std::size_t>(m)].density,
+                                         dem.materials[static_cast<std::size_t>(m)].rho,
                                          dem.thickness, m,
                                          dem.blocks ? dem.effective_width : 0.0);
     discs.vx[i] = s.velocity.x();
@@ -163,9 +164,9 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     line.closed = spec.closed;
     line.boundary = static_cast<int>(b);
     lines.push_back(line);
-    boundaries.push_back(contact_of(spec.restitution_normal, spec.restitution_tangential,
-                                    spec.friction, spec.rolling_resistance,
-                                    spec.tangential_restitution));
+    boundaries.push_back(contact_of(spec.e_n, spec.e_t,
+                                    spec.mu, spec.rolling_resistance,
+                                    spec.R_t));
   }
 
   // Normal stiffness. Auto: the overlap of a disc meeting a rigid surface at speed v is
@@ -220,7 +221,7 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     r.impact_speed = v;
     if (dem.stiffness_auto) {
       double rho = 0.0;
-      for (const auto& m : dem.materials) rho = std::max(rho, m.density);
+      for (const auto& m : dem.materials) rho = std::max(rho, m.rho);
       p.normal_stiffness =
           rho * std::numbers::pi * dem.thickness * v * v / (dem.max_overlap * dem.max_overlap);
       if (dem.blocks) {

@@ -347,7 +347,7 @@ TEST(contact_force, SlidingIsCappedAndTheLedgerKeepsTheLoss) {
 TEST(contact_force, RollingTorqueOpposesTheSpinAndCannotReverseIt) {
   ContactLaw law;
   law.k_n = 1e6;
-  law.mu_r = 0.1;
+  law.rolling_resistance = 0.1;
   ContactState c = approaching_pair();
   c.omega_rel = 2.0;
   const double f_n = 1e6 * 1e-3;

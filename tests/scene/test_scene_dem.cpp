@@ -157,10 +157,10 @@ TEST(scene_dem, full_scene_exact_values) {
 
   ASSERT_EQ(d.materials.size(), 2u);
   EXPECT_EQ(d.materials[0].name, "granite");
-  EXPECT_DOUBLE_EQ(d.materials[0].density, 2700.0);
-  EXPECT_EQ(d.materials[0].restitution_normal, 0.3);
-  EXPECT_EQ(d.materials[0].restitution_tangential, 0.8);
-  EXPECT_EQ(d.materials[0].friction, 0.6);
+  EXPECT_DOUBLE_EQ(d.materials[0].rho, 2700.0);
+  EXPECT_EQ(d.materials[0].e_n, 0.3);
+  EXPECT_EQ(d.materials[0].e_t, 0.8);
+  EXPECT_EQ(d.materials[0].mu, 0.6);
   EXPECT_EQ(d.materials[0].rolling_resistance, 0.05);
   EXPECT_EQ(d.materials[1].name, "gravel");
 
@@ -202,9 +202,9 @@ TEST(scene_dem, full_scene_exact_values) {
   ASSERT_EQ(d.boundaries[0].points.size(), 3u);
   EXPECT_EQ(d.boundaries[0].points[1], Eigen::Vector2d(-5, 0));
   EXPECT_FALSE(d.boundaries[0].closed);
-  EXPECT_EQ(d.boundaries[0].restitution_normal, 0.4);
-  EXPECT_EQ(d.boundaries[0].restitution_tangential, 0.7);
-  EXPECT_EQ(d.boundaries[0].friction, 0.8);
+  EXPECT_EQ(d.boundaries[0].e_n, 0.4);
+  EXPECT_EQ(d.boundaries[0].e_t, 0.7);
+  EXPECT_EQ(d.boundaries[0].mu, 0.8);
   EXPECT_EQ(d.boundaries[0].rolling_resistance, 0.1);
   EXPECT_TRUE(d.boundaries[1].closed);
 
@@ -235,10 +235,10 @@ TEST(scene_dem, defaults_when_keys_are_absent) {
   EXPECT_EQ(d.energy_tolerance, 0.05);
   ASSERT_EQ(d.materials.size(), 1u);
   const iw::RockMaterialSpec& m = d.materials[0];
-  EXPECT_EQ(m.density, 2600.0);
-  EXPECT_EQ(m.restitution_normal, 0.5);
-  EXPECT_EQ(m.restitution_tangential, 0.9);
-  EXPECT_EQ(m.friction, 0.5);
+  EXPECT_EQ(m.rho, 2600.0);
+  EXPECT_EQ(m.e_n, 0.5);
+  EXPECT_EQ(m.e_t, 0.9);
+  EXPECT_EQ(m.mu, 0.5);
   EXPECT_EQ(m.rolling_resistance, 0.0);
   ASSERT_EQ(d.discs.size(), 1u);
   EXPECT_EQ(d.discs[0].material, "rock");  // the only DEM material
@@ -247,9 +247,9 @@ TEST(scene_dem, defaults_when_keys_are_absent) {
   ASSERT_EQ(d.boundaries.size(), 1u);
   const iw::BoundarySpec& g = d.boundaries[0];
   EXPECT_FALSE(g.closed);
-  EXPECT_EQ(g.restitution_normal, 0.5);
-  EXPECT_EQ(g.restitution_tangential, 0.9);
-  EXPECT_EQ(g.friction, 0.5);
+  EXPECT_EQ(g.e_n, 0.5);
+  EXPECT_EQ(g.e_t, 0.9);
+  EXPECT_EQ(g.mu, 0.5);
   EXPECT_EQ(g.rolling_resistance, 0.0);
   EXPECT_TRUE(s.transient.enabled);
   EXPECT_EQ(s.transient.duration, 2.0);
@@ -329,7 +329,7 @@ TEST(scene_dem, unit_strings_convert_to_si) {
   EXPECT_DOUBLE_EQ(d.velocity.x(), 10.0);
   EXPECT_DOUBLE_EQ(d.velocity.y(), -2.0);
   EXPECT_EQ(d.angular_velocity, 3.0);
-  EXPECT_DOUBLE_EQ(s.dem.materials[0].density, 2500.0);
+  EXPECT_DOUBLE_EQ(s.dem.materials[0].rho, 2500.0);
   const Scene t = load(with(kDemOnly, "[[dem.materials]]",
                             "[dem]\nthickness = \"20 cm\"\nimpact_speed = \"72 km/h\"\nair_drag = "
                             "\"0.5 1/s\"\ndomain_margin = \"150 cm\"\n[[dem.materials]]"));
@@ -554,9 +554,9 @@ TEST(scene_dem, stiffness_from_the_materials_needs_each_rock_s_e) {
 TEST(scene_dem, tangential_restitution_is_read_where_given) {
   const Scene s = iw::load_scene_text(
       with(kDemOnly, "name = \"rock\"", "name = \"rock\"\nR_t = 0.8"), "t.toml");
-  EXPECT_DOUBLE_EQ(s.dem.materials[0].tangential_restitution, 0.8);
+  EXPECT_DOUBLE_EQ(s.dem.materials[0].R_t, 0.8);
   const Scene d = iw::load_scene_text(kDemOnly, "t.toml");
-  EXPECT_EQ(d.dem.materials[0].tangential_restitution, 0.0);   // not given: e_t's dashpot
+  EXPECT_EQ(d.dem.materials[0].R_t, 0.0);   // not given: e_t's dashpot
 }
 
 TEST(scene_dem_geometry, simple_polygons_load) {
