@@ -224,6 +224,168 @@ void run_replay(const ReplayJob& job, double run_dt, const CancelFlag* cancel, W
   out.h_half = concrete_values(fine_h2, *job.mesh_h2, shadow, out.checks);
 }
 
+/// A rerun's scene, mesh and rocks, built on the calling thread (Gmsh).
+struct VariantJob {
+  Scene scene;
+  std::shared_ptr<const FeMesh> mesh;
+  std::vector<DiscSpec> discs;
+};
+
+/// The reruns' scenes, meshes and rocks, on this thread; a variant whose scene cannot be built
+/// is marked failed with the loader's message.
+std::vector<VariantJob> variant_jobs(const std::string& scene_path,
+                                     const std::vector<std::string>& overrides, double run_dt,
+                                     std::vector<SensitivityVariant>& variants) {
+  std::vector<VariantJob> jobs(variants.size());
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    SensitivityVariant& var = variants[v];
+    if (var.status != "ok") continue;
+    // The step is set on the scene, after a preset has set its own from the mesh.
+    std::vector<std::string> set = overrides;
+    for (const std::string& o : var.overrides)
+      if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
+    try {
+      jobs[v].scene = load_scene_file(scene_path, set);
+      jobs[v].mesh = std::make_shared<const FeMesh>(mesh_scene_body(jobs[v].scene));
+      jobs[v].discs = scene_discs(jobs[v].scene);
+      jobs[v].scene = resolve_accuracy(jobs[v].scene, *jobs[v].mesh, jobs[v].discs);
+      jobs[v].scene.transient.dt = 0.5 * run_dt;
+    } catch (const InputError& e) {
+      var.status = "failed";
+      var.message = e.what();
+    }
+  }
+  return jobs;
+}
+
+/// The wall under the run's own loads: the concrete checks among `checks`, when the h/2 wall
+/// (the second variant) can be built. Sets up `job` on this thread, or says in `replay` why
+/// the replay is not run.
+void prepare_replay(const std::string& scene_path, const std::vector<std::string>& overrides,
+                    double run_dt, const std::vector<std::string>& checks,
+                    const std::vector<SensitivityVariant>& variants, ReplayJob& job,
+                    WallReplay& replay) {
+  for (const std::string& name : checks)
+    if (is_concrete_check(name)) replay.checks.push_back(name);
+  if (replay.checks.empty()) {
+    replay.status = "not run";
+    replay.message = "no concrete checks";
+  } else if (variants[1].status != "ok") {
+    replay.status = "not run";
+    replay.message = variants[1].message;
+  } else {
+    try {
+      std::vector<std::string> set = overrides;
+      for (const std::string& o : variants[1].overrides)
+        if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
+      job.scene = load_scene_file(scene_path, overrides);
+      job.mesh = std::make_shared<const FeMesh>(mesh_scene_body(job.scene));
+      job.discs = scene_discs(job.scene);
+      job.scene = resolve_accuracy(job.scene, *job.mesh, job.discs);
+      job.scene.transient.dt = run_dt;
+      job.scene_h2 = load_scene_file(scene_path, set);
+      job.mesh_h2 = std::make_shared<const FeMesh>(mesh_scene_body(job.scene_h2));
+    } catch (const InputError& e) {
+      replay.status = "failed";
+      replay.message = e.what();
+    }
+  }
+}
+
+/// The log of the tasks that run at once: one line at a time.
+struct TaskLog {
+  const std::function<void(const std::string&)>& log;
+  std::mutex mutex;
+  void operator()(const std::string& line) {
+    if (!log) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    log(line);
+  }
+};
+
+/// The replay task: runs it (when prepared) and logs its outcome.
+void replay_task(const ReplayJob& job, double run_dt, const CancelFlag* cancel,
+                 WallReplay& replay, TaskLog& log) {
+  if (replay.status != "ok") return;
+  try {
+    run_replay(job, run_dt, cancel, replay);
+  } catch (const SolverError& e) {
+    replay.status = "failed";
+    replay.message = e.what();
+  } catch (const InputError& e) {
+    replay.status = "failed";
+    replay.message = e.what();
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ", %.1f s", replay.wall_time_s);
+  log("the wall under the run's loads (DT/2; DT/2, h/2)  " + replay.status + buf +
+      (replay.message.empty() ? "" : ": " + replay.message));
+}
+
+/// One rerun's task: the coupled run of its scene and the design code's checks on it, the
+/// value of each of `checks` (NaN where the rerun has no such check), and its log line.
+void variant_task(const VariantJob& job, const std::vector<std::string>& checks,
+                  const CancelFlag* cancel, SensitivityVariant& var, TaskLog& log) {
+  if (var.status != "ok") return;
+  if (cancel_requested(cancel)) {
+    var.status = "not run";
+    var.message = "stopped";
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    CoupledAnalysis analysis(job.scene, *job.mesh, job.discs);
+    analysis.set_cancel_flag(cancel);
+    const CoupledRunResult run = analysis.run(nullptr);
+    if (run.cancelled) {
+      var.status = "cancelled";
+    } else {
+      const standards::DesignInputs in = design_inputs(job.scene);
+      const auto code = standards::make_design_code(in.code);
+      const std::vector<standards::Check> found =
+          code->checks(in, design_results(job.scene, *job.mesh, run));
+      for (const std::string& name : checks) {
+        const auto c = std::find_if(found.begin(), found.end(),
+                                    [&](const standards::Check& k) { return k.name == name; });
+        var.values.push_back(c == found.end() ? std::numeric_limits<double>::quiet_NaN()
+                                              : sensitivity_value(*c));
+      }
+      var.steps = run.fe.steps;
+    }
+  } catch (const SolverError& e) {
+    var.status = "failed";
+    var.message = e.what();
+  } catch (const InputError& e) {
+    var.status = "failed";
+    var.message = e.what();
+  }
+  var.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ", %.1f s", var.wall_time_s);
+  log(var.name + "  " + var.status + buf + (var.message.empty() ? "" : ": " + var.message));
+}
+
+/// Runs task(0) .. task(tasks - 1) on up to `threads` threads (each task's own loops on one),
+/// taking the next one as each finishes.
+void run_tasks(std::size_t tasks, int threads, const std::function<void(std::size_t)>& task) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k = next++; k < tasks; k = next++) task(k);
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(tasks)));
+  if (n <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < n; ++t)
+      pool.emplace_back([&worker] {
+        set_thread_count(1);
+        worker();
+      });
+    for (auto& t : pool) t.join();
+  }
+}
+
 }  // namespace
 
 DesignSensitivity run_design_sensitivity(const std::string& scene_path,
@@ -243,145 +405,19 @@ DesignSensitivity run_design_sensitivity(const std::string& scene_path,
   }
   const Scene base = load_scene_file(scene_path, overrides);
   s.variants = sensitivity_variants(base, run_dt);
-
-  // The variants' scenes, meshes and rocks, on this thread.
-  struct Job {
-    Scene scene;
-    std::shared_ptr<const FeMesh> mesh;
-    std::vector<DiscSpec> discs;
-  };
-  std::vector<Job> jobs(s.variants.size());
-  for (std::size_t v = 0; v < s.variants.size(); ++v) {
-    SensitivityVariant& var = s.variants[v];
-    if (var.status != "ok") continue;
-    // The step is set on the scene, after a preset has set its own from the mesh.
-    std::vector<std::string> set = overrides;
-    for (const std::string& o : var.overrides)
-      if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
-    try {
-      jobs[v].scene = load_scene_file(scene_path, set);
-      jobs[v].mesh = std::make_shared<const FeMesh>(mesh_scene_body(jobs[v].scene));
-      jobs[v].discs = scene_discs(jobs[v].scene);
-      jobs[v].scene = resolve_accuracy(jobs[v].scene, *jobs[v].mesh, jobs[v].discs);
-      jobs[v].scene.transient.dt = 0.5 * run_dt;
-    } catch (const InputError& e) {
-      var.status = "failed";
-      var.message = e.what();
-    }
-  }
-
-  // The wall under the run's own loads: the concrete checks, when the h/2 wall can be built.
+  const std::vector<VariantJob> jobs = variant_jobs(scene_path, overrides, run_dt, s.variants);
   ReplayJob replay_job;
   WallReplay replay;
-  for (const std::string& name : s.checks)
-    if (is_concrete_check(name)) replay.checks.push_back(name);
-  if (replay.checks.empty()) {
-    replay.status = "not run";
-    replay.message = "no concrete checks";
-  } else if (s.variants[1].status != "ok") {
-    replay.status = "not run";
-    replay.message = s.variants[1].message;
-  } else {
-    try {
-      std::vector<std::string> set = overrides;
-      for (const std::string& o : s.variants[1].overrides)
-        if (o.rfind(kDtKey, 0) != 0) set.push_back(o);
-      replay_job.scene = load_scene_file(scene_path, overrides);
-      replay_job.mesh = std::make_shared<const FeMesh>(mesh_scene_body(replay_job.scene));
-      replay_job.discs = scene_discs(replay_job.scene);
-      replay_job.scene = resolve_accuracy(replay_job.scene, *replay_job.mesh, replay_job.discs);
-      replay_job.scene.transient.dt = run_dt;
-      replay_job.scene_h2 = load_scene_file(scene_path, set);
-      replay_job.mesh_h2 = std::make_shared<const FeMesh>(mesh_scene_body(replay_job.scene_h2));
-    } catch (const InputError& e) {
-      replay.status = "failed";
-      replay.message = e.what();
-    }
-  }
+  prepare_replay(scene_path, overrides, run_dt, s.checks, s.variants, replay_job, replay);
 
-  std::atomic<std::size_t> next{0};
-  std::mutex log_mutex;
-  auto run_one = [&](std::size_t v) {
-    if (v == s.variants.size()) {   // the replay
-      if (replay.status != "ok") return;
-      try {
-        run_replay(replay_job, run_dt, cancel, replay);
-      } catch (const SolverError& e) {
-        replay.status = "failed";
-        replay.message = e.what();
-      } catch (const InputError& e) {
-        replay.status = "failed";
-        replay.message = e.what();
-      }
-      if (log) {
-        std::lock_guard<std::mutex> lock(log_mutex);
-        char buf[64];
-        std::snprintf(buf, sizeof buf, ", %.1f s", replay.wall_time_s);
-        log("the wall under the run's loads (DT/2; DT/2, h/2)  " + replay.status + buf +
-            (replay.message.empty() ? "" : ": " + replay.message));
-      }
-      return;
-    }
-    SensitivityVariant& var = s.variants[v];
-    if (var.status != "ok") return;
-    if (cancel_requested(cancel)) {
-      var.status = "not run";
-      var.message = "stopped";
-      return;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      CoupledAnalysis analysis(jobs[v].scene, *jobs[v].mesh, jobs[v].discs);
-      analysis.set_cancel_flag(cancel);
-      const CoupledRunResult run = analysis.run(nullptr);
-      if (run.cancelled) {
-        var.status = "cancelled";
-      } else {
-        const standards::DesignInputs in = design_inputs(jobs[v].scene);
-        const auto code = standards::make_design_code(in.code);
-        const std::vector<standards::Check> checks =
-            code->checks(in, design_results(jobs[v].scene, *jobs[v].mesh, run));
-        for (const std::string& name : s.checks) {
-          const auto c = std::find_if(checks.begin(), checks.end(),
-                                      [&](const standards::Check& k) { return k.name == name; });
-          var.values.push_back(c == checks.end() ? std::numeric_limits<double>::quiet_NaN()
-                                                 : sensitivity_value(*c));
-        }
-        var.steps = run.fe.steps;
-      }
-    } catch (const SolverError& e) {
-      var.status = "failed";
-      var.message = e.what();
-    } catch (const InputError& e) {
-      var.status = "failed";
-      var.message = e.what();
-    }
-    var.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (log) {
-      std::lock_guard<std::mutex> lock(log_mutex);
-      char buf[64];
-      std::snprintf(buf, sizeof buf, ", %.1f s", var.wall_time_s);
-      log(var.name + "  " + var.status + buf + (var.message.empty() ? "" : ": " + var.message));
-    }
-  };
   // The replay (the longest task) first, then the reruns.
-  const std::size_t tasks = s.variants.size() + 1;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < tasks; k = next++)
-      run_one(k == 0 ? s.variants.size() : k - 1);
-  };
-  const int n = std::max(1, std::min<int>(threads, static_cast<int>(tasks)));
-  if (n <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < n; ++t)
-      pool.emplace_back([&worker] {
-        set_thread_count(1);
-        worker();
-      });
-    for (auto& t : pool) t.join();
-  }
+  TaskLog task_log{log, {}};
+  run_tasks(s.variants.size() + 1, threads, [&](std::size_t k) {
+    if (k == 0)
+      replay_task(replay_job, run_dt, cancel, replay, task_log);
+    else
+      variant_task(jobs[k - 1], s.checks, cancel, s.variants[k - 1], task_log);
+  });
   s.replay = replay;
   s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
