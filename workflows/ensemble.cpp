@@ -374,16 +374,17 @@ double percentile_nearest_rank(std::vector<double> values, double p) {
   return values[static_cast<std::size_t>(rank) - 1];
 }
 
-std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
-  namespace fs = std::filesystem;
-  auto log = [&](const std::string& s) { if (o.log) o.log(s); };
+namespace {
+
+// The options and the base scene an ensemble needs: samples and ranks in range, a coupled
+// scene with a base section (the design checks read it).
+void check_ensemble_inputs(const EnsembleOptions& o) {
   if (o.samples < 1) throw InputError("ensemble: --samples must be at least 1");
   if (o.ranks < 1 || o.rank < 0 || o.rank >= o.ranks)
     throw InputError("ensemble: rank out of range");
   if (o.fe_dt > 0.0 && o.keep_runs)
     throw std::logic_error("ensemble: a set FE step with keep_runs");
 
-  // The base scene: must be coupled and have a base section (the design checks read it).
   const Scene base = load_scene_file(o.scene_path, o.overrides);
   if (!base.coupling.enabled)
     throw InputError(o.scene_path + ": ensemble needs a scene with an FE wall ([[bodies]]) and "
@@ -391,12 +392,21 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
   if (base.output.sections.empty())
     throw InputError(o.scene_path + ": ensemble: the base moment needs the base section: add "
                      "[[output.sections]] with set = \"base\"");
+}
 
-  // Every sample's values and scene, on every rank: a bad key or value is an input error before
-  // anything runs, and the same on all ranks.
-  std::vector<EnsembleSample> all(static_cast<std::size_t>(o.samples));
+// This rank's samples: their indices and scenes, each with what it needs to run (the wall's
+// mesh and the rocks, unless the runs are kept).
+struct RankSamples {
   std::vector<int> mine;
   std::vector<Scene> scenes;
+  std::vector<std::shared_ptr<const FeMesh>> meshes;
+  std::vector<std::vector<DiscSpec>> discs;
+};
+
+// Every sample's values and scene, on every rank: a bad key or value is an input error before
+// anything runs, and the same on all ranks. Keeps this rank's.
+RankSamples rank_scenes(const EnsembleOptions& o, std::vector<EnsembleSample>& all) {
+  RankSamples r;
   for (int i = 0; i < o.samples; ++i) {
     EnsembleSample& s = all[static_cast<std::size_t>(i)];
     s.index = i;
@@ -415,75 +425,99 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
     if (i % o.ranks != o.rank) continue;
     // The peaks at the critical nodes are recorded only when asked for.
     scene.coupling.critical_nodes = std::max(scene.coupling.critical_nodes, 1);
-    mine.push_back(i);
-    scenes.push_back(std::move(scene));
+    r.mine.push_back(i);
+    r.scenes.push_back(std::move(scene));
   }
+  return r;
+}
 
-  // Gmsh (global state) and the packer on this thread, before any worker starts. The wall is
-  // meshed once unless a bodies key is varied.
+// Gmsh (global state) and the packer on this thread, before any worker starts. The wall is
+// meshed once unless a bodies key is varied; a sample whose wall or rocks cannot be built is
+// marked failed.
+void build_sample_models(const EnsembleOptions& o, std::vector<EnsembleSample>& all,
+                         RankSamples& r) {
   bool bodies_vary = false;
   for (const auto& v : o.variables) bodies_vary = bodies_vary || v.key.rfind("bodies", 0) == 0;
-  std::vector<std::shared_ptr<const FeMesh>> meshes(mine.size());
-  std::vector<std::vector<DiscSpec>> discs(mine.size());
-  if (!o.keep_runs) {
-    std::shared_ptr<const FeMesh> shared;
-    for (std::size_t j = 0; j < mine.size(); ++j) {
-      EnsembleSample& s = all[static_cast<std::size_t>(mine[j])];
-      try {
-        if (!shared || bodies_vary) shared = std::make_shared<const FeMesh>(mesh_scene_body(scenes[j]));
-        meshes[j] = shared;
-        discs[j] = scene_discs(scenes[j]);
-        if (o.fe_dt > 0.0) {
-          scenes[j] = resolve_accuracy(scenes[j], *meshes[j], discs[j]);
-          scenes[j].transient.dt = o.fe_dt;
-        }
-      } catch (const InputError& e) {
-        s.status = "failed";
-        s.message = e.what();
+  r.meshes.resize(r.mine.size());
+  r.discs.resize(r.mine.size());
+  if (o.keep_runs) return;
+  std::shared_ptr<const FeMesh> shared;
+  for (std::size_t j = 0; j < r.mine.size(); ++j) {
+    EnsembleSample& s = all[static_cast<std::size_t>(r.mine[j])];
+    try {
+      if (!shared || bodies_vary)
+        shared = std::make_shared<const FeMesh>(mesh_scene_body(r.scenes[j]));
+      r.meshes[j] = shared;
+      r.discs[j] = scene_discs(r.scenes[j]);
+      if (o.fe_dt > 0.0) {
+        r.scenes[j] = resolve_accuracy(r.scenes[j], *r.meshes[j], r.discs[j]);
+        r.scenes[j].transient.dt = o.fe_dt;
       }
+    } catch (const InputError& e) {
+      s.status = "failed";
+      s.message = e.what();
     }
   }
+}
+
+// One sample's run (a kept `run` output, or the coupled analysis alone) and its measures; any
+// failure is kept in its row.
+void run_sample(const EnsembleOptions& o, const RankSamples& r, std::size_t j,
+                EnsembleSample& s) {
+  namespace fs = std::filesystem;
+  try {
+    if (o.keep_runs) {
+      RunOptions ro;
+      ro.out_dir =
+          (fs::path(o.out_dir) / "runs" / std::string("sample_").append(four_digits(s.index)))
+              .string();
+      ro.cancel = o.cancel;
+      const RunOutcome out = run_scene(r.scenes[j], ro);
+      measure(r.scenes[j], out.mesh, *out.coupled, s);
+      if (out.cancelled) s.status = "cancelled";
+    } else {
+      CoupledAnalysis analysis(r.scenes[j], *r.meshes[j], r.discs[j]);
+      analysis.set_cancel_flag(o.cancel);
+      const CoupledRunResult run = analysis.run(nullptr);
+      measure(r.scenes[j], *r.meshes[j], run, s);
+      if (run.cancelled) s.status = "cancelled";
+    }
+  } catch (const SolverError& e) {
+    s.status = "failed";
+    s.message = e.what();
+  } catch (const InputError& e) {
+    s.status = "failed";
+    s.message = e.what();
+  } catch (const std::exception& e) {
+    // Kept as a row: a throw here would leave the other MPI ranks waiting at the gather.
+    s.status = "failed";
+    s.message = std::string("internal error: ").append(e.what());
+  } catch (...) {
+    s.status = "failed";
+    s.message = "internal error: an unknown exception";
+  }
+}
+
+}  // namespace
+
+std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
+  auto log = [&](const std::string& s) { if (o.log) o.log(s); };
+  check_ensemble_inputs(o);
+  std::vector<EnsembleSample> all(static_cast<std::size_t>(o.samples));
+  RankSamples r = rank_scenes(o, all);
+  build_sample_models(o, all, r);
 
   std::atomic<std::size_t> next{0};
   std::mutex log_mutex;
   auto run_one = [&](std::size_t j) {
-    EnsembleSample& s = all[static_cast<std::size_t>(mine[j])];
+    EnsembleSample& s = all[static_cast<std::size_t>(r.mine[j])];
     if (s.status == "failed") return;
     if (cancel_requested(o.cancel)) {
       s.status = "not run";
       return;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      if (o.keep_runs) {
-        RunOptions ro;
-        ro.out_dir = (fs::path(o.out_dir) / "runs" / std::string("sample_").append(four_digits(s.index)))
-                         .string();
-        ro.cancel = o.cancel;
-        const RunOutcome out = run_scene(scenes[j], ro);
-        measure(scenes[j], out.mesh, *out.coupled, s);
-        if (out.cancelled) s.status = "cancelled";
-      } else {
-        CoupledAnalysis analysis(scenes[j], *meshes[j], discs[j]);
-        analysis.set_cancel_flag(o.cancel);
-        const CoupledRunResult run = analysis.run(nullptr);
-        measure(scenes[j], *meshes[j], run, s);
-        if (run.cancelled) s.status = "cancelled";
-      }
-    } catch (const SolverError& e) {
-      s.status = "failed";
-      s.message = e.what();
-    } catch (const InputError& e) {
-      s.status = "failed";
-      s.message = e.what();
-    } catch (const std::exception& e) {
-      // Kept as a row: a throw here would leave the other MPI ranks waiting at the gather.
-      s.status = "failed";
-      s.message = std::string("internal error: ").append(e.what());
-    } catch (...) {
-      s.status = "failed";
-      s.message = "internal error: an unknown exception";
-    }
+    run_sample(o, r, j, s);
     if (s.status != "ok") s.q.assign(q_count, 0.0);
     s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard<std::mutex> lock(log_mutex);
@@ -492,10 +526,11 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
             .append(s.message.empty() ? "" : ": ").append(s.message));
   };
   auto worker = [&] {
-    for (std::size_t j = next++; j < mine.size(); j = next++) run_one(j);
+    for (std::size_t j = next++; j < r.mine.size(); j = next++) run_one(j);
   };
   // Results files are HDF5, which Debian builds without thread safety: kept runs go one by one.
-  const int threads = o.keep_runs ? 1 : std::max(1, std::min<int>(o.threads, static_cast<int>(mine.size())));
+  const int threads =
+      o.keep_runs ? 1 : std::max(1, std::min<int>(o.threads, static_cast<int>(r.mine.size())));
   if (threads <= 1) {
     worker();
   } else {
@@ -511,7 +546,7 @@ std::vector<EnsembleSample> run_ensemble_samples(const EnsembleOptions& o) {
   }
 
   std::vector<EnsembleSample> out;
-  for (int i : mine) out.push_back(std::move(all[static_cast<std::size_t>(i)]));
+  for (int i : r.mine) out.push_back(std::move(all[static_cast<std::size_t>(i)]));
   return out;
 }
 
