@@ -998,8 +998,9 @@ DesignSensitivity stored_sensitivity(const SummaryJson& sum) {
   return sv;
 }
 
-/// The run's figures (CoupledRunResult) from summary.json, with the histories from results.h5.
-void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun& out) {
+/// The run's totals from summary.json: its effects, warnings, duration, steps and wall time,
+/// and whether it was stopped early.
+void stored_run_totals(const SummaryJson& sum, StoredDesignRun& out) {
   CoupledRunResult& r = out.run;
   FeRunResult& fe = r.fe;
   DemRunResult& dem = r.dem;
@@ -1018,7 +1019,10 @@ void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun
     r.cancelled = c.get<bool>();
   }
   r.time_reached = sum.has("run.time_reached_s") ? sum.number("run.time_reached_s") : fe.duration;
+}
 
+/// The DEM's figures from summary.json: the rocks, the step, the stiffness and the energies.
+void stored_dem(const SummaryJson& sum, DemRunResult& dem) {
   dem.discs_initial = static_cast<int>(sum.integer("discs.count"));
   dem.discs_removed = static_cast<int>(sum.integer("discs.removed"));
   dem.max_speed = sum.number("discs.max_speed_mps");
@@ -1041,7 +1045,12 @@ void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun
   e.drag = sum.number("dem.energy_J.drag");
   e.removed = sum.number("dem.energy_J.removed");
   e.transferred = sum.number("dem.energy_J.transferred_to_fe");
+}
 
+/// The coupling's figures, the rocks at the wall and the peak stresses from summary.json.
+void stored_coupling(const SummaryJson& sum, StoredDesignRun& out) {
+  CoupledRunResult& r = out.run;
+  DemRunResult& dem = r.dem;
   r.mode = sum.text("coupling.mode");
   r.pinballs = static_cast<int>(sum.integer("coupling.pinballs"));
   r.substeps = static_cast<int>(sum.integer("coupling.substeps"));
@@ -1059,7 +1068,7 @@ void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun
   r.transferred = sum.number("coupling.work_on_fe_J");
   r.received = sum.number("coupling.work_received_by_fe_J");
   // The coupled driver's DEM duration: its FE steps times DT.
-  dem.duration = static_cast<double>(fe.steps) * r.fe_dt;
+  dem.duration = static_cast<double>(r.fe.steps) * r.fe_dt;
 
   r.retained = static_cast<int>(sum.integer("discs.retained"));
   r.passed = static_cast<int>(sum.integer("discs.passed"));
@@ -1074,7 +1083,13 @@ void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun
   r.max_compression = sum.number("design.peak_stress.compression_Pa");
   r.max_compression_time = sum.number("design.peak_stress.compression_time_s");
   r.max_compression_node = static_cast<int>(sum.integer("design.peak_stress.compression_node"));
+}
 
+/// The histories from results.h5: the probes and sections in the scene's order, and the
+/// critical nodes summary.json names.
+void stored_histories(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun& out) {
+  CoupledRunResult& r = out.run;
+  FeRunResult& fe = r.fe;
   // Probes and sections in the scene's order (the file lists them by name).
   for (const ProbeSpec& spec : out.scene.output.probes) {
     const ProbeHistory* p = h5.probe(spec.name);
@@ -1113,6 +1128,15 @@ void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun
     h.von_mises = p->von_mises;
     r.critical.push_back(std::move(h));
   }
+}
+
+/// The run's figures (CoupledRunResult) from summary.json, with the histories from results.h5.
+void stored_run(const SummaryJson& sum, const StoredResults& h5, StoredDesignRun& out) {
+  stored_run_totals(sum, out);
+  stored_dem(sum, out.run.dem);
+  stored_coupling(sum, out);
+  stored_histories(sum, h5, out);
+  CoupledRunResult& r = out.run;
   r.snapshots = coupled_snapshots(h5);
   if (h5.wall_load) r.wall_load = *h5.wall_load;
   if (h5.base_motion) r.fe.base_motion = *h5.base_motion;
