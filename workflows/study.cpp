@@ -158,16 +158,12 @@ StudyAxis parse_study_axis(const std::string& text) {
   return axis;
 }
 
-StudyResult run_study(const StudyOptions& o) {
-  namespace fs = std::filesystem;
-  auto log = [&](const std::string& s) { if (o.log) o.log(s); };
-  if (o.axes.empty()) throw InputError("study needs at least one --vary KEY=v1,v2,...");
-  StudyResult res;
-  res.axes = o.axes;
+namespace {
 
-  // The combinations, first axis outermost (slowest), last axis innermost.
+// The combinations of the axes' values, first axis outermost (slowest), last axis innermost.
+std::vector<std::vector<int>> study_combinations(const std::vector<StudyAxis>& axes) {
   std::vector<std::vector<int>> combos(1);
-  for (const auto& axis : o.axes) {
+  for (const auto& axis : axes) {
     std::vector<std::vector<int>> next;
     for (const auto& c : combos)
       for (std::size_t k = 0; k < axis.values.size(); ++k) {
@@ -177,9 +173,13 @@ StudyResult run_study(const StudyOptions& o) {
       }
     combos = std::move(next);
   }
-  res.total_variants = static_cast<int>(combos.size());
+  return combos;
+}
 
-  // Load every variant first: a bad key or value is an input error before anything runs.
+// Every variant's scene, loaded first: a bad key or value is an input error before anything
+// runs.
+std::vector<Scene> variant_scenes(const StudyOptions& o,
+                                  const std::vector<std::vector<int>>& combos) {
   std::vector<Scene> scenes;
   for (std::size_t i = 0; i < combos.size(); ++i) {
     try {
@@ -190,61 +190,55 @@ StudyResult run_study(const StudyOptions& o) {
                            .append(e.what()));
     }
   }
-  std::vector<std::vector<StudyQuantity>> analytic;
-  if (o.reference == StudyReference::analytic)
-    for (const auto& s : scenes) analytic.push_back(analytic_reference(s));
+  return scenes;
+}
 
-  for (std::size_t i = 0; i < combos.size(); ++i) {
-    if (cancel_requested(o.cancel)) {
-      res.cancelled = true;
-      break;
+// Variant `index` (1-based) of `total`: its `run` output in its folder, its quantities and wall
+// time, and its two log lines. A variant that fails is kept with its message.
+StudyVariant run_variant(const StudyOptions& o, const std::vector<int>& combo, int index,
+                         int total, const Scene& scene) {
+  namespace fs = std::filesystem;
+  auto log = [&](const std::string& s) { if (o.log) o.log(s); };
+  StudyVariant v;
+  v.index = index;
+  for (std::size_t a = 0; a < o.axes.size(); ++a) v.values.push_back(o.axes[a].values[combo[a]]);
+  v.dir = (fs::path(o.out_dir) / std::string("variant_").append(two_digits(v.index))).string();
+  log(std::string("variant ").append(two_digits(v.index)).append("/")
+          .append(two_digits(total)).append("  ").append(describe(o, combo)));
+  RunOptions ro;
+  ro.out_dir = v.dir;
+  ro.cancel = o.cancel;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const RunOutcome out = run_scene(scene, ro);
+    measure(out, v);
+    if (out.cancelled) {
+      v.status = "cancelled";
+      const double t = out.coupled ? out.coupled->time_reached
+                       : out.dem   ? out.dem->time_reached
+                                   : out.result.time_reached;
+      v.message = std::string("stopped at t = ").append(fmt("%.6g", t))
+                      .append(" s; its values cover the run up to there");
     }
-    StudyVariant v;
-    v.index = static_cast<int>(i) + 1;
-    for (std::size_t a = 0; a < o.axes.size(); ++a) v.values.push_back(o.axes[a].values[combos[i][a]]);
-    v.dir = (fs::path(o.out_dir) / std::string("variant_").append(two_digits(v.index))).string();
-    log(std::string("variant ").append(two_digits(v.index)).append("/")
-            .append(two_digits(res.total_variants)).append("  ").append(describe(o, combos[i])));
-    RunOptions ro;
-    ro.out_dir = v.dir;
-    ro.cancel = o.cancel;
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      const RunOutcome out = run_scene(scenes[i], ro);
-      measure(out, v);
-      if (out.cancelled) {
-        v.status = "cancelled";
-        const double t = out.coupled ? out.coupled->time_reached
-                         : out.dem   ? out.dem->time_reached
-                                     : out.result.time_reached;
-        v.message = std::string("stopped at t = ").append(fmt("%.6g", t))
-                        .append(" s; its values cover the run up to there");
-      }
-    } catch (const SolverError& e) {
-      v.status = "failed";
-      v.message = e.what();
-    } catch (const InputError& e) {
-      // Refused only once computed (a step above the critical one, a probe outside the mesh):
-      // the variant cannot be computed; the others still can.
-      v.status = "failed";
-      v.message = e.what();
-    }
-    v.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    log(std::string("           ").append(v.status).append(fmt(", %.2f s", v.wall_time_s))
-            .append(v.message.empty() ? "" : ": ").append(v.message));
-    for (const auto& q : v.quantities)
-      if (std::find(res.quantity_names.begin(), res.quantity_names.end(), q.name) ==
-          res.quantity_names.end()) {
-        res.quantity_names.push_back(q.name);
-        res.quantity_units.push_back(q.unit);
-      }
-    res.variants.push_back(std::move(v));
-    if (res.variants.back().status == "cancelled") {
-      res.cancelled = true;
-      break;
-    }
+  } catch (const SolverError& e) {
+    v.status = "failed";
+    v.message = e.what();
+  } catch (const InputError& e) {
+    // Refused only once computed (a step above the critical one, a probe outside the mesh):
+    // the variant cannot be computed; the others still can.
+    v.status = "failed";
+    v.message = e.what();
   }
+  v.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log(std::string("           ").append(v.status).append(fmt(", %.2f s", v.wall_time_s))
+          .append(v.message.empty() ? "" : ": ").append(v.message));
+  return v;
+}
 
+// The reference of the errors (each variant's analytic values, or the last variant's) and
+// every variant's errors against it.
+void set_reference(const StudyOptions& o, const std::vector<std::vector<StudyQuantity>>& analytic,
+                   StudyResult& res) {
   if (o.reference == StudyReference::analytic) {
     res.reference_note = "analytic: Timoshenko (kappa = 5/6) f1, f2 of each variant's beam "
                          "(workflows/validation.cpp); other quantities have no reference. Wall-time "
@@ -271,6 +265,41 @@ StudyResult run_study(const StudyOptions& o) {
     }
     for (auto& v : res.variants) compute_errors(v, res.reference);
   }
+}
+
+}  // namespace
+
+StudyResult run_study(const StudyOptions& o) {
+  if (o.axes.empty()) throw InputError("study needs at least one --vary KEY=v1,v2,...");
+  StudyResult res;
+  res.axes = o.axes;
+  const std::vector<std::vector<int>> combos = study_combinations(o.axes);
+  res.total_variants = static_cast<int>(combos.size());
+  const std::vector<Scene> scenes = variant_scenes(o, combos);
+  std::vector<std::vector<StudyQuantity>> analytic;
+  if (o.reference == StudyReference::analytic)
+    for (const auto& s : scenes) analytic.push_back(analytic_reference(s));
+
+  for (std::size_t i = 0; i < combos.size(); ++i) {
+    if (cancel_requested(o.cancel)) {
+      res.cancelled = true;
+      break;
+    }
+    StudyVariant v =
+        run_variant(o, combos[i], static_cast<int>(i) + 1, res.total_variants, scenes[i]);
+    for (const auto& q : v.quantities)
+      if (std::find(res.quantity_names.begin(), res.quantity_names.end(), q.name) ==
+          res.quantity_names.end()) {
+        res.quantity_names.push_back(q.name);
+        res.quantity_units.push_back(q.unit);
+      }
+    res.variants.push_back(std::move(v));
+    if (res.variants.back().status == "cancelled") {
+      res.cancelled = true;
+      break;
+    }
+  }
+  set_reference(o, analytic, res);
   return res;
 }
 
