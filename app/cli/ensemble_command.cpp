@@ -178,6 +178,92 @@ CLI::App* add_ensemble_command(CLI::App& app, EnsembleCommand& cmd) {
   return e;
 }
 
+namespace {
+
+// The samples at once on this rank: --jobs, or its former name --threads (with a note), else
+// one under mpirun and the hardware concurrency without.
+int samples_at_once(const EnsembleCommand& cmd, const EnsembleOptions& o) {
+  int jobs = cmd.jobs;
+  if (cmd.jobs_old_name > 0) {
+    if (jobs > 0 && jobs != cmd.jobs_old_name)
+      throw InputError("ensemble: --jobs " + std::to_string(jobs) + " and --threads " +
+                       std::to_string(cmd.jobs_old_name) + " disagree: --threads after "
+                       "`ensemble` is the former name of --jobs (samples at once); give --jobs only");
+    jobs = cmd.jobs_old_name;
+    if (o.rank == 0)
+      std::fprintf(stderr, "impactwall: note: `ensemble --threads N` is now `ensemble --jobs N` "
+                           "(samples at once); the threads of each sample's loops are the "
+                           "global option: impactwall --threads N ensemble ...\n");
+  }
+  return jobs > 0         ? jobs
+         : o.ranks > 1    ? 1
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// This rank's samples, after rank 0 (or every rank keeping runs) has made the output folder.
+// Bad input under mpirun stops every rank (exit 2), the message printed once.
+std::vector<EnsembleSample> run_rank_samples(const EnsembleOptions& o, bool quiet,
+                                             const MpiSession& mpi) {
+  namespace fs = std::filesystem;
+  try {
+    if (o.rank == 0 || o.keep_runs) {
+      std::error_code ec;
+      fs::create_directories(o.out_dir, ec);
+      if (ec) throw InputError(o.out_dir + ": cannot create the output folder: " + ec.message());
+    }
+    if (!quiet && o.rank == 0)
+      std::printf("ensemble  %d samples, seed %llu, %d rank(s) x %d sample(s) at once\n", o.samples,
+                  static_cast<unsigned long long>(o.seed), o.ranks, o.threads);
+    return run_ensemble_samples(o);
+  } catch (const InputError& e) {
+    if (o.ranks > 1) {
+      // The same on every rank for bad input; an output folder only rank 0 creates: abort all.
+      if (o.rank == 0) std::fprintf(stderr, "error: %s\n", e.what());
+      std::fflush(stderr);
+      mpi.abort(2);
+    }
+    throw;
+  }
+}
+
+// The files an ensemble wrote (pngs: the histograms, with reports).
+struct EnsembleFiles {
+  std::string csv, json, pdf;
+  std::vector<std::string> pngs;
+};
+
+// The console summary: the percentiles' table, the samples, the design checks on the
+// 95th-percentile actions and the files written.
+void print_ensemble_summary(const EnsembleResult& r, const EnsembleOptions& o, double wall,
+                            const EnsembleFiles& files) {
+  std::printf("\n%s", ensemble_table(r).c_str());
+  std::printf("samples   %d finished, %d failed, %d not finished; %.2f s wall time on %d "
+              "rank(s) x %d sample(s) at once\n",
+              r.ok, r.failed, r.cancelled, wall, o.ranks, o.threads);
+  if (r.design) {
+    const DesignOutcome& d = *r.design;
+    std::printf("design    %s on the 95th-percentile actions: %s (governing: %s, utilization "
+                "%.3g)\n",
+                d.code_name.c_str(), d.pass ? "PASS" : "FAIL", d.governing.c_str(),
+                d.governing_utilization);
+    for (const auto& c : d.checks)
+      std::printf("  %-24s %-4s  demand %-12.4g capacity %-12.4g %-6s u = %.3g\n",
+                  c.name.c_str(), c.pass ? "ok" : "FAIL", c.demand, c.capacity, c.unit.c_str(),
+                  c.utilization);
+  } else {
+    std::printf("design    %s\n", r.design_note.c_str());
+  }
+  std::printf("table     %s\nsummary   %s\n", files.csv.c_str(), files.json.c_str());
+#ifdef IW_HAVE_REPORTS
+  std::printf("report    %s\n", files.pdf.c_str());
+  for (const auto& p : files.pngs) std::printf("histogram %s\n", p.c_str());
+#else
+  std::printf("report    skipped: this build has no Qt 6 (ensemble.pdf and the histograms need it)\n");
+#endif
+}
+
+}  // namespace
+
 int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
                      const std::atomic<int>* signal) {
   namespace fs = std::filesystem;
@@ -193,21 +279,7 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
   const MpiSession mpi;
   o.rank = mpi.rank();
   o.ranks = mpi.size();
-  int jobs = cmd.jobs;
-  if (cmd.jobs_old_name > 0) {
-    if (jobs > 0 && jobs != cmd.jobs_old_name)
-      throw InputError("ensemble: --jobs " + std::to_string(jobs) + " and --threads " +
-                       std::to_string(cmd.jobs_old_name) + " disagree: --threads after "
-                       "`ensemble` is the former name of --jobs (samples at once); give --jobs only");
-    jobs = cmd.jobs_old_name;
-    if (o.rank == 0)
-      std::fprintf(stderr, "impactwall: note: `ensemble --threads N` is now `ensemble --jobs N` "
-                           "(samples at once); the threads of each sample's loops are the "
-                           "global option: impactwall --threads N ensemble ...\n");
-  }
-  o.threads = jobs > 0         ? jobs
-              : o.ranks > 1    ? 1
-                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  o.threads = samples_at_once(cmd, o);
   const std::string tag = o.ranks > 1 ? "[rank " + std::to_string(o.rank) + "] " : "";
   if (!cmd.quiet)
     o.log = [tag](const std::string& s) {
@@ -215,26 +287,7 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
       std::fflush(stdout);
     };
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<EnsembleSample> mine;
-  try {
-    if (o.rank == 0 || o.keep_runs) {
-      std::error_code ec;
-      fs::create_directories(o.out_dir, ec);
-      if (ec) throw InputError(o.out_dir + ": cannot create the output folder: " + ec.message());
-    }
-    if (!cmd.quiet && o.rank == 0)
-      std::printf("ensemble  %d samples, seed %llu, %d rank(s) x %d sample(s) at once\n", o.samples,
-                  static_cast<unsigned long long>(o.seed), o.ranks, o.threads);
-    mine = run_ensemble_samples(o);
-  } catch (const InputError& e) {
-    if (o.ranks > 1) {
-      // The same on every rank for bad input; an output folder only rank 0 creates: abort all.
-      if (o.rank == 0) std::fprintf(stderr, "error: %s\n", e.what());
-      std::fflush(stderr);
-      mpi.abort(2);
-    }
-    throw;
-  }
+  const std::vector<EnsembleSample> mine = run_rank_samples(o, cmd.quiet, mpi);
   bool stopped = false;
   for (const auto& s : mine) stopped = stopped || (s.status != "ok" && s.status != "failed");
   const std::vector<std::string> texts = mpi.gather(ensemble_samples_to_text(mine));
@@ -247,50 +300,26 @@ int ensemble_command(const EnsembleCommand& cmd, const CancelFlag* cancel,
   const Scene base = load_scene_file(o.scene_path, o.overrides);
   const EnsembleResult r = summarize_ensemble(base, std::move(all));
   for (const auto& s : r.samples) stopped = stopped || (s.status != "ok" && s.status != "failed");
-  const std::string csv = (fs::path(o.out_dir) / "ensemble.csv").string();
-  const std::string json = (fs::path(o.out_dir) / "ensemble.json").string();
-  write_ensemble_csv(csv, o, r);
-  write_ensemble_json(json, o, r);
-  [[maybe_unused]] const std::string pdf = (fs::path(o.out_dir) / "ensemble.pdf").string();
+  EnsembleFiles files;
+  files.csv = (fs::path(o.out_dir) / "ensemble.csv").string();
+  files.json = (fs::path(o.out_dir) / "ensemble.json").string();
+  write_ensemble_csv(files.csv, o, r);
+  write_ensemble_json(files.json, o, r);
+  files.pdf = (fs::path(o.out_dir) / "ensemble.pdf").string();
 #ifdef IW_HAVE_REPORTS
   EnsembleReportInputs ri;
   ri.options = &o;
   ri.result = &r;
   ri.program_version = program_version();
   ri.date = now_utc();
-  const std::vector<std::string> pngs = write_ensemble_histograms(o.out_dir, ri);
-  write_ensemble_pdf(pdf, ri);
+  files.pngs = write_ensemble_histograms(o.out_dir, ri);
+  write_ensemble_pdf(files.pdf, ri);
 #endif
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!cmd.quiet) {
-    std::printf("\n%s", ensemble_table(r).c_str());
-    std::printf("samples   %d finished, %d failed, %d not finished; %.2f s wall time on %d "
-                "rank(s) x %d sample(s) at once\n",
-                r.ok, r.failed, r.cancelled, wall, o.ranks, o.threads);
-    if (r.design) {
-      const DesignOutcome& d = *r.design;
-      std::printf("design    %s on the 95th-percentile actions: %s (governing: %s, utilization "
-                  "%.3g)\n",
-                  d.code_name.c_str(), d.pass ? "PASS" : "FAIL", d.governing.c_str(),
-                  d.governing_utilization);
-      for (const auto& c : d.checks)
-        std::printf("  %-24s %-4s  demand %-12.4g capacity %-12.4g %-6s u = %.3g\n",
-                    c.name.c_str(), c.pass ? "ok" : "FAIL", c.demand, c.capacity, c.unit.c_str(),
-                    c.utilization);
-    } else {
-      std::printf("design    %s\n", r.design_note.c_str());
-    }
-    std::printf("table     %s\nsummary   %s\n", csv.c_str(), json.c_str());
-#ifdef IW_HAVE_REPORTS
-    std::printf("report    %s\n", pdf.c_str());
-    for (const auto& p : pngs) std::printf("histogram %s\n", p.c_str());
-#else
-    std::printf("report    skipped: this build has no Qt 6 (ensemble.pdf and the histograms need it)\n");
-#endif
-  }
+  if (!cmd.quiet) print_ensemble_summary(r, o, wall, files);
   if (stopped) {
     std::fprintf(stderr, "impactwall: stopped by signal %d; %s has the samples finished\n",
-                 signal ? signal->load() : 0, csv.c_str());
+                 signal ? signal->load() : 0, files.csv.c_str());
     return stop_code;
   }
   return 0;
