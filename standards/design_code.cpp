@@ -174,91 +174,91 @@ Check factor_check(std::string name, double required, double fs, const std::stri
                     std::move(note));
 }
 
-std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults& r,
-                                    const StabilityFactors& f) {
-  std::vector<Check> out;
+namespace {
+
+// The static checks on the static load cases: overturning, sliding, the resultant in the middle
+// third and (when the scene gives a bearing capacity) bearing.
+void static_stability_checks(const DesignInputs& in, const DesignResults& r,
+                             const StabilityFactors& f, std::vector<Check>& out) {
   const std::string practice = "retaining-wall practice (docs/design-checks.md)";
-  if (r.static_cases.empty()) {
-    out.push_back(not_checked("overturning (static)", "-", f.clause_overturning,
-                              "no static load case"));
-    out.push_back(not_checked("sliding (static)", "-", f.clause_sliding, "no static load case"));
-  } else {
-    const StaticCase* ot = governing_case(r.static_cases, &StaticCase::fs_overturning, false);
-    out.push_back(factor_check("overturning (static)", f.overturning, ot->fs_overturning,
-                               f.clause_overturning, f.unconfirmed_overturning,
+  const StaticCase* ot = governing_case(r.static_cases, &StaticCase::fs_overturning, false);
+  out.push_back(factor_check("overturning (static)", f.overturning, ot->fs_overturning,
+                             f.clause_overturning, f.unconfirmed_overturning,
                              "FS = resisting / overturning moment about the toe, governing: " +
                                  ot->name + " (" +
                                  list_cases(r.static_cases, &StaticCase::fs_overturning, 2) +
                                  ")"));
-    const StaticCase* sl = governing_case(r.static_cases, &StaticCase::fs_sliding, false);
-    out.push_back(factor_check("sliding (static)", f.sliding, sl->fs_sliding, f.clause_sliding,
-                               f.unconfirmed_sliding,
+  const StaticCase* sl = governing_case(r.static_cases, &StaticCase::fs_sliding, false);
+  out.push_back(factor_check("sliding (static)", f.sliding, sl->fs_sliding, f.clause_sliding,
+                             f.unconfirmed_sliding,
                              "FS = mu N / H, mu = " + fixed(in.base_friction, 2) +
                                  ", governing: " + sl->name + " (" +
                                  list_cases(r.static_cases, &StaticCase::fs_sliding, 2) + ")"));
-    const StaticCase* ex = governing_case(r.static_cases, &StaticCase::eccentricity, true);
-    const double e = std::abs(ex->eccentricity);
-    out.push_back(make_check("resultant in the middle third", std::isfinite(e) ? e : 1e30,
-                             r.base_width / 6.0, "m", practice + ": no tension under the base",
-                             false,
-                             "eccentricity of the base resultant, governing: " + ex->name +
-                                 " (limit B/6 = " + fixed(r.base_width / 6.0, 3) + " m)"));
-    if (in.bearing_capacity > 0.0) {
-      const StaticCase* bq = governing_case(r.static_cases, &StaticCase::q_max, true);
-      const bool off_base = !std::isfinite(bq->q_max);
-      const double fs = off_base ? 0.0 : bq->q_max > 0.0 ? in.bearing_capacity / bq->q_max : 1e30;
-      out.push_back(factor_check("bearing", f.bearing, fs, f.clause_bearing,
-                                 f.unconfirmed_bearing,
-                                 "FS = q_ult / q_max, q_ult = " +
-                                     fixed(in.bearing_capacity / 1e3, 0) +
-                                     " kPa (designer's input), q_max = " +
-                                     (off_base ? std::string("unbounded (the resultant falls "
-                                                             "outside the base)")
-                                               : fixed(bq->q_max / 1e3, 1) + " kPa") +
-                                     ", governing: " + bq->name));
-    } else {
-      out.push_back(not_checked("bearing", "-", f.clause_bearing,
-                                "no bearing capacity given ([design] bearing_capacity)"));
-    }
+  const StaticCase* ex = governing_case(r.static_cases, &StaticCase::eccentricity, true);
+  const double e = std::abs(ex->eccentricity);
+  out.push_back(make_check("resultant in the middle third", std::isfinite(e) ? e : 1e30,
+                           r.base_width / 6.0, "m", practice + ": no tension under the base",
+                           false,
+                           "eccentricity of the base resultant, governing: " + ex->name +
+                               " (limit B/6 = " + fixed(r.base_width / 6.0, 3) + " m)"));
+  if (in.bearing_capacity > 0.0) {
+    const StaticCase* bq = governing_case(r.static_cases, &StaticCase::q_max, true);
+    const bool off_base = !std::isfinite(bq->q_max);
+    const double fs = off_base ? 0.0 : bq->q_max > 0.0 ? in.bearing_capacity / bq->q_max : 1e30;
+    out.push_back(factor_check("bearing", f.bearing, fs, f.clause_bearing,
+                               f.unconfirmed_bearing,
+                               "FS = q_ult / q_max, q_ult = " +
+                                   fixed(in.bearing_capacity / 1e3, 0) +
+                                   " kPa (designer's input), q_max = " +
+                                   (off_base ? std::string("unbounded (the resultant falls "
+                                                           "outside the base)")
+                                             : fixed(bq->q_max / 1e3, 1) + " kPa") +
+                                   ", governing: " + bq->name));
+  } else {
+    out.push_back(not_checked("bearing", "-", f.clause_bearing,
+                              "no bearing capacity given ([design] bearing_capacity)"));
   }
+}
+
+// The impact checks when the run had the wall on a frictional base: its own slide and tilt are
+// the demands.
+void run_impact_checks(const DesignInputs& in, const DesignResults& r, const StabilityFactors& f,
+                       std::vector<Check>& out) {
+  const std::string housner = "Housner (1963) rocking block";
+  const std::string run = "the run, the wall on its frictional base";
+  out.push_back(make_check(
+      "sliding (impact)", r.impact.slide_max, in.allowed_slide, "m",
+      run + ", designer's allowed slide", false,
+      "the base's largest slide in the run (" + fixed(r.impact.run_slide_final, 3) +
+          " m at the end), mu = " + fixed(in.base_friction, 2) +
+          "; as a rigid Coulomb block under the same loads: " + fixed(r.impact.rigid_slide, 3) +
+          " m"));
+  out.push_back(make_check(
+      "rocking (impact)", r.impact.rotation_max, in.allowed_rotation, "rad",
+      run + ", designer's allowed rotation", false,
+      "the base's largest tilt in the run (elastic tilt on the foundation included), up to " +
+          fixed(100.0 * r.impact.run_uplift, 0) + " % of the base lifted; as Housner's rigid "
+          "block under the same loads: " + fixed(r.impact.rigid_rotation, 4) + " rad"));
+  out.push_back(factor_check(
+      "overturning (impact)", f.overturning, r.impact.fs_overturning,
+      run + "; " + housner + "; " + f.clause_overturning, f.unconfirmed_overturning,
+      std::string(r.impact.overturned ? "the wall tipped past its tipping angle in the run: "
+                                      : "") +
+          "FS = the factor on the rocks' impulses that would just tip it over, from the "
+          "energy the run's largest tilt took (docs/design-checks.md); tipping angle " +
+          fixed(r.impact.tipping_angle, 3) + " rad, largest tilt " +
+          fixed(r.impact.rotation_max, 4) + " rad"));
+}
+
+// The impact checks of the wall as a rigid block under the rocks' load history: a Coulomb
+// sliding block, and Housner's rocking block.
+void rigid_impact_checks(const DesignInputs& in, const DesignResults& r, const StabilityFactors& f,
+                         std::vector<Check>& out) {
   const std::string newmark = "Coulomb sliding block (Newmark 1965), designer's allowed slide";
   const std::string housner = "Housner (1963) rocking block";
-  if (!r.impact.computed) {
-    out.push_back(not_checked("sliding (impact)", "m", newmark, r.impact.note));
-    out.push_back(not_checked("rocking (impact)", "rad", housner, r.impact.note));
-    out.push_back(not_checked("overturning (impact)", "-", housner, r.impact.note));
-    return out;
-  }
   bool steady_slides = false;
   for (const StaticCase& c : r.static_cases)
     steady_slides = steady_slides || (c.name == "rocks at rest" && c.fs_sliding < 1.0);
-  if (r.impact.from_run) {
-    // The run had the wall on a frictional base: its own slide and tilt are the demands.
-    const std::string run = "the run, the wall on its frictional base";
-    out.push_back(make_check(
-        "sliding (impact)", r.impact.slide_max, in.allowed_slide, "m",
-        run + ", designer's allowed slide", false,
-        "the base's largest slide in the run (" + fixed(r.impact.run_slide_final, 3) +
-            " m at the end), mu = " + fixed(in.base_friction, 2) +
-            "; as a rigid Coulomb block under the same loads: " + fixed(r.impact.rigid_slide, 3) +
-            " m"));
-    out.push_back(make_check(
-        "rocking (impact)", r.impact.rotation_max, in.allowed_rotation, "rad",
-        run + ", designer's allowed rotation", false,
-        "the base's largest tilt in the run (elastic tilt on the foundation included), up to " +
-            fixed(100.0 * r.impact.run_uplift, 0) + " % of the base lifted; as Housner's rigid "
-            "block under the same loads: " + fixed(r.impact.rigid_rotation, 4) + " rad"));
-    out.push_back(factor_check(
-        "overturning (impact)", f.overturning, r.impact.fs_overturning,
-        run + "; " + housner + "; " + f.clause_overturning, f.unconfirmed_overturning,
-        std::string(r.impact.overturned ? "the wall tipped past its tipping angle in the run: "
-                                        : "") +
-            "FS = the factor on the rocks' impulses that would just tip it over, from the "
-            "energy the run's largest tilt took (docs/design-checks.md); tipping angle " +
-            fixed(r.impact.tipping_angle, 3) + " rad, largest tilt " +
-            fixed(r.impact.rotation_max, 4) + " rad"));
-    return out;
-  }
   out.push_back(make_check("sliding (impact)", r.impact.slide_max, in.allowed_slide, "m", newmark,
                            false,
                            "the wall as a rigid block on a base of mu = " +
@@ -281,6 +281,31 @@ std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults&
           fixed(r.impact.tipping_angle, 3) + " rad, largest rotation " +
           fixed(r.impact.rotation_max, 4) + " rad" + (r.impact.note.empty() ? "" : "; ") +
           r.impact.note));
+}
+
+}  // namespace
+
+std::vector<Check> stability_checks(const DesignInputs& in, const DesignResults& r,
+                                    const StabilityFactors& f) {
+  std::vector<Check> out;
+  if (r.static_cases.empty()) {
+    out.push_back(not_checked("overturning (static)", "-", f.clause_overturning,
+                              "no static load case"));
+    out.push_back(not_checked("sliding (static)", "-", f.clause_sliding, "no static load case"));
+  } else {
+    static_stability_checks(in, r, f, out);
+  }
+  const std::string newmark = "Coulomb sliding block (Newmark 1965), designer's allowed slide";
+  const std::string housner = "Housner (1963) rocking block";
+  if (!r.impact.computed) {
+    out.push_back(not_checked("sliding (impact)", "m", newmark, r.impact.note));
+    out.push_back(not_checked("rocking (impact)", "rad", housner, r.impact.note));
+    out.push_back(not_checked("overturning (impact)", "-", housner, r.impact.note));
+  } else if (r.impact.from_run) {
+    run_impact_checks(in, r, f, out);
+  } else {
+    rigid_impact_checks(in, r, f, out);
+  }
   return out;
 }
 
