@@ -141,10 +141,150 @@ std::vector<std::string> write_ensemble_histograms(const std::string& dir,
   return out;
 }
 
-void write_ensemble_pdf(const std::string& path, const EnsembleReportInputs& in) {
-  ensure_gui();
+namespace {
+
+// A PDF written top to bottom: text, tables and images, each on a new page when the page is
+// full.
+class PdfFlow {
+ public:
+  PdfFlow(QPdfWriter& writer, QPainter& painter)
+      : writer_(writer), painter_(painter), width_(writer.width()), height_(writer.height()) {}
+
+  // A new page when h more does not fit on this one.
+  void room(double h) {
+    if (y_ + h > height_) {
+      writer_.newPage();
+      y_ = 0;
+    }
+  }
+
+  void new_page() {
+    writer_.newPage();
+    y_ = 0;
+  }
+
+  // A paragraph in DejaVu Sans of `size` points, wrapped to the page's width.
+  void text(const std::string& s, int size, bool bold = false) {
+    QFont f("DejaVu Sans", size, bold ? QFont::Bold : QFont::Normal);
+    painter_.setFont(f);
+    const QRectF used = painter_.boundingRect(QRectF(0, 0, width_, 10000), Qt::TextWordWrap, q(s));
+    room(used.height() + 4);
+    painter_.drawText(QRectF(0, y_, width_, used.height() + 2), Qt::TextWordWrap | Qt::AlignLeft,
+                      q(s));
+    y_ += used.height() + 6;
+  }
+
+  // A table, its first row the header (bold), each column `widths` of the page's width, a grey
+  // rule under each row.
+  void table(const std::vector<std::vector<std::string>>& rows,
+             const std::vector<double>& widths) {
+    painter_.setFont(QFont("DejaVu Sans", 7));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      painter_.setFont(QFont("DejaVu Sans", 7, k == 0 ? QFont::Bold : QFont::Normal));
+      double h = 0;
+      for (std::size_t c = 0; c < rows[k].size(); ++c)
+        h = std::max(h, painter_.boundingRect(QRectF(0, 0, widths[c] * width_ - 6, 1000),
+                                              Qt::TextWordWrap, q(rows[k][c])).height());
+      room(h + 4);
+      double x = 0;
+      for (std::size_t c = 0; c < rows[k].size(); ++c) {
+        painter_.drawText(QRectF(x, y_, widths[c] * width_ - 6, h + 2), Qt::TextWordWrap,
+                          q(rows[k][c]));
+        x += widths[c] * width_;
+      }
+      y_ += h + 4;
+      painter_.setPen(QPen(QColor(200, 200, 200), 1));
+      painter_.drawLine(QPointF(0, y_ - 2), QPointF(width_, y_ - 2));
+      painter_.setPen(Qt::black);
+    }
+    y_ += 8;
+  }
+
+  // An image over the page's width.
+  void image(const QImage& img) {
+    const double h = width_ * img.height() / img.width();
+    room(h + 10);
+    painter_.drawImage(QRectF(0, y_, width_, h), img);
+    y_ += h + 10;
+  }
+
+ private:
+  QPdfWriter& writer_;
+  QPainter& painter_;
+  const double width_, height_;
+  double y_ = 0;
+};
+
+// The title, the settings and the varied keys.
+void write_ensemble_settings(PdfFlow& pdf, const EnsembleReportInputs& in) {
   const EnsembleOptions& o = *in.options;
   const EnsembleResult& r = *in.result;
+  pdf.text("impactwall ensemble: " + std::filesystem::path(o.scene_path).filename().string(), 14,
+           true);
+  pdf.text(in.program_version + ", " + in.date, 8);
+  std::string settings = "Scene " + o.scene_path + "; " + std::to_string(o.samples) +
+                         " samples, seed " + std::to_string(o.seed) + "; " +
+                         std::to_string(r.ok) + " finished, " + std::to_string(r.failed) +
+                         " failed, " + std::to_string(r.cancelled) + " not finished.";
+  for (const auto& s : o.overrides) settings += " --set " + s + ";";
+  pdf.text(settings, 9);
+  pdf.text("Varied keys (each sample's values from a generator seeded by the seed and the sample "
+           "index only, applied like --set):", 9);
+  for (const auto& v : o.variables) pdf.text("    " + v.key + " = " + v.text, 9);
+}
+
+// The percentiles' table.
+void write_ensemble_percentiles(PdfFlow& pdf, const EnsembleResult& r) {
+  pdf.text("Percentiles over the finished samples", 11, true);
+  pdf.text("Nearest rank: the value of rank ceil(p/100 n) among the n values sorted ascending "
+           "(Hyndman and Fan 1996, definition 1), so each percentile is one sample's value.", 8);
+  std::vector<std::vector<std::string>> rows = {
+      {"quantity", "unit", "n", "p50", "p90", "p95", "p99", "max"}};
+  for (const auto& p : r.stats)
+    rows.push_back({p.name, p.unit, std::to_string(p.n), num(p.p50), num(p.p90), num(p.p95),
+                    num(p.p99), num(p.max)});
+  pdf.table(rows, {0.22, 0.08, 0.06, 0.11, 0.11, 0.11, 0.11, 0.11});
+}
+
+// The design code's checks on the 95th-percentile actions (or why there are none).
+void write_ensemble_design(PdfFlow& pdf, const EnsembleResult& r) {
+  pdf.text("Design check on the 95th-percentile actions", 11, true);
+  if (!r.design) {
+    pdf.text(r.design_note, 9);
+    return;
+  }
+  const DesignOutcome& d = *r.design;
+  pdf.text(d.code_name + ": " + (d.pass ? "PASS" : "FAIL") + " (governing: " + d.governing +
+               ", utilization " + num(d.governing_utilization, "%.3g") + ")", 10, true);
+  pdf.text("Actions: " + r.design_note + ".", 8);
+  std::vector<std::vector<std::string>> checks = {
+      {"check", "demand", "capacity", "unit", "u", "verdict", "clause / note"}};
+  for (const auto& c : d.checks)
+    checks.push_back({c.name, num(c.demand), num(c.capacity), c.unit,
+                      num(c.utilization, "%.3g"), c.pass ? "ok" : "FAIL",
+                      c.clause + (c.unconfirmed ? " [UNCONFIRMED default]" : "") +
+                          (c.note.empty() ? "" : "; " + c.note)});
+  pdf.table(checks, {0.17, 0.1, 0.1, 0.06, 0.07, 0.07, 0.43});
+}
+
+// The histograms, on a new page, two to a page.
+void write_histogram_pages(PdfFlow& pdf, const EnsembleResult& r) {
+  pdf.new_page();
+  pdf.text("Histograms", 11, true);
+  for (const auto& name : ensemble_histogram_quantities()) {
+    const EnsemblePercentiles* p = find_stats(r, name);
+    if (!p) continue;
+    std::string what;
+    for (const auto& e : ensemble_quantities())
+      if (e.name == name) what = e.what;
+    pdf.image(histogram_image(*p, what));
+  }
+}
+
+}  // namespace
+
+void write_ensemble_pdf(const std::string& path, const EnsembleReportInputs& in) {
+  ensure_gui();
   QPdfWriter writer(q(path));
   writer.setPageSize(QPageSize(QPageSize::A4));
   writer.setResolution(150);
@@ -152,102 +292,11 @@ void write_ensemble_pdf(const std::string& path, const EnsembleReportInputs& in)
   writer.setTitle("impactwall ensemble");
   QPainter painter;
   if (!painter.begin(&writer)) throw std::runtime_error("cannot write " + path);
-  const double width = writer.width(), height = writer.height();
-  double y = 0;
-  auto room = [&](double h) {
-    if (y + h > height) {
-      writer.newPage();
-      y = 0;
-    }
-  };
-  auto text = [&](const std::string& s, int size, bool bold = false) {
-    QFont f("DejaVu Sans", size, bold ? QFont::Bold : QFont::Normal);
-    painter.setFont(f);
-    const QRectF used = painter.boundingRect(QRectF(0, 0, width, 10000), Qt::TextWordWrap, q(s));
-    room(used.height() + 4);
-    painter.drawText(QRectF(0, y, width, used.height() + 2), Qt::TextWordWrap | Qt::AlignLeft, q(s));
-    y += used.height() + 6;
-  };
-  auto table = [&](const std::vector<std::vector<std::string>>& rows,
-                   const std::vector<double>& widths) {
-    painter.setFont(QFont("DejaVu Sans", 7));
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      painter.setFont(QFont("DejaVu Sans", 7, k == 0 ? QFont::Bold : QFont::Normal));
-      double h = 0;
-      for (std::size_t c = 0; c < rows[k].size(); ++c)
-        h = std::max(h, painter.boundingRect(QRectF(0, 0, widths[c] * width - 6, 1000),
-                                             Qt::TextWordWrap, q(rows[k][c])).height());
-      room(h + 4);
-      double x = 0;
-      for (std::size_t c = 0; c < rows[k].size(); ++c) {
-        painter.drawText(QRectF(x, y, widths[c] * width - 6, h + 2), Qt::TextWordWrap,
-                         q(rows[k][c]));
-        x += widths[c] * width;
-      }
-      y += h + 4;
-      painter.setPen(QPen(QColor(200, 200, 200), 1));
-      painter.drawLine(QPointF(0, y - 2), QPointF(width, y - 2));
-      painter.setPen(Qt::black);
-    }
-    y += 8;
-  };
-
-  text("impactwall ensemble: " + std::filesystem::path(o.scene_path).filename().string(), 14, true);
-  text(in.program_version + ", " + in.date, 8);
-  std::string settings = "Scene " + o.scene_path + "; " + std::to_string(o.samples) +
-                         " samples, seed " + std::to_string(o.seed) + "; " +
-                         std::to_string(r.ok) + " finished, " + std::to_string(r.failed) +
-                         " failed, " + std::to_string(r.cancelled) + " not finished.";
-  for (const auto& s : o.overrides) settings += " --set " + s + ";";
-  text(settings, 9);
-  text("Varied keys (each sample's values from a generator seeded by the seed and the sample "
-       "index only, applied like --set):", 9);
-  for (const auto& v : o.variables) text("    " + v.key + " = " + v.text, 9);
-
-  text("Percentiles over the finished samples", 11, true);
-  text("Nearest rank: the value of rank ceil(p/100 n) among the n values sorted ascending "
-       "(Hyndman and Fan 1996, definition 1), so each percentile is one sample's value.", 8);
-  std::vector<std::vector<std::string>> rows = {
-      {"quantity", "unit", "n", "p50", "p90", "p95", "p99", "max"}};
-  for (const auto& p : r.stats)
-    rows.push_back({p.name, p.unit, std::to_string(p.n), num(p.p50), num(p.p90), num(p.p95),
-                    num(p.p99), num(p.max)});
-  table(rows, {0.22, 0.08, 0.06, 0.11, 0.11, 0.11, 0.11, 0.11});
-
-  text("Design check on the 95th-percentile actions", 11, true);
-  if (r.design) {
-    const DesignOutcome& d = *r.design;
-    text(d.code_name + ": " + (d.pass ? "PASS" : "FAIL") + " (governing: " + d.governing +
-             ", utilization " + num(d.governing_utilization, "%.3g") + ")", 10, true);
-    text("Actions: " + r.design_note + ".", 8);
-    std::vector<std::vector<std::string>> checks = {
-        {"check", "demand", "capacity", "unit", "u", "verdict", "clause / note"}};
-    for (const auto& c : d.checks)
-      checks.push_back({c.name, num(c.demand), num(c.capacity), c.unit,
-                        num(c.utilization, "%.3g"), c.pass ? "ok" : "FAIL",
-                        c.clause + (c.unconfirmed ? " [UNCONFIRMED default]" : "") +
-                            (c.note.empty() ? "" : "; " + c.note)});
-    table(checks, {0.17, 0.1, 0.1, 0.06, 0.07, 0.07, 0.43});
-  } else {
-    text(r.design_note, 9);
-  }
-
-  // Histograms, two per page.
-  writer.newPage();
-  y = 0;
-  text("Histograms", 11, true);
-  for (const auto& name : ensemble_histogram_quantities()) {
-    const EnsemblePercentiles* p = find_stats(r, name);
-    if (!p) continue;
-    std::string what;
-    for (const auto& e : ensemble_quantities())
-      if (e.name == name) what = e.what;
-    const QImage img = histogram_image(*p, what);
-    const double h = width * img.height() / img.width();
-    room(h + 10);
-    painter.drawImage(QRectF(0, y, width, h), img);
-    y += h + 10;
-  }
+  PdfFlow pdf(writer, painter);
+  write_ensemble_settings(pdf, in);
+  write_ensemble_percentiles(pdf, *in.result);
+  write_ensemble_design(pdf, *in.result);
+  write_histogram_pages(pdf, *in.result);
   painter.end();
 }
 
