@@ -214,6 +214,22 @@ RocksPage::RocksPage(DesignWizard* w)
                   "their sizes, their material and their contacts.")) {
   auto* layout = new QHBoxLayout(this);
   auto* left = new QVBoxLayout;
+  left->addWidget(blocks_group());
+  left->addWidget(rock_material_group());
+  left->addWidget(wall_contact_group());
+  add_error_label(left);
+  layout->addLayout(left, 2);
+  layout->addLayout(source_column(), 3);
+
+  timer_ = new QTimer(this);
+  timer_->setSingleShot(true);
+  timer_->setInterval(300);
+  connect(timer_, &QTimer::timeout, this, &RocksPage::pack_now);
+  show_kind();
+  pack_now();
+}
+
+QGroupBox* RocksPage::blocks_group() {
   QFormLayout* f = nullptr;
   auto* rocks = group(tr("Blocks"), this, &f);
   blocks_ = f;
@@ -250,6 +266,15 @@ RocksPage::RocksPage(DesignWizard* w)
   rl->addWidget(rmax);
   radius_row_ = radii;
   f->addRow(tr("Radius range [m]"), radii);
+  f->addRow(grading_editor());
+  f->addRow(tr("Packing seed"), line("dem.sources[0].seed",
+                                     [](const Scene& s) { return std::to_string(s.dem.sources[0].seed); }));
+  connect(amount_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
+  connect(sizes_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
+  return rocks;
+}
+
+QWidget* RocksPage::grading_editor() {
   // The grading: radius [m] against the cumulative fraction of rocks at most that radius.
   grading_row_ = new QWidget(this);
   auto* gl = new QHBoxLayout(grading_row_);
@@ -299,12 +324,11 @@ RocksPage::RocksPage(DesignWizard* w)
   curve_->setMinimumSize(220, 150);
   gl->addWidget(curve_, 1);
   grading_row_->setMinimumHeight(190);
-  f->addRow(grading_row_);
-  f->addRow(tr("Packing seed"), line("dem.sources[0].seed",
-                                     [](const Scene& s) { return std::to_string(s.dem.sources[0].seed); }));
-  connect(amount_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
-  connect(sizes_, &QComboBox::currentIndexChanged, this, &RocksPage::kind_changed);
-  left->addWidget(rocks);
+  return grading_row_;
+}
+
+QGroupBox* RocksPage::rock_material_group() {
+  QFormLayout* f = nullptr;
   auto* mat = group(tr("Rock material"), this, &f);
   f->addRow(tr("Density [kg/m3]"),
             with_typical(line("dem.materials[0].rho",
@@ -322,7 +346,11 @@ RocksPage::RocksPage(DesignWizard* w)
             with_typical(line("dem.materials[0].mu",
                               [](const Scene& s) { return num(s.dem.materials[0].friction); }),
                          kFriction));
-  left->addWidget(mat);
+  return mat;
+}
+
+QGroupBox* RocksPage::wall_contact_group() {
+  QFormLayout* f = nullptr;
   auto* wall = group(tr("Rock against the wall's concrete"), this, &f);
   f->addRow(tr("Normal restitution e_n"),
             with_typical(line("coupling.e_n", [](const Scene& s) { return num(s.coupling.restitution_normal); }),
@@ -333,10 +361,10 @@ RocksPage::RocksPage(DesignWizard* w)
   f->addRow(tr("Friction mu"),
             with_typical(line("coupling.mu", [](const Scene& s) { return num(s.coupling.friction); }),
                          kFriction));
-  left->addWidget(wall);
-  add_error_label(left);
-  layout->addLayout(left, 2);
+  return wall;
+}
 
+QVBoxLayout* RocksPage::source_column() {
   auto* right = new QVBoxLayout;
   auto* zone = new QGroupBox(tr("Source zone (polygon)"), this);
   auto* zl = new QVBoxLayout(zone);
@@ -351,14 +379,7 @@ RocksPage::RocksPage(DesignWizard* w)
   info_->setObjectName(QStringLiteral("rocks.info"));
   info_->setWordWrap(true);
   right->addWidget(info_);
-  layout->addLayout(right, 3);
-
-  timer_ = new QTimer(this);
-  timer_->setSingleShot(true);
-  timer_->setInterval(300);
-  connect(timer_, &QTimer::timeout, this, &RocksPage::pack_now);
-  show_kind();
-  pack_now();
+  return right;
 }
 
 void RocksPage::kind_changed() {

@@ -24,6 +24,7 @@ class QCheckBox;
 class QCloseEvent;
 class QComboBox;
 class QFormLayout;
+class QGroupBox;
 class QLabel;
 class QLineEdit;
 class QPlainTextEdit;
@@ -33,6 +34,7 @@ class QRadioButton;
 class QSlider;
 class QTableWidget;
 class QTimer;
+class QVBoxLayout;
 
 namespace iw::gui {
 
@@ -142,6 +144,17 @@ class RocksPage : public FormPage {
   void kind_changed();
   /// Shows the rows of the chosen kinds and the grading curve.
   void show_kind();
+  /// The "Blocks" group: how many rocks, their sizes (a radius range or a grading) and the
+  /// packing seed.
+  QGroupBox* blocks_group();
+  /// The grading's row: its table with the typical curves, and the curve.
+  QWidget* grading_editor();
+  /// The rocks' material: density, restitution and friction.
+  QGroupBox* rock_material_group();
+  /// The contact of a rock with the wall's concrete.
+  QGroupBox* wall_contact_group();
+  /// The right column: the source zone's polygon, the scene and the packing's summary.
+  QVBoxLayout* source_column();
   QFormLayout* blocks_ = nullptr;
   QComboBox* amount_ = nullptr;    ///< "rocks.amount": count, volume
   QComboBox* sizes_ = nullptr;     ///< "rocks.sizes": uniform, grading
