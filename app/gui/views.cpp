@@ -46,7 +46,138 @@ struct Frame {
   QPointF map(const Eigen::Vector2d& p) const { return map(p.x(), p.y()); }
 };
 
+using Polylines = std::vector<std::vector<Eigen::Vector2d>>;
+
+/// The box [xmin, xmax] x [ymin, ymax] of what is drawn.
+struct Bounds {
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+  void grow(double x, double y) {
+    xmin = std::min(xmin, x);
+    xmax = std::max(xmax, x);
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
+  }
+};
+
+/// The box of the ground, the source zones, the wall (outline and mesh) and the rocks; not
+/// finite when there is nothing.
+Bounds drawn_bounds(const Polylines& grounds, const Polylines& sources,
+                    const std::vector<Eigen::Vector2d>& wall, const FeMesh& mesh,
+                    const DiscCloud& discs) {
+  Bounds b;
+  for (const auto& l : grounds)
+    for (const auto& q : l) b.grow(q.x(), q.y());
+  for (const auto& l : sources)
+    for (const auto& q : l) b.grow(q.x(), q.y());
+  for (const auto& q : wall) b.grow(q.x(), q.y());
+  for (int i = 0; i < mesh.n_nodes(); ++i) b.grow(mesh.nodes(i, 0), mesh.nodes(i, 1));
+  for (std::size_t i = 0; i < discs.x.size(); ++i) b.grow(discs.x[i], discs.y[i]);
+  return b;
+}
+
+/// The ground polylines; the first one highlighted (thicker, its points numbered) when
+/// `highlight`.
+void draw_ground(QPainter& p, const Frame& f, const Polylines& grounds, bool highlight) {
+  for (std::size_t k = 0; k < grounds.size(); ++k) {
+    const auto& l = grounds[k];
+    QPainterPath path;
+    for (std::size_t i = 0; i < l.size(); ++i)
+      i == 0 ? path.moveTo(f.map(l[i])) : path.lineTo(f.map(l[i]));
+    p.setPen(QPen(highlight && k == 0 ? QColor(200, 80, 0) : QColor(90, 70, 50),
+                  highlight && k == 0 ? 3.0 : 2.0));
+    p.drawPath(path);
+    if (highlight && k == 0) {
+      p.setBrush(QColor(200, 80, 0));
+      for (std::size_t i = 0; i < l.size(); ++i) {
+        p.drawEllipse(f.map(l[i]), 4, 4);
+        p.drawText(f.map(l[i]) + QPointF(6, -6), QString::number(i + 1));
+      }
+      p.setBrush(Qt::NoBrush);
+    }
+  }
+}
+
+/// The source zones, dashed; the first one highlighted when `highlight`.
+void draw_sources(QPainter& p, const Frame& f, const Polylines& sources, bool highlight) {
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    QPolygonF poly;
+    for (const auto& q : sources[k]) poly << f.map(q);
+    const bool hl = highlight && k == 0;
+    p.setPen(QPen(hl ? QColor(200, 80, 0) : QColor(120, 120, 120), hl ? 2.0 : 1.2, Qt::DashLine));
+    p.setBrush(QColor(160, 160, 160, 30));
+    p.drawPolygon(poly);
+    p.setBrush(Qt::NoBrush);
+  }
+}
+
+/// The wall: the mesh (coloured by the nodal field over fmax when given) or the outline.
+void draw_wall(QPainter& p, const Frame& f, const FeMesh& mesh,
+               const std::vector<Eigen::Vector2d>& wall, const Eigen::VectorXd& field,
+               double fmax) {
+  if (mesh.n_elements() > 0) {
+    for (int e = 0; e < mesh.n_elements(); ++e) {
+      QPolygonF tri;
+      double mean = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        const int n = mesh.elements(e, c);
+        tri << f.map(mesh.nodes(n, 0), mesh.nodes(n, 1));
+        if (field.size() > 0) mean += field(n) / 3.0;
+      }
+      p.setBrush(field.size() > 0 ? field_colour(mean / fmax) : QColor(205, 205, 200));
+      p.setPen(QPen(QColor(60, 60, 60), 0.5));
+      p.drawPolygon(tri);
+    }
+    p.setBrush(Qt::NoBrush);
+  } else if (!wall.empty()) {
+    QPolygonF poly;
+    for (const auto& q : wall) poly << f.map(q);
+    p.setPen(QPen(QColor(60, 60, 60), 1.5));
+    p.setBrush(QColor(205, 205, 200));
+    p.drawPolygon(poly);
+    p.setBrush(Qt::NoBrush);
+  }
+}
+
+/// The rocks, as discs of their radius.
+void draw_rocks(QPainter& p, const Frame& f, const DiscCloud& discs) {
+  p.setPen(QPen(QColor(70, 50, 40), 0.8));
+  p.setBrush(QColor(170, 120, 90, 200));
+  for (std::size_t i = 0; i < discs.x.size(); ++i) {
+    const double r = discs.radius[i] * f.scale;
+    p.drawEllipse(f.map(discs.x[i], discs.y[i]), r, r);
+  }
+  p.setBrush(Qt::NoBrush);
+}
+
+/// The field's colour bar at x0 (from y = 24, bh high), 0 to fmax in MPa.
+void draw_colour_bar(QPainter& p, double x0, double bh, const QString& label, double fmax) {
+  const double y0 = 24.0;
+  for (int i = 0; i < 64; ++i) {
+    const double t = 1.0 - i / 63.0;
+    p.fillRect(QRectF(x0, y0 + bh * i / 64.0, 14.0, bh / 64.0 + 1.0), field_colour(t));
+  }
+  p.setPen(Qt::black);
+  p.drawText(QPointF(x0 - 4, y0 - 8), label);
+  p.drawText(QPointF(x0 + 18, y0 + 10), QString::number(fmax / 1e6, 'g', 3));
+  p.drawText(QPointF(x0 + 18, y0 + bh), QStringLiteral("0"));
+  p.drawText(QPointF(x0 + 18, y0 + bh / 2), QStringLiteral("MPa"));
+}
+
+/// The scale bar in the bottom left corner (at y): a round length about a fifth of `span`.
+void draw_scale_bar(QPainter& p, const Frame& f, double span, double y) {
+  const double target = 0.2 * span;
+  const double pow10 = std::pow(10.0, std::floor(std::log10(target)));
+  double len = pow10;
+  for (double m : {2.0, 5.0, 10.0})
+    if (m * pow10 <= target) len = m * pow10;
+  const QPointF a(12.0, y), b(12.0 + len * f.scale, y);
+  p.setPen(QPen(Qt::black, 1.5));
+  p.drawLine(a, b);
+  p.drawText(a + QPointF(0, -4), QString::number(len, 'g', 3) + QStringLiteral(" m"));
+}
+
 }  // namespace
+
 
 SceneView::SceneView(QWidget* parent) : QWidget(parent) {
   setMinimumSize(320, 200);
@@ -120,20 +251,8 @@ void SceneView::paintEvent(QPaintEvent*) {
   p.setRenderHint(QPainter::Antialiasing);
   p.fillRect(rect(), QColor(250, 250, 247));
 
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
-  auto grow = [&](double x, double y) {
-    xmin = std::min(xmin, x);
-    xmax = std::max(xmax, x);
-    ymin = std::min(ymin, y);
-    ymax = std::max(ymax, y);
-  };
-  for (const auto& l : grounds_)
-    for (const auto& q : l) grow(q.x(), q.y());
-  for (const auto& l : sources_)
-    for (const auto& q : l) grow(q.x(), q.y());
-  for (const auto& q : wall_) grow(q.x(), q.y());
-  for (int i = 0; i < mesh_.n_nodes(); ++i) grow(mesh_.nodes(i, 0), mesh_.nodes(i, 1));
-  for (std::size_t i = 0; i < discs_.x.size(); ++i) grow(discs_.x[i], discs_.y[i]);
+  const Bounds b = drawn_bounds(grounds_, sources_, wall_, mesh_, discs_);
+  double xmin = b.xmin, xmax = b.xmax, ymin = b.ymin, ymax = b.ymax;
   if (!std::isfinite(xmin)) {
     p.setPen(Qt::gray);
     p.drawText(rect(), Qt::AlignCenter, tr("nothing to draw yet"));
@@ -163,96 +282,19 @@ void SceneView::paintEvent(QPaintEvent*) {
 
   // Accumulation zone.
   if (zone_) {
-    const QPointF a = f.map(zone_->first, ymin), b = f.map(zone_->second, ymax);
-    p.fillRect(QRectF(a, b).normalized(), QColor(255, 236, 179, 110));
+    const QPointF a = f.map(zone_->first, ymin), c = f.map(zone_->second, ymax);
+    p.fillRect(QRectF(a, c).normalized(), QColor(255, 236, 179, 110));
   }
-  // Ground.
-  for (std::size_t k = 0; k < grounds_.size(); ++k) {
-    const auto& l = grounds_[k];
-    QPainterPath path;
-    for (std::size_t i = 0; i < l.size(); ++i)
-      i == 0 ? path.moveTo(f.map(l[i])) : path.lineTo(f.map(l[i]));
-    p.setPen(QPen(highlight_ == 0 && k == 0 ? QColor(200, 80, 0) : QColor(90, 70, 50),
-                  highlight_ == 0 && k == 0 ? 3.0 : 2.0));
-    p.drawPath(path);
-    if (highlight_ == 0 && k == 0) {
-      p.setBrush(QColor(200, 80, 0));
-      for (std::size_t i = 0; i < l.size(); ++i) {
-        p.drawEllipse(f.map(l[i]), 4, 4);
-        p.drawText(f.map(l[i]) + QPointF(6, -6), QString::number(i + 1));
-      }
-      p.setBrush(Qt::NoBrush);
-    }
-  }
-  // Source zones.
-  for (std::size_t k = 0; k < sources_.size(); ++k) {
-    QPolygonF poly;
-    for (const auto& q : sources_[k]) poly << f.map(q);
-    const bool hl = highlight_ == 1 && k == 0;
-    p.setPen(QPen(hl ? QColor(200, 80, 0) : QColor(120, 120, 120), hl ? 2.0 : 1.2, Qt::DashLine));
-    p.setBrush(QColor(160, 160, 160, 30));
-    p.drawPolygon(poly);
-    p.setBrush(Qt::NoBrush);
-  }
-  // Wall: the mesh (coloured by the field when given) or the outline.
+  draw_ground(p, f, grounds_, highlight_ == 0);
+  draw_sources(p, f, sources_, highlight_ == 1);
   double fmax = field_max_;
   if (field_.size() > 0 && fmax <= 0.0) fmax = std::max(field_.maxCoeff(), 1e-300);
-  if (mesh_.n_elements() > 0) {
-    for (int e = 0; e < mesh_.n_elements(); ++e) {
-      QPolygonF tri;
-      double mean = 0.0;
-      for (int c = 0; c < 3; ++c) {
-        const int n = mesh_.elements(e, c);
-        tri << f.map(mesh_.nodes(n, 0), mesh_.nodes(n, 1));
-        if (field_.size() > 0) mean += field_(n) / 3.0;
-      }
-      p.setBrush(field_.size() > 0 ? field_colour(mean / fmax) : QColor(205, 205, 200));
-      p.setPen(QPen(QColor(60, 60, 60), 0.5));
-      p.drawPolygon(tri);
-    }
-    p.setBrush(Qt::NoBrush);
-  } else if (!wall_.empty()) {
-    QPolygonF poly;
-    for (const auto& q : wall_) poly << f.map(q);
-    p.setPen(QPen(QColor(60, 60, 60), 1.5));
-    p.setBrush(QColor(205, 205, 200));
-    p.drawPolygon(poly);
-    p.setBrush(Qt::NoBrush);
-  }
-  // Rocks.
-  p.setPen(QPen(QColor(70, 50, 40), 0.8));
-  p.setBrush(QColor(170, 120, 90, 200));
-  for (std::size_t i = 0; i < discs_.x.size(); ++i) {
-    const double r = discs_.radius[i] * f.scale;
-    p.drawEllipse(f.map(discs_.x[i], discs_.y[i]), r, r);
-  }
-  p.setBrush(Qt::NoBrush);
+  draw_wall(p, f, mesh_, wall_, field_, fmax);
+  draw_rocks(p, f, discs_);
   p.setClipping(false);
-  // Colour bar.
-  if (field_.size() > 0) {
-    const double x0 = width() - legend + 8.0, y0 = 24.0, bh = height() - 60.0;
-    for (int i = 0; i < 64; ++i) {
-      const double t = 1.0 - i / 63.0;
-      p.fillRect(QRectF(x0, y0 + bh * i / 64.0, 14.0, bh / 64.0 + 1.0), field_colour(t));
-    }
-    p.setPen(Qt::black);
-    p.drawText(QPointF(x0 - 4, y0 - 8), field_label_);
-    p.drawText(QPointF(x0 + 18, y0 + 10), QString::number(fmax / 1e6, 'g', 3));
-    p.drawText(QPointF(x0 + 18, y0 + bh), QStringLiteral("0"));
-    p.drawText(QPointF(x0 + 18, y0 + bh / 2), QStringLiteral("MPa"));
-  }
-  // Scale bar: a round length about a fifth of the width.
-  {
-    const double target = 0.2 * (xmax - xmin);
-    const double pow10 = std::pow(10.0, std::floor(std::log10(target)));
-    double len = pow10;
-    for (double m : {2.0, 5.0, 10.0})
-      if (m * pow10 <= target) len = m * pow10;
-    const QPointF a(12.0, height() - 12.0), b(12.0 + len * f.scale, height() - 12.0);
-    p.setPen(QPen(Qt::black, 1.5));
-    p.drawLine(a, b);
-    p.drawText(a + QPointF(0, -4), QString::number(len, 'g', 3) + QStringLiteral(" m"));
-  }
+  if (field_.size() > 0)
+    draw_colour_bar(p, width() - legend + 8.0, height() - 60.0, field_label_, fmax);
+  draw_scale_bar(p, f, xmax - xmin, height() - 12.0);
   if (!caption_.isEmpty()) {
     p.setPen(Qt::black);
     p.drawText(QRectF(10, 6, width() - 20, 20), Qt::AlignLeft | Qt::AlignTop, caption_);
