@@ -70,7 +70,10 @@ std::string display_number(double v) {
   return std::string(buf, res.ptr);
 }
 
-std::string default_scene_toml() {
+namespace {
+
+// The default scene's wall: its title, concrete, body, geometry, base support and self weight.
+std::string default_wall_toml() {
   return R"(title = "New impact wall"
 
 [[materials]]
@@ -104,7 +107,13 @@ fix = ["x", "y"]
 type = "gravity"
 acceleration = [0.0, -9.81]
 
-[gravity]
+)";
+}
+
+// The default scene's rocks: gravity on them, the DEM's settings, the rock, the source zone and
+// the slope.
+std::string default_rocks_toml() {
+  return R"([gravity]
 acceleration = [0.0, -9.81]
 
 [dem]
@@ -133,7 +142,12 @@ e_n = 0.4
 e_t = 0.9
 mu = 0.6
 
-[coupling]
+)";
+}
+
+// The default scene's coupling of the rocks to the wall, and its design checks.
+std::string default_coupling_and_design_toml() {
+  return R"([coupling]
 mode = "pinballs"
 pinballs_per_edge = 2
 substeps = "auto"
@@ -154,7 +168,12 @@ design_volume = 5.0
 storage_factor = 1.0
 service_life = 50
 
-[analysis.transient]
+)";
+}
+
+// The default scene's transient analysis and outputs.
+std::string default_analysis_toml() {
+  return R"([analysis.transient]
 duration = 2.0
 dt = 4e-6
 initial = "static"
@@ -173,6 +192,13 @@ set = "bottom_right"
 name = "base"
 set = "base"
 )";
+}
+
+}  // namespace
+
+std::string default_scene_toml() {
+  return default_wall_toml() + default_rocks_toml() + default_coupling_and_design_toml() +
+         default_analysis_toml();
 }
 
 std::string wizard_limits(const Scene& s) {
