@@ -8,6 +8,7 @@
 #include "core/sim/snapshot_schedule.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -26,6 +27,128 @@ std::string fmt(double v) {
 
 ContactProperties contact_of(double e_n, double e_t, double mu, double mu_r, double r_t) {
   return {e_n, e_t, mu, mu_r, r_t};
+}
+
+// Each rock material's contact properties, in the scene's order.
+std::vector<ContactProperties> material_contacts(const DemSpec& dem) {
+  std::vector<ContactProperties> materials;
+  for (const auto& m : dem.materials)
+    materials.push_back(contact_of(m.restitution_normal, m.restitution_tangential, m.friction,
+                                   m.rolling_resistance, m.tangential_restitution));
+  return materials;
+}
+
+// The index of the rock material `name` (empty: the only one); throws InputError if none.
+int material_index(const DemSpec& dem, const std::string& name, const std::string& where) {
+  if (name.empty() && dem.materials.size() == 1) return 0;
+  for (std::size_t k = 0; k < dem.materials.size(); ++k)
+    if (dem.materials[k].name == name) return static_cast<int>(k);
+  throw InputError(where + "dem: no rock material named '" + name + "'");
+}
+
+// The scene's discs with their materials and initial velocities; throws InputError if none.
+Discs scene_discs(const DemSpec& dem, const std::vector<DiscSpec>& specs,
+                  const std::string& where) {
+  Discs discs;
+  for (const auto& s : specs) {
+    const int m = material_index(dem, s.material, where);
+    const std::size_t i = discs.add_disc(s.position.x(), s.position.y(), s.radius,
+                                         dem.materials[static_cast<std::size_t>(m)].density,
+                                         dem.thickness, m,
+                                         dem.blocks ? dem.effective_width : 0.0);
+    discs.vx[i] = s.velocity.x();
+    discs.vy[i] = s.velocity.y();
+    discs.omega[i] = s.angular_velocity;
+  }
+  if (discs.size() == 0) throw InputError(where + "dem: the scene has no discs");
+  return discs;
+}
+
+// Each rigid boundary as a polyline, with its contact properties.
+void boundary_lines(const DemSpec& dem, std::vector<RigidPolyline>& lines,
+                    std::vector<ContactProperties>& boundaries) {
+  for (std::size_t b = 0; b < dem.boundaries.size(); ++b) {
+    const BoundarySpec& spec = dem.boundaries[b];
+    RigidPolyline line;
+    line.points = spec.points;
+    line.closed = spec.closed;
+    line.boundary = static_cast<int>(b);
+    lines.push_back(line);
+    boundaries.push_back(contact_of(spec.restitution_normal, spec.restitution_tangential,
+                                    spec.friction, spec.rolling_resistance,
+                                    spec.tangential_restitution));
+  }
+}
+
+// Drop height: the highest disc above the lowest point of the scene, along gravity.
+double drop_height(const Eigen::Vector2d& gravity, const Discs& discs,
+                   const std::vector<RigidPolyline>& lines, const DemCouplingInputs* coupling) {
+  const Eigen::Vector2d down = gravity.normalized();
+  auto height = [&](const Eigen::Vector2d& q) { return -down.dot(q); };
+  double highest = -std::numeric_limits<double>::infinity();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < discs.size(); ++i) {
+    const double h = height({discs.x[i], discs.y[i]});
+    highest = std::max(highest, h);
+    lowest = std::min(lowest, h - discs.radius[i]);
+  }
+  for (const auto& l : lines)
+    for (const auto& q : l.points) lowest = std::min(lowest, height(q));
+  if (coupling) {
+    const Pinballs& pb = coupling->fe.pinballs;
+    for (std::size_t k = 0; k < pb.size(); ++k)
+      lowest = std::min(lowest, height({pb.x[k], pb.y[k]}) - pb.radius[k]);
+    for (const auto& l : coupling->fe.edges.lines)
+      for (const auto& q : l.points) lowest = std::min(lowest, height(q));
+  }
+  return std::max(0.0, highest - lowest);
+}
+
+// The speed the auto and materials stiffness rules size on: dem.impact_speed, else the fastest
+// initial disc plus the fall from the drop height; throws InputError without either.
+double impact_speed_scale(const Scene& scene, const Discs& discs,
+                          const std::vector<RigidPolyline>& lines,
+                          const DemCouplingInputs* coupling) {
+  const DemSpec& dem = scene.dem;
+  double v = dem.impact_speed;
+  if (v > 0.0) return v;
+  double v0 = 0.0;
+  for (std::size_t i = 0; i < discs.size(); ++i)
+    v0 = std::max(v0, std::hypot(discs.vx[i], discs.vy[i]));
+  if (scene.gravity && scene.gravity->norm() > 0.0) {
+    const double drop = drop_height(*scene.gravity, discs, lines, coupling);
+    v = v0 + std::sqrt(2.0 * scene.gravity->norm() * drop);
+  } else {
+    v = v0;
+  }
+  if (!(v > 0.0))
+    throw InputError(scene.source_path + ": dem.stiffness = \"" +
+                     (dem.stiffness_auto ? "auto" : "materials") +
+                     "\" needs a speed scale: set dem.impact_speed (m/s), or give gravity or "
+                     "initial velocities");
+  return v;
+}
+
+// The box of every disc, boundary and FE contact in the scene, grown by `margin`.
+std::array<double, 4> scene_box(const Discs& discs, const std::vector<RigidPolyline>& lines,
+                                const DemCouplingInputs* coupling, double margin) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  auto grow = [&](double x, double y, double rad) {
+    x0 = std::min(x0, x - rad);
+    y0 = std::min(y0, y - rad);
+    x1 = std::max(x1, x + rad);
+    y1 = std::max(y1, y + rad);
+  };
+  for (std::size_t i = 0; i < discs.size(); ++i) grow(discs.x[i], discs.y[i], discs.radius[i]);
+  for (const auto& l : lines)
+    for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
+  if (coupling) {
+    const Pinballs& pb = coupling->fe.pinballs;
+    for (std::size_t k = 0; k < pb.size(); ++k) grow(pb.x[k], pb.y[k], pb.radius[k]);
+    for (const auto& l : coupling->fe.edges.lines)
+      for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
+  }
+  return {x0 - margin, y0 - margin, x1 + margin, y1 + margin};
 }
 
 }  // namespace
@@ -130,93 +253,57 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     : scene_(scene), coupled_(coupling != nullptr) {
   const DemSpec& dem = scene.dem;
   const std::string where = scene.source_path + ": ";
-  std::vector<ContactProperties> materials;
-  for (const auto& m : dem.materials) {
-    material_names_.push_back(m.name);
-    materials.push_back(contact_of(m.restitution_normal, m.restitution_tangential, m.friction,
-                                   m.rolling_resistance, m.tangential_restitution));
-  }
-  auto material_index = [&](const std::string& name) {
-    if (name.empty() && dem.materials.size() == 1) return 0;
-    for (std::size_t k = 0; k < dem.materials.size(); ++k)
-      if (dem.materials[k].name == name) return static_cast<int>(k);
-    throw InputError(where + "dem: no rock material named '" + name + "'");
-  };
-  Discs discs;
-  for (const auto& s : specs) {
-    const int m = material_index(s.material);
-    const std::size_t i = discs.add_disc(s.position.x(), s.position.y(), s.radius,
-                                         dem.materials[static_cast<std::size_t>(m)].density,
-                                         dem.thickness, m,
-                                         dem.blocks ? dem.effective_width : 0.0);
-    discs.vx[i] = s.velocity.x();
-    discs.vy[i] = s.velocity.y();
-    discs.omega[i] = s.angular_velocity;
-  }
-  if (discs.size() == 0) throw InputError(where + "dem: the scene has no discs");
+  for (const auto& m : dem.materials) material_names_.push_back(m.name);
+  const std::vector<ContactProperties> materials = material_contacts(dem);
+  Discs discs = scene_discs(dem, specs, where);
   std::vector<RigidPolyline> lines;
   std::vector<ContactProperties> boundaries;
-  for (std::size_t b = 0; b < dem.boundaries.size(); ++b) {
-    const BoundarySpec& spec = dem.boundaries[b];
-    RigidPolyline line;
-    line.points = spec.points;
-    line.closed = spec.closed;
-    line.boundary = static_cast<int>(b);
-    lines.push_back(line);
-    boundaries.push_back(contact_of(spec.restitution_normal, spec.restitution_tangential,
-                                    spec.friction, spec.rolling_resistance,
-                                    spec.tangential_restitution));
-  }
+  boundary_lines(dem, lines, boundaries);
 
-  // Normal stiffness. Auto: the overlap of a disc meeting a rigid surface at speed v is
-  // v sqrt(m / k) (undamped), and m = rho pi r^2 t, so a target overlap f r for every radius
-  // needs k = rho pi t v^2 / f^2 (the disc-disc case, m_eff = m / 2, is then milder).
   DemParameters p;
   // A zero [gravity] vector is no gravity: nothing is computed for it and it is not an effect.
   if (scene.gravity && scene.gravity->squaredNorm() > 0.0) p.gravity = scene.gravity;
   p.air_drag = dem.air_drag;
   p.sleep = {dem.sleep, dem.sleep_speed, dem.sleep_time, dem.wake_speed};
+  size_stiffness(scene, discs, lines, coupling, p);
+
+  // With an FE body: its surface against the lightest node behind a pinball or edge.
+  DemRunResult& r = setup_;
+  const bool fe_surface =
+      coupling && (coupling->fe.pinballs.size() > 0 || coupling->fe.edges.size() > 0);
+  r.dt_critical = DemSystem::critical_time_step(
+      discs, materials, boundaries, !lines.empty(), p.normal_stiffness, p.tangential_stiffness,
+      fe_surface ? coupling->fe.surfaces : std::vector<ContactProperties>{},
+      fe_surface ? coupling->node_mass : 0.0);
+  choose_time_step(dem, coupling, where, p);
+  // Domain: given, or the box of everything in the scene grown by the margin.
+  p.domain = dem.domain ? *dem.domain : scene_box(discs, lines, coupling, dem.domain_margin);
+  r.dt = p.dt;
+  r.discs_initial = static_cast<int>(discs.size());
+  try {
+    if (coupling)
+      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p,
+                                            coupling->fe);
+    else
+      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
+  } catch (const InputError& e) {
+    throw InputError(where + e.what());
+  }
+  r.effects = system_->effects();
+}
+
+void DemAnalysis::size_stiffness(const Scene& scene, const Discs& discs,
+                                 const std::vector<RigidPolyline>& lines,
+                                 const DemCouplingInputs* coupling, DemParameters& p) {
+  // Normal stiffness. Auto: the overlap of a disc meeting a rigid surface at speed v is
+  // v sqrt(m / k) (undamped), and m = rho pi r^2 t, so a target overlap f r for every radius
+  // needs k = rho pi t v^2 / f^2 (the disc-disc case, m_eff = m / 2, is then milder).
+  const DemSpec& dem = scene.dem;
   DemRunResult& r = setup_;
   r.stiffness_auto = dem.stiffness_auto;
   r.stiffness_materials = dem.stiffness_materials;
   if (dem.stiffness_auto || dem.stiffness_materials) {
-    double v = dem.impact_speed;
-    if (!(v > 0.0)) {
-      double v0 = 0.0;
-      for (std::size_t i = 0; i < discs.size(); ++i)
-        v0 = std::max(v0, std::hypot(discs.vx[i], discs.vy[i]));
-      double drop = 0.0;
-      if (scene.gravity && scene.gravity->norm() > 0.0) {
-        // Drop height: highest disc above the lowest point of the scene, along gravity.
-        const Eigen::Vector2d down = scene.gravity->normalized();
-        auto height = [&](const Eigen::Vector2d& q) { return -down.dot(q); };
-        double highest = -std::numeric_limits<double>::infinity();
-        double lowest = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < discs.size(); ++i) {
-          const double h = height({discs.x[i], discs.y[i]});
-          highest = std::max(highest, h);
-          lowest = std::min(lowest, h - discs.radius[i]);
-        }
-        for (const auto& l : lines)
-          for (const auto& q : l.points) lowest = std::min(lowest, height(q));
-        if (coupling) {
-          const Pinballs& pb = coupling->fe.pinballs;
-          for (std::size_t k = 0; k < pb.size(); ++k)
-            lowest = std::min(lowest, height({pb.x[k], pb.y[k]}) - pb.radius[k]);
-          for (const auto& l : coupling->fe.edges.lines)
-            for (const auto& q : l.points) lowest = std::min(lowest, height(q));
-        }
-        drop = std::max(0.0, highest - lowest);
-        v = v0 + std::sqrt(2.0 * scene.gravity->norm() * drop);
-      } else {
-        v = v0;
-      }
-      if (!(v > 0.0))
-        throw InputError(where + "dem.stiffness = \"" +
-                         (dem.stiffness_auto ? "auto" : "materials") +
-                         "\" needs a speed scale: set dem.impact_speed (m/s), or give gravity or "
-                         "initial velocities");
-    }
+    const double v = impact_speed_scale(scene, discs, lines, coupling);
     r.impact_speed = v;
     if (dem.stiffness_auto) {
       double rho = 0.0;
@@ -245,15 +332,11 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
     materials_stiffness(scene, discs, coupling, v, p, p.normal_stiffness);
   }
   if (coupling && r.surface_stiffness == 0.0) r.surface_stiffness = p.normal_stiffness;
+}
 
-  // With an FE body: its surface against the lightest node behind a pinball or edge.
-  const bool fe_surface =
-      coupling && (coupling->fe.pinballs.size() > 0 || coupling->fe.edges.size() > 0);
-  r.dt_critical = DemSystem::critical_time_step(
-      discs, materials, boundaries, !lines.empty(), p.normal_stiffness, p.tangential_stiffness,
-      fe_surface ? coupling->fe.surfaces : std::vector<ContactProperties>{},
-      fe_surface ? coupling->node_mass : 0.0);
-
+void DemAnalysis::choose_time_step(const DemSpec& dem, const DemCouplingInputs* coupling,
+                                   const std::string& where, DemParameters& p) {
+  DemRunResult& r = setup_;
   if (coupling) {
     // The DEM steps divide the FE step: dt = DT / n.
     const double big = coupling->fe_dt;
@@ -290,41 +373,6 @@ DemAnalysis::DemAnalysis(const Scene& scene, const std::vector<DiscSpec>& specs,
       r.warnings.push_back(msg + " (allowed by dem.allow_unstable)");
     }
   }
-  // Domain: given, or the box of everything in the scene grown by the margin.
-  if (dem.domain) {
-    p.domain = *dem.domain;
-  } else {
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    auto grow = [&](double x, double y, double rad) {
-      x0 = std::min(x0, x - rad);
-      y0 = std::min(y0, y - rad);
-      x1 = std::max(x1, x + rad);
-      y1 = std::max(y1, y + rad);
-    };
-    for (std::size_t i = 0; i < discs.size(); ++i) grow(discs.x[i], discs.y[i], discs.radius[i]);
-    for (const auto& l : lines)
-      for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
-    if (coupling) {
-      const Pinballs& pb = coupling->fe.pinballs;
-      for (std::size_t k = 0; k < pb.size(); ++k) grow(pb.x[k], pb.y[k], pb.radius[k]);
-      for (const auto& l : coupling->fe.edges.lines)
-        for (const auto& q : l.points) grow(q.x(), q.y(), 0.0);
-    }
-    const double m = dem.domain_margin;
-    p.domain = {x0 - m, y0 - m, x1 + m, y1 + m};
-  }
-  r.dt = p.dt;
-  r.discs_initial = static_cast<int>(discs.size());
-  try {
-    if (coupling)
-      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p,
-                                            coupling->fe);
-    else
-      system_ = std::make_unique<DemSystem>(std::move(discs), materials, lines, boundaries, p);
-  } catch (const InputError& e) {
-    throw InputError(where + e.what());
-  }
-  r.effects = system_->effects();
 }
 
 DemAnalysis::~DemAnalysis() = default;

@@ -106,6 +106,13 @@ class DemAnalysis {
   void materials_stiffness(const Scene& scene, const Discs& discs,
                            const DemCouplingInputs* coupling, double v, DemParameters& p,
                            double k_given);
+  /// The contact stiffness by the scene's rule (given, auto or materials) into p and setup_.
+  void size_stiffness(const Scene& scene, const Discs& discs,
+                      const std::vector<RigidPolyline>& lines, const DemCouplingInputs* coupling,
+                      DemParameters& p);
+  /// p.dt and substeps_ from the scene or the FE step, checked against setup_.dt_critical.
+  void choose_time_step(const DemSpec& dem, const DemCouplingInputs* coupling,
+                        const std::string& where, DemParameters& p);
   const Scene& scene_;
   const CancelFlag* cancel_ = nullptr;
   std::string* checkpoint_ = nullptr;
