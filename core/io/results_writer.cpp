@@ -513,6 +513,183 @@ struct ResultsWriter::Impl {
     return series;
   }
 
+  // Refuses to resume into the file (InputError), which is left as it was.
+  [[noreturn]] void refuse_resume(const std::string& why) const {
+    throw InputError("results file '" + h5_path + "': " + why + "; it was left as it is");
+  }
+
+  // The datasets of the checkpoint's series `group` (the dataset itself for /time and
+  // /disc_time); refuses an unknown series, and /interface_loads/force shorter than `rows`.
+  std::vector<std::string> checkpoint_series_paths(const std::string& group, std::uint64_t rows,
+                                                   const ResultsPosition& at) const {
+    std::vector<std::string> columns;
+    if (group == "/energy") columns = kEnergyColumns;
+    else if (group.rfind("/probes/", 0) == 0) columns = kProbeColumns;
+    else if (group.rfind("/sections/", 0) == 0) columns = kSectionColumns;
+    else if (group == "/dem_energy") {
+      columns = {"t"};
+      columns.insert(columns.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
+    } else if (group == "/interface_loads") {
+      columns = kInterfaceColumns;
+      const std::string force = group + "/force";
+      if (!exists(force)) refuse_resume(force + " is missing");
+      const std::vector<hsize_t> dims = dims_of(force);
+      if (dims.size() != 3 || dims[0] < rows)
+        refuse_resume(force + " holds fewer rows than the checkpoint (" + std::to_string(rows) +
+                      ")");
+    } else if (group == "/wall_load") {
+      columns = kWallLoadColumns;
+    } else if (group == "/base_motion") {
+      columns = kBaseMotionColumns;
+    } else if (group != "/time" && group != "/disc_time") {
+      refuse_resume("the checkpoint names an unknown series " + group);
+    }
+    std::vector<std::string> paths;
+    if (columns.empty()) paths = {group};
+    for (const auto& c : columns) paths.push_back(group + "/" + c);
+    return paths;
+  }
+
+  // Checks the file (open read-only) against the checkpoint `at` of the scene `scene_sha256`:
+  // its scene, mesh, series rows, snapshots and discs; reads the mesh sizes. Refuses before any
+  // change, so a refusal leaves the file as it was.
+  void check_resumable(const ResultsPosition& at, const std::string& scene_sha256) {
+    try {
+      if (!exists("/meta") || read_string_attribute("/meta", "scene_sha256") != scene_sha256)
+        refuse_resume("/meta@scene_sha256 is not the checkpoint's scene: the file is from another "
+                      "run");
+      const std::vector<hsize_t> nodes = dims_of("/mesh/nodes");
+      const std::vector<hsize_t> elements = dims_of("/mesh/elements");
+      if (nodes.size() != 2 || elements.size() != 2) refuse_resume("/mesh is not a mesh");
+      n_nodes = static_cast<int>(nodes[0]);
+      n_elements = static_cast<int>(elements[0]);
+      nodes_per_element = static_cast<int>(elements[1]);
+      has_mesh = !(n_nodes == 0 && n_elements == 0);
+      for (const auto& [group, rows] : at.series) {
+        for (const auto& path : checkpoint_series_paths(group, rows, at)) {
+          if (!exists(path)) refuse_resume(path + " is missing");
+          const std::vector<hsize_t> dims = dims_of(path);
+          if (dims.size() != 1 || dims[0] < rows)
+            refuse_resume(path + " holds fewer rows than the checkpoint (" +
+                          std::to_string(rows) + ")");
+        }
+      }
+      for (std::uint64_t k = 0; k < at.snapshots; ++k)
+        if (!exists("/snapshots/" + std::to_string(k)))
+          refuse_resume("snapshot " + std::to_string(k) + " is missing");
+      for (std::uint64_t k = 0; k < at.disc_snapshots; ++k)
+        if (!exists("/disc_snapshots/" + std::to_string(k)))
+          refuse_resume("disc snapshot " + std::to_string(k) + " is missing");
+      if (at.discs_written && !exists("/discs/initial/id"))
+        refuse_resume("/discs/initial is missing");
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
+      refuse_resume(std::string("cannot be read: ") + e.what());
+    }
+  }
+
+  // The row count of each series the checkpoint names, by group.
+  using RowCounts = std::map<std::string, std::uint64_t>;
+
+  // Rows of series `group` at the checkpoint (0 when it names none).
+  static std::uint64_t rows_at(const RowCounts& rows_of, const std::string& group) {
+    const auto it = rows_of.find(group);
+    return it == rows_of.end() ? std::uint64_t{0} : it->second;
+  }
+
+  // Deletes the children of `parent` (if it exists) that are not a number below `keep`.
+  void remove_numbered_from(const std::string& parent, std::uint64_t keep) {
+    if (!exists(parent)) return;
+    for (const std::string& name : children(parent)) {
+      std::uint64_t k = 0;
+      const auto parsed = std::from_chars(name.data(), name.data() + name.size(), k);
+      if (parsed.ec != std::errc() || parsed.ptr != name.data() + name.size() || k >= keep)
+        remove_link(parent + "/" + name);
+    }
+  }
+
+  // Cuts the time, energy, probe and section series and the FE snapshots back to the
+  // checkpoint, deleting the probes and sections it does not name.
+  void cut_fe_results(const ResultsPosition& at, const RowCounts& rows_of) {
+    time_series = open_series("", {"time"}, rows_at(rows_of, "/time"));
+    energy = open_series("/energy", kEnergyColumns, rows_at(rows_of, "/energy"));
+    for (const std::string& name : children("/probes")) {
+      const std::string group = "/probes/" + name;
+      if (rows_of.count(group) == 0) remove_link(group);
+      else probes.emplace(name, open_series(group, kProbeColumns, rows_at(rows_of, group)));
+    }
+    for (const std::string& name : children("/sections")) {
+      const std::string group = "/sections/" + name;
+      if (rows_of.count(group) == 0) remove_link(group);
+      else sections.emplace(name, open_series(group, kSectionColumns, rows_at(rows_of, group)));
+    }
+    remove_numbered_from("/snapshots", at.snapshots);
+    const std::vector<double> times = read_all<double>("/time", H5T_NATIVE_DOUBLE);
+    for (std::uint64_t k = 0; k < at.snapshots; ++k) {
+      snapshot_times.push_back(times.at(k));
+      if (has_mesh) xdmf_grids.push_back(xdmf_snapshot_grid(k, times.at(k)));
+    }
+  }
+
+  // Cuts the disc series and snapshots and /dem_energy back to the checkpoint (deleting
+  // /dem_energy if it had not started).
+  void cut_disc_results(const ResultsPosition& at, const RowCounts& rows_of) {
+    discs_written = at.discs_written;
+    if (at.discs_written) {
+      initial_ids_sorted = read_all<int>("/discs/initial/id", H5T_NATIVE_INT);
+      std::sort(initial_ids_sorted.begin(), initial_ids_sorted.end());
+      disc_time = open_series("", {"disc_time"}, rows_at(rows_of, "/disc_time"));
+      remove_numbered_from("/disc_snapshots", at.disc_snapshots);
+      const std::vector<double> disc_times = read_all<double>("/disc_time", H5T_NATIVE_DOUBLE);
+      for (std::uint64_t k = 0; k < at.disc_snapshots; ++k) {
+        const std::vector<hsize_t> ids = dims_of("/disc_snapshots/" + std::to_string(k) + "/id");
+        discs_xdmf_grids.push_back(xdmf_disc_grid(k, disc_times.at(k), ids.at(0)));
+      }
+      disc_snapshots = at.disc_snapshots;
+    }
+    dem_energy_started = at.dem_energy_started;
+    if (at.dem_energy_started) {
+      std::vector<std::string> names{"t"};
+      names.insert(names.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
+      dem_energy = open_series("/dem_energy", names, rows_at(rows_of, "/dem_energy"));
+      dem_energy_names = at.dem_energy_names;
+    } else if (exists("/dem_energy")) {
+      remove_link("/dem_energy");
+    }
+  }
+
+  // Cuts the series started on demand (/interface_loads, /wall_load, /base_motion) back to the
+  // checkpoint, deleting those it does not name.
+  void cut_started_series(const RowCounts& rows_of) {
+    if (rows_of.count("/interface_loads") != 0) {
+      const hsize_t kept = rows_at(rows_of, "/interface_loads");
+      interface_times = open_series("/interface_loads", kInterfaceColumns, kept);
+      const std::string path = "/interface_loads/force";
+      interface_nodes = dims_of(path).at(1);
+      interface_force = Hid(check_id(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT),
+                                     "cannot open", path),
+                            H5Dclose);
+      const hsize_t size[3] = {kept, interface_nodes, 2};
+      check_status(H5Dset_extent(interface_force.get(), size), "cannot cut dataset", path);
+      interface_started = true;
+    } else if (exists("/interface_loads")) {
+      remove_link("/interface_loads");
+    }
+    if (rows_of.count("/wall_load") != 0) {
+      wall_load = open_series("/wall_load", kWallLoadColumns, rows_at(rows_of, "/wall_load"));
+      wall_load_started = true;
+    } else if (exists("/wall_load")) {
+      remove_link("/wall_load");
+    }
+    if (rows_of.count("/base_motion") != 0) {
+      base_motion =
+          open_series("/base_motion", kBaseMotionColumns, rows_at(rows_of, "/base_motion"));
+      base_motion_started = true;
+    } else if (exists("/base_motion")) {
+      remove_link("/base_motion");
+    }
+  }
+
   // ---- XDMF ---------------------------------------------------------------------------------
 
   std::string data_item(const std::string& dataset, const std::string& dims, bool integer) const {
@@ -806,63 +983,8 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   if (file < 0)
     throw InputError("results file '" + h5_path + "': cannot open it: " + h5::error_text());
   d.file = Hid(file, H5Fclose);
-  const auto refuse = [&](const std::string& why) {
-    throw InputError("results file '" + h5_path + "': " + why + "; it was left as it is");
-  };
   // Everything is checked before the first change, so a refusal leaves the file as it was.
-  try {
-    if (!d.exists("/meta") || d.read_string_attribute("/meta", "scene_sha256") != scene_sha256)
-      refuse("/meta@scene_sha256 is not the checkpoint's scene: the file is from another run");
-    const std::vector<hsize_t> nodes = d.dims_of("/mesh/nodes");
-    const std::vector<hsize_t> elements = d.dims_of("/mesh/elements");
-    if (nodes.size() != 2 || elements.size() != 2) refuse("/mesh is not a mesh");
-    d.n_nodes = static_cast<int>(nodes[0]);
-    d.n_elements = static_cast<int>(elements[0]);
-    d.nodes_per_element = static_cast<int>(elements[1]);
-    d.has_mesh = !(d.n_nodes == 0 && d.n_elements == 0);
-    for (const auto& [group, rows] : at.series) {
-      std::vector<std::string> columns;
-      if (group == "/energy") columns = kEnergyColumns;
-      else if (group.rfind("/probes/", 0) == 0) columns = kProbeColumns;
-      else if (group.rfind("/sections/", 0) == 0) columns = kSectionColumns;
-      else if (group == "/dem_energy") {
-        columns = {"t"};
-        columns.insert(columns.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
-      } else if (group == "/interface_loads") {
-        columns = kInterfaceColumns;
-        const std::string force = group + "/force";
-        if (!d.exists(force)) refuse(force + " is missing");
-        const std::vector<hsize_t> dims = d.dims_of(force);
-        if (dims.size() != 3 || dims[0] < rows)
-          refuse(force + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
-      } else if (group == "/wall_load") {
-        columns = kWallLoadColumns;
-      } else if (group == "/base_motion") {
-        columns = kBaseMotionColumns;
-      } else if (group != "/time" && group != "/disc_time") {
-        refuse("the checkpoint names an unknown series " + group);
-      }
-      std::vector<std::string> paths;
-      if (columns.empty()) paths = {group};
-      for (const auto& c : columns) paths.push_back(group + "/" + c);
-      for (const auto& path : paths) {
-        if (!d.exists(path)) refuse(path + " is missing");
-        const std::vector<hsize_t> dims = d.dims_of(path);
-        if (dims.size() != 1 || dims[0] < rows)
-          refuse(path + " holds fewer rows than the checkpoint (" + std::to_string(rows) + ")");
-      }
-    }
-    for (std::uint64_t k = 0; k < at.snapshots; ++k)
-      if (!d.exists("/snapshots/" + std::to_string(k)))
-        refuse("snapshot " + std::to_string(k) + " is missing");
-    for (std::uint64_t k = 0; k < at.disc_snapshots; ++k)
-      if (!d.exists("/disc_snapshots/" + std::to_string(k)))
-        refuse("disc snapshot " + std::to_string(k) + " is missing");
-    if (at.discs_written && !d.exists("/discs/initial/id")) refuse("/discs/initial is missing");
-  } catch (const std::runtime_error& e) {
-    if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
-    refuse(std::string("cannot be read: ") + e.what());
-  }
+  d.check_resumable(at, scene_sha256);
 
   d.close(d.file, "/");
   const hid_t writable = H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
@@ -875,86 +997,10 @@ ResultsWriter::ResultsWriter(const std::string& h5_path, const ResultsPosition& 
   d.deflate = deflate > 0;
 
   // Cut: series to their rows, later snapshots and series deleted.
-  std::map<std::string, std::uint64_t> rows_of(at.series.begin(), at.series.end());
-  const auto rows = [&](const std::string& group) {
-    const auto it = rows_of.find(group);
-    return it == rows_of.end() ? std::uint64_t{0} : it->second;
-  };
-  d.time_series = d.open_series("", {"time"}, rows("/time"));
-  d.energy = d.open_series("/energy", kEnergyColumns, rows("/energy"));
-  for (const std::string& name : d.children("/probes")) {
-    const std::string group = "/probes/" + name;
-    if (rows_of.count(group) == 0) d.remove_link(group);
-    else d.probes.emplace(name, d.open_series(group, kProbeColumns, rows(group)));
-  }
-  for (const std::string& name : d.children("/sections")) {
-    const std::string group = "/sections/" + name;
-    if (rows_of.count(group) == 0) d.remove_link(group);
-    else d.sections.emplace(name, d.open_series(group, kSectionColumns, rows(group)));
-  }
-  const auto cut_groups = [&](const std::string& parent, std::uint64_t keep) {
-    if (!d.exists(parent)) return;
-    for (const std::string& name : d.children(parent)) {
-      std::uint64_t k = 0;
-      const auto parsed = std::from_chars(name.data(), name.data() + name.size(), k);
-      if (parsed.ec != std::errc() || parsed.ptr != name.data() + name.size() || k >= keep)
-        d.remove_link(parent + "/" + name);
-    }
-  };
-  cut_groups("/snapshots", at.snapshots);
-  const std::vector<double> times = d.read_all<double>("/time", H5T_NATIVE_DOUBLE);
-  for (std::uint64_t k = 0; k < at.snapshots; ++k) {
-    d.snapshot_times.push_back(times.at(k));
-    if (d.has_mesh) d.xdmf_grids.push_back(d.xdmf_snapshot_grid(k, times.at(k)));
-  }
-  d.discs_written = at.discs_written;
-  if (at.discs_written) {
-    d.initial_ids_sorted = d.read_all<int>("/discs/initial/id", H5T_NATIVE_INT);
-    std::sort(d.initial_ids_sorted.begin(), d.initial_ids_sorted.end());
-    d.disc_time = d.open_series("", {"disc_time"}, rows("/disc_time"));
-    cut_groups("/disc_snapshots", at.disc_snapshots);
-    const std::vector<double> disc_times = d.read_all<double>("/disc_time", H5T_NATIVE_DOUBLE);
-    for (std::uint64_t k = 0; k < at.disc_snapshots; ++k) {
-      const std::vector<hsize_t> ids = d.dims_of("/disc_snapshots/" + std::to_string(k) + "/id");
-      d.discs_xdmf_grids.push_back(d.xdmf_disc_grid(k, disc_times.at(k), ids.at(0)));
-    }
-    d.disc_snapshots = at.disc_snapshots;
-  }
-  d.dem_energy_started = at.dem_energy_started;
-  if (at.dem_energy_started) {
-    std::vector<std::string> names{"t"};
-    names.insert(names.end(), at.dem_energy_names.begin(), at.dem_energy_names.end());
-    d.dem_energy = d.open_series("/dem_energy", names, rows("/dem_energy"));
-    d.dem_energy_names = at.dem_energy_names;
-  } else if (d.exists("/dem_energy")) {
-    d.remove_link("/dem_energy");
-  }
-  if (rows_of.count("/interface_loads") != 0) {
-    const hsize_t kept = rows("/interface_loads");
-    d.interface_times = d.open_series("/interface_loads", kInterfaceColumns, kept);
-    const std::string path = "/interface_loads/force";
-    d.interface_nodes = d.dims_of(path).at(1);
-    d.interface_force = Hid(d.check_id(H5Dopen2(d.file.get(), path.c_str(), H5P_DEFAULT),
-                                       "cannot open", path),
-                            H5Dclose);
-    const hsize_t size[3] = {kept, d.interface_nodes, 2};
-    d.check_status(H5Dset_extent(d.interface_force.get(), size), "cannot cut dataset", path);
-    d.interface_started = true;
-  } else if (d.exists("/interface_loads")) {
-    d.remove_link("/interface_loads");
-  }
-  if (rows_of.count("/wall_load") != 0) {
-    d.wall_load = d.open_series("/wall_load", kWallLoadColumns, rows("/wall_load"));
-    d.wall_load_started = true;
-  } else if (d.exists("/wall_load")) {
-    d.remove_link("/wall_load");
-  }
-  if (rows_of.count("/base_motion") != 0) {
-    d.base_motion = d.open_series("/base_motion", kBaseMotionColumns, rows("/base_motion"));
-    d.base_motion_started = true;
-  } else if (d.exists("/base_motion")) {
-    d.remove_link("/base_motion");
-  }
+  const Impl::RowCounts rows_of(at.series.begin(), at.series.end());
+  d.cut_fe_results(at, rows_of);
+  d.cut_disc_results(at, rows_of);
+  d.cut_started_series(rows_of);
   d.check_status(H5Fflush(d.file.get(), H5F_SCOPE_LOCAL), "cannot flush", "/");
   if (d.has_mesh) d.write_xdmf();
   else d.xdmf_path.clear();
