@@ -57,6 +57,24 @@ class PinballInterface {
   const Column& column(std::size_t p);
   void set_kinematics(DemSystem& sim, double dt);
   void target_from(const std::vector<DemSystem::PinballTrial>& trial);
+  /// The start and free end of this step, and the first estimate ex_ (the last step's loads).
+  void start_step(const DemSystem& sim, const Eigen::VectorXd& u_n);
+  /// The trial forces at the estimate, without the contacts that left and came back this step.
+  const std::vector<DemSystem::PinballTrial>& trial_without_recurring(DemSystem& sim);
+  /// Largest |estimate - free end| in x and y.
+  double distance_to_free_end() const;
+  /// Largest |target - estimate| in x, y and theta (the residual of x = x_free + H F(x)).
+  double distance_to_target() const;
+  /// The Newton step's rows_ and terms_: each contact's normal (and sticking tangent) row.
+  void newton_rows(const std::vector<DemSystem::PinballTrial>& trial);
+  /// Keeps the residual target - estimate in rx_, ry_, rt_ and moves the estimate onto it.
+  void move_to_target();
+  /// resp_: every pinball's response to each row's unit load.
+  void row_responses();
+  /// Solves (K^-1 + E' H E) z = E' R for the rows' loads z, into row_loads_.
+  void solve_row_loads();
+  /// Takes the response to the rows' loads z off the estimate.
+  void subtract_row_responses();
 
   const FeAnalysis& fe_;
   const PinballLayout& layout_;
@@ -92,6 +110,9 @@ class PinballInterface {
   std::vector<Row> rows_;
   std::vector<Term> terms_;
   std::vector<double> resp_;   // per row: the x, y, theta response of every pinball
+  std::vector<double> rx_, ry_, rt_;       // residual target - estimate of the Newton step
+  std::vector<double> row_matrix_;         // K^-1 + E' H E, row-major (m x m)
+  std::vector<double> row_loads_;          // E' R, then the rows' loads z
 };
 
 }  // namespace iw
