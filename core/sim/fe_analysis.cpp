@@ -110,6 +110,14 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
     effects_.push_back(body.mass == MassModel::lumped ? "fe_inertia_lumped"
                                                       : "fe_inertia_consistent");
 
+  add_supports(scene);
+  add_loads(scene);
+  add_damping(scene, body);
+  add_probes(scene);
+  add_sections(scene);
+}
+
+void FeAnalysis::add_supports(const Scene& scene) {
   for (std::size_t i = 0; i < scene.supports.size(); ++i) {
     const SupportSpec& s = scene.supports[i];
     const std::string key = "supports[" + std::to_string(i) + "]";
@@ -132,7 +140,9 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
   }
   if (base_) effects_.push_back("frictional_base");
   else if (!scene.supports.empty()) effects_.push_back("supports");
+}
 
+void FeAnalysis::add_loads(const Scene& scene) {
   bool has_point = false, has_pressure = false, has_gravity = false;
   for (std::size_t i = 0; i < scene.loads.size(); ++i) {
     const LoadSpec& l = scene.loads[i];
@@ -172,10 +182,12 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
   if (base_ && scene.transient.enabled && !has_gravity)
     throw InputError(where(scene, "supports[0].type") + "a wall on a frictional base needs its "
                      "weight: add a [[loads]] table with type = \"gravity\"");
+}
+
+void FeAnalysis::add_damping(const Scene& scene, const BodySpec& body) {
   // The wall's own stiffness, without the base springs (the transient's K and its damping).
   const SparseMatrix wall_k =
       base_ ? SparseMatrix(model_->stiffness() - base_stiffness_) : model_->stiffness();
-
   if (scene.damping.enabled && scene.transient.enabled &&
       (scene.damping.a0 != 0.0 || scene.damping.a1 != 0.0)) {
     damping_full_ = scene.damping.a0 * model_->mass() + scene.damping.a1 * wall_k;
@@ -198,7 +210,9 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
     damping_full_ = material_damping_->a0 * model_->mass() + material_damping_->a1 * wall_k;
     effects_.push_back("rayleigh_damping");
   }
+}
 
+void FeAnalysis::add_probes(const Scene& scene) {
   for (std::size_t i = 0; i < scene.output.probes.size(); ++i) {
     const ProbeSpec& p = scene.output.probes[i];
     const std::string key = "output.probes[" + std::to_string(i) + "]";
@@ -230,6 +244,9 @@ FeAnalysis::FeAnalysis(const Scene& scene, FeMesh mesh) : scene_(scene) {
       throw InputError(where(scene, key) + e.what());
     }
   }
+}
+
+void FeAnalysis::add_sections(const Scene& scene) {
   for (std::size_t i = 0; i < scene.output.sections.size(); ++i) {
     const SectionSpec& s = scene.output.sections[i];
     try {

@@ -215,6 +215,17 @@ class FeAnalysis {
   std::unique_ptr<FrictionalBase> base_;
   SparseMatrix base_stiffness_;
   void update_base_force();
+  // Pieces of the constructor, in its order; each throws InputError naming the scene key.
+  /// The supports: fixed nodes, or a frictional base whose springs join model_'s stiffness.
+  void add_supports(const Scene& scene);
+  /// The scene's loads into loads_, and their effects.
+  void add_loads(const Scene& scene);
+  /// damping_full_ and material_damping_: given Rayleigh coefficients or the material's ratio.
+  void add_damping(const Scene& scene, const BodySpec& body);
+  /// The output probes: their stress probe and displacement interpolation.
+  void add_probes(const Scene& scene);
+  /// The output sections with their node sets.
+  void add_sections(const Scene& scene);
 };
 
 }  // namespace iw
