@@ -126,6 +126,128 @@ struct Ss22::Blocked {
       done(j);
     }
   }
+
+  // S's factor in the given (block) order.
+  using NaturalLdlt =
+      Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::NaturalOrdering<int>>;
+
+  // Groups S's DOFs into blocks (nb of them): consecutive DOFs whose columns of S have the same
+  // rows (the x and y of a node) form a pair, any other DOF a block alone (`single`, its second
+  // slot inert). Each DOF's block and slot in it into block_of and sub_of.
+  void pair_dofs(const SparseMatrix& s, std::vector<int>& block_of, std::vector<int>& sub_of,
+                 std::vector<char>& single) {
+    for (int i = 0; i < n;) {
+      const bool pair = i + 1 < n && same_rows(s, i, i + 1);
+      block_of[static_cast<std::size_t>(i)] = nb;
+      sub_of[static_cast<std::size_t>(i)] = 0;
+      if (pair) {
+        block_of[static_cast<std::size_t>(i) + 1] = nb;
+        sub_of[static_cast<std::size_t>(i) + 1] = 1;
+      }
+      single.push_back(pair ? 0 : 1);
+      ++nb;
+      i += pair ? 2 : 1;
+    }
+  }
+
+  // Whether columns i and j of S have the same rows.
+  static bool same_rows(const SparseMatrix& s, int i, int j) {
+    const int* idx = s.innerIndexPtr();
+    const int* outer = s.outerIndexPtr();
+    return outer[i + 1] - outer[i] == outer[j + 1] - outer[j] &&
+           std::equal(idx + outer[i], idx + outer[i + 1], idx + outer[j]);
+  }
+
+  // Orders the blocks by approximate minimum degree on their graph and sets pos and dof;
+  // returns each block's place in that order.
+  std::vector<int> order_blocks(const SparseMatrix& s, const std::vector<int>& block_of,
+                                const std::vector<int>& sub_of) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(s.nonZeros()));
+    for (int j = 0; j < n; ++j)
+      for (SparseMatrix::InnerIterator it(s, j); it; ++it)
+        t.emplace_back(block_of[static_cast<std::size_t>(it.row())],
+                       block_of[static_cast<std::size_t>(j)], 1.0);
+    SparseMatrix graph(nb, nb);
+    graph.setFromTriplets(t.begin(), t.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> elimination;
+    Eigen::AMDOrdering<int>()(graph, elimination);   // elimination.indices()(k): k-th block
+    std::vector<int> new_block(static_cast<std::size_t>(nb));
+    for (int k = 0; k < nb; ++k) new_block[static_cast<std::size_t>(elimination.indices()(k))] = k;
+    pos.resize(static_cast<std::size_t>(n));
+    dof.assign(2 * static_cast<std::size_t>(nb), -1);
+    for (int i = 0; i < n; ++i) {
+      pos[static_cast<std::size_t>(i)] =
+          2 * new_block[static_cast<std::size_t>(block_of[static_cast<std::size_t>(i)])] +
+          sub_of[static_cast<std::size_t>(i)];
+      dof[static_cast<std::size_t>(pos[static_cast<std::size_t>(i)])] = i;
+    }
+    return new_block;
+  }
+
+  // Factorizes S on the padded, permuted unknowns (S = 1 on the inert slots, listed in inert)
+  // and keeps the factor as rows, cols and d_inv; throws SolverError(`failed`) if it fails.
+  void factorize(const SparseMatrix& s, const std::vector<char>& single,
+                 const std::vector<int>& new_block, const char* failed) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(s.nonZeros()));
+    for (int j = 0; j < n; ++j)
+      for (SparseMatrix::InnerIterator it(s, j); it; ++it)
+        t.emplace_back(pos[static_cast<std::size_t>(it.row())], pos[static_cast<std::size_t>(j)],
+                       it.value());
+    for (int k = 0; k < nb; ++k)
+      if (single[static_cast<std::size_t>(k)]) {
+        const int slot = 2 * new_block[static_cast<std::size_t>(k)] + 1;
+        t.emplace_back(slot, slot, 1.0);
+        inert.push_back(slot);
+      }
+    SparseMatrix sp(2 * nb, 2 * nb);
+    sp.setFromTriplets(t.begin(), t.end());
+    NaturalLdlt ldlt(sp);
+    if (ldlt.info() != Eigen::Success) throw SolverError(failed);
+    regroup_factor(ldlt);
+  }
+
+  // Eigen's L (unit lower, scalar) and D, regrouped: L = L' Ljj, Ljj = [1 0; l 1] the diagonal
+  // blocks, so L' = L Ljj^-1 (block column: col0 - l col1, col1) and D' = Ljj D Ljj', whose
+  // inverse is [1/d0 + l^2/d1, -l/d1; -l/d1, 1/d1]. Into cols, rows and d_inv.
+  void regroup_factor(const NaturalLdlt& ldlt) {
+    const SparseMatrix& l = ldlt.matrixL().nestedExpression();   // strictly lower, unit diagonal
+    std::vector<double> pair(static_cast<std::size_t>(nb), 0.0);
+    std::vector<Entry> by_col, by_row;
+    by_col.reserve(static_cast<std::size_t>(l.nonZeros()));
+    for (int j = 0; j < 2 * nb; ++j)
+      for (SparseMatrix::InnerIterator it(l, j); it; ++it) {
+        const int r = static_cast<int>(it.row());
+        if (r / 2 == j / 2)
+          pair[static_cast<std::size_t>(j / 2)] = it.value();   // L(2K+1, 2K)
+        else   // listed by block column: the entry's "row" is its block column
+          by_col.push_back({j / 2, r / 2, 2 * (j % 2) + r % 2, it.value()});
+      }
+    compress(by_col, nb, cols.start, cols.index, cols.value);
+    for (int j = 0; j < nb; ++j) {
+      const double lj = pair[static_cast<std::size_t>(j)];
+      for (int p = cols.start[j]; p < cols.start[j + 1]; ++p) {
+        double* v = &cols.value[4 * static_cast<std::size_t>(p)];
+        v[0] -= lj * v[2];
+        v[1] -= lj * v[3];
+        const int r = cols.index[static_cast<std::size_t>(p)];
+        by_row.push_back({r, j, 0, v[0]});
+        by_row.push_back({r, j, 1, v[2]});
+        by_row.push_back({r, j, 2, v[1]});
+        by_row.push_back({r, j, 3, v[3]});
+      }
+      for (int p = cols.start[j], q = cols.start[j + 1] - 1; p < q; ++p, --q) {   // descending
+        std::swap(cols.index[static_cast<std::size_t>(p)], cols.index[static_cast<std::size_t>(q)]);
+        std::swap_ranges(&cols.value[4 * static_cast<std::size_t>(p)],
+                         &cols.value[4 * static_cast<std::size_t>(p) + 4],
+                         &cols.value[4 * static_cast<std::size_t>(q)]);
+      }
+      const double d0 = ldlt.vectorD()(2 * j), d1 = ldlt.vectorD()(2 * j + 1);
+      d_inv.insert(d_inv.end(), {1.0 / d0 + lj * lj / d1, -lj / d1, -lj / d1, 1.0 / d1});
+    }
+    compress(by_row, nb, rows.start, rows.index, rows.value);
+  }
 };
 
 Ss22::Ss22(const SparseMatrix& mass, const SparseMatrix* damping, const SparseMatrix& stiffness,
@@ -147,106 +269,13 @@ Ss22::Ss22(const SparseMatrix& mass, const SparseMatrix* damping, const SparseMa
 
   auto b = std::make_unique<Blocked>();
   b->n = n;
-  // Pairs: consecutive DOFs whose columns of S have the same rows (the x and y of a node).
-  auto same_rows = [&](int i, int j) {
-    const int* idx = s.innerIndexPtr();
-    const int* outer = s.outerIndexPtr();
-    return outer[i + 1] - outer[i] == outer[j + 1] - outer[j] &&
-           std::equal(idx + outer[i], idx + outer[i + 1], idx + outer[j]);
-  };
   std::vector<int> block_of(static_cast<std::size_t>(n)), sub_of(static_cast<std::size_t>(n));
   std::vector<char> single;   // per block: one DOF (the second slot inert)
-  for (int i = 0; i < n;) {
-    const bool pair = i + 1 < n && same_rows(i, i + 1);
-    block_of[static_cast<std::size_t>(i)] = b->nb;
-    sub_of[static_cast<std::size_t>(i)] = 0;
-    if (pair) {
-      block_of[static_cast<std::size_t>(i) + 1] = b->nb;
-      sub_of[static_cast<std::size_t>(i) + 1] = 1;
-    }
-    single.push_back(pair ? 0 : 1);
-    ++b->nb;
-    i += pair ? 2 : 1;
-  }
+  b->pair_dofs(s, block_of, sub_of, single);
+  const std::vector<int> new_block = b->order_blocks(s, block_of, sub_of);
+  b->factorize(s, single, new_block, failed);
+
   const int nb = b->nb;
-  // Approximate minimum degree on the graph of the blocks.
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(static_cast<std::size_t>(s.nonZeros()));
-  for (int j = 0; j < n; ++j)
-    for (SparseMatrix::InnerIterator it(s, j); it; ++it)
-      t.emplace_back(block_of[static_cast<std::size_t>(it.row())],
-                     block_of[static_cast<std::size_t>(j)], 1.0);
-  SparseMatrix graph(nb, nb);
-  graph.setFromTriplets(t.begin(), t.end());
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> elimination;
-  Eigen::AMDOrdering<int>()(graph, elimination);   // elimination.indices()(k): k-th block
-  std::vector<int> new_block(static_cast<std::size_t>(nb));
-  for (int k = 0; k < nb; ++k) new_block[static_cast<std::size_t>(elimination.indices()(k))] = k;
-  b->pos.resize(static_cast<std::size_t>(n));
-  b->dof.assign(2 * static_cast<std::size_t>(nb), -1);
-  for (int i = 0; i < n; ++i) {
-    b->pos[static_cast<std::size_t>(i)] =
-        2 * new_block[static_cast<std::size_t>(block_of[static_cast<std::size_t>(i)])] +
-        sub_of[static_cast<std::size_t>(i)];
-    b->dof[static_cast<std::size_t>(b->pos[static_cast<std::size_t>(i)])] = i;
-  }
-
-  // S on the padded, permuted unknowns, factorized in that order.
-  t.clear();
-  for (int j = 0; j < n; ++j)
-    for (SparseMatrix::InnerIterator it(s, j); it; ++it)
-      t.emplace_back(b->pos[static_cast<std::size_t>(it.row())], b->pos[static_cast<std::size_t>(j)],
-                     it.value());
-  for (int k = 0; k < nb; ++k)
-    if (single[static_cast<std::size_t>(k)]) {
-      const int slot = 2 * new_block[static_cast<std::size_t>(k)] + 1;
-      t.emplace_back(slot, slot, 1.0);
-      b->inert.push_back(slot);
-    }
-  SparseMatrix sp(2 * nb, 2 * nb);
-  sp.setFromTriplets(t.begin(), t.end());
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(sp);
-  if (ldlt.info() != Eigen::Success) throw SolverError(failed);
-
-  // Eigen's L (unit lower, scalar) and D, regrouped: L = L' Ljj, Ljj = [1 0; l 1] the diagonal
-  // blocks, so L' = L Ljj^-1 (block column: col0 - l col1, col1) and D' = Ljj D Ljj', whose
-  // inverse is [1/d0 + l^2/d1, -l/d1; -l/d1, 1/d1].
-  const SparseMatrix& l = ldlt.matrixL().nestedExpression();   // strictly lower, unit diagonal
-  std::vector<double> pair(static_cast<std::size_t>(nb), 0.0);
-  std::vector<Entry> by_col, by_row;
-  by_col.reserve(static_cast<std::size_t>(l.nonZeros()));
-  for (int j = 0; j < 2 * nb; ++j)
-    for (SparseMatrix::InnerIterator it(l, j); it; ++it) {
-      const int r = static_cast<int>(it.row());
-      if (r / 2 == j / 2)
-        pair[static_cast<std::size_t>(j / 2)] = it.value();   // L(2K+1, 2K)
-      else   // listed by block column: the entry's "row" is its block column
-        by_col.push_back({j / 2, r / 2, 2 * (j % 2) + r % 2, it.value()});
-    }
-  compress(by_col, nb, b->cols.start, b->cols.index, b->cols.value);
-  for (int j = 0; j < nb; ++j) {
-    const double lj = pair[static_cast<std::size_t>(j)];
-    for (int p = b->cols.start[j]; p < b->cols.start[j + 1]; ++p) {
-      double* v = &b->cols.value[4 * static_cast<std::size_t>(p)];
-      v[0] -= lj * v[2];
-      v[1] -= lj * v[3];
-      const int r = b->cols.index[static_cast<std::size_t>(p)];
-      by_row.push_back({r, j, 0, v[0]});
-      by_row.push_back({r, j, 1, v[2]});
-      by_row.push_back({r, j, 2, v[1]});
-      by_row.push_back({r, j, 3, v[3]});
-    }
-    for (int p = b->cols.start[j], q = b->cols.start[j + 1] - 1; p < q; ++p, --q) {   // descending
-      std::swap(b->cols.index[static_cast<std::size_t>(p)], b->cols.index[static_cast<std::size_t>(q)]);
-      std::swap_ranges(&b->cols.value[4 * static_cast<std::size_t>(p)],
-                       &b->cols.value[4 * static_cast<std::size_t>(p) + 4],
-                       &b->cols.value[4 * static_cast<std::size_t>(q)]);
-    }
-    const double d0 = ldlt.vectorD()(2 * j), d1 = ldlt.vectorD()(2 * j + 1);
-    b->d_inv.insert(b->d_inv.end(), {1.0 / d0 + lj * lj / d1, -lj / d1, -lj / d1, 1.0 / d1});
-  }
-  compress(by_row, nb, b->rows.start, b->rows.index, b->rows.value);
-
   b->k = block_rows(stiffness, b->pos, nb);
   b->damped = damping != nullptr;
   if (damping) b->c = block_rows(*damping, b->pos, nb);
