@@ -151,8 +151,31 @@ void DemSystem::save_state(StateOut& out) const {
 
 void DemSystem::restore_state(StateIn& in) {
   in.tag("dem_system");
+  restore_discs(in);
+  restore_neighbours(in);
+  restore_pinballs(in);
+  restore_edges(in);
+  restore_ledger(in);
+  in.tag("dem_system_end");
+  check_restored_indices(in);
+  // The per-disc index of the pair list is derived from it.
+  index_pairs_by_disc();
+  // The disc-disc springs go into the restored list now, so that whatever reads them before the
+  // next step (set_sleep waking sleepers, n_contacts) finds them in place. A list marked stale
+  // does not match the discs: its springs stay by key until the rebuild.
+  if (!neighbours_stale_) place_pair_history();
+}
+
+void DemSystem::read_history(StateIn& in, std::vector<History>& h) {
+  h.resize(in.count(24));
+  for (auto& e : h) {
+    in.get(e.key);
+    in.get(e.spring);
+  }
+}
+
+void DemSystem::restore_discs(StateIn& in) {
   Discs& d = discs_;
-  const std::size_t n_pins = pinballs_.size(), n_lines = edges_.lines.size();
   for (auto* v : {&d.x, &d.y, &d.vx, &d.vy, &d.theta, &d.omega, &d.fx, &d.fy, &d.torque,
                   &d.radius, &d.mass, &d.inertia})
     in.get(*v);
@@ -163,32 +186,32 @@ void DemSystem::restore_state(StateIn& in) {
                         &d.radius, &d.mass, &d.inertia})
     if (v->size() != n) in.damaged("disc arrays of different lengths");
   if (d.material.size() != n || ids_.size() != n) in.damaged("disc arrays of different lengths");
+}
+
+void DemSystem::restore_neighbours(StateIn& in) {
   get_pairs(in, pairs_);
   get_couples(in, boundary_candidates_);
   in.get(x_ref_);
   in.get(y_ref_);
   in.get(neighbours_stale_);
   neighbour_rebuilds_ = static_cast<long>(in.get<std::int64_t>());
-  auto get_history = [&](std::vector<History>& h) {
-    h.resize(in.count(24));
-    for (auto& e : h) {
-      in.get(e.key);
-      in.get(e.spring);
-    }
-  };
-  get_history(pair_history_);   // placed into the list below
+  read_history(in, pair_history_);   // placed into the list by restore_state
   history_keyed_ = true;
-  get_history(boundary_history_);
+  read_history(in, boundary_history_);
+}
+
+void DemSystem::restore_pinballs(StateIn& in) {
   Pinballs& p = pinballs_;
+  const std::size_t n_pins = p.size();
   for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) in.get(*v);
   in.get(p.body);
   if (p.x.size() != n_pins || p.body.size() != n_pins)
     in.damaged("it has " + std::to_string(p.x.size()) + " pinballs, the scene " +
                std::to_string(n_pins));
   get_pairs(in, pin_pairs_);
-  get_history(pin_history_);
+  read_history(in, pin_history_);
   get_pairs(in, pin_pin_pairs_);
-  get_history(pin_pin_history_);
+  read_history(in, pin_pin_history_);
   pinball_forces_.resize(in.count(48));
   for (auto& f : pinball_forces_) {
     f.pinball = in.get<std::uint64_t>();
@@ -196,11 +219,14 @@ void DemSystem::restore_state(StateIn& in) {
     in.get(f.force);
     in.get(f.moment);
   }
-  if (in.count(8) != n_lines) in.damaged("the driven edges differ from the scene's");
+}
+
+void DemSystem::restore_edges(StateIn& in) {
+  if (in.count(8) != edges_.lines.size()) in.damaged("the driven edges differ from the scene's");
   for (auto& l : edges_.lines) get_points(in, l.points);
   get_point_lists(in, edges_.velocity);
   get_couples(in, edge_candidates_);
-  get_history(edge_history_);
+  read_history(in, edge_history_);
   edge_forces_.resize(in.count(52));
   for (auto& f : edge_forces_) {
     f.line = in.get<std::uint64_t>();
@@ -212,6 +238,9 @@ void DemSystem::restore_state(StateIn& in) {
   get_point_lists(in, edge_ref_);
   in.get(px_ref_);
   in.get(py_ref_);
+}
+
+void DemSystem::restore_ledger(StateIn& in) {
   in.get(released_spring_energy_);
   in.get(damping_normal_last_);
   in.get(time_);
@@ -222,6 +251,7 @@ void DemSystem::restore_state(StateIn& in) {
   in.get(energy_scale_);
   in.get(initial_potential_);
   if (parameters_.sleep.enabled) {
+    const std::size_t n = discs_.x.size();
     in.tag("dem_sleep");
     in.get(asleep_);
     in.get(still_);
@@ -230,8 +260,12 @@ void DemSystem::restore_state(StateIn& in) {
     for (std::uint8_t a : asleep_)
       if (a > 1) in.damaged("a sleep state out of range");
   }
-  in.tag("dem_system_end");
+}
+
+void DemSystem::check_restored_indices(StateIn& in) const {
   // Indices the engine follows without checks: in range, or the checkpoint is refused.
+  const std::size_t n = discs_.x.size(), n_pins = pinballs_.size();
+  const std::size_t n_lines = edges_.lines.size();
   for (const auto& q : pairs_)
     if (q.i >= q.j || q.j >= n) in.damaged("a listed disc pair is out of range");
   for (const auto& q : pin_pairs_)
@@ -239,18 +273,13 @@ void DemSystem::restore_state(StateIn& in) {
   for (const auto& q : pin_pin_pairs_)
     if (q.i >= q.j || q.j >= n_pins) in.damaged("a pinball pair is out of range");
   for (const auto& c : boundary_candidates_)
-    if (c.first >= n || c.second >= lines_.size()) in.damaged("a boundary candidate is out of range");
+    if (c.first >= n || c.second >= lines_.size())
+      in.damaged("a boundary candidate is out of range");
   for (const auto& c : edge_candidates_)
     if (c.first >= n || c.second >= n_lines) in.damaged("an edge candidate is out of range");
-  for (int m : d.material)
+  for (int m : discs_.material)
     if (m < 0 || static_cast<std::size_t>(m) >= materials_.size())
       in.damaged("a disc refers to a material the scene does not have");
-  // The per-disc index of the pair list is derived from it.
-  index_pairs_by_disc();
-  // The disc-disc springs go into the restored list now, so that whatever reads them before the
-  // next step (set_sleep waking sleepers, n_contacts) finds them in place. A list marked stale
-  // does not match the discs: its springs stay by key until the rebuild.
-  if (!neighbours_stale_) place_pair_history();
 }
 
 }  // namespace iw

@@ -468,6 +468,22 @@ class DemSystem {
   /// spring energy of keys no longer listed; pair_history_ is then empty.
   void place_pair_history();
 
+  // ---- Checkpoint reading (dem_state.cpp): restore_state's parts, in the stream's order.
+  /// One list of springs by key.
+  static void read_history(StateIn& in, std::vector<History>& h);
+  /// The disc arrays and ids, refused unless of one length.
+  void restore_discs(StateIn& in);
+  /// The Verlet lists, the positions of their last build and the disc and boundary springs.
+  void restore_neighbours(StateIn& in);
+  /// The pinballs' kinematics, pairs, springs and last forces, refused unless the scene's count.
+  void restore_pinballs(StateIn& in);
+  /// The driven edges' geometry, candidates, springs, last forces and reference positions.
+  void restore_edges(StateIn& in);
+  /// The spring and damping figures, clock, counters, ledger and the sleep rule's state.
+  void restore_ledger(StateIn& in);
+  /// Refuses (through `in`) the restored indices the engine would follow out of range.
+  void check_restored_indices(StateIn& in) const;
+
   // ---- Sleep rule (dem_sleep.cpp).
   /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.
   void update_sleep();
