@@ -363,7 +363,7 @@ Row scaling_row(int n, const ScaleOptions& opt, iw::PackingOrder order) {
   row.repeats = std::max(1, opt.repeats);
   // The settled state, for the further windows and for LAMMPS (its bytes are taken out of the
   // memory per disc below).
-  iw::StateOut settled;
+  iw::CheckpointWriter settled;
   long rss_state = 0;   // what saving it added to the RSS (its bytes and the heap it left)
   if (row.repeats > 1 || opt.lammps) {
     const long before = vm_rss_bytes();
@@ -372,7 +372,7 @@ Row scaling_row(int n, const ScaleOptions& opt, iw::PackingOrder order) {
   }
   auto from_settled = [&] {
     iw::DemSystem copy = make_system(p, width);
-    iw::StateIn in(settled.bytes(), "settled strip");
+    iw::CheckpointReader in(settled.bytes(), "settled strip");
     copy.restore_state(in);
     return copy;
   };
@@ -673,11 +673,11 @@ int main(int argc, char** argv) {
   // ---- 1c. sleep: two copies of the settled pile, with and without the rule, timed A B A B.
   if (sleep) {
     // Two copies of the settled state: saved, and restored into systems built from the packing.
-    iw::StateOut saved;
+    iw::CheckpointWriter saved;
     sys.save_state(saved);
     iw::DemSystem awake = make_system(packed, width), sleeping = make_system(packed, width);
     {
-      iw::StateIn a(saved.bytes(), "pile"), b(saved.bytes(), "pile");
+      iw::CheckpointReader a(saved.bytes(), "pile"), b(saved.bytes(), "pile");
       awake.restore_state(a);
       sleeping.restore_state(b);
     }

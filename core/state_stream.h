@@ -1,6 +1,7 @@
 // The byte streams of a checkpoint (format in docs/results-format.md, "Checkpoint"): each part
-// of the engine writes its state into a StateOut and reads it back from a StateIn in the same
-// order. Doubles are stored as their 8 bytes, so a restored state is bitwise the one saved.
+// of the engine writes its state into a CheckpointWriter and reads it back from a
+// CheckpointReader in the same order. Doubles are stored as their 8 bytes, so a restored state
+// is bitwise the one saved.
 #pragma once
 
 #include "core/error.h"
@@ -18,7 +19,7 @@ namespace iw {
 
 /// An append-only byte buffer of fixed-width little-endian values (the machine's layout; the
 /// file header names the build, and a checkpoint is only read by the build that wrote it).
-class StateOut {
+class CheckpointWriter {
  public:
   template <class T>
     requires std::is_arithmetic_v<T>
@@ -56,11 +57,11 @@ class StateOut {
   std::string bytes_;
 };
 
-/// Reads what a StateOut wrote. Every read is bounds-checked: a short or damaged buffer throws
-/// InputError naming `source` (the checkpoint file).
-class StateIn {
+/// Reads what a CheckpointWriter wrote. Every read is bounds-checked: a short or damaged buffer
+/// throws InputError naming `source` (the checkpoint file).
+class CheckpointReader {
  public:
-  StateIn(std::string bytes, std::string source)
+  CheckpointReader(std::string bytes, std::string source)
       : bytes_(std::move(bytes)), source_(std::move(source)) {}
 
   template <class T>
@@ -101,7 +102,7 @@ class StateIn {
     v.x() = get<double>();
     v.y() = get<double>();
   }
-  /// Reads a tag written by StateOut::tag and throws InputError when it is not `name`.
+  /// Reads a tag written by CheckpointWriter::tag and throws InputError when it is not `name`.
   void tag(const char* name);
   /// A size read from the buffer, checked against the bytes left (`element` bytes each).
   std::uint64_t count(std::size_t element);

@@ -152,7 +152,7 @@ ResumePoint resume_point(const std::string& dir) {
   p.checkpoint_path = (fs::path(dir) / kCheckpointFile).string();
   auto [header, state] = read_checkpoint(p.checkpoint_path);
   p.header = std::move(header);
-  p.state = std::make_unique<StateIn>(std::move(state));
+  p.state = std::make_unique<CheckpointReader>(std::move(state));
   if (p.header.build != checkpoint_build_id())
     throw InputError(p.checkpoint_path + ": written by another build (" + p.header.build +
                      "; this is " + checkpoint_build_id() + "): a resumed run is bitwise the "
@@ -180,7 +180,7 @@ RunOutcome run_scene(const Scene& scene, const RunOptions& options, ResumePoint*
   RunOutcome out;
   if (resume && resume->scene.sha256 != scene.sha256)
     throw InputError(resume->checkpoint_path + ": the checkpoint is of another scene");
-  StateIn* from = resume ? resume->state.get() : nullptr;
+  CheckpointReader* from = resume ? resume->state.get() : nullptr;
   std::string state;
   if (scene.coupling.enabled) {
     out.mesh = mesh_scene_body(scene);

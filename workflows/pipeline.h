@@ -43,7 +43,7 @@ struct ResumePoint {
   std::string dir;
   std::string checkpoint_path;
   CheckpointHeader header;
-  std::unique_ptr<StateIn> state;   ///< positioned after the results position
+  std::unique_ptr<CheckpointReader> state;   ///< positioned after the results position
   bool has_results = false;
   ResultsPosition position;
   Scene scene;

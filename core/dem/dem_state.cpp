@@ -9,56 +9,56 @@
 namespace iw {
 namespace {
 
-void put_pairs(StateOut& out, const std::vector<DiscPair>& v) {
+void put_pairs(CheckpointWriter& out, const std::vector<DiscPair>& v) {
   out.put<std::uint64_t>(v.size());
   for (const auto& p : v) {
     out.put<std::uint64_t>(p.i);
     out.put<std::uint64_t>(p.j);
   }
 }
-void get_pairs(StateIn& in, std::vector<DiscPair>& v) {
+void get_pairs(CheckpointReader& in, std::vector<DiscPair>& v) {
   v.resize(in.count(16));
   for (auto& p : v) {
     p.i = in.get<std::uint64_t>();
     p.j = in.get<std::uint64_t>();
   }
 }
-void put_couples(StateOut& out, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
+void put_couples(CheckpointWriter& out, const std::vector<std::pair<std::size_t, std::size_t>>& v) {
   out.put<std::uint64_t>(v.size());
   for (const auto& p : v) {
     out.put<std::uint64_t>(p.first);
     out.put<std::uint64_t>(p.second);
   }
 }
-void get_couples(StateIn& in, std::vector<std::pair<std::size_t, std::size_t>>& v) {
+void get_couples(CheckpointReader& in, std::vector<std::pair<std::size_t, std::size_t>>& v) {
   v.resize(in.count(16));
   for (auto& p : v) {
     p.first = in.get<std::uint64_t>();
     p.second = in.get<std::uint64_t>();
   }
 }
-void put_points(StateOut& out, const std::vector<Eigen::Vector2d>& v) {
+void put_points(CheckpointWriter& out, const std::vector<Eigen::Vector2d>& v) {
   out.put<std::uint64_t>(v.size());
   for (const auto& p : v) out.put(p);
 }
-void get_points(StateIn& in, std::vector<Eigen::Vector2d>& v) {
+void get_points(CheckpointReader& in, std::vector<Eigen::Vector2d>& v) {
   v.resize(in.count(16));
   for (auto& p : v) in.get(p);
 }
-void put_point_lists(StateOut& out, const std::vector<std::vector<Eigen::Vector2d>>& v) {
+void put_point_lists(CheckpointWriter& out, const std::vector<std::vector<Eigen::Vector2d>>& v) {
   out.put<std::uint64_t>(v.size());
   for (const auto& l : v) put_points(out, l);
 }
-void get_point_lists(StateIn& in, std::vector<std::vector<Eigen::Vector2d>>& v) {
+void get_point_lists(CheckpointReader& in, std::vector<std::vector<Eigen::Vector2d>>& v) {
   v.resize(in.count(8));
   for (auto& l : v) get_points(in, l);
 }
-void put_energy(StateOut& out, const DemEnergy& e) {
+void put_energy(CheckpointWriter& out, const DemEnergy& e) {
   for (double x : {e.kinetic, e.potential, e.spring_normal, e.spring_tangential, e.damping_normal,
                    e.damping_tangential, e.friction, e.rolling, e.drag, e.removed, e.transferred})
     out.put(x);
 }
-void get_energy(StateIn& in, DemEnergy& e) {
+void get_energy(CheckpointReader& in, DemEnergy& e) {
   for (double* x : {&e.kinetic, &e.potential, &e.spring_normal, &e.spring_tangential,
                     &e.damping_normal, &e.damping_tangential, &e.friction, &e.rolling, &e.drag,
                     &e.removed, &e.transferred})
@@ -67,7 +67,7 @@ void get_energy(StateIn& in, DemEnergy& e) {
 
 }  // namespace
 
-void DemSystem::save_state(StateOut& out) const {
+void DemSystem::save_state(CheckpointWriter& out) const {
   out.tag("dem_system");
   const Discs& d = discs_;
   for (const auto* v : {&d.x, &d.y, &d.vx, &d.vy, &d.theta, &d.omega, &d.fx, &d.fy, &d.torque,
@@ -149,7 +149,7 @@ void DemSystem::save_state(StateOut& out) const {
   out.tag("dem_system_end");
 }
 
-void DemSystem::restore_state(StateIn& in) {
+void DemSystem::restore_state(CheckpointReader& in) {
   in.tag("dem_system");
   restore_discs(in);
   restore_neighbours(in);
@@ -166,7 +166,7 @@ void DemSystem::restore_state(StateIn& in) {
   if (!neighbours_stale_) place_pair_history();
 }
 
-void DemSystem::read_history(StateIn& in, std::vector<History>& h) {
+void DemSystem::read_history(CheckpointReader& in, std::vector<History>& h) {
   h.resize(in.count(24));
   for (auto& e : h) {
     in.get(e.key);
@@ -174,7 +174,7 @@ void DemSystem::read_history(StateIn& in, std::vector<History>& h) {
   }
 }
 
-void DemSystem::restore_discs(StateIn& in) {
+void DemSystem::restore_discs(CheckpointReader& in) {
   Discs& d = discs_;
   for (auto* v : {&d.x, &d.y, &d.vx, &d.vy, &d.theta, &d.omega, &d.fx, &d.fy, &d.torque,
                   &d.radius, &d.mass, &d.inertia})
@@ -188,7 +188,7 @@ void DemSystem::restore_discs(StateIn& in) {
   if (d.material.size() != n || ids_.size() != n) in.damaged("disc arrays of different lengths");
 }
 
-void DemSystem::restore_neighbours(StateIn& in) {
+void DemSystem::restore_neighbours(CheckpointReader& in) {
   get_pairs(in, pairs_);
   get_couples(in, boundary_candidates_);
   in.get(x_ref_);
@@ -200,7 +200,7 @@ void DemSystem::restore_neighbours(StateIn& in) {
   read_history(in, boundary_history_);
 }
 
-void DemSystem::restore_pinballs(StateIn& in) {
+void DemSystem::restore_pinballs(CheckpointReader& in) {
   Pinballs& p = pinballs_;
   const std::size_t n_pins = p.size();
   for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) in.get(*v);
@@ -221,8 +221,8 @@ void DemSystem::restore_pinballs(StateIn& in) {
   }
 }
 
-void DemSystem::restore_edges(StateIn& in) {
-  if (in.count(8) != edges_.lines.size()) in.damaged("the driven edges differ from the scene's");
+void DemSystem::restore_edges(CheckpointReader& in) {
+  if (in.count(8) != edges_.lines.size()) in.damaged("the FE edges differ from the scene's");
   for (auto& l : edges_.lines) get_points(in, l.points);
   get_point_lists(in, edges_.velocity);
   get_couples(in, edge_candidates_);
@@ -240,7 +240,7 @@ void DemSystem::restore_edges(StateIn& in) {
   in.get(py_ref_);
 }
 
-void DemSystem::restore_ledger(StateIn& in) {
+void DemSystem::restore_ledger(CheckpointReader& in) {
   in.get(released_spring_energy_);
   in.get(damping_normal_last_);
   in.get(time_);
@@ -262,7 +262,7 @@ void DemSystem::restore_ledger(StateIn& in) {
   }
 }
 
-void DemSystem::check_restored_indices(StateIn& in) const {
+void DemSystem::check_restored_indices(CheckpointReader& in) const {
   // Indices the engine follows without checks: in range, or the checkpoint is refused.
   const std::size_t n = discs_.x.size(), n_pins = pinballs_.size();
   const std::size_t n_lines = edges_.lines.size();

@@ -21,8 +21,8 @@
 
 namespace iw {
 
-class StateOut;
-class StateIn;
+class CheckpointWriter;
+class CheckpointReader;
 
 /// Contact properties of a rock material or a boundary, named as the scene's keys are
 /// (docs/scene-format.md).
@@ -299,9 +299,9 @@ class DemSystem {
 
   /// Checkpoints (core/dem/dem_state.cpp): every member that carries state from one step to
   /// the next, bitwise. restore_state() expects a system built from the same scene and throws
-  /// InputError (through StateIn) when the saved state does not fit it.
-  void save_state(StateOut& out) const;
-  void restore_state(StateIn& in);
+  /// InputError (through CheckpointReader) when the saved state does not fit it.
+  void save_state(CheckpointWriter& out) const;
+  void restore_state(CheckpointReader& in);
 
  private:
   // ---- Types shared by the parts.
@@ -471,19 +471,19 @@ class DemSystem {
 
   // ---- Checkpoint reading (dem_state.cpp): restore_state's parts, in the stream's order.
   /// One list of springs by key.
-  static void read_history(StateIn& in, std::vector<History>& h);
+  static void read_history(CheckpointReader& in, std::vector<History>& h);
   /// The disc arrays and ids, refused unless of one length.
-  void restore_discs(StateIn& in);
+  void restore_discs(CheckpointReader& in);
   /// The Verlet lists, the positions of their last build and the disc and boundary springs.
-  void restore_neighbours(StateIn& in);
+  void restore_neighbours(CheckpointReader& in);
   /// The pinballs' kinematics, pairs, springs and last forces, refused unless the scene's count.
-  void restore_pinballs(StateIn& in);
+  void restore_pinballs(CheckpointReader& in);
   /// The driven edges' geometry, candidates, springs, last forces and reference positions.
-  void restore_edges(StateIn& in);
+  void restore_edges(CheckpointReader& in);
   /// The spring and damping figures, clock, counters, ledger and the sleep rule's state.
-  void restore_ledger(StateIn& in);
+  void restore_ledger(CheckpointReader& in);
   /// Refuses (through `in`) the restored indices the engine would follow out of range.
-  void check_restored_indices(StateIn& in) const;
+  void check_restored_indices(CheckpointReader& in) const;
 
   // ---- Sleep rule (dem_sleep.cpp).
   /// The sleep rule after a step (see SleepParameters): wakes, wake force fix-up, falls asleep.

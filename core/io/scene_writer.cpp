@@ -107,6 +107,109 @@ std::string time_function(const TimeFunctionSpec& t) {
   return "{ type = \"constant\" }";
 }
 
+// One [[bodies]] entry with its geometry.
+void write_body(Writer& w, const BodySpec& b) {
+  w.header("[[bodies]]");
+  w.str("name", b.name);
+  w.str("material", b.material);
+  w.num("thickness", b.thickness);
+  w.str("plane", b.plane == PlaneModel::stress ? "stress" : "strain");
+  w.integer("order", b.order);
+  w.str("mass", b.mass == MassModel::consistent ? "consistent" : "lumped");
+  w.header("[bodies.geometry]");
+  const GeometrySpec& g = b.geometry;
+  switch (g.type) {
+    case GeometryType::rectangle:
+      w.str("type", "rectangle");
+      w.key("origin", vec2(g.origin));
+      w.num("width", g.width);
+      w.num("height", g.height);
+      w.boolean("structured", g.structured);
+      break;
+    case GeometryType::trapezoid:
+      w.str("type", "trapezoid");
+      w.key("origin", vec2(g.origin));
+      w.num("height", g.height);
+      w.num("base_width", g.base_width);
+      w.num("top_width", g.top_width);
+      w.str("vertical", g.vertical == VerticalFace::back     ? "back"
+                        : g.vertical == VerticalFace::impact ? "impact"
+                                                             : "none");
+      break;
+    case GeometryType::msh_file:
+      w.str("type", "msh");
+      w.key("origin", vec2(g.origin));
+      w.str("file", g.file);
+      break;
+  }
+  if (g.type != GeometryType::msh_file) {
+    if (g.element_count > 0)
+      w.integer("element_count", g.element_count);
+    else
+      w.num("element_size", g.element_size);
+  }
+}
+
+// One [[supports]] entry: fixed DOFs or the frictional base.
+void write_support(Writer& w, const SupportSpec& sp) {
+  w.header("[[supports]]");
+  if (!sp.body.empty()) w.str("body", sp.body);
+  w.str("set", sp.set);
+  if (sp.frictional) {
+    w.str("type", "frictional");
+    w.num("mu", sp.friction);
+    w.num("subgrade_modulus", sp.subgrade_modulus);
+    if (sp.shear_subgrade_modulus > 0.0)
+      w.num("shear_subgrade_modulus", sp.shear_subgrade_modulus);
+    w.num("damping_ratio", sp.base_damping_ratio);
+    return;
+  }
+  std::string fix = "[";
+  if (sp.fix_x) fix += "\"x\"";
+  if (sp.fix_y) fix.append(sp.fix_x ? ", " : "").append("\"y\"");
+  w.key("fix", fix + "]");
+}
+
+// One [[loads]] entry with its time function.
+void write_load(Writer& w, const LoadSpec& l) {
+  w.header("[[loads]]");
+  switch (l.type) {
+    case LoadType::point:
+      w.str("type", "point");
+      if (!l.body.empty()) w.str("body", l.body);
+      if (l.at) w.key("at", vec2(*l.at));
+      else w.str("set", l.set);
+      w.key("force", vec2(l.force));
+      break;
+    case LoadType::edge_pressure:
+      w.str("type", "edge_pressure");
+      if (!l.body.empty()) w.str("body", l.body);
+      w.str("set", l.set);
+      w.num("pressure", l.pressure);
+      break;
+    case LoadType::gravity:
+      w.str("type", "gravity");
+      if (!l.body.empty()) w.str("body", l.body);
+      w.key("acceleration", vec2(l.acceleration));
+      break;
+  }
+  w.key("time", time_function(l.time));
+}
+
+// The [damping] table: Rayleigh by its targets or its coefficients.
+void write_damping(Writer& w, const DampingSpec& d) {
+  w.header("[damping]");
+  w.str("type", "rayleigh");
+  if (d.from_targets) {
+    w.key("targets", std::string("[[").append(toml_number(d.f1)).append(", ")
+                         .append(toml_number(d.zeta1)).append("], [").append(toml_number(d.f2))
+                         .append(", ").append(toml_number(d.zeta2)).append("]]"));
+  } else {
+    w.num("a0", d.a0);
+    w.num("a1", d.a1);
+  }
+}
+
 void write_fe(Writer& w, const Scene& s) {
   for (const MaterialSpec& m : s.materials) {
     w.header("[[materials]]");
@@ -115,112 +218,15 @@ void write_fe(Writer& w, const Scene& s) {
     w.num("nu", m.poisson_ratio);
     w.num("rho", m.density);
   }
-  for (const BodySpec& b : s.bodies) {
-    w.header("[[bodies]]");
-    w.str("name", b.name);
-    w.str("material", b.material);
-    w.num("thickness", b.thickness);
-    w.str("plane", b.plane == PlaneModel::stress ? "stress" : "strain");
-    w.integer("order", b.order);
-    w.str("mass", b.mass == MassModel::consistent ? "consistent" : "lumped");
-    w.header("[bodies.geometry]");
-    const GeometrySpec& g = b.geometry;
-    switch (g.type) {
-      case GeometryType::rectangle:
-        w.str("type", "rectangle");
-        w.key("origin", vec2(g.origin));
-        w.num("width", g.width);
-        w.num("height", g.height);
-        w.boolean("structured", g.structured);
-        break;
-      case GeometryType::trapezoid:
-        w.str("type", "trapezoid");
-        w.key("origin", vec2(g.origin));
-        w.num("height", g.height);
-        w.num("base_width", g.base_width);
-        w.num("top_width", g.top_width);
-        w.str("vertical", g.vertical == VerticalFace::back     ? "back"
-                          : g.vertical == VerticalFace::impact ? "impact"
-                                                               : "none");
-        break;
-      case GeometryType::msh_file:
-        w.str("type", "msh");
-        w.key("origin", vec2(g.origin));
-        w.str("file", g.file);
-        break;
-    }
-    if (g.type != GeometryType::msh_file) {
-      if (g.element_count > 0)
-        w.integer("element_count", g.element_count);
-      else
-        w.num("element_size", g.element_size);
-    }
-  }
-  for (const SupportSpec& sp : s.supports) {
-    w.header("[[supports]]");
-    if (!sp.body.empty()) w.str("body", sp.body);
-    w.str("set", sp.set);
-    if (sp.frictional) {
-      w.str("type", "frictional");
-      w.num("mu", sp.friction);
-      w.num("subgrade_modulus", sp.subgrade_modulus);
-      if (sp.shear_subgrade_modulus > 0.0)
-        w.num("shear_subgrade_modulus", sp.shear_subgrade_modulus);
-      w.num("damping_ratio", sp.base_damping_ratio);
-      continue;
-    }
-    std::string fix = "[";
-    if (sp.fix_x) fix += "\"x\"";
-    if (sp.fix_y) fix.append(sp.fix_x ? ", " : "").append("\"y\"");
-    w.key("fix", fix + "]");
-  }
-  for (const LoadSpec& l : s.loads) {
-    w.header("[[loads]]");
-    switch (l.type) {
-      case LoadType::point:
-        w.str("type", "point");
-        if (!l.body.empty()) w.str("body", l.body);
-        if (l.at) w.key("at", vec2(*l.at));
-        else w.str("set", l.set);
-        w.key("force", vec2(l.force));
-        break;
-      case LoadType::edge_pressure:
-        w.str("type", "edge_pressure");
-        if (!l.body.empty()) w.str("body", l.body);
-        w.str("set", l.set);
-        w.num("pressure", l.pressure);
-        break;
-      case LoadType::gravity:
-        w.str("type", "gravity");
-        if (!l.body.empty()) w.str("body", l.body);
-        w.key("acceleration", vec2(l.acceleration));
-        break;
-    }
-    w.key("time", time_function(l.time));
-  }
-  if (s.damping.enabled) {
-    const DampingSpec& d = s.damping;
-    w.header("[damping]");
-    w.str("type", "rayleigh");
-    if (d.from_targets) {
-      w.key("targets", std::string("[[").append(toml_number(d.f1)).append(", ")
-                           .append(toml_number(d.zeta1)).append("], [").append(toml_number(d.f2))
-                           .append(", ").append(toml_number(d.zeta2)).append("]]"));
-    } else {
-      w.num("a0", d.a0);
-      w.num("a1", d.a1);
-    }
-  }
+  for (const BodySpec& b : s.bodies) write_body(w, b);
+  for (const SupportSpec& sp : s.supports) write_support(w, sp);
+  for (const LoadSpec& l : s.loads) write_load(w, l);
+  if (s.damping.enabled) write_damping(w, s.damping);
 }
 
-void write_dem(Writer& w, const Scene& s) {
+// The [dem] table's own settings.
+void write_dem_settings(Writer& w, const Scene& s) {
   const DemSpec& d = s.dem;
-  if (s.gravity) {
-    w.header("[gravity]");
-    w.key("acceleration", vec2(*s.gravity));
-  }
-  const bool any = d.enabled || !d.materials.empty() || !d.boundaries.empty();
-  if (!any) return;
   w.header("[dem]");
   w.num("thickness", d.thickness);
   if (d.blocks) {
@@ -258,6 +264,34 @@ void write_dem(Writer& w, const Scene& s) {
   }
   w.num("domain_margin", d.domain_margin);
   w.num("energy_tolerance", d.energy_tolerance);
+}
+
+// The [coupling] table.
+void write_coupling(Writer& w, const CouplingSpec& c) {
+  w.header("[coupling]");
+  w.str("mode", c.mode == CouplingMode::pinballs ? "pinballs" : "edges");
+  if (c.mode == CouplingMode::pinballs) w.integer("pinballs_per_edge", c.pinballs_per_edge);
+  if (c.mode == CouplingMode::pinballs && c.pinball_spheres) w.str("pinball_surface", "spheres");
+  if (c.substeps > 0) w.integer("substeps", c.substeps);
+  else w.str("substeps", "auto");
+  w.num("e_n", c.e_n);
+  if (c.R_t > 0.0) w.num("R_t", c.R_t);
+  else w.num("e_t", c.e_t);
+  w.num("mu", c.mu);
+  w.num("rolling_resistance", c.rolling_resistance);
+  w.integer("critical_nodes", c.critical_nodes);
+  if (!c.interface_solve) w.str("interface", "predicted");
+}
+
+void write_dem(Writer& w, const Scene& s) {
+  const DemSpec& d = s.dem;
+  if (s.gravity) {
+    w.header("[gravity]");
+    w.key("acceleration", vec2(*s.gravity));
+  }
+  const bool any = d.enabled || !d.materials.empty() || !d.boundaries.empty();
+  if (!any) return;
+  write_dem_settings(w, s);
   for (const RockMaterialSpec& m : d.materials) {
     w.header("[[dem.materials]]");
     w.str("name", m.name);
@@ -310,22 +344,7 @@ void write_dem(Writer& w, const Scene& s) {
       w.num("nu", b.poisson_ratio);
     }
   }
-  if (s.coupling.enabled) {
-    const CouplingSpec& c = s.coupling;
-    w.header("[coupling]");
-    w.str("mode", c.mode == CouplingMode::pinballs ? "pinballs" : "edges");
-    if (c.mode == CouplingMode::pinballs) w.integer("pinballs_per_edge", c.pinballs_per_edge);
-    if (c.mode == CouplingMode::pinballs && c.pinball_spheres) w.str("pinball_surface", "spheres");
-    if (c.substeps > 0) w.integer("substeps", c.substeps);
-    else w.str("substeps", "auto");
-    w.num("e_n", c.e_n);
-    if (c.R_t > 0.0) w.num("R_t", c.R_t);
-    else w.num("e_t", c.e_t);
-    w.num("mu", c.mu);
-    w.num("rolling_resistance", c.rolling_resistance);
-    w.integer("critical_nodes", c.critical_nodes);
-    if (!c.interface_solve) w.str("interface", "predicted");
-  }
+  if (s.coupling.enabled) write_coupling(w, s.coupling);
 }
 
 void write_design(Writer& w, const DesignSpec& g) {

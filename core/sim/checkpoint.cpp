@@ -31,7 +31,7 @@ std::string compiler_id() {
 
 }  // namespace
 
-void put_position(StateOut& out, const ResultsPosition* p) {
+void put_position(CheckpointWriter& out, const ResultsPosition* p) {
   out.tag("results_position");
   out.put(p != nullptr);
   if (p == nullptr) return;
@@ -48,7 +48,7 @@ void put_position(StateOut& out, const ResultsPosition* p) {
   }
 }
 
-bool get_position(StateIn& in, ResultsPosition& p) {
+bool get_position(CheckpointReader& in, ResultsPosition& p) {
   in.tag("results_position");
   bool present = false;
   in.get(present);
@@ -73,7 +73,7 @@ std::string checkpoint_build_id() {
 
 void write_checkpoint(const std::string& path, const CheckpointHeader& h,
                       const std::string& state) {
-  StateOut out;
+  CheckpointWriter out;
   out.put(h.build);
   out.put(h.scene_sha256);
   out.put(h.scene_path);
@@ -105,7 +105,7 @@ void write_checkpoint(const std::string& path, const CheckpointHeader& h,
   if (ec) throw InputError(path + ": cannot rename the checkpoint into place: " + ec.message());
 }
 
-std::pair<CheckpointHeader, StateIn> read_checkpoint(const std::string& path) {
+std::pair<CheckpointHeader, CheckpointReader> read_checkpoint(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(path + ": no checkpoint (a run writes it only when stopped by Ctrl-C or "
@@ -136,7 +136,7 @@ std::pair<CheckpointHeader, StateIn> read_checkpoint(const std::string& path) {
   std::string body = data.substr(head, length);
   if (sha256_hex(body) != data.substr(head + length))
     throw InputError(path + ": the checkpoint is damaged (its SHA-256 does not match)");
-  StateIn in(std::move(body), path);
+  CheckpointReader in(std::move(body), path);
   CheckpointHeader h;
   in.get(h.build);
   in.get(h.scene_sha256);
@@ -154,7 +154,7 @@ std::pair<CheckpointHeader, StateIn> read_checkpoint(const std::string& path) {
   std::string state;
   in.get(state);
   if (!in.at_end()) in.damaged("bytes after the state");
-  return {std::move(h), StateIn(std::move(state), path)};
+  return {std::move(h), CheckpointReader(std::move(state), path)};
 }
 
 }  // namespace iw

@@ -1,7 +1,7 @@
 // Checkpoints of a stopped run (format in docs/results-format.md, "Checkpoint"): the drivers
-// write their whole state into a StateOut when the cancel flag stops them, and a resumed run
-// reads it back from a StateIn in the same order. Doubles are stored as their 8 bytes, so a
-// restored state is bitwise the one saved.
+// write their whole state into a CheckpointWriter when the cancel flag stops them, and a
+// resumed run reads it back from a CheckpointReader in the same order. Doubles are stored as
+// their 8 bytes, so a restored state is bitwise the one saved.
 #pragma once
 
 #include "core/state_stream.h"
@@ -35,9 +35,9 @@ struct CheckpointHeader {
 struct ResultsPosition;
 /// A results writer's position (ResultsWriter::position()) in a checkpoint; `present` false
 /// when the run wrote no file.
-void put_position(StateOut& out, const ResultsPosition* position);
+void put_position(CheckpointWriter& out, const ResultsPosition* position);
 /// Reads it back; false when the run had no file.
-bool get_position(StateIn& in, ResultsPosition& position);
+bool get_position(CheckpointReader& in, ResultsPosition& position);
 
 /// The build a checkpoint is valid for: program version, compiler and build type. Bitwise
 /// continuation needs the same arithmetic, so another build's checkpoint is refused.
@@ -54,6 +54,6 @@ void write_checkpoint(const std::string& path, const CheckpointHeader& header,
 /// Reads `path`: checks the magic, format version, length and checksum (InputError naming the
 /// file and what is wrong: missing, not a checkpoint, another format version, truncated,
 /// damaged). Returns the header and the state.
-std::pair<CheckpointHeader, StateIn> read_checkpoint(const std::string& path);
+std::pair<CheckpointHeader, CheckpointReader> read_checkpoint(const std::string& path);
 
 }  // namespace iw

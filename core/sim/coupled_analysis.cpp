@@ -127,7 +127,7 @@ CoupledAnalysis::~CoupledAnalysis() = default;
 // begin / step / stop / finish parts of CoupledAnalysis::run.
 class CoupledAnalysis::Run {
  public:
-  Run(CoupledAnalysis& a, ResultsWriter* writer, StateIn* resume);
+  Run(CoupledAnalysis& a, ResultsWriter* writer, CheckpointReader* resume);
   long first_step() const { return first_step_; }
   long n_steps() const { return n_steps_; }
   /// FE step `step` (1-based) with the DEM steps within it, and what is recorded after it.
@@ -135,15 +135,15 @@ class CoupledAnalysis::Run {
   /// The cancel flag stopped the run before `step`: every series closed at the state reached.
   void stop(long step);
   /// The checkpoint of a run to go on with step `next_step` (after the results position).
-  void save(StateOut& out, long next_step);
+  void save(CheckpointWriter& out, long next_step);
   CoupledRunResult finish();
 
  private:
   using Clock = std::chrono::steady_clock;
 
   void describe();
-  void begin_records(StateIn* resume);
-  void restore(StateIn& in);
+  void begin_records(CheckpointReader* resume);
+  void restore(CheckpointReader& in);
   /// The DEM steps of FE step `step`: the pinballs (or the FE edges) moved over the step,
   /// and the rocks' impulse on the wall gathered into impulse_.
   void dem_steps();
@@ -209,7 +209,7 @@ class CoupledAnalysis::Run {
   double dem_timed_ = 0.0;   ///< DEM phase sums at the last look
 };
 
-CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer, StateIn* resume)
+CoupledAnalysis::Run::Run(CoupledAnalysis& a, ResultsWriter* writer, CheckpointReader* resume)
     : a_(a),
       scene_(a.scene_),
       fe_(*a.fe_),
@@ -288,7 +288,7 @@ void CoupledAnalysis::Run::describe() {
   }
 }
 
-void CoupledAnalysis::Run::begin_records(StateIn* resume) {
+void CoupledAnalysis::Run::begin_records(CheckpointReader* resume) {
   if (scene_.output.interface_loads) {
     interface_record_ = std::make_unique<InterfaceRecord>(
         InterfaceRecord::reachable_nodes(mesh_, *a_.layout_), model_.n_dofs(),
@@ -322,7 +322,7 @@ void CoupledAnalysis::Run::disc_snapshot(long step) {
 }
 
 // Checkpoint: everything the loop carries from one FE step to the next.
-void CoupledAnalysis::Run::save(StateOut& out, long next_step) {
+void CoupledAnalysis::Run::save(CheckpointWriter& out, long next_step) {
   out.tag("coupled_run");
   fe_.save_transient(out, r_.fe);
   sim_.save_state(out);
@@ -353,7 +353,7 @@ void CoupledAnalysis::Run::save(StateOut& out, long next_step) {
   out.tag("coupled_run_end");
 }
 
-void CoupledAnalysis::Run::restore(StateIn& in) {
+void CoupledAnalysis::Run::restore(CheckpointReader& in) {
   in.tag("coupled_run");
   fe_.restore_transient(in, r_.fe);
   sim_.restore_state(in);
@@ -592,11 +592,12 @@ CoupledRunResult CoupledAnalysis::Run::finish() {
 }
 
 CoupledRunResult CoupledAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
-                                      StateIn* resume) {
+                                      CheckpointReader* resume) {
   Run run(*this, writer, resume);
   run_steps(
       run.first_step(), run.n_steps(), cancel_, checkpoint_, writer, progress,
-      [&](long step) { run.step(step); }, [&](StateOut& out, long step) { run.save(out, step); },
+      [&](long step) { run.step(step); },
+      [&](CheckpointWriter& out, long step) { run.save(out, step); },
       [&](long step) { run.stop(step); });
   return run.finish();
 }

@@ -119,7 +119,7 @@ class CoupledAnalysis {
   /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
   /// results position); `writer` is then the reopened file, cut back to the checkpoint.
   CoupledRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
-                       StateIn* resume = nullptr);
+                       CheckpointReader* resume = nullptr);
   /// A flag read once per FE step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
   /// When the cancel flag stops run(), the checkpoint state (the results position, the FE and

@@ -75,7 +75,7 @@ void RockWatch::finish(const DemSystem& sim, double thickness, double block_widt
   }
 }
 
-void RockWatch::save(StateOut& out) const {
+void RockWatch::save(CheckpointWriter& out) const {
   out.put(uphill_left_);
   out.put<std::uint64_t>(passed_count());
   for (int id = 0; id < id_end_; ++id)
@@ -89,7 +89,7 @@ void RockWatch::save(StateOut& out) const {
     }
 }
 
-void RockWatch::restore(StateIn& in) {
+void RockWatch::restore(CheckpointReader& in) {
   bool uphill = uphill_left_;
   in.get(uphill);
   if (uphill != uphill_left_) in.damaged("its wall side differs from the scene's");
@@ -184,14 +184,14 @@ void NodeStressHistory::finish(const FeMesh& mesh, int count, ResultsWriter* wri
   }
 }
 
-void NodeStressHistory::save(StateOut& out) const {
+void NodeStressHistory::save(CheckpointWriter& out) const {
   out.put(hist_);
   out.put(hist_t_);
   out.put(peak_);
   out.put(peak_t_);
 }
 
-void NodeStressHistory::restore(StateIn& in) {
+void NodeStressHistory::restore(CheckpointReader& in) {
   in.get(hist_);
   in.get(hist_t_);
   in.get(peak_);

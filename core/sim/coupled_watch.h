@@ -37,9 +37,9 @@ class RockWatch {
   void finish(const DemSystem& sim, double thickness, double block_width,
               CoupledRunResult& r) const;
 
-  void save(StateOut& out) const;
+  void save(CheckpointWriter& out) const;
   /// Throws InputError (through `in`) when the checkpoint's wall side or rocks do not fit.
-  void restore(StateIn& in);
+  void restore(CheckpointReader& in);
 
  private:
   double x_lo_, x_hi_;
@@ -69,8 +69,8 @@ class NodeStressHistory {
   /// results file as probes critical_1, critical_2, ... when `writer` is given.
   void finish(const FeMesh& mesh, int count, ResultsWriter* writer, CoupledRunResult& r) const;
 
-  void save(StateOut& out) const;
-  void restore(StateIn& in);
+  void save(CheckpointWriter& out) const;
+  void restore(CheckpointReader& in);
 
  private:
   bool enabled_;

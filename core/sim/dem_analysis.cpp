@@ -338,21 +338,21 @@ void DemAnalysis::choose_time_step(const DemSpec& dem, const DemCouplingInputs* 
   DemRunResult& r = setup_;
   if (coupling) {
     // The DEM steps divide the FE step: dt = DT / n.
-    const double big = coupling->fe_dt;
+    const double fe_dt = coupling->fe_dt;
     if (coupling->substeps > 0) {
       substeps_ = coupling->substeps;
     } else {
       // The fewest substeps with dt <= dem.dt when given, else <= safety dt_crit.
       const double target = dem.dt_auto ? dem.safety * r.dt_critical : dem.dt;
-      substeps_ = static_cast<int>(std::max(1.0, std::ceil(big / target - 1e-9)));
+      substeps_ = static_cast<int>(std::max(1.0, std::ceil(fe_dt / target - 1e-9)));
     }
-    p.dt = big / substeps_;
+    p.dt = fe_dt / substeps_;
     if (p.dt > r.dt_critical) {
       const std::string msg = "analysis.transient.dt / " + coupling->substeps_key + " = " +
                               fmt(p.dt) + " s is above the critical step " + fmt(r.dt_critical) +
                               " s of the stiffest contact (k_n = " + fmt(p.normal_stiffness) +
                               " N/m)";
-      const int need = static_cast<int>(std::ceil(big / r.dt_critical));
+      const int need = static_cast<int>(std::ceil(fe_dt / r.dt_critical));
       if (!dem.allow_unstable)
         throw InputError(where + msg + ": use " + coupling->substeps_key + " >= " +
                          std::to_string(need) + " or \"auto\", or set dem.allow_unstable = true");
@@ -436,7 +436,7 @@ void DemAnalysis::check(DemRunResult& r) const {
 }
 
 DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
-                              StateIn* resume) {
+                              CheckpointReader* resume) {
   const auto start = std::chrono::steady_clock::now();
   DemRunResult r = setup_;
   DemSystem& sim = *system_;
@@ -483,7 +483,7 @@ DemRunResult DemAnalysis::run(ResultsWriter* writer, const ProgressCallback& pro
     if (writer && (k % energy_every == 0 || k == n_steps)) write_energy(*writer);
     maybe_snapshot(k);
   };
-  auto save = [&](StateOut& out, long k) {
+  auto save = [&](CheckpointWriter& out, long k) {
     out.tag("dem_run");
     sim.save_state(out);
     out.put<std::int64_t>(k);

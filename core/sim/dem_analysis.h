@@ -50,7 +50,7 @@ struct DemRunResult {
   std::vector<std::string> warnings;
 };
 
-/// What the FE-DEM coupling adds to the DEM set-up: the pinballs or driven edges of the FE body
+/// What the FE-DEM coupling adds to the DEM set-up: the pinballs or FE edges of the FE body
 /// (at their initial position) and the contact properties of its surface, the lightest nodal
 /// mass behind a contact (it enters the critical step), and the FE step DT the DEM steps must
 /// divide.
@@ -78,7 +78,7 @@ class DemAnalysis {
   /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
   /// results position); `writer` is then the reopened file, cut back to the checkpoint.
   DemRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
-                   StateIn* resume = nullptr);
+                   CheckpointReader* resume = nullptr);
   /// A flag read once per step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
   /// When the cancel flag stops run(), the checkpoint state (the results position, then the

@@ -358,7 +358,7 @@ void FeAnalysis::run_static_and_modal(FeRunResult& result, ResultsWriter* writer
 }
 
 FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progress,
-                            StateIn* resume) {
+                            CheckpointReader* resume) {
   const auto start = std::chrono::steady_clock::now();
   FeRunResult result;
   // A resumed run computes the static and modal parts again (deterministic, the same values)
@@ -373,7 +373,7 @@ FeRunResult FeAnalysis::run(ResultsWriter* writer, const ProgressCallback& progr
     run_steps(
         tr_->step + 1, tr_->n_steps, cancel_, checkpoint_, writer, progress,
         [&](long) { step_transient(nullptr, result, writer); },
-        [&](StateOut& out, long) { save_transient(out, result); },
+        [&](CheckpointWriter& out, long) { save_transient(out, result); },
         [&](long) { stop_transient(result, writer); });
     result.time_reached = transient_time();
   }
@@ -676,7 +676,7 @@ void FeAnalysis::stop_transient(FeRunResult& result, ResultsWriter* writer) {
     snapshot(t, model_->expand(s.u, true), model_->expand(s.v, true), writer);
 }
 
-void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const {
+void FeAnalysis::save_transient(CheckpointWriter& out, const FeRunResult& result) const {
   const Transient& s = *tr_;
   refresh_energies();
   out.tag("fe_transient");
@@ -711,7 +711,7 @@ void FeAnalysis::save_transient(StateOut& out, const FeRunResult& result) const 
   out.tag("fe_transient_end");
 }
 
-void FeAnalysis::restore_transient(StateIn& in, FeRunResult& result) {
+void FeAnalysis::restore_transient(CheckpointReader& in, FeRunResult& result) {
   Transient& s = *tr_;
   in.tag("fe_transient");
   in.get(s.u);

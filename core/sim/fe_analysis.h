@@ -21,8 +21,8 @@
 namespace iw {
 
 class ResultsWriter;
-class StateOut;
-class StateIn;
+class CheckpointWriter;
+class CheckpointReader;
 
 struct ProbeHistory {
   std::string name;
@@ -97,7 +97,7 @@ class FeAnalysis {
   /// `resume` (may be null): continue a stopped run from its checkpoint state (read after the
   /// results position); `writer` is then the reopened file, cut back to the checkpoint.
   FeRunResult run(ResultsWriter* writer, const ProgressCallback& progress = {},
-                  StateIn* resume = nullptr);
+                  CheckpointReader* resume = nullptr);
   /// A flag read once per transient step (null: none); see CancelFlag.
   void set_cancel_flag(const CancelFlag* flag) { cancel_ = flag; }
   /// When the cancel flag stops run(), the checkpoint state (the results position, then the
@@ -105,9 +105,9 @@ class FeAnalysis {
   void set_checkpoint_sink(std::string* sink) { checkpoint_ = sink; }
 
   /// The transient state and the histories of `result`, bitwise, for a checkpoint; and back,
-  /// after begin_transient() (InputError through StateIn when it does not fit the scene).
-  void save_transient(StateOut& out, const FeRunResult& result) const;
-  void restore_transient(StateIn& in, FeRunResult& result);
+  /// after begin_transient() (InputError through CheckpointReader when it does not fit the scene).
+  void save_transient(CheckpointWriter& out, const FeRunResult& result) const;
+  void restore_transient(CheckpointReader& in, FeRunResult& result);
 
   const FeModel& model() const { return *model_; }
   /// The body's frictional base ([[supports]] type = "frictional"), null with fixed supports.

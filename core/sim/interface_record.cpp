@@ -76,14 +76,14 @@ void InterfaceRecord::write_row(ResultsWriter* writer) {
   count_ = 0;
 }
 
-void InterfaceRecord::save(StateOut& out) const {
+void InterfaceRecord::save(CheckpointWriter& out) const {
   out.tag("interface_loads");
   out.put(sum_);
   out.put<std::int64_t>(first_step_);
   out.put<std::int64_t>(count_);
 }
 
-void InterfaceRecord::restore(StateIn& in) {
+void InterfaceRecord::restore(CheckpointReader& in) {
   in.tag("interface_loads");
   std::vector<double> sum;
   in.get(sum);
@@ -144,7 +144,7 @@ void WallLoadRecord::write_row(WallLoadHistory& history, ResultsWriter* writer) 
   count_ = 0;
 }
 
-void WallLoadRecord::save(StateOut& out, const WallLoadHistory& history) const {
+void WallLoadRecord::save(CheckpointWriter& out, const WallLoadHistory& history) const {
   out.tag("wall_load");
   for (double v : sum_) out.put(v);
   out.put<std::int64_t>(first_step_);
@@ -157,7 +157,7 @@ void WallLoadRecord::save(StateOut& out, const WallLoadHistory& history) const {
   out.put(history.x_fy);
 }
 
-void WallLoadRecord::restore(StateIn& in, WallLoadHistory& history) {
+void WallLoadRecord::restore(CheckpointReader& in, WallLoadHistory& history) {
   in.tag("wall_load");
   for (double& v : sum_) in.get(v);
   first_step_ = static_cast<long>(in.get<std::int64_t>());

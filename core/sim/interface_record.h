@@ -15,8 +15,8 @@ namespace iw {
 
 class PinballLayout;
 class ResultsWriter;
-class StateIn;
-class StateOut;
+class CheckpointReader;
+class CheckpointWriter;
 struct FeMesh;
 
 class InterfaceRecord {
@@ -45,8 +45,8 @@ class InterfaceRecord {
   void close(ResultsWriter* writer);
 
   /// The open interval, for a checkpoint (tag "interface_loads"), and back.
-  void save(StateOut& out) const;
-  void restore(StateIn& in);
+  void save(CheckpointWriter& out) const;
+  void restore(CheckpointReader& in);
 
  private:
   void write_row(ResultsWriter* writer);
@@ -80,8 +80,8 @@ class WallLoadRecord {
   void close(WallLoadHistory& history, ResultsWriter* writer);
 
   /// The open interval and the rows so far, for a checkpoint (tag "wall_load"), and back.
-  void save(StateOut& out, const WallLoadHistory& history) const;
-  void restore(StateIn& in, WallLoadHistory& history);
+  void save(CheckpointWriter& out, const WallLoadHistory& history) const;
+  void restore(CheckpointReader& in, WallLoadHistory& history);
 
  private:
   void write_row(WallLoadHistory& history, ResultsWriter* writer);

@@ -84,7 +84,7 @@ const PinballInterface::Column& PinballInterface::column(std::size_t p) {
   return c;
 }
 
-void PinballInterface::save(StateOut& out) const {
+void PinballInterface::save(CheckpointWriter& out) const {
   out.tag("pinball_interface");
   for (const std::vector<double>& l : load_) out.put(l);
   std::vector<std::uint64_t> loaded(loaded_.begin(), loaded_.end());
@@ -96,7 +96,7 @@ void PinballInterface::save(StateOut& out) const {
   out.put(has_column_);
 }
 
-void PinballInterface::restore(StateIn& in) {
+void PinballInterface::restore(CheckpointReader& in) {
   in.tag("pinball_interface");
   for (std::vector<double>& l : load_) {
     in.get(l);

@@ -47,8 +47,8 @@ class PinballInterface {
   [[nodiscard]] const InterfaceSolveStats& stats() const { return stats_; }
   /// What one step hands the next (the last loads, the first estimate of the next step), and
   /// the counts, for a checkpoint; restore() into an interface of the same scene.
-  void save(StateOut& out) const;
-  void restore(StateIn& in);
+  void save(CheckpointWriter& out) const;
+  void restore(CheckpointReader& in);
 
  private:
   struct Column {   // end-of-step change of every pinball's x, y, theta per unit load on one

@@ -26,7 +26,7 @@ long run_steps(long first, long last, const CancelFlag* cancel, std::string* che
   for (long k = first; k <= last; ++k) {
     if (cancel_requested(cancel)) {
       if (checkpoint) {
-        StateOut out;
+        CheckpointWriter out;
         if (writer) {
           const ResultsPosition at = writer->position();
           put_position(out, &at);

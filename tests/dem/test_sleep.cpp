@@ -210,10 +210,10 @@ TEST(dem_sleep, CheckpointWithSleepingDiscsResumesBitwise) {
   DemSystem straight = pile(20, 12, true, 6.0), first = pile(20, 12, true, 6.0);
   for (int s = 0; s < 4500; ++s) first.step();
   ASSERT_GT(first.sleeping_count(), 0u);
-  StateOut out;
+  CheckpointWriter out;
   first.save_state(out);
   DemSystem resumed = pile(20, 12, true, 6.0);
-  StateIn in(out.take(), "memory");
+  CheckpointReader in(out.take(), "memory");
   resumed.restore_state(in);
   EXPECT_TRUE(in.at_end());
   EXPECT_EQ(resumed.sleeping_count(), first.sleeping_count());
@@ -238,10 +238,10 @@ TEST(dem_sleep, PileWokenRightAfterARestoreTakesTheForcesOfThePileNeverStopped) 
   DemSystem first = pile(20, 12, true);
   for (int k = 0; k < 7000; ++k) first.step();
   ASSERT_GT(first.sleeping_count(), first.discs().size() * 9 / 10);
-  StateOut out;
+  CheckpointWriter out;
   first.save_state(out);
   DemSystem resumed = pile(20, 12, true);
-  StateIn in(out.take(), "memory");
+  CheckpointReader in(out.take(), "memory");
   resumed.restore_state(in);
   first.set_sleep(SleepParameters{});
   resumed.set_sleep(SleepParameters{});

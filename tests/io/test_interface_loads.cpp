@@ -138,7 +138,7 @@ TEST(InterfaceRecord, ResumedRunEqualsUninterrupted) {
     record.start(writer);
     for (long k = 1; k < stop_at; ++k) record.add(k, load_of(k), &writer, false);
     at = writer.position();
-    StateOut out;
+    CheckpointWriter out;
     record.save(out);
     state = out.take();
     record.close(&writer);   // the stopped run's last, part-filled row
@@ -147,7 +147,7 @@ TEST(InterfaceRecord, ResumedRunEqualsUninterrupted) {
   {
     ResultsWriter writer(part, at, meta().scene_sha256);
     InterfaceRecord record({1, 4}, 12, 5, dt);
-    StateIn in(state, "checkpoint");
+    CheckpointReader in(state, "checkpoint");
     record.restore(in);
     for (long k = stop_at; k <= steps; ++k) record.add(k, load_of(k), &writer, k == steps);
   }

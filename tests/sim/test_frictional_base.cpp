@@ -206,7 +206,7 @@ TEST(frictional_base, ARunStoppedAfterItSlidResumesBitwise) {
   ASSERT_TRUE(stopped.cancelled);
   ASSERT_GT(std::abs(stopped.base_motion->slide.back() - stopped.base_motion->slide.front()),
             1e-4);
-  StateIn in(std::move(state), "test checkpoint");
+  CheckpointReader in(std::move(state), "test checkpoint");
   ResultsPosition unused;
   ASSERT_FALSE(get_position(in, unused));
   FeAnalysis second(scene, mesh);

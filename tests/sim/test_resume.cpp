@@ -25,7 +25,7 @@ iw::Scene sample(const char* name, const std::vector<std::string>& overrides) {
 }
 
 std::string dem_bytes(const iw::DemSystem& sim) {
-  iw::StateOut out;
+  iw::CheckpointWriter out;
   sim.save_state(out);
   return out.take();
 }
@@ -42,7 +42,7 @@ bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 /// Stops at 30 % of the run through the progress callback and returns the checkpoint state,
 /// positioned after the (absent) results position.
 template <class Driver>
-iw::StateIn stop_at_30_percent(Driver& driver) {
+iw::CheckpointReader stop_at_30_percent(Driver& driver) {
   std::atomic<bool> cancel{false};
   std::string state;
   driver.set_cancel_flag(&cancel);
@@ -52,7 +52,7 @@ iw::StateIn stop_at_30_percent(Driver& driver) {
   });
   EXPECT_TRUE(stopped.cancelled);
   EXPECT_FALSE(state.empty());
-  iw::StateIn in(std::move(state), "test checkpoint");
+  iw::CheckpointReader in(std::move(state), "test checkpoint");
   iw::ResultsPosition unused;
   EXPECT_FALSE(iw::get_position(in, unused));
   return in;
@@ -66,7 +66,7 @@ TEST(Resume, DemRunContinuesBitwise) {
   const iw::DemRunResult a = whole.run(nullptr);
 
   iw::DemAnalysis first(scene, discs);
-  iw::StateIn state = stop_at_30_percent(first);
+  iw::CheckpointReader state = stop_at_30_percent(first);
   EXPECT_LT(first.system().time(), 0.35 * scene.transient.duration);
 
   iw::DemAnalysis second(scene, discs);   // built afresh, as a resumed process builds it
@@ -110,7 +110,7 @@ TEST_P(ResumeCoupled, ContinuesBitwise) {
   const iw::CoupledRunResult a = whole.run(nullptr);
 
   iw::CoupledAnalysis first(scene, mesh, discs);
-  iw::StateIn state = stop_at_30_percent(first);
+  iw::CheckpointReader state = stop_at_30_percent(first);
   EXPECT_GT(first.dem().system().energy().spring_normal, 0.0) << "stopped outside the contact";
 
   iw::CoupledAnalysis second(scene, mesh, discs);
@@ -156,7 +156,7 @@ TEST(Resume, FeRunContinuesBitwise) {
   const iw::FeRunResult a = whole.run(nullptr);
 
   iw::FeAnalysis first(scene, mesh);
-  iw::StateIn state = stop_at_30_percent(first);
+  iw::CheckpointReader state = stop_at_30_percent(first);
 
   iw::FeAnalysis second(scene, mesh);
   const iw::FeRunResult b = second.run(nullptr, {}, &state);
@@ -180,15 +180,15 @@ TEST(Resume, ShortOrForeignStateIsRefused) {
       sample("pile.toml", {"analysis.transient.duration=0.2", "output.snapshots=[0.0]"});
   const std::vector<iw::DiscSpec> discs = iw::scene_discs(scene);
   iw::DemAnalysis first(scene, discs);
-  iw::StateIn state = stop_at_30_percent(first);
-  // Re-read the bytes: a StateIn cannot be copied, so save again from the stopped system.
-  iw::StateOut out;
+  iw::CheckpointReader state = stop_at_30_percent(first);
+  // Re-read the bytes: a CheckpointReader cannot be copied, so save again from the stopped system.
+  iw::CheckpointWriter out;
   iw::put_position(out, nullptr);
   out.tag("dem_run");
   first.system().save_state(out);
   const std::string bytes = out.take();
   {
-    iw::StateIn cut(bytes.substr(0, bytes.size() / 2), "cut.iwck");
+    iw::CheckpointReader cut(bytes.substr(0, bytes.size() / 2), "cut.iwck");
     iw::ResultsPosition unused;
     iw::get_position(cut, unused);
     iw::DemAnalysis fresh(scene, discs);
@@ -205,7 +205,7 @@ TEST(Resume, ShortOrForeignStateIsRefused) {
     const iw::Scene other = sample("beam_impact.toml", {"analysis.transient.duration=0.02",
                                                 "output.snapshots=[0.0, 0.005, 0.02]"});
     iw::CoupledAnalysis coupled(other, iw::mesh_scene_body(other), iw::scene_discs(other));
-    iw::StateIn foreign(bytes, "foreign.iwck");
+    iw::CheckpointReader foreign(bytes, "foreign.iwck");
     iw::ResultsPosition unused;
     iw::get_position(foreign, unused);
     EXPECT_THROW(coupled.run(nullptr, {}, &foreign), iw::InputError);
